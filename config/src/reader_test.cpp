@@ -1,0 +1,55 @@
+#include "config/src/reader.hpp"
+
+#include <gtest/gtest.h>
+
+using att::config::ConfigError;
+using att::config::Reader;
+
+static Reader make(const std::string& text) { return Reader(YAML::Load(text), "test.yaml"); }
+
+TEST(Reader, DefaultsWhenAbsent) {
+  auto r = make("{}");
+  EXPECT_DOUBLE_EQ(r.get_double("gate_m", 0.75, 0, 5, "m", "gate"), 0.75);
+  EXPECT_EQ(r.get_int("n", 3, 0, 10, "", "n"), 3);
+  r.finish();
+}
+
+TEST(Reader, UnknownKeyNamesFileLineAndKey) {
+  auto r = make("a: 1\n\nbogus: 2\n");
+  r.get_double("a", 0, 0, 5, "", "a");
+  try {
+    r.finish();
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "test.yaml:3: key 'bogus': unknown key");
+  }
+}
+
+TEST(Reader, OutOfRangeAndWrongType) {
+  auto r = make("tracker:\n  gate_m: 9\n  name: [1]\n");
+  auto t = r.child("tracker", "tracker");
+  EXPECT_THROW(t.get_double("gate_m", 1, 0, 5, "m", "gate"), ConfigError);
+  try {
+    t.get_string("name", "x", "name");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("test.yaml:3: key 'tracker.name'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Reader, ChildUnknownKeysAreCaught) {
+  auto r = make("tracker:\n  gate_m: 1\n  typo_m: 2\n");
+  auto t = r.child("tracker", "tracker");
+  t.get_double("gate_m", 1, 0, 5, "m", "gate");
+  r.finish();
+  EXPECT_THROW(t.finish(), ConfigError);
+}
+
+TEST(Reader, SchemaLogRecordsDeclarations) {
+  att::config::SchemaLog log;
+  Reader r(YAML::Load("{}"), "x.yaml", "", &log);
+  r.get_double("a_m", 1.5, 0, 2, "m", "the a");
+  ASSERT_EQ(log.keys().size(), 1u);
+  EXPECT_EQ(log.keys()[0].key, "a_m");
+  EXPECT_EQ(log.keys()[0].default_text, "1.5");
+}

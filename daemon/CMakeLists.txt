@@ -1,0 +1,1 @@
+# attentiond executable (daemon work)

@@ -1,0 +1,9 @@
+# drivers: real backends and fakes behind the hal interfaces.
+foreach(area canopen sim hokuyo camera tof replay)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/registry.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/registry.cmake)
+endif()

@@ -1,0 +1,1 @@
+# unit files (filled by the daemon work)

@@ -1,0 +1,6 @@
+// Placeholder until the area's work lands; replaced by the real command.
+#include <cstdio>
+#include "tools/eval/commands.hpp"
+namespace att::eval {
+int legs(int, char**) { std::fprintf(stderr, "not built yet\n"); return 2; }
+}
