@@ -1,5 +1,5 @@
 # core: pure algorithms, single-threaded, no I/O, no clocks of their own. Depends on hal.
-foreach(area people verify gaze pointing showing)
+foreach(area people tracking verify gaze pointing showing)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
