@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <cstring>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -24,6 +25,9 @@ class FrameId {
     buf_.fill('\0');
     std::memcpy(buf_.data(), s.data(), s.size() < kCapacity ? s.size() : kCapacity);
   }
+  FrameId(const std::string& s) : FrameId(std::string_view(s)) {}  // NOLINT(google-explicit-constructor)
+  FrameId(const char* s) : FrameId(std::string_view(s)) {}         // NOLINT(google-explicit-constructor)
+  std::string str() const { return std::string(view()); }
   std::string_view view() const { return std::string_view(buf_.data()); }
   bool operator==(const FrameId& o) const { return view() == o.view(); }
 
