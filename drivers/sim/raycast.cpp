@@ -1,0 +1,759 @@
+#include "drivers/sim/raycast.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace att::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+template <class T>
+using V3 = Eigen::Matrix<T, 3, 1>;
+
+// ------------------------------------------------------------------------------------
+// Intersections in the canonical local frames. o = ray origin, d = direction (any
+// length); on a hit t (in units of |d|) and part are written and true is returned.
+// Shared by the double reference API and the float image caster.
+
+// Box [-h, h]^3 (slab method). From inside: the exit face.
+template <class T>
+inline bool hit_box(const V3<T>& o, const V3<T>& d, const V3<T>& h, T t_min, T t_max, T& t, int& part) {
+  T t0 = -std::numeric_limits<T>::infinity();
+  T t1 = std::numeric_limits<T>::infinity();
+  int f0 = -1, f1 = -1;
+  for (int i = 0; i < 3; ++i) {
+    const T inv = T(1) / d[i];
+    T ta = (-h[i] - o[i]) * inv;
+    T tb = (h[i] - o[i]) * inv;
+    int fa = 2 * i + 1, fb = 2 * i;  // entering through -face when d > 0
+    if (!(ta <= tb)) {  // also catches NaN (origin exactly on a slab plane, d = 0)
+      if (ta != ta || tb != tb) {
+        if (o[i] < -h[i] || o[i] > h[i]) return false;
+        continue;
+      }
+      std::swap(ta, tb);
+      std::swap(fa, fb);
+    }
+    if (ta > t0) {
+      t0 = ta;
+      f0 = fa;
+    }
+    if (tb < t1) {
+      t1 = tb;
+      f1 = fb;
+    }
+  }
+  if (t0 > t1) return false;
+  if (t0 >= t_min && f0 >= 0) {
+    if (t0 > t_max) return false;
+    t = t0;
+    part = f0;
+    return true;
+  }
+  if (t1 >= t_min && t1 <= t_max && f1 >= 0) {
+    t = t1;
+    part = f1;
+    return true;
+  }
+  return false;
+}
+
+// Sphere of radius rad centred at c (c given as its z offset along the local z axis).
+template <class T>
+inline bool hit_sphere(const V3<T>& o, const V3<T>& d, T cz, T rad, T t_min, T t_max, T& t) {
+  const V3<T> oc(o.x(), o.y(), o.z() - cz);
+  const T a = d.squaredNorm();
+  const T b = oc.dot(d);
+  const T c = oc.squaredNorm() - rad * rad;
+  const T disc = b * b - a * c;
+  if (disc < T(0)) return false;
+  const T s = std::sqrt(disc);
+  T tt = (-b - s) / a;
+  if (tt < t_min) tt = (-b + s) / a;
+  if (tt < t_min || tt > t_max) return false;
+  t = tt;
+  return true;
+}
+
+// Cylinder along local z, radius r, z in [-hl, hl]; flat caps or capsule spheres.
+template <class T>
+inline bool hit_cylinder(const V3<T>& o, const V3<T>& d, T r, T hl, bool capsule, T t_min, T t_max, T& t,
+                         int& part) {
+  bool any = false;
+  T best = t_max;
+  const T a = d.x() * d.x() + d.y() * d.y();
+  if (a > T(0)) {
+    const T b = o.x() * d.x() + o.y() * d.y();
+    const T c = o.x() * o.x() + o.y() * o.y() - r * r;
+    const T disc = b * b - a * c;
+    if (disc >= T(0)) {
+      const T s = std::sqrt(disc);
+      const T cand[2] = {(-b - s) / a, (-b + s) / a};
+      for (T tc : cand) {
+        if (tc >= t_min && tc <= best) {
+          const T z = o.z() + tc * d.z();
+          if (z >= -hl && z <= hl) {
+            best = tc;
+            part = kCylSide;
+            any = true;
+            break;
+          }
+        }
+      }
+    }
+  }
+  if (capsule) {
+    T ts;
+    if (hit_sphere<T>(o, d, -hl, r, t_min, best, ts)) {
+      // only the half of the sphere outside the cylinder part counts (else the side hit wins)
+      if (o.z() + ts * d.z() <= -hl) {
+        best = ts;
+        part = kCylEndA;
+        any = true;
+      }
+    }
+    if (hit_sphere<T>(o, d, hl, r, t_min, best, ts)) {
+      if (o.z() + ts * d.z() >= hl) {
+        best = ts;
+        part = kCylEndB;
+        any = true;
+      }
+    }
+  } else if (d.z() != T(0)) {
+    const T caps[2] = {-hl, hl};
+    for (int k = 0; k < 2; ++k) {
+      const T tc = (caps[k] - o.z()) / d.z();
+      if (tc >= t_min && tc <= best) {
+        const T x = o.x() + tc * d.x(), y = o.y() + tc * d.y();
+        if (x * x + y * y <= r * r) {
+          best = tc;
+          part = k == 0 ? kCylEndA : kCylEndB;
+          any = true;
+        }
+      }
+    }
+  }
+  if (any) t = best;
+  return any;
+}
+
+// ------------------------------------------------------------------------------------
+// Double-precision frames of the primitives.
+
+struct Frame {
+  PrimitiveKind kind = PrimitiveKind::kNone;
+  Eigen::Matrix3d M = Eigen::Matrix3d::Identity();  // local -> world linear part
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // local axes -> world rotation
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();      // local origin in the world
+  Eigen::Vector3d half = Eigen::Vector3d::Zero();   // box half extents; cyl (r, r, hl); ellipsoid radii
+  double radius = 0;
+  bool capsule = false;
+  const Material* material = nullptr;
+  const Ellipsoid* ellipsoid = nullptr;
+};
+
+// An orthonormal basis with z along the (unit) axis; fixed rule, so an upright cylinder's
+// texture centre (u = 0.5) faces world +x and its seam world -x.
+Eigen::Matrix3d basis_along(const Eigen::Vector3d& z) {
+  const Eigen::Vector3d ref = std::abs(z.x()) > 0.9 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d x = (ref - ref.dot(z) * z).normalized();  // upright axis: x = world x
+  Eigen::Matrix3d B;
+  B.col(0) = x;
+  B.col(1) = z.cross(x);
+  B.col(2) = z;
+  return B;
+}
+
+Frame frame_of(const Box& b) {
+  Frame f;
+  f.kind = PrimitiveKind::kBox;
+  f.R = b.pose.rotation();
+  f.M = f.R;
+  f.c = b.pose.translation();
+  f.half = b.half_extents_m;
+  f.material = &b.material;
+  return f;
+}
+
+Frame frame_of(const Cylinder& cy) {
+  Frame f;
+  f.kind = PrimitiveKind::kCylinder;
+  Eigen::Vector3d axis = cy.b_m - cy.a_m;
+  const double len = axis.norm();
+  axis = len > 1e-12 ? Eigen::Vector3d(axis / len) : Eigen::Vector3d::UnitZ();
+  f.R = basis_along(axis);
+  f.M = f.R;
+  f.c = 0.5 * (cy.a_m + cy.b_m);
+  f.radius = cy.radius_m;
+  f.half = Eigen::Vector3d(cy.radius_m, cy.radius_m, 0.5 * len);
+  f.capsule = cy.capped_spheres;
+  f.material = &cy.material;
+  return f;
+}
+
+Frame frame_of(const Ellipsoid& e) {
+  Frame f;
+  f.kind = PrimitiveKind::kEllipsoid;
+  f.R = e.pose.rotation();
+  f.half = e.radii_m;
+  f.M = f.R * e.radii_m.asDiagonal();
+  f.c = e.pose.translation();
+  f.material = &e.material;
+  f.ellipsoid = &e;
+  return f;
+}
+
+// Bounding box of the primitive in its canonical local frame: [-ext, ext].
+Eigen::Vector3d local_extent(const Frame& f) {
+  switch (f.kind) {
+    case PrimitiveKind::kBox: return f.half;
+    case PrimitiveKind::kCylinder:
+      return {f.radius, f.radius, f.half.z() + (f.capsule ? f.radius : 0.0)};
+    case PrimitiveKind::kEllipsoid: return Eigen::Vector3d::Ones();
+    default: return Eigen::Vector3d::Zero();
+  }
+}
+
+template <class T>
+bool hit_local(const Frame& f, const V3<T>& o, const V3<T>& d, T t_min, T t_max, T& t, int& part) {
+  switch (f.kind) {
+    case PrimitiveKind::kBox: return hit_box<T>(o, d, f.half.cast<T>(), t_min, t_max, t, part);
+    case PrimitiveKind::kCylinder:
+      return hit_cylinder<T>(o, d, T(f.radius), T(f.half.z()), f.capsule, t_min, t_max, t, part);
+    case PrimitiveKind::kEllipsoid:
+      part = 0;
+      return hit_sphere<T>(o, d, T(0), T(1), t_min, t_max, t);
+    default: return false;
+  }
+}
+
+// Fill the geometric part of a Hit from the local point p (canonical frame).
+void finish(const Frame& f, const Eigen::Vector3d& p, int part, double t, Hit& hit) {
+  hit.t = t;
+  hit.kind = f.kind;
+  hit.part = part;
+  hit.material = f.material;
+  hit.ellipsoid = f.ellipsoid;
+  hit.point = f.M * p + f.c;
+  Eigen::Vector3d n_local = Eigen::Vector3d::UnitZ();
+  switch (f.kind) {
+    case PrimitiveKind::kBox: {
+      const int axis = part / 2;
+      const double sgn = (part % 2 == 0) ? 1.0 : -1.0;
+      n_local = Eigen::Vector3d::Zero();
+      n_local[axis] = sgn;
+      const Eigen::Vector3d q = p.cwiseQuotient(f.half.cwiseMax(1e-12));  // -1..1 over the box
+      const double qx = q.x(), qy = q.y(), qz = q.z();
+      switch (part) {
+        case kFacePosX: hit.u = 0.5 + 0.5 * qy; hit.v = 0.5 - 0.5 * qz; break;
+        case kFaceNegX: hit.u = 0.5 - 0.5 * qy; hit.v = 0.5 - 0.5 * qz; break;
+        case kFacePosY: hit.u = 0.5 - 0.5 * qx; hit.v = 0.5 - 0.5 * qz; break;
+        case kFaceNegY: hit.u = 0.5 + 0.5 * qx; hit.v = 0.5 - 0.5 * qz; break;
+        case kFacePosZ: hit.u = 0.5 + 0.5 * qy; hit.v = 0.5 + 0.5 * qx; break;
+        default: hit.u = 0.5 + 0.5 * qy; hit.v = 0.5 - 0.5 * qx; break;
+      }
+      hit.normal = f.R * n_local;
+      break;
+    }
+    case PrimitiveKind::kCylinder: {
+      const double hl = f.half.z();
+      if (part == kCylSide) {
+        n_local = Eigen::Vector3d(p.x(), p.y(), 0.0);
+        hit.u = std::atan2(p.y(), p.x()) / (2 * kPi) + 0.5;
+        hit.v = hl > 0 ? 0.5 - 0.5 * p.z() / hl : 0.5;
+      } else {
+        const double cz = part == kCylEndA ? -hl : hl;
+        n_local = f.capsule ? Eigen::Vector3d(p.x(), p.y(), p.z() - cz) : Eigen::Vector3d(0, 0, cz < 0 ? -1 : 1);
+        if (!f.capsule && hl == 0) n_local = Eigen::Vector3d(0, 0, part == kCylEndA ? -1 : 1);
+        hit.u = 0.5 + 0.5 * p.x() / std::max(f.radius, 1e-12);
+        hit.v = 0.5 - 0.5 * p.y() / std::max(f.radius, 1e-12);
+      }
+      const double nn = n_local.norm();
+      hit.normal = f.R * (nn > 0 ? Eigen::Vector3d(n_local / nn) : Eigen::Vector3d::UnitZ());
+      break;
+    }
+    case PrimitiveKind::kEllipsoid: {
+      hit.local = p.cwiseProduct(f.half);
+      hit.u = std::atan2(p.y(), p.x()) / (2 * kPi) + 0.5;
+      hit.v = std::acos(std::clamp(p.z() / std::max(p.norm(), 1e-12), -1.0, 1.0)) / kPi;
+      const Eigen::Vector3d g = p.cwiseQuotient(f.half);
+      hit.normal = (f.R * g).normalized();
+      break;
+    }
+    default: break;
+  }
+  hit.u = std::clamp(hit.u, 0.0, 1.0);
+  hit.v = std::clamp(hit.v, 0.0, 1.0);
+}
+
+bool intersect_frame(const Frame& f, const Ray& ray, double t_min, double t_max, Hit& hit) {
+  const Eigen::Matrix3d Minv = f.M.inverse();
+  const Eigen::Vector3d o = Minv * (ray.origin - f.c);
+  const Eigen::Vector3d d = Minv * ray.direction;
+  double t = 0;
+  int part = 0;
+  if (!hit_local<double>(f, o, d, t_min, t_max, t, part)) return false;
+  finish(f, o + t * d, part, t, hit);
+  hit.index = -1;
+  return true;
+}
+
+inline float luma(float b, float g, float r) { return 0.114f * b + 0.587f * g + 0.299f * r; }
+inline float nir_of(float b, float g, float r) { return 0.15f + 0.85f * luma(b, g, r) / 255.f; }
+
+}  // namespace
+
+// ------------------------------------------------------------------ reference API ----
+
+bool intersect(const Box& box, const Ray& ray, double t_min, double t_max, Hit& hit) {
+  return intersect_frame(frame_of(box), ray, t_min, t_max, hit);
+}
+bool intersect(const Cylinder& cyl, const Ray& ray, double t_min, double t_max, Hit& hit) {
+  return intersect_frame(frame_of(cyl), ray, t_min, t_max, hit);
+}
+bool intersect(const Ellipsoid& ell, const Ray& ray, double t_min, double t_max, Hit& hit) {
+  return intersect_frame(frame_of(ell), ray, t_min, t_max, hit);
+}
+
+bool intersect_floor(const Material& floor, const Ray& ray, double t_min, double t_max, Hit& hit) {
+  if (!(ray.origin.z() > 0.0) || !(ray.direction.z() < 0.0)) return false;
+  const double t = -ray.origin.z() / ray.direction.z();
+  if (t < t_min || t > t_max) return false;
+  hit.t = t;
+  hit.point = ray.origin + t * ray.direction;
+  hit.point.z() = 0.0;
+  hit.normal = Eigen::Vector3d::UnitZ();
+  hit.u = hit.point.x();
+  hit.v = hit.point.y();
+  hit.kind = PrimitiveKind::kFloor;
+  hit.index = -1;
+  hit.part = 0;
+  hit.material = &floor;
+  hit.ellipsoid = nullptr;
+  return true;
+}
+
+bool intersect(const Scene& scene, const Ray& ray, double t_min, double t_max, Hit& hit) {
+  bool any = false;
+  Hit h;
+  if (scene.has_floor && intersect_floor(scene.floor_material, ray, t_min, t_max, h)) {
+    hit = h;
+    t_max = h.t;
+    any = true;
+  }
+  for (std::size_t i = 0; i < scene.boxes.size(); ++i) {
+    if (intersect(scene.boxes[i], ray, t_min, t_max, h)) {
+      hit = h;
+      hit.index = static_cast<int>(i);
+      t_max = h.t;
+      any = true;
+    }
+  }
+  for (std::size_t i = 0; i < scene.cylinders.size(); ++i) {
+    if (intersect(scene.cylinders[i], ray, t_min, t_max, h)) {
+      hit = h;
+      hit.index = static_cast<int>(i);
+      t_max = h.t;
+      any = true;
+    }
+  }
+  for (std::size_t i = 0; i < scene.ellipsoids.size(); ++i) {
+    if (intersect(scene.ellipsoids[i], ray, t_min, t_max, h)) {
+      hit = h;
+      hit.index = static_cast<int>(i);
+      t_max = h.t;
+      any = true;
+    }
+  }
+  return any;
+}
+
+bool sample_texture(const Texture& tex, double u, double v, float& b, float& g, float& r) {
+  if (tex.width <= 0 || tex.height <= 0 ||
+      tex.bgr.size() < static_cast<std::size_t>(tex.width) * static_cast<std::size_t>(tex.height) * 3)
+    return false;
+  const double x = std::clamp(u, 0.0, 1.0) * tex.width - 0.5;
+  const double y = std::clamp(v, 0.0, 1.0) * tex.height - 0.5;
+  const int x0 = std::clamp(static_cast<int>(std::floor(x)), 0, tex.width - 1);
+  const int y0 = std::clamp(static_cast<int>(std::floor(y)), 0, tex.height - 1);
+  const int x1 = std::min(x0 + 1, tex.width - 1);
+  const int y1 = std::min(y0 + 1, tex.height - 1);
+  const float fx = static_cast<float>(std::clamp(x - x0, 0.0, 1.0));
+  const float fy = static_cast<float>(std::clamp(y - y0, 0.0, 1.0));
+  const std::uint8_t* p00 = &tex.bgr[(static_cast<std::size_t>(y0) * tex.width + x0) * 3];
+  const std::uint8_t* p01 = &tex.bgr[(static_cast<std::size_t>(y0) * tex.width + x1) * 3];
+  const std::uint8_t* p10 = &tex.bgr[(static_cast<std::size_t>(y1) * tex.width + x0) * 3];
+  const std::uint8_t* p11 = &tex.bgr[(static_cast<std::size_t>(y1) * tex.width + x1) * 3];
+  float out[3];
+  for (int c = 0; c < 3; ++c) {
+    const float top = p00[c] + fx * (p01[c] - p00[c]);
+    const float bot = p10[c] + fx * (p11[c] - p10[c]);
+    out[c] = top + fy * (bot - top);
+  }
+  b = out[0];
+  g = out[1];
+  r = out[2];
+  return true;
+}
+
+SurfaceSample sample_surface(const Hit& hit) {
+  SurfaceSample s;
+  if (hit.material == nullptr) return s;
+  const Material& m = *hit.material;
+  s.b = m.colour.b;
+  s.g = m.colour.g;
+  s.r = m.colour.r;
+  if (hit.kind == PrimitiveKind::kEllipsoid && hit.ellipsoid != nullptr && hit.ellipsoid->face_texture != nullptr) {
+    const Ellipsoid& e = *hit.ellipsoid;
+    const Eigen::Vector3d& q = hit.local;  // ellipsoid frame, metres
+    const double fu = 0.5 + q.y() / std::max(e.face_width_m, 1e-6);
+    const double fv = 0.5 - q.z() / std::max(e.face_height_m, 1e-6);
+    const bool front = q.x() > 0.0;
+    const bool above = fv < 0.0;
+    if (front && fu >= 0.0 && fu <= 1.0 && fv >= 0.0 && fv <= 1.0 &&
+        sample_texture(*e.face_texture, fu, fv, s.b, s.g, s.r)) {
+      // photo
+    } else if (front && !above) {
+      s.b = e.skin.b;
+      s.g = e.skin.g;
+      s.r = e.skin.r;
+    }  // else hair = material colour
+    s.nir = nir_of(s.b, s.g, s.r);
+    return s;
+  }
+  if (m.texture != nullptr && hit.kind != PrimitiveKind::kFloor) {
+    if (sample_texture(*m.texture, hit.u, hit.v, s.b, s.g, s.r)) s.nir = nir_of(s.b, s.g, s.r);
+  }
+  return s;
+}
+
+// ------------------------------------------------------------------- image caster ----
+
+void ImageCaster::prepare(const Scene& scene, const Eigen::Isometry3d& world_T_optical, const hal::Intrinsics& K) {
+  K_ = K;
+  scene_ = &scene;
+  world_T_optical_ = world_T_optical;
+  const Eigen::Matrix3d Rwo = world_T_optical.rotation();
+  const Eigen::Vector3d cam = world_T_optical.translation();
+  R_wo_ = Rwo.cast<float>();
+  cam_w_ = cam.cast<float>();
+  const double ifx = 1.0 / K.fx, ify = 1.0 / K.fy;
+
+  // Floor: world dz of the direction (x', y', 1) is linear in the pixel coordinates.
+  floor_ = scene.has_floor && cam.z() > 0.0;
+  floor_ex_ = static_cast<float>(Rwo(2, 0) * ifx);
+  floor_ey_ = static_cast<float>(Rwo(2, 1) * ify);
+  floor_base_ = static_cast<float>(Rwo(2, 2) - Rwo(2, 0) * K.cx * ifx - Rwo(2, 1) * K.cy * ify);
+
+  prims_.clear();
+  const Eigen::Matrix3d Row = Rwo.transpose();
+  auto add = [&](const Frame& f, int index) {
+    // Project the local bounding box (clipped at the near plane) into the image.
+    const Eigen::Vector3d ext = local_extent(f);
+    const Eigen::Matrix3d A = Row * f.M;  // local -> optical
+    const Eigen::Vector3d b = Row * (f.c - cam);
+    Eigen::Vector3d corner[8];
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d s((k & 1) ? 1 : -1, (k & 2) ? 1 : -1, (k & 4) ? 1 : -1);
+      corner[k] = A * s.cwiseProduct(ext) + b;
+    }
+    double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+    bool any = false;
+    const double near = kNearM;
+    auto take = [&](const Eigen::Vector3d& p) {
+      const double x = K.fx * p.x() / p.z() + K.cx, y = K.fy * p.y() / p.z() + K.cy;
+      xmin = std::min(xmin, x);
+      xmax = std::max(xmax, x);
+      ymin = std::min(ymin, y);
+      ymax = std::max(ymax, y);
+      any = true;
+    };
+    for (int k = 0; k < 8; ++k) {
+      if (corner[k].z() >= near) take(corner[k]);
+      for (int bit = 1; bit < 8; bit <<= 1) {
+        const int j = k | bit;
+        if (j == k) continue;
+        const Eigen::Vector3d& p = corner[k];
+        const Eigen::Vector3d& q = corner[j];
+        if ((p.z() < near) != (q.z() < near)) {
+          const double s = (near - p.z()) / (q.z() - p.z());
+          Eigen::Vector3d m = p + s * (q - p);
+          m.z() = near;
+          take(m);
+        }
+      }
+    }
+    if (!any) return;
+    // One pixel of margin: sub-pixel rays reach half a pixel beyond a pixel centre.
+    const double lim = 1e6;
+    xmin = std::clamp(xmin, -lim, lim);
+    xmax = std::clamp(xmax, -lim, lim);
+    ymin = std::clamp(ymin, -lim, lim);
+    ymax = std::clamp(ymax, -lim, lim);
+    Prim p;
+    p.x0 = std::max(0, static_cast<int>(std::floor(xmin)) - 1);
+    p.x1 = std::min(K.width - 1, static_cast<int>(std::ceil(xmax)) + 1);
+    p.y0 = std::max(0, static_cast<int>(std::floor(ymin)) - 1);
+    p.y1 = std::min(K.height - 1, static_cast<int>(std::ceil(ymax)) + 1);
+    if (p.x0 > p.x1 || p.y0 > p.y1) return;
+    p.kind = f.kind;
+    p.capsule = f.capsule;
+    p.index = index;
+    p.half = f.half.cast<float>();
+    p.radius = static_cast<float>(f.radius);
+    p.local_to_world = f.M;
+    p.centre_world = f.c;
+    p.rotation = f.R;
+    p.rotation_f = f.R.cast<float>();
+    if (f.kind == PrimitiveKind::kEllipsoid) p.inv_radii = f.half.cwiseInverse().cast<float>();
+    p.material = f.material;
+    p.ellipsoid = f.ellipsoid;
+    const Eigen::Matrix3d Minv = f.M.inverse();
+    p.o = (Minv * (cam - f.c)).cast<float>();
+    const Eigen::Matrix3d Lo = Minv * Rwo;  // optical direction -> local direction
+    p.ex = (Lo.col(0) * ifx).cast<float>();
+    p.ey = (Lo.col(1) * ify).cast<float>();
+    p.base = (Lo.col(2) - Lo.col(0) * (K.cx * ifx) - Lo.col(1) * (K.cy * ify)).cast<float>();
+    prims_.push_back(p);
+  };
+  for (std::size_t i = 0; i < scene.boxes.size(); ++i) add(frame_of(scene.boxes[i]), static_cast<int>(i));
+  for (std::size_t i = 0; i < scene.cylinders.size(); ++i) add(frame_of(scene.cylinders[i]), static_cast<int>(i));
+  for (std::size_t i = 0; i < scene.ellipsoids.size(); ++i) add(frame_of(scene.ellipsoids[i]), static_cast<int>(i));
+
+  // Per-tile candidate lists (CSR).
+  tiles_x_ = (K.width + kTile - 1) / kTile;
+  tiles_y_ = (K.height + kTile - 1) / kTile;
+  const std::size_t n_tiles = static_cast<std::size_t>(tiles_x_) * tiles_y_;
+  tile_start_.assign(n_tiles + 1, 0);
+  for (const Prim& p : prims_)
+    for (int ty = p.y0 / kTile; ty <= p.y1 / kTile; ++ty)
+      for (int tx = p.x0 / kTile; tx <= p.x1 / kTile; ++tx) ++tile_start_[static_cast<std::size_t>(ty) * tiles_x_ + tx + 1];
+  for (std::size_t i = 0; i < n_tiles; ++i) tile_start_[i + 1] += tile_start_[i];
+  tile_prims_.resize(tile_start_[n_tiles]);
+  std::vector<std::uint32_t>& fill = fill_;  // NOLINT
+  fill.assign(tile_start_.begin(), tile_start_.end() - 1);
+  for (std::uint32_t k = 0; k < prims_.size(); ++k) {
+    const Prim& p = prims_[k];
+    for (int ty = p.y0 / kTile; ty <= p.y1 / kTile; ++ty)
+      for (int tx = p.x0 / kTile; tx <= p.x1 / kTile; ++tx) tile_prims_[fill[static_cast<std::size_t>(ty) * tiles_x_ + tx]++] = k;
+  }
+}
+
+double ImageCaster::mean_candidates_per_tile() const {
+  const std::size_t n = tile_start_.empty() ? 0 : tile_start_.size() - 1;
+  return n ? static_cast<double>(tile_prims_.size()) / static_cast<double>(n) : 0.0;
+}
+
+float ImageCaster::floor_depth(float x, float y) const {
+  if (!floor_) return std::numeric_limits<float>::infinity();
+  const float dz = floor_base_ + x * floor_ex_ + y * floor_ey_;
+  if (!(dz < 0.f)) return std::numeric_limits<float>::infinity();
+  const float t = -cam_w_.z() / dz;
+  return t >= kNearM ? t : std::numeric_limits<float>::infinity();
+}
+
+namespace {
+
+// Pixel loop of one primitive over a rectangle of one tile, with the intersection
+// routine inlined per kind.
+template <class HitFn>
+inline void scan_rect(const ImageCaster::Prim& p, std::uint32_t idx, int xa, int xb, int ya, int yb, int width,
+                      float* depth, std::uint32_t* slot, HitFn&& fn) {
+  for (int y = ya; y <= yb; ++y) {
+    const Eigen::Vector3f drow = p.base + static_cast<float>(y) * p.ey;
+    float* drow_depth = depth + static_cast<std::size_t>(y) * width;
+    std::uint32_t* drow_slot = slot + static_cast<std::size_t>(y) * width;
+    for (int x = xa; x <= xb; ++x) {
+      const Eigen::Vector3f d = drow + static_cast<float>(x) * p.ex;
+      float t;
+      int part = 0;
+      if (fn(d, drow_depth[x], t, part)) {
+        drow_depth[x] = t;
+        drow_slot[x] = (idx << 3) | static_cast<std::uint32_t>(part);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void ImageCaster::cast_image(std::vector<float>& depth, std::vector<std::uint32_t>& slot) const {
+  const int W = K_.width, H = K_.height;
+  const std::size_t n = static_cast<std::size_t>(W) * H;
+  depth.resize(n);
+  slot.resize(n);
+  for (int y = 0; y < H; ++y) {
+    for (int x = 0; x < W; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * W + x;
+      depth[i] = floor_depth(static_cast<float>(x), static_cast<float>(y));
+      slot[i] = depth[i] < std::numeric_limits<float>::infinity() ? kFloorSlot : kNoHit;
+    }
+  }
+  const float near = kNearM;
+  for (int ty = 0; ty < tiles_y_; ++ty) {
+    for (int tx = 0; tx < tiles_x_; ++tx) {
+      const std::size_t tile = static_cast<std::size_t>(ty) * tiles_x_ + tx;
+      const int tx0 = tx * kTile, ty0 = ty * kTile;
+      const int tx1 = std::min(W - 1, tx0 + kTile - 1), ty1 = std::min(H - 1, ty0 + kTile - 1);
+      for (std::uint32_t c = tile_start_[tile]; c < tile_start_[tile + 1]; ++c) {
+        const std::uint32_t k = tile_prims_[c];
+        const Prim& p = prims_[k];
+        const int xa = std::max(tx0, p.x0), xb = std::min(tx1, p.x1);
+        const int ya = std::max(ty0, p.y0), yb = std::min(ty1, p.y1);
+        if (xa > xb || ya > yb) continue;
+        const Eigen::Vector3f o = p.o;
+        switch (p.kind) {
+          case PrimitiveKind::kBox: {
+            const Eigen::Vector3f h = p.half;
+            scan_rect(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(),
+                      [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
+                        return hit_box<float>(o, d, h, near, tmax, t, part);
+                      });
+            break;
+          }
+          case PrimitiveKind::kCylinder: {
+            const float r = p.radius, hl = p.half.z();
+            const bool cap = p.capsule;
+            scan_rect(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(),
+                      [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
+                        return hit_cylinder<float>(o, d, r, hl, cap, near, tmax, t, part);
+                      });
+            break;
+          }
+          case PrimitiveKind::kEllipsoid: {
+            scan_rect(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(),
+                      [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
+                        part = 0;
+                        return hit_sphere<float>(o, d, 0.f, 1.f, near, tmax, t);
+                      });
+            break;
+          }
+          default: break;
+        }
+      }
+    }
+  }
+}
+
+std::uint32_t ImageCaster::cast_prim(const Prim& p, std::uint32_t idx, float x, float y, float t_max,
+                                     float& t) const {
+  const Eigen::Vector3f d = p.base + x * p.ex + y * p.ey;
+  int part = 0;
+  bool ok = false;
+  switch (p.kind) {
+    case PrimitiveKind::kBox: ok = hit_box<float>(p.o, d, p.half, kNearM, t_max, t, part); break;
+    case PrimitiveKind::kCylinder:
+      ok = hit_cylinder<float>(p.o, d, p.radius, p.half.z(), p.capsule, kNearM, t_max, t, part);
+      break;
+    case PrimitiveKind::kEllipsoid: ok = hit_sphere<float>(p.o, d, 0.f, 1.f, kNearM, t_max, t); break;
+    default: break;
+  }
+  return ok ? ((idx << 3) | static_cast<std::uint32_t>(part)) : kNoHit;
+}
+
+std::uint32_t ImageCaster::cast(float x, float y, float& depth) const {
+  depth = floor_depth(x, y);
+  std::uint32_t best = depth < std::numeric_limits<float>::infinity() ? kFloorSlot : kNoHit;
+  const int px = std::clamp(static_cast<int>(std::lround(x)), 0, K_.width - 1);
+  const int py = std::clamp(static_cast<int>(std::lround(y)), 0, K_.height - 1);
+  const std::size_t tile = static_cast<std::size_t>(py / kTile) * tiles_x_ + px / kTile;
+  for (std::uint32_t c = tile_start_[tile]; c < tile_start_[tile + 1]; ++c) {
+    const std::uint32_t k = tile_prims_[c];
+    float t;
+    const std::uint32_t s = cast_prim(prims_[k], k, x, y, depth, t);
+    if (s != kNoHit) {
+      depth = t;
+      best = s;
+    }
+  }
+  return best;
+}
+
+std::uint32_t ImageCaster::cast_slot(std::uint32_t slot, float x, float y, float& depth) const {
+  if (slot == kFloorSlot) {
+    depth = floor_depth(x, y);
+    return depth < std::numeric_limits<float>::infinity() ? kFloorSlot : kNoHit;
+  }
+  if (slot == kNoHit) return kNoHit;
+  const std::uint32_t k = slot >> 3;
+  return cast_prim(prims_[k], k, x, y, std::numeric_limits<float>::infinity(), depth);
+}
+
+Eigen::Vector3f ImageCaster::direction_world(float x, float y) const {
+  const Eigen::Vector3f d(static_cast<float>((x - K_.cx) / K_.fx), static_cast<float>((y - K_.cy) / K_.fy), 1.f);
+  return R_wo_ * d;
+}
+
+Eigen::Vector3f ImageCaster::normal_world(std::uint32_t slot, float x, float y, float depth) const {
+  if (slot == kFloorSlot || slot == kNoHit) return Eigen::Vector3f::UnitZ();
+  const Prim& p = prims_[slot >> 3];
+  const int part = static_cast<int>(slot & 7u);
+  switch (p.kind) {
+    case PrimitiveKind::kBox: {
+      const int axis = part / 2;
+      const float sgn = (part % 2 == 0) ? 1.f : -1.f;
+      return sgn * p.rotation_f.col(axis);
+    }
+    case PrimitiveKind::kCylinder: {
+      const Eigen::Vector3f q = p.o + depth * (p.base + x * p.ex + y * p.ey);
+      Eigen::Vector3f n;
+      if (part == kCylSide) {
+        n = Eigen::Vector3f(q.x(), q.y(), 0.f);
+      } else if (p.capsule) {
+        n = Eigen::Vector3f(q.x(), q.y(), q.z() - (part == kCylEndA ? -p.half.z() : p.half.z()));
+      } else {
+        n = Eigen::Vector3f(0.f, 0.f, part == kCylEndA ? -1.f : 1.f);
+      }
+      const float nn = n.norm();
+      return p.rotation_f * (nn > 0.f ? Eigen::Vector3f(n / nn) : Eigen::Vector3f::UnitZ());
+    }
+    case PrimitiveKind::kEllipsoid: {
+      const Eigen::Vector3f q = p.o + depth * (p.base + x * p.ex + y * p.ey);
+      return (p.rotation_f * q.cwiseProduct(p.inv_radii)).normalized();
+    }
+    default: return Eigen::Vector3f::UnitZ();
+  }
+}
+
+bool ImageCaster::textured(std::uint32_t slot) const {
+  if (slot >= kFloorSlot) return false;
+  const Prim& p = prims_[slot >> 3];
+  if (p.ellipsoid != nullptr && p.ellipsoid->face_texture != nullptr) return true;
+  return p.material != nullptr && p.material->texture != nullptr;
+}
+
+const Material* ImageCaster::material(std::uint32_t slot) const {
+  if (slot == kNoHit) return nullptr;
+  if (slot == kFloorSlot) return &scene_->floor_material;
+  return prims_[slot >> 3].material;
+}
+
+Hit ImageCaster::hit(std::uint32_t slot, float x, float y, float depth) const {
+  Hit h;
+  if (slot == kNoHit) return h;
+  const Eigen::Vector3d dir = direction_world(x, y).cast<double>();
+  const Eigen::Vector3d cam = world_T_optical_.translation();
+  if (slot == kFloorSlot) {
+    Ray r{cam, dir};
+    intersect_floor(scene_->floor_material, r, 0.0, std::numeric_limits<double>::infinity(), h);
+    return h;
+  }
+  const Prim& p = prims_[slot >> 3];
+  Frame f;
+  f.kind = p.kind;
+  f.M = p.local_to_world;
+  f.R = p.rotation;
+  f.c = p.centre_world;
+  f.half = p.half.cast<double>();
+  f.radius = p.radius;
+  f.capsule = p.capsule;
+  f.material = p.material;
+  f.ellipsoid = p.ellipsoid;
+  const Eigen::Vector3d q = (p.o + depth * (p.base + x * p.ex + y * p.ey)).cast<double>();
+  finish(f, q, static_cast<int>(slot & 7u), depth, h);
+  h.index = p.index;
+  return h;
+}
+
+}  // namespace att::sim

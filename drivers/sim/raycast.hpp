@@ -1,0 +1,187 @@
+#pragma once
+// Ray-primitive intersection for the simulator's image renderers (render_tof.cpp,
+// render_colour.cpp), in two layers:
+//
+//  1. A reference API in double precision, world frame: intersect(Box|Cylinder|
+//     Ellipsoid|floor|Scene, Ray, ...) -> Hit with point, outward unit normal, texture
+//     (u, v) and material. Used by tests and by anything that needs one ray.
+//  2. ImageCaster: the renderers' accelerated path. It prepares every primitive once per
+//     frame in float (camera origin and the pixel->direction map expressed in the
+//     primitive's canonical frame), projects each primitive's bounding box into the
+//     image, builds per-tile (16 x 16 px) candidate lists and tests each pixel only
+//     against its tile's candidates. Both layers share the same local-frame
+//     intersection code (templates below), so they agree.
+//
+// Units: metres. A ray is p(t) = origin + t * direction; direction need not be unit and
+// t is measured in units of |direction|. The image caster uses the optical-frame
+// direction (x', y', 1), so its t is the optical-frame depth z.
+//
+// Texture coordinates: u to the right, v down the texture image, both in [0, 1], as a
+// viewer outside the surface sees it (textures are never mirrored):
+//  - Box: each face spans the face; side faces have v = 0 at the top (+z) edge; the
+//    top/bottom faces map x to v and y to u.
+//  - Cylinder: u around the axis (counter-clockwise seen from b), v = 0 at b, 1 at a.
+//    Caps/capsule spheres: planar map of the cap disc.
+//  - Ellipsoid: u = longitude, v = colatitude (for material.texture); the face photo
+//    is handled by sample_surface (see there).
+//
+// Thread safety: everything is re-entrant; an ImageCaster is used by one thread.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "drivers/sim/scene.hpp"
+#include "hal/types.hpp"
+
+namespace att::sim {
+
+struct Ray {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();
+};
+
+enum class PrimitiveKind : std::uint8_t { kNone, kFloor, kBox, kCylinder, kEllipsoid };
+
+/// Box faces (part of a Hit on a box).
+enum BoxFace : int { kFacePosX = 0, kFaceNegX = 1, kFacePosY = 2, kFaceNegY = 3, kFacePosZ = 4, kFaceNegZ = 5 };
+/// Cylinder parts: side, cap (or capsule sphere) at a, at b.
+enum CylinderPart : int { kCylSide = 0, kCylEndA = 1, kCylEndB = 2 };
+
+struct Hit {
+  double t = std::numeric_limits<double>::infinity();  ///< ray parameter of the hit
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();    ///< world frame
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< world frame, unit, outward
+  double u = 0, v = 0;                                ///< texture coordinates in [0, 1]
+  PrimitiveKind kind = PrimitiveKind::kNone;
+  int index = -1;  ///< into scene.boxes / cylinders / ellipsoids (-1 for the floor)
+  int part = 0;    ///< BoxFace or CylinderPart; 0 otherwise
+  const Material* material = nullptr;
+  const Ellipsoid* ellipsoid = nullptr;            ///< set for ellipsoid hits (face mapping)
+  Eigen::Vector3d local = Eigen::Vector3d::Zero();  ///< ellipsoid hits: point in the ellipsoid frame
+};
+
+/// Nearest intersection with t in [t_min, t_max]. On a hit fills `hit` (t, point, normal,
+/// u, v, kind, part, material; index is left at -1 for the single-primitive calls) and
+/// returns true. A ray starting inside a primitive hits its inside surface (normal still
+/// outward).
+bool intersect(const Box& box, const Ray& ray, double t_min, double t_max, Hit& hit);
+bool intersect(const Cylinder& cyl, const Ray& ray, double t_min, double t_max, Hit& hit);
+bool intersect(const Ellipsoid& ell, const Ray& ray, double t_min, double t_max, Hit& hit);
+/// The infinite floor plane z = 0 (seen from above only). u, v = world x, y in metres.
+bool intersect_floor(const Material& floor, const Ray& ray, double t_min, double t_max, Hit& hit);
+/// Nearest hit over the whole scene, brute force (reference for tests and tools).
+bool intersect(const Scene& scene, const Ray& ray, double t_min, double t_max, Hit& hit);
+
+/// Appearance of a surface point.
+struct SurfaceSample {
+  float b = 0, g = 0, r = 0;  ///< unshaded colour, 0..255
+  /// Multiplier of the material's near-infrared reflectivity from the texture brightness
+  /// (ToF amplitude): 1 where the surface has no texture; 0.15 + 0.85 * luma/255 on a
+  /// texture, the face photo, skin and hair.
+  float nir = 1.f;
+};
+
+/// Bilinear texture lookup (u, v in [0, 1], clamped). Returns false if tex is empty.
+bool sample_texture(const Texture& tex, double u, double v, float& b, float& g, float& r);
+
+/// Colour and NIR factor at a hit. Ellipsoids with a face_texture: the photo is projected
+/// orthographically along the ellipsoid's +x axis over face_width_m (ellipsoid y, u grows
+/// towards +y, which is the viewer's right when facing the head) x face_height_m
+/// (ellipsoid z, v = 0 at the top), centred on the x axis, on the front half (x > 0);
+/// the rest of the front below the face's top edge is `skin`, the back half and the top
+/// above the face are hair (material.colour).
+SurfaceSample sample_surface(const Hit& hit);
+
+/// The renderers' accelerated caster for one camera and one scene (see file comment).
+/// prepare() once per frame, then query. Keeps its buffers between frames (reuse one
+/// ImageCaster per thread to avoid allocations).
+class ImageCaster {
+ public:
+  static constexpr int kTile = 16;  ///< tile edge, pixels
+  static constexpr std::uint32_t kNoHit = 0xFFFFFFFFu;
+  static constexpr std::uint32_t kFloorSlot = 0xFFFFFFFEu;
+  static constexpr float kNearM = 0.02f;  ///< nearest depth seen (optical z, metres)
+
+  /// world_T_optical: optical frame -> world. K: pinhole model of the image (pixel
+  /// centres at integer coordinates; distortion ignored).
+  void prepare(const Scene& scene, const Eigen::Isometry3d& world_T_optical, const hal::Intrinsics& K);
+
+  /// Nearest hit through every pixel centre: depth (optical z, metres, +inf = none) and
+  /// slot (primitive slot, kFloorSlot or kNoHit), row-major width x height. Resizes the
+  /// vectors if needed.
+  void cast_image(std::vector<float>& depth, std::vector<std::uint32_t>& slot) const;
+
+  /// Nearest hit through image point (x, y) in pixels (must lie within half a pixel of
+  /// the image). Returns the slot (kNoHit if none) and sets depth.
+  std::uint32_t cast(float x, float y, float& depth) const;
+  /// Hit of the ray through (x, y) with the primitive of `slot` only (kNoHit if none).
+  std::uint32_t cast_slot(std::uint32_t slot, float x, float y, float& depth) const;
+
+  /// Full hit (world point, normal, u, v, material) of slot at image point (x, y) and depth.
+  Hit hit(std::uint32_t slot, float x, float y, float depth) const;
+
+  /// World-frame direction of the ray through (x, y), scaled so that its optical z is 1.
+  Eigen::Vector3f direction_world(float x, float y) const;
+  /// Unit world normal of slot at (x, y, depth) (cheaper than hit()).
+  Eigen::Vector3f normal_world(std::uint32_t slot, float x, float y, float depth) const;
+  /// True if slot's surface has a texture or a face texture (needs sample_surface).
+  bool textured(std::uint32_t slot) const;
+  /// Kind of a slot's primitive (kFloor, kNone for kNoHit).
+  PrimitiveKind kind_of(std::uint32_t slot) const {
+    if (slot == kNoHit) return PrimitiveKind::kNone;
+    if (slot == kFloorSlot) return PrimitiveKind::kFloor;
+    return prims_[slot >> 3].kind;
+  }
+  /// Material of a slot (floor included); nullptr for kNoHit.
+  const Material* material(std::uint32_t slot) const;
+  /// Primitive (without part) of a slot, for "same primitive" tests. kNoHit -> kNoHit.
+  static std::uint32_t primitive_of(std::uint32_t slot) {
+    return slot >= kFloorSlot ? slot : slot >> 3;
+  }
+
+  int width() const { return K_.width; }
+  int height() const { return K_.height; }
+  std::size_t primitive_count() const { return prims_.size(); }
+  /// Mean number of candidate primitives per tile (diagnostics, benchmark).
+  double mean_candidates_per_tile() const;
+
+  /// Prepared primitive (float, canonical local frame). Public for the implementation's
+  /// helpers only.
+  struct Prim {
+    PrimitiveKind kind = PrimitiveKind::kNone;
+    bool capsule = false;
+    int index = -1;
+    Eigen::Vector3f half = Eigen::Vector3f::Zero();  ///< box: half extents; cylinder: (r, r, half length)
+    float radius = 0;
+    Eigen::Vector3f o = Eigen::Vector3f::Zero();      ///< camera centre, local frame
+    Eigen::Vector3f base, ex, ey;                     ///< local direction = base + x * ex + y * ey
+    Eigen::Matrix3d local_to_world = Eigen::Matrix3d::Identity();  ///< linear part (incl. ellipsoid radii)
+    Eigen::Vector3d centre_world = Eigen::Vector3d::Zero();        ///< local origin in the world
+    Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();        ///< local axes -> world (pure rotation)
+    Eigen::Matrix3f rotation_f = Eigen::Matrix3f::Identity();
+    Eigen::Vector3f inv_radii = Eigen::Vector3f::Ones();           ///< ellipsoid: 1 / radii
+    int x0 = 0, y0 = 0, x1 = -1, y1 = -1;  ///< projected bounding rect (inclusive pixels)
+    const Material* material = nullptr;
+    const Ellipsoid* ellipsoid = nullptr;
+  };
+
+ private:
+  float floor_depth(float x, float y) const;
+  std::uint32_t cast_prim(const Prim& p, std::uint32_t idx, float x, float y, float t_max, float& t) const;
+
+  hal::Intrinsics K_;
+  const Scene* scene_ = nullptr;
+  Eigen::Isometry3d world_T_optical_ = Eigen::Isometry3d::Identity();
+  Eigen::Matrix3f R_wo_ = Eigen::Matrix3f::Identity();  ///< optical -> world rotation
+  Eigen::Vector3f cam_w_ = Eigen::Vector3f::Zero();
+  float floor_base_ = 0, floor_ex_ = 0, floor_ey_ = 0;  ///< world dz = base + x ex + y ey
+  bool floor_ = false;
+  int tiles_x_ = 0, tiles_y_ = 0;
+  std::vector<Prim> prims_;
+  std::vector<std::uint32_t> tile_start_;   ///< CSR offsets, tiles_x * tiles_y + 1
+  std::vector<std::uint32_t> tile_prims_;   ///< candidate primitive indices
+  std::vector<std::uint32_t> fill_;         ///< scratch for building tile_prims_
+};
+
+}  // namespace att::sim

@@ -1,0 +1,223 @@
+// ToF renderer (MESA SR4000-like and modern profiles). Model, per pixel:
+//   r          radial distance of the surface point (metres)
+//   amplitude  kAmplitudeAt1m * reflectivity * nir(texture) * cos(incidence) / r^2
+//              (1.0 = a white Lambertian surface at 1 m, normal incidence; may exceed
+//              amplitude_max = 1 closer than 1 m, saturation is not modelled)
+//   depth      optical z; Gaussian noise along the ray with radial sd
+//              noise_sd_at_1m * r^2 * sqrt(A_ref(r) / A), A_ref(r) = 0.5 / r^2, i.e.
+//              growing with r^2 for a reference surface (reflectivity 0.5, normal
+//              incidence) and with 1/sqrt(amplitude) for darker or slanted ones.
+//   invalid    depth 0 if the (noisy) amplitude < amplitude_min or r > unambiguous
+//              range (no phase wrap-around: the SR4000 would fold those points back,
+//              we drop them; the amplitude is still reported).
+//   mixed      at depth discontinuities (a 4-neighbour hits another primitive more
+//              than kJumpM away in depth, or nothing), the pixel footprint is
+//              supersampled with 4 x 4 sub-rays; depth = amplitude-weighted mean of the
+//              sub-ray depths, amplitude = mean sub-ray amplitude. All primitives are
+//              convex, so jumps only happen between different primitives: a flat wall
+//              never gets mixed pixels.
+//   textures   on face- or object-textured primitives the amplitude is integrated over
+//              the pixel footprint (3 x 3 sub-rays on the same primitive), like the
+//              real sensor's pixel area, so face photos are not aliased.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "drivers/sim/raycast.hpp"
+#include "drivers/sim/render.hpp"
+
+namespace att::sim {
+namespace {
+
+constexpr float kAmplitudeAt1m = 1.0f;       // reflectivity 1, 1 m, normal incidence
+constexpr float kReferenceReflectivity = 0.5f;
+constexpr float kJumpM = 0.03f;              // depth step that marks a jump edge
+constexpr float kMaxNoiseFactor = 10.f;      // cap of sqrt(A_ref / A)
+constexpr float kAmplitudeNoiseRel = 0.02f;  // amplitude noise sd, relative
+constexpr float kAmplitudeNoiseAbs = 0.001f; // amplitude noise sd, absolute
+constexpr int kEdgeSub = 4;                  // edge supersampling: kEdgeSub^2 sub-rays
+constexpr int kTexSub = 3;                   // texture footprint: kTexSub^2 sub-rays
+
+constexpr std::uint64_t mix(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+// Immutable table of standard normal samples, built once from a fixed seed (not RNG
+// state: a frame's noise is selected from it by noise_seed and the row only).
+constexpr std::size_t kTableSize = 1u << 16;
+const std::array<float, kTableSize>& normal_table() {
+  static const std::array<float, kTableSize> table = [] {
+    std::array<float, kTableSize> t{};
+    std::uint64_t s = 0x5EEDu;
+    for (std::size_t i = 0; i < kTableSize; i += 2) {
+      s = mix(s);
+      const double u1 = (static_cast<double>(s >> 11) + 1.0) * 0x1.0p-53;
+      s = mix(s);
+      const double u2 = static_cast<double>(s >> 11) * 0x1.0p-53;
+      const double r = std::sqrt(-2.0 * std::log(u1));
+      t[i] = static_cast<float>(r * std::cos(6.283185307179586 * u2));
+      t[i + 1] = static_cast<float>(r * std::sin(6.283185307179586 * u2));
+    }
+    return t;
+  }();
+  return table;
+}
+
+struct TofScratch {
+  ImageCaster caster;
+  std::vector<float> t;           // centre-ray depth (optical z), +inf = none
+  std::vector<std::uint32_t> slot;
+  std::vector<float> inv_norm;    // 1 / |(x', y', 1)| per pixel
+  hal::Intrinsics K;
+};
+
+TofScratch& scratch() {
+  thread_local TofScratch s;
+  return s;
+}
+
+}  // namespace
+
+void render_tof(const Scene& scene, const Eigen::Isometry3d& world_T_optical, const TofProfile& p,
+                std::uint64_t noise_seed, hal::TofFrame& out) {
+  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+  const int W = std::max(1, p.width), H = std::max(1, p.height);
+  hal::Intrinsics K;
+  K.width = W;
+  K.height = H;
+  K.fx = 0.5 * W / std::tan(0.5 * p.hfov_deg * kDegToRad);
+  K.fy = 0.5 * H / std::tan(0.5 * p.vfov_deg * kDegToRad);
+  K.cx = 0.5 * (W - 1);
+  K.cy = 0.5 * (H - 1);
+  out.intrinsics = K;
+  out.amplitude_max = kAmplitudeAt1m;
+  const std::size_t n = static_cast<std::size_t>(W) * H;
+  out.depth_m.resize(n);
+  out.amplitude.resize(n);
+
+  TofScratch& s = scratch();
+  if (s.inv_norm.size() != n || s.K.fx != K.fx || s.K.fy != K.fy || s.K.width != W || s.K.height != H) {
+    s.inv_norm.resize(n);
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const double xp = (x - K.cx) / K.fx, yp = (y - K.cy) / K.fy;
+        s.inv_norm[static_cast<std::size_t>(y) * W + x] = static_cast<float>(1.0 / std::sqrt(xp * xp + yp * yp + 1.0));
+      }
+    s.K = K;
+  }
+  ImageCaster& caster = s.caster;
+  caster.prepare(scene, world_T_optical, K);
+  caster.cast_image(s.t, s.slot);
+
+  const float inf = std::numeric_limits<float>::infinity();
+
+  // Amplitude of one ray (sub-pixel point x, y) that hit `slot` at depth t.
+  auto amplitude_of = [&](std::uint32_t slot, float x, float y, float t, bool integrate_texture) -> float {
+    const Material* m = caster.material(slot);
+    if (m == nullptr) return 0.f;
+    const Eigen::Vector3f d = caster.direction_world(x, y);
+    const float dn = d.norm();
+    const float r = t * dn;
+    const Eigen::Vector3f nrm = caster.normal_world(slot, x, y, t);
+    const float cosi = std::max(0.f, -nrm.dot(d) / dn);
+    float nir = 1.f;
+    if (caster.textured(slot)) {
+      if (integrate_texture) {
+        float sum = 0.f;
+        int cnt = 0;
+        for (int j = 0; j < kTexSub; ++j)
+          for (int i = 0; i < kTexSub; ++i) {
+            const float sx = x + (static_cast<float>(i) + 0.5f) / kTexSub - 0.5f;
+            const float sy = y + (static_cast<float>(j) + 0.5f) / kTexSub - 0.5f;
+            float ts;
+            const std::uint32_t ss = caster.cast_slot(slot, sx, sy, ts);
+            if (ss == ImageCaster::kNoHit) continue;
+            sum += sample_surface(caster.hit(ss, sx, sy, ts)).nir;
+            ++cnt;
+          }
+        nir = cnt ? sum / static_cast<float>(cnt) : sample_surface(caster.hit(slot, x, y, t)).nir;
+      } else {
+        nir = sample_surface(caster.hit(slot, x, y, t)).nir;
+      }
+    }
+    return kAmplitudeAt1m * m->reflectivity * nir * cosi / (r * r);
+  };
+
+  const auto& table = normal_table();
+  const float range_max = static_cast<float>(p.unambiguous_range_m);
+  const float amp_min = static_cast<float>(p.amplitude_min);
+  const float sd1 = static_cast<float>(p.noise_sd_at_1m_m);
+  const std::uint64_t seed = mix(noise_seed ^ 0x70F0F0F0ull);
+
+  for (int y = 0; y < H; ++y) {
+    const std::size_t row_off = static_cast<std::size_t>(mix(seed + static_cast<std::uint64_t>(y)));
+    for (int x = 0; x < W; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * W + x;
+      const std::uint32_t sl = s.slot[i];
+      const float t = s.t[i];
+      const float fx = static_cast<float>(x), fy = static_cast<float>(y);
+
+      // Jump edge? (compare with the 4-neighbours' centre rays)
+      bool edge = false;
+      const std::uint32_t prim = ImageCaster::primitive_of(sl);
+      auto check = [&](std::size_t j) {
+        const std::uint32_t sj = s.slot[j];
+        if (ImageCaster::primitive_of(sj) == prim) return;
+        const float tj = s.t[j];
+        if (sj == ImageCaster::kNoHit || sl == ImageCaster::kNoHit || std::abs(tj - t) > kJumpM) edge = true;
+      };
+      if (x > 0) check(i - 1);
+      if (x + 1 < W) check(i + 1);
+      if (y > 0) check(i - static_cast<std::size_t>(W));
+      if (y + 1 < H) check(i + static_cast<std::size_t>(W));
+
+      float depth = 0.f, amp = 0.f;
+      if (edge) {
+        float wsum = 0.f, dsum = 0.f;
+        for (int jy = 0; jy < kEdgeSub; ++jy)
+          for (int jx = 0; jx < kEdgeSub; ++jx) {
+            const float sx = fx + (static_cast<float>(jx) + 0.5f) / kEdgeSub - 0.5f;
+            const float sy = fy + (static_cast<float>(jy) + 0.5f) / kEdgeSub - 0.5f;
+            float ts;
+            const std::uint32_t ss = caster.cast(sx, sy, ts);
+            if (ss == ImageCaster::kNoHit) continue;
+            const float a = amplitude_of(ss, sx, sy, ts, false);
+            wsum += a;
+            dsum += a * ts;
+          }
+        amp = wsum / static_cast<float>(kEdgeSub * kEdgeSub);
+        depth = wsum > 0.f ? dsum / wsum : 0.f;
+      } else if (sl != ImageCaster::kNoHit && t < inf) {
+        amp = amplitude_of(sl, fx, fy, t, true);
+        depth = t;
+      }
+
+      // Noise (table lookups selected by seed and row).
+      const float n1 = table[(row_off + 2 * static_cast<std::size_t>(x)) & (kTableSize - 1)];
+      const float n2 = table[(row_off + 2 * static_cast<std::size_t>(x) + 1) & (kTableSize - 1)];
+      float a_noisy = amp > 0.f ? std::max(0.f, amp + n2 * (kAmplitudeNoiseRel * amp + kAmplitudeNoiseAbs)) : 0.f;
+      out.amplitude[i] = a_noisy;
+      if (depth <= 0.f || a_noisy < amp_min) {
+        out.depth_m[i] = 0.f;
+        continue;
+      }
+      const float inv_norm = s.inv_norm[i];
+      const float r = depth / inv_norm;
+      if (r > range_max) {
+        out.depth_m[i] = 0.f;
+        continue;
+      }
+      const float a_ref = kAmplitudeAt1m * kReferenceReflectivity / (r * r);
+      const float factor = std::min(kMaxNoiseFactor, std::sqrt(a_ref / std::max(amp, 1e-9f)));
+      const float sd_r = sd1 * r * r * factor;
+      const float z = depth + n1 * sd_r * inv_norm;
+      out.depth_m[i] = z > 0.f ? z : 0.f;
+    }
+  }
+}
+
+}  // namespace att::sim
