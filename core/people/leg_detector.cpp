@@ -1,0 +1,144 @@
+#include "core/people/leg_detector.hpp"
+
+#include <opencv2/core.hpp>
+#include <opencv2/ml.hpp>
+#include <stdexcept>
+
+namespace att::core::people {
+
+class LegClassifier {
+ public:
+  explicit LegClassifier(cv::Ptr<cv::ml::RTrees> m) : model(std::move(m)) {}
+  cv::Ptr<cv::ml::RTrees> model;
+};
+
+void extract_leg_candidates(const LegDetectorParams& p, const hal::LaserScan& scan, std::vector<LegCandidate>& out) {
+  out.clear();
+  thread_local ScanPoints pts;
+  thread_local std::vector<Segment> segs;
+  scan_to_points(scan, pts, p.max_range_m);
+  segment_points(pts, p.segment_jump_m, segs);
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const Segment s = segs[i];
+    if (static_cast<int>(s.size()) < p.min_points) continue;
+    if ((pts.xy[s.end - 1] - pts.xy[s.begin]).norm() > p.max_width_m) continue;
+    const SegmentDescription d = describe_segment(pts, segs, i);
+    out.push_back({d.centroid_m, d.width_m, d.features});
+  }
+}
+
+LegDetector::LegDetector(LegDetectorParams p, const std::string& model_path)
+    : params_(p), model_(load_leg_model(model_path)) {}
+
+LegDetector::LegDetector(LegDetectorParams p, std::shared_ptr<const LegClassifier> model)
+    : params_(p), model_(std::move(model)) {
+  if (!model_) throw std::invalid_argument("LegDetector: null model");
+}
+
+LegDetector::~LegDetector() = default;
+
+void LegDetector::score(const std::vector<LegCandidate>& c, std::vector<double>& out) const {
+  out.assign(c.size(), 0.0);
+  if (c.empty()) return;
+  cv::Mat samples(static_cast<int>(c.size()), kLegFeatureCount, CV_32F);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    float* row = samples.ptr<float>(static_cast<int>(i));
+    for (int k = 0; k < kLegFeatureCount; ++k) row[k] = c[i].features[static_cast<std::size_t>(k)];
+  }
+  cv::Mat votes;
+  model_->model->getVotes(samples, votes, 0);
+  // votes: row 0 = class labels, then one row per sample with the vote count per class.
+  int leg_col = -1;
+  for (int k = 0; k < votes.cols; ++k)
+    if (votes.at<int>(0, k) == 1) leg_col = k;
+  if (leg_col < 0) return;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    int total = 0;
+    for (int k = 0; k < votes.cols; ++k) total += votes.at<int>(static_cast<int>(i) + 1, k);
+    out[i] = total > 0 ? static_cast<double>(votes.at<int>(static_cast<int>(i) + 1, leg_col)) / total : 0.0;
+  }
+}
+
+Detections LegDetector::detect(const hal::LaserScan& scan) const {
+  thread_local std::vector<LegCandidate> cands;
+  thread_local std::vector<double> scores;
+  extract_leg_candidates(params_, scan, cands);
+  score(cands, scores);
+  Detections out;
+  const Eigen::Matrix2d cov = Eigen::Matrix2d::Identity() * (params_.position_sigma_m * params_.position_sigma_m);
+  for (std::size_t i = 0; i < cands.size(); ++i) {
+    if (scores[i] < params_.confidence_threshold) continue;
+    Detection d;
+    d.kind = Detection::Kind::kLeg;
+    d.position_m = cands[i].centroid_m;
+    d.covariance_m2 = cov;
+    d.confidence = scores[i];
+    d.width_m = cands[i].width_m;
+    out.push_back(d);
+  }
+  return out;
+}
+
+std::shared_ptr<const LegClassifier> train_leg_model(const std::vector<LegFeatures>& features,
+                                                     const std::vector<int>& labels, const LegTrainParams& tp) {
+  if (features.size() != labels.size() || features.empty())
+    throw std::invalid_argument("train_leg_model: need equally many (non-zero) feature rows and labels");
+  std::size_t pos = 0;
+  for (int l : labels) pos += l == 1 ? 1 : 0;
+  if (pos == 0 || pos == labels.size()) throw std::invalid_argument("train_leg_model: both classes are needed");
+
+  cv::Mat x(static_cast<int>(features.size()), kLegFeatureCount, CV_32F);
+  cv::Mat y(static_cast<int>(labels.size()), 1, CV_32S);
+  for (std::size_t i = 0; i < features.size(); ++i) {
+    for (int k = 0; k < kLegFeatureCount; ++k)
+      x.at<float>(static_cast<int>(i), k) = features[i][static_cast<std::size_t>(k)];
+    y.at<int>(static_cast<int>(i)) = labels[i] == 1 ? 1 : 0;
+  }
+  cv::theRNG().state = tp.seed;  // RTrees draws bootstrap samples and split variables from it
+  cv::setRNGSeed(static_cast<int>(tp.seed));
+  auto rt = cv::ml::RTrees::create();
+  rt->setMaxDepth(tp.max_depth);
+  rt->setMinSampleCount(tp.min_sample_count);
+  rt->setRegressionAccuracy(0.f);
+  rt->setUseSurrogates(false);
+  rt->setMaxCategories(2);
+  rt->setCVFolds(0);
+  rt->setCalculateVarImportance(false);
+  rt->setActiveVarCount(tp.active_vars);
+  rt->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER, tp.trees, 0.0));
+  cv::Mat priors(1, 2, CV_32F);
+  priors.at<float>(0) = 1.f;
+  priors.at<float>(1) = static_cast<float>(tp.positive_weight);
+  rt->setPriors(priors);
+  cv::Mat var_type(kLegFeatureCount + 1, 1, CV_8U, cv::Scalar(cv::ml::VAR_ORDERED));
+  var_type.at<unsigned char>(kLegFeatureCount) = cv::ml::VAR_CATEGORICAL;
+  auto data = cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, y, cv::noArray(), cv::noArray(), cv::noArray(), var_type);
+  if (!rt->train(data)) throw std::runtime_error("train_leg_model: OpenCV RTrees training failed");
+  return std::make_shared<const LegClassifier>(rt);
+}
+
+void save_leg_model(const LegClassifier& model, const std::string& path) {
+  try {
+    model.model->save(path);
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error("cannot write leg model '" + path + "': " + e.what());
+  }
+}
+
+std::shared_ptr<const LegClassifier> load_leg_model(const std::string& path) {
+  cv::Ptr<cv::ml::RTrees> m;
+  try {
+    m = cv::Algorithm::load<cv::ml::RTrees>(path);
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error("cannot read leg model '" + path + "': " + e.err);
+  }
+  if (!m || m->empty() || !m->isTrained())
+    throw std::runtime_error("cannot read leg model '" + path + "': missing, empty or not an OpenCV RTrees model");
+  if (m->getVarCount() != kLegFeatureCount)
+    throw std::runtime_error("leg model '" + path + "' expects " + std::to_string(m->getVarCount()) +
+                             " features, this build computes " + std::to_string(kLegFeatureCount) +
+                             " (retrain with `attention-train legs`)");
+  return std::make_shared<const LegClassifier>(m);
+}
+
+}  // namespace att::core::people

@@ -1,0 +1,99 @@
+#pragma once
+// Leg detection in the low (24 cm) laser scan (paper Sec. III-A; method of Arras et al.,
+// ICRA 2007, as used by Leigh et al., ICRA 2015): segment the scan at range jumps,
+// describe each segment with geometric features (scan_segments.hpp), classify it with a
+// random forest (OpenCV ml::RTrees) trained on hand-annotated real scans
+// (`attention-train legs`, model shipped as config/models/legs.yaml).
+//
+// Output positions are segment centroids in the scan's frame (the annotations of the
+// training data mark the same point). confidence = fraction of trees voting "leg".
+//
+// Thread-safety: detect() is const and may be called from several threads at once.
+// It allocates a few small scratch vectors per call; no I/O after construction.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/people/detection.hpp"
+#include "core/people/scan_segments.hpp"
+#include "hal/types.hpp"
+
+namespace att::core::people {
+
+struct LegDetectorParams {
+  /// Split segments where consecutive points are farther apart than this (m).
+  /// The paper gives no value; 0.13 m is leg_tracker's (Leigh et al.) cluster distance.
+  double segment_jump_m = 0.13;
+  /// Segments with fewer points are never legs (leg_tracker: 3).
+  int min_points = 3;
+  /// Segments wider than this are never legs; two legs together are ~0.5 m (m).
+  double max_width_m = 0.8;
+  /// Beams farther than this are ignored (m); leg_tracker: 10 m.
+  double max_range_m = 10.0;
+  /// A segment is reported as a leg if the vote fraction is at least this.
+  double confidence_threshold = 0.5;
+  /// Position standard deviation reported in Detection::covariance_m2 (m).
+  double position_sigma_m = 0.05;
+};
+
+/// A segment that passed the size pre-filter, with its features (what the classifier sees).
+struct LegCandidate {
+  Eigen::Vector2d centroid_m = Eigen::Vector2d::Zero();
+  double width_m = 0.0;
+  LegFeatures features{};
+};
+
+/// Segmentation + pre-filter + features; no model needed (used by training and eval).
+void extract_leg_candidates(const LegDetectorParams& p, const hal::LaserScan& scan, std::vector<LegCandidate>& out);
+
+/// Random forest settings for train_leg_model (deterministic for a given seed).
+struct LegTrainParams {
+  int trees = 60;
+  int max_depth = 12;
+  int min_sample_count = 4;
+  int active_vars = 0;  ///< features tried per split; 0 = sqrt(feature count)
+  /// Weight of the positive class relative to the negative one (class imbalance).
+  double positive_weight = 1.0;
+  std::uint64_t seed = 42;
+};
+
+class LegClassifier;  // opaque OpenCV model
+
+class LegDetector {
+ public:
+  /// Loads the model (OpenCV FileStorage: .yaml/.xml, optionally .gz).
+  /// Throws std::runtime_error naming the file if it cannot be read or has the wrong
+  /// number of features.
+  explicit LegDetector(LegDetectorParams p, const std::string& model_path);
+  /// Uses an already trained model (see train_leg_model).
+  LegDetector(LegDetectorParams p, std::shared_ptr<const LegClassifier> model);
+  ~LegDetector();
+  LegDetector(const LegDetector&) = default;
+  LegDetector& operator=(const LegDetector&) = default;
+  LegDetector(LegDetector&&) noexcept = default;
+  LegDetector& operator=(LegDetector&&) noexcept = default;
+
+  /// Legs in `scan`, positions in the scan frame, Kind::kLeg, confidence in [0, 1].
+  Detections detect(const hal::LaserScan& scan) const;
+  /// Vote fraction "leg" for each candidate (for evaluation sweeps over the threshold).
+  void score(const std::vector<LegCandidate>& candidates, std::vector<double>& out) const;
+
+  const LegDetectorParams& params() const { return params_; }
+  const std::shared_ptr<const LegClassifier>& model() const { return model_; }
+
+ private:
+  LegDetectorParams params_;
+  std::shared_ptr<const LegClassifier> model_;
+};
+
+/// Trains a random forest on feature rows with labels (1 = leg, 0 = not). Throws
+/// std::invalid_argument if either class is missing.
+std::shared_ptr<const LegClassifier> train_leg_model(const std::vector<LegFeatures>& features,
+                                                     const std::vector<int>& labels, const LegTrainParams& tp);
+/// Saves a model (format chosen by extension, as OpenCV FileStorage). Throws on failure.
+void save_leg_model(const LegClassifier& model, const std::string& path);
+/// Loads a model; throws std::runtime_error naming the file on failure.
+std::shared_ptr<const LegClassifier> load_leg_model(const std::string& path);
+
+}  // namespace att::core::people

@@ -1,0 +1,131 @@
+#include "core/people/leg_detector.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/people/synthetic_scan.hpp"
+
+namespace att::core::people {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Random rooms: walls and boxes (negatives) plus leg-sized circles (positives).
+synth::World random_world(std::mt19937& rng, std::vector<Eigen::Vector2d>& legs) {
+  std::uniform_real_distribution<double> u(0, 1);
+  synth::World w;
+  const double wall = 3 + 4 * u(rng);
+  w.lines.push_back({{wall, -8}, {wall, 8}});
+  w.lines.push_back({{-8, wall * 0.8}, {8, wall * 0.8}});
+  for (int k = 0; k < 2; ++k) {  // boxes, 0.2-1 m
+    const Eigen::Vector2d c(1 + 2 * u(rng), -2 + 4 * u(rng));
+    const double h = 0.1 + 0.4 * u(rng);
+    w.lines.push_back({c + Eigen::Vector2d(-h, -h), c + Eigen::Vector2d(-h, h)});
+    w.lines.push_back({c + Eigen::Vector2d(-h, h), c + Eigen::Vector2d(h, h)});
+  }
+  for (int k = 0; k < 3; ++k) {
+    const double r = 0.5 + 3.5 * u(rng), a = -2 + 4 * u(rng);
+    const Eigen::Vector2d c(r * std::cos(a), r * std::sin(a));
+    w.circles.push_back({c, 0.05 + 0.04 * u(rng)});
+    legs.push_back(c);
+  }
+  return w;
+}
+
+void collect(const LegDetectorParams& p, int scans, unsigned seed, std::vector<LegFeatures>& x, std::vector<int>& y) {
+  std::mt19937 rng(seed);
+  std::vector<LegCandidate> c;
+  for (int i = 0; i < scans; ++i) {
+    std::vector<Eigen::Vector2d> legs;
+    const auto w = random_world(rng, legs);
+    extract_leg_candidates(p, synth::render_utm30(w, 0.01, seed * 1000 + static_cast<unsigned>(i)), c);
+    for (const auto& cand : c) {
+      bool pos = false;
+      for (const auto& l : legs) pos = pos || (cand.centroid_m - l).norm() < 0.15;
+      x.push_back(cand.features);
+      y.push_back(pos ? 1 : 0);
+    }
+  }
+}
+
+TEST(LegDetector, ModelTrainedAtTestTimeSeparatesLegsFromWalls) {
+  LegDetectorParams p;
+  std::vector<LegFeatures> x;
+  std::vector<int> y;
+  collect(p, 60, 7, x, y);
+  LegTrainParams tp;
+  tp.trees = 20;
+  const auto model = train_leg_model(x, y, tp);
+  const LegDetector det(p, model);
+
+  // A scene not seen in training: one wall and two legs.
+  synth::World w;
+  w.lines.push_back({{4, -6}, {4, 6}});
+  w.circles.push_back({{1.8, 0.15}, 0.06});
+  w.circles.push_back({{1.8, -0.15}, 0.06});
+  const auto d = det.detect(synth::render_utm30(w, 0.01, 99));
+  ASSERT_EQ(d.size(), 2u);
+  for (const auto& leg : d) {
+    EXPECT_EQ(leg.kind, Detection::Kind::kLeg);
+    EXPECT_NEAR(leg.position_m.x(), 1.78, 0.05);
+    EXPECT_NEAR(std::abs(leg.position_m.y()), 0.15, 0.05);
+    EXPECT_GE(leg.confidence, p.confidence_threshold);
+    EXPECT_LE(leg.confidence, 1.0);
+  }
+  // Walls only: nothing.
+  synth::World walls;
+  walls.lines.push_back({{4, -6}, {4, 6}});
+  walls.lines.push_back({{-6, 2.5}, {6, 2.5}});
+  EXPECT_TRUE(det.detect(synth::render_utm30(walls, 0.01, 5)).empty());
+}
+
+TEST(LegDetector, TrainingIsDeterministic) {
+  LegDetectorParams p;
+  std::vector<LegFeatures> x;
+  std::vector<int> y;
+  collect(p, 20, 3, x, y);
+  LegTrainParams tp;
+  tp.trees = 10;
+  const LegDetector a(p, train_leg_model(x, y, tp));
+  const LegDetector b(p, train_leg_model(x, y, tp));
+  std::vector<LegCandidate> c;
+  std::vector<double> sa, sb;
+  std::mt19937 rng(11);
+  std::vector<Eigen::Vector2d> legs;
+  extract_leg_candidates(p, synth::render_utm30(random_world(rng, legs), 0.01, 4), c);
+  a.score(c, sa);
+  b.score(c, sb);
+  ASSERT_FALSE(sa.empty());
+  EXPECT_EQ(sa, sb);
+}
+
+TEST(LegDetector, TrainingNeedsBothClasses) {
+  std::vector<LegFeatures> x(4);
+  std::vector<int> y(4, 0);
+  EXPECT_THROW(train_leg_model(x, y, {}), std::invalid_argument);
+}
+
+TEST(LegDetector, MissingModelFileIsAClearError) {
+  try {
+    LegDetector d({}, "/nonexistent/legs.yaml");
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/legs.yaml"), std::string::npos);
+  }
+}
+
+TEST(LegDetector, PrefilterDropsSmallAndWideSegments) {
+  LegDetectorParams p;
+  synth::World w;
+  w.lines.push_back({{2, -1}, {2, 1}});         // 2 m wide: dropped
+  w.circles.push_back({{1.5, 1.5}, 0.06});      // kept
+  std::vector<LegCandidate> c;
+  extract_leg_candidates(p, synth::render_utm30(w, 0.0), c);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_NEAR(c[0].centroid_m.norm(), std::sqrt(4.5) - 0.04, 0.03);
+  (void)kPi;
+}
+
+}  // namespace
+}  // namespace att::core::people

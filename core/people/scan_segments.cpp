@@ -1,0 +1,194 @@
+#include "core/people/scan_segments.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+namespace att::core::people {
+
+void scan_to_points(const hal::LaserScan& scan, ScanPoints& out, double max_range_m) {
+  out.clear();
+  const std::size_t n = scan.ranges_m.size();
+  out.xy.reserve(n);
+  out.range_m.reserve(n);
+  out.beam.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!scan.valid(i)) continue;
+    const float r = scan.ranges_m[i];
+    if (max_range_m > 0.0 && r > max_range_m) continue;
+    const double a = scan.angle(i);
+    out.xy.emplace_back(r * std::cos(a), r * std::sin(a));
+    out.range_m.push_back(r);
+    out.beam.push_back(static_cast<std::uint32_t>(i));
+  }
+}
+
+void segment_points(const ScanPoints& pts, double jump_m, std::vector<Segment>& out) {
+  out.clear();
+  const auto n = static_cast<std::uint32_t>(pts.size());
+  if (n == 0) return;
+  const double jump2 = jump_m * jump_m;
+  std::uint32_t begin = 0;
+  for (std::uint32_t i = 1; i < n; ++i) {
+    if ((pts.xy[i] - pts.xy[i - 1]).squaredNorm() > jump2) {
+      out.push_back({begin, i});
+      begin = i;
+    }
+  }
+  out.push_back({begin, n});
+}
+
+CircleFit fit_circle(const Eigen::Vector2d* p, std::size_t n) {
+  CircleFit f;
+  if (n < 3) return f;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < n; ++i) mean += p[i];
+  mean /= static_cast<double>(n);
+  // Kasa fit on centred coordinates: minimise sum (u^2+v^2 + D u + E v + F)^2.
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d q = p[i] - mean;
+    const Eigen::Vector3d row(q.x(), q.y(), 1.0);
+    const double z = -q.squaredNorm();
+    A.noalias() += row * row.transpose();
+    b.noalias() += row * z;
+  }
+  const double det = A.determinant();
+  if (!(std::abs(det) > 1e-18)) return f;
+  const Eigen::Vector3d s = A.ldlt().solve(b);
+  const Eigen::Vector2d c(-s(0) / 2.0, -s(1) / 2.0);
+  const double r2 = c.squaredNorm() - s(2);
+  if (!(r2 > 0.0) || !std::isfinite(r2)) return f;
+  f.centre_m = c + mean;
+  f.radius_m = std::sqrt(r2);
+  double ss = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = (p[i] - f.centre_m).norm() - f.radius_m;
+    ss += d * d;
+  }
+  f.rms_m = std::sqrt(ss / static_cast<double>(n));
+  f.ok = std::isfinite(f.radius_m) && std::isfinite(f.rms_m);
+  return f;
+}
+
+LineFit fit_line(const Eigen::Vector2d* p, std::size_t n) {
+  LineFit f;
+  if (n == 0) return f;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < n; ++i) mean += p[i];
+  mean /= static_cast<double>(n);
+  double sxx = 0, sxy = 0, syy = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d q = p[i] - mean;
+    sxx += q.x() * q.x();
+    sxy += q.x() * q.y();
+    syy += q.y() * q.y();
+  }
+  // Principal direction of the 2x2 scatter matrix (closed form).
+  const double theta = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+  f.point_m = mean;
+  f.direction = Eigen::Vector2d(std::cos(theta), std::sin(theta));
+  const Eigen::Vector2d normal(-f.direction.y(), f.direction.x());
+  double ss = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = normal.dot(p[i] - mean);
+    ss += d * d;
+  }
+  f.rms_m = std::sqrt(ss / static_cast<double>(n));
+  return f;
+}
+
+namespace {
+
+double median_of(std::vector<double>& v) {
+  const std::size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m), v.end());
+  double med = v[m];
+  if (v.size() % 2 == 0) {
+    const double lo = *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m));
+    med = 0.5 * (med + lo);
+  }
+  return med;
+}
+
+}  // namespace
+
+SegmentDescription describe_segment(const ScanPoints& pts, const std::vector<Segment>& segs, std::size_t idx) {
+  SegmentDescription d;
+  const Segment s = segs[idx];
+  d.segment = s;
+  const Eigen::Vector2d* p = pts.xy.data() + s.begin;
+  const std::size_t n = s.size();
+  LegFeatures& f = d.features;
+  f.fill(0.f);
+  f[kFeatPointCount] = static_cast<float>(n);
+  if (n == 0) return d;
+
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < n; ++i) c += p[i];
+  c /= static_cast<double>(n);
+  d.centroid_m = c;
+
+  double var = 0;
+  for (std::size_t i = 0; i < n; ++i) var += (p[i] - c).squaredNorm();
+  f[kFeatStdCentroid] = static_cast<float>(std::sqrt(var / static_cast<double>(n)));
+
+  thread_local std::vector<double> xs, ys;
+  xs.resize(n);
+  ys.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    xs[i] = p[i].x();
+    ys[i] = p[i].y();
+  }
+  const Eigen::Vector2d med(median_of(xs), median_of(ys));
+  double dev = 0;
+  for (std::size_t i = 0; i < n; ++i) dev += (p[i] - med).norm();
+  f[kFeatMeanDevMedian] = static_cast<float>(dev / static_cast<double>(n));
+
+  const double cap = kFeatureCap_m;
+  f[kFeatJumpPrev] = static_cast<float>(idx > 0 ? std::min(cap, (pts.xy[s.begin - 1] - p[0]).norm()) : cap);
+  f[kFeatJumpNext] =
+      static_cast<float>(idx + 1 < segs.size() ? std::min(cap, (pts.xy[s.end] - p[n - 1]).norm()) : cap);
+
+  d.width_m = (p[n - 1] - p[0]).norm();
+  f[kFeatWidth] = static_cast<float>(d.width_m);
+
+  f[kFeatLinearity] = static_cast<float>(fit_line(p, n).rms_m);
+  const CircleFit cf = fit_circle(p, n);
+  f[kFeatCircularity] = static_cast<float>(cf.ok ? std::min(cap, cf.rms_m) : 0.0);
+  f[kFeatRadius] = static_cast<float>(cf.ok ? std::min(cap, cf.radius_m) : cap);
+
+  double len = 0, len2 = 0;
+  for (std::size_t i = 1; i < n; ++i) {
+    const double l = (p[i] - p[i - 1]).norm();
+    len += l;
+    len2 += l * l;
+  }
+  f[kFeatBoundaryLength] = static_cast<float>(len);
+  if (n >= 2) {
+    const double m = len / static_cast<double>(n - 1);
+    f[kFeatBoundaryRegularity] = static_cast<float>(std::sqrt(std::max(0.0, len2 / static_cast<double>(n - 1) - m * m)));
+  }
+
+  if (n >= 3) {
+    double curv = 0, ang = 0;
+    for (std::size_t i = 1; i + 1 < n; ++i) {
+      const Eigen::Vector2d a = p[i] - p[i - 1];
+      const Eigen::Vector2d b = p[i + 1] - p[i];
+      const Eigen::Vector2d e = p[i + 1] - p[i - 1];
+      const double cross = a.x() * b.y() - a.y() * b.x();
+      const double denom = a.norm() * b.norm() * e.norm();
+      // Curvature of the circle through three points: 4 * area / (product of sides).
+      if (denom > 1e-12) curv += 2.0 * std::abs(cross) / denom;
+      ang += std::abs(std::atan2(cross, a.dot(b)));
+    }
+    const double m = static_cast<double>(n - 2);
+    f[kFeatMeanCurvature] = static_cast<float>(std::min(1000.0, curv / m));
+    f[kFeatMeanAngularDiff] = static_cast<float>(ang / m);
+  }
+  f[kFeatRange] = static_cast<float>(c.norm());
+  return d;
+}
+
+}  // namespace att::core::people

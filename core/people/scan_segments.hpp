@@ -1,0 +1,105 @@
+#pragma once
+// Scan segmentation and segment geometry shared by the leg and torso detectors.
+//
+// A scan is turned into Cartesian points (sensor frame, metres; invalid beams dropped),
+// then cut into segments wherever two consecutive valid points are farther apart than
+// a jump threshold (Euclidean distance, metres). Segments are index ranges into the
+// point buffer, so segmenting allocates nothing once the buffers have grown.
+//
+// Pure functions; no I/O; not thread-safe only in the sense that output buffers belong
+// to the caller.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "hal/types.hpp"
+
+namespace att::core::people {
+
+/// Valid beams of a scan as points in the scan frame.
+struct ScanPoints {
+  std::vector<Eigen::Vector2d> xy;  ///< metres, sensor frame (x forward, y left)
+  std::vector<float> range_m;       ///< range of each point
+  std::vector<std::uint32_t> beam;  ///< beam index of each point in the scan
+
+  void clear() {
+    xy.clear();
+    range_m.clear();
+    beam.clear();
+  }
+  std::size_t size() const { return xy.size(); }
+};
+
+/// Half-open range [begin, end) of consecutive points of one ScanPoints.
+struct Segment {
+  std::uint32_t begin = 0;
+  std::uint32_t end = 0;
+  std::uint32_t size() const { return end - begin; }
+};
+
+/// Fills `out` with the valid beams of `scan` (range within [range_min, range_max],
+/// finite) and, if max_range_m > 0, closer than max_range_m.
+void scan_to_points(const hal::LaserScan& scan, ScanPoints& out, double max_range_m = 0.0);
+
+/// Splits the points at Euclidean jumps > jump_m between consecutive points. Every point
+/// belongs to exactly one segment; segments keep scan order.
+void segment_points(const ScanPoints& pts, double jump_m, std::vector<Segment>& out);
+
+/// Least-squares circle fit (algebraic / Kasa, then the residual is geometric).
+struct CircleFit {
+  Eigen::Vector2d centre_m = Eigen::Vector2d::Zero();
+  double radius_m = 0.0;
+  double rms_m = 0.0;  ///< RMS of |p - centre| - radius
+  bool ok = false;     ///< false for < 3 points or collinear points
+};
+CircleFit fit_circle(const Eigen::Vector2d* p, std::size_t n);
+
+/// Total-least-squares line fit.
+struct LineFit {
+  Eigen::Vector2d point_m = Eigen::Vector2d::Zero();  ///< centroid
+  Eigen::Vector2d direction = Eigen::Vector2d::UnitX();
+  double rms_m = 0.0;  ///< RMS orthogonal distance to the line
+};
+LineFit fit_line(const Eigen::Vector2d* p, std::size_t n);
+
+// ---------------------------------------------------------------- leg features ----
+
+/// The Arras et al. (ICRA 2007) segment features, plus range (as in Leigh et al., ICRA
+/// 2015, where the point count depends on distance). Order is the model's input order:
+/// changing it invalidates shipped models (bump kLegFeatureVersion).
+enum LegFeature : int {
+  kFeatPointCount = 0,     ///< number of points
+  kFeatStdCentroid,        ///< std of point distances from the centroid (m)
+  kFeatMeanDevMedian,      ///< mean distance from the median point (m)
+  kFeatJumpPrev,           ///< distance to the last point of the previous segment (m; capped)
+  kFeatJumpNext,           ///< distance to the first point of the next segment (m; capped)
+  kFeatWidth,              ///< first-to-last point distance (m)
+  kFeatLinearity,          ///< RMS residual of the line fit (m)
+  kFeatCircularity,        ///< RMS residual of the circle fit (m)
+  kFeatRadius,             ///< fitted circle radius (m; capped)
+  kFeatBoundaryLength,     ///< sum of consecutive point distances (m)
+  kFeatBoundaryRegularity, ///< std of consecutive point distances (m)
+  kFeatMeanCurvature,      ///< mean discrete curvature over point triples (1/m)
+  kFeatMeanAngularDiff,    ///< mean |turn angle| between consecutive boundary vectors (rad)
+  kFeatRange,              ///< distance of the centroid from the sensor (m)
+  kLegFeatureCount
+};
+inline constexpr int kLegFeatureVersion = 1;
+using LegFeatures = std::array<float, kLegFeatureCount>;
+
+/// Cap for jump features when there is no neighbouring segment and for the radius of
+/// nearly straight segments (m).
+inline constexpr double kFeatureCap_m = 5.0;
+
+struct SegmentDescription {
+  Segment segment;
+  Eigen::Vector2d centroid_m = Eigen::Vector2d::Zero();
+  double width_m = 0.0;
+  LegFeatures features{};
+};
+
+/// Describes segment `idx` of `segs` (the neighbours give the jump features).
+SegmentDescription describe_segment(const ScanPoints& pts, const std::vector<Segment>& segs, std::size_t idx);
+
+}  // namespace att::core::people
