@@ -26,6 +26,11 @@ struct Track {
   double face_height_m = 0.0;    ///< 0 = unknown
   hal::Time first_seen{};
   hal::Time verified_at{};
+  // Additive extensions (tracking engineer):
+  Eigen::Matrix4d covariance_base = Eigen::Matrix4d::Identity();  ///< [x y vx vy] in base
+  hal::Time last_detected{};     ///< last scan with an associated leg or torso detection
+  int legs_associated = 0;       ///< leg detections associated in the latest scan (0..)
+  bool torso_associated = false; ///< a torso detection was associated in the latest scan
 };
 
 using Tracks = std::vector<Track>;

@@ -1,0 +1,154 @@
+#pragma once
+// Multi-hypothesis person tracker (paper Sec. III-A).
+//
+// One constant-velocity Kalman filter per hypothesis on [x y vx vy] in the ODOMETRY
+// frame. The robot's own motion is compensated by giving the tracker the base pose in
+// odom for every scan: detections (base frame) are transformed base->odom, so a
+// static person stays static in the filter while the robot drives or turns.
+//
+// Per scan (update()):
+//   1. predict every track to t (constant velocity, white-acceleration process noise);
+//   2. torso detections: Hungarian assignment (one torso per track), Mahalanobis gate;
+//   3. leg detections: several legs per track (both legs of a person), each leg goes to
+//      the gated track with the smallest Mahalanobis distance; the track is corrected
+//      with the mean of its legs (a leg is offset from the body centre: extra noise);
+//   4. new tracks: from unassociated torso detections (two-laser mode, the paper). In
+//      single-laser mode (no torso laser, as on most robots and in the real bags) new
+//      tracks start from unassociated legs through "seeds": a pair of legs close
+//      together, or one persistent leg, seen in N of the last M scans. Standing people
+//      keep producing leg detections, so they get and keep a track;
+//   5. spurious tracks (low detection rate, long coasting, exploded covariance) are
+//      removed; duplicates (two tracks on one person) are merged.
+// Tracks start as candidates and become verified through on_verified() (vision).
+//
+// Units: metres, seconds. Thread safety: none (one owner thread). Real-time: update()
+// does not allocate once its buffers have grown to the scene size (no I/O, no clocks).
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+#include "core/people/detection.hpp"
+#include "core/people/track.hpp"
+#include "core/tracking/hungarian.hpp"
+#include "hal/time.hpp"
+
+namespace att::core::tracking {
+
+struct TrackerParams {
+  // --- Kalman filter (paper III-A gives the model, not the numbers) ---
+  double accel_noise_m_s2 = 1.5;        ///< sd of white acceleration (process noise)
+  double init_velocity_sd_m_s = 1.0;    ///< initial velocity uncertainty of a new track
+  double max_speed_m_s = 2.5;           ///< velocity is clamped to this (walking people)
+  double leg_offset_sd_m = 0.12;        ///< one leg vs the body centre (added noise)
+  double leg_pair_offset_sd_m = 0.05;   ///< midpoint of two legs vs the body centre
+  double torso_noise_sd_m = 0.05;       ///< added to the torso detection covariance
+  // --- data association ---
+  double gate_chi2 = 9.21;              ///< Mahalanobis^2 gate (chi^2, 2 dof, 99 %)
+  double max_gate_m = 0.8;              ///< hard Euclidean cap on any association
+  double min_leg_confidence = 0.3;      ///< legs below are ignored entirely
+  // --- track creation ---
+  bool single_laser = false;            ///< legs-only mode: create tracks from legs
+  bool auto_single_laser = true;        ///< also use leg seeds while no torso was ever seen
+  double seed_pair_max_distance_m = 0.55;  ///< two legs closer than this form a pair seed
+  double seed_gate_m = 0.35;            ///< a seed re-finds its leg(s) within this radius
+  int seed_window_scans = 8;            ///< M of "N in M"
+  int seed_pair_hits = 3;               ///< N for pair seeds (two legs moving together)
+  int seed_single_hits = 6;             ///< N for a single persistent leg
+  double seed_min_confidence = 0.5;     ///< mean leg confidence a seed needs to be promoted
+  double new_track_clearance_m = 0.45;  ///< no new track this close to an existing one
+  // --- track removal ---
+  double detection_rate_alpha = 0.1;    ///< EMA weight of the newest scan in detection_rate
+  double min_detection_rate = 0.25;     ///< below this (after grace) a track is spurious
+  double removal_grace_s = 1.0;         ///< detection-rate test starts after this age
+  double max_coast_candidate_s = 1.0;   ///< candidates without detection die after this
+  double max_coast_verified_s = 3.0;    ///< verified persons are kept longer (occlusions)
+  double max_position_sd_m = 1.0;       ///< sqrt of the largest position eigenvalue
+  double merge_distance_m = 0.3;        ///< two tracks this close: the younger is dropped
+};
+
+/// Transforms detections from a scan frame into the base frame (2D: uses the mount's
+/// yaw and xy; roll/pitch of a laser are assumed 0). base_T_laser = RobotGeometry::
+/// laser_low.transform() (or laser_high).
+people::Detections to_base(const people::Detections& in_laser, const Eigen::Isometry3d& base_T_laser);
+void to_base(const people::Detections& in_laser, const Eigen::Isometry3d& base_T_laser,
+             people::Detections& out_base);
+
+class PersonTracker {
+ public:
+  explicit PersonTracker(TrackerParams params = {});
+
+  /// One scan (or one synchronised pair of scans). t must not decrease (older scans are
+  /// ignored and counted). odom_T_base: base pose in the odometry frame at t.
+  /// legs_base / torsos_base: detections in the BASE frame (see to_base()).
+  /// torsos_base empty = no torso laser / nothing seen.
+  void update(hal::Time t, const Eigen::Isometry3d& odom_T_base, const people::Detections& legs_base,
+              const people::Detections& torsos_base);
+
+  /// Current hypotheses, in odom and base (the latest odom_T_base) with covariance.
+  people::Tracks tracks() const;
+  void tracks(people::Tracks& out) const;  ///< non-allocating variant (reuses out)
+  std::size_t size() const { return tracks_.size(); }
+
+  /// Vision confirmed track `id` (a face or an upper body) at t. face_height_m > 0 sets
+  /// the face height (z of the face in base/odom, metres); 0 keeps the previous value.
+  /// Returns false if the id is unknown.
+  bool on_verified(std::uint32_t id, hal::Time t, double face_height_m);
+  /// The gaze looked at track `id` (one visit). Returns false if the id is unknown.
+  bool on_viewed(std::uint32_t id);
+
+  const TrackerParams& params() const { return p_; }
+  std::uint64_t stale_updates() const { return stale_updates_; }
+  std::size_t seeds() const { return seeds_.size(); }
+
+ private:
+  struct Hyp {
+    people::Track track;
+    Eigen::Vector4d x;
+    Eigen::Matrix4d P;
+    double leg_sum_x = 0, leg_sum_y = 0;
+    int legs = 0;
+    double leg_cov = 0;
+    bool detected = false;
+  };
+  struct SeedObs {
+    Eigen::Vector2d pos = Eigen::Vector2d::Zero();
+    double conf = 0;
+    bool pair = false;
+  };
+  struct Seed {
+    Eigen::Vector2d pos = Eigen::Vector2d::Zero();
+    std::uint32_t hits_mask = 0;  // bit 0 = latest scan
+    int scans = 0;
+    int pair_hits = 0;
+    double conf_sum = 0;
+    int conf_n = 0;
+    bool hit = false;
+  };
+
+  void predict(Hyp& h, double dt) const;
+  double mahalanobis2(const Hyp& h, const Eigen::Vector2d& z, const Eigen::Matrix2d& R) const;
+  void correct(Hyp& h, const Eigen::Vector2d& z, const Eigen::Matrix2d& R) const;
+  void create(const Eigen::Vector2d& pos_odom, const Eigen::Matrix2d& R, hal::Time t);
+  bool clear_of_tracks(const Eigen::Vector2d& pos_odom) const;
+  void update_seeds(hal::Time t);
+  void prune(hal::Time t);
+  void fill(const Hyp& h, people::Track& out) const;
+
+  TrackerParams p_;
+  std::vector<Hyp> tracks_;
+  std::vector<Seed> seeds_;
+  std::uint32_t next_id_ = 1;
+  bool have_time_ = false;
+  bool torso_seen_ = false;
+  hal::Time last_t_{};
+  Eigen::Isometry3d odom_T_base_ = Eigen::Isometry3d::Identity();
+  std::uint64_t stale_updates_ = 0;
+  // scratch (reused between scans)
+  people::Detections legs_odom_, torsos_odom_;
+  std::vector<char> leg_used_, torso_used_, grouped_;
+  std::vector<SeedObs> seed_obs_;
+  Eigen::MatrixXd cost_;
+  HungarianSolver hungarian_;
+};
+
+}  // namespace att::core::tracking

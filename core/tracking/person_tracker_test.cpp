@@ -1,0 +1,244 @@
+#include "core/tracking/person_tracker.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace att;
+using namespace att::core;
+using core::people::Detection;
+using core::people::Detections;
+using core::people::TrackState;
+using core::tracking::PersonTracker;
+using core::tracking::TrackerParams;
+
+namespace {
+constexpr double kDt = 1.0 / 40.0;
+
+Detection leg(double x, double y, double conf = 0.9) {
+  Detection d;
+  d.kind = Detection::Kind::kLeg;
+  d.position_m = {x, y};
+  d.covariance_m2 = Eigen::Matrix2d::Identity() * 0.02 * 0.02;
+  d.confidence = conf;
+  return d;
+}
+Detection torso(double x, double y) {
+  Detection d = leg(x, y);
+  d.kind = Detection::Kind::kTorso;
+  return d;
+}
+hal::Time at(int k) { return hal::time_from_seconds(k * kDt); }
+Eigen::Isometry3d pose(double x, double y, double yaw) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(x, y, 0);
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return T;
+}
+// Legs of a person at p walking along dir: alternating stride, 0.1 m either side.
+Detections legs_of(const Eigen::Vector2d& p, const Eigen::Vector2d& dir, int k) {
+  const Eigen::Vector2d side(-dir.y(), dir.x());
+  const double phase = 0.15 * std::sin(k * 0.4);
+  const Eigen::Vector2d a = p + 0.1 * side + phase * dir, b = p - 0.1 * side - phase * dir;
+  return {leg(a.x(), a.y()), leg(b.x(), b.y())};
+}
+}  // namespace
+
+TEST(PersonTracker, TorsoStartsTrackAndFollowsWalkingPerson) {
+  PersonTracker tr;
+  const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+  Eigen::Vector2d p(2, -1);
+  const Eigen::Vector2d v(0, 1.0);
+  for (int k = 0; k < 80; ++k) {
+    p = Eigen::Vector2d(2, -1) + v * (k * kDt);
+    tr.update(at(k), I, legs_of(p, v.normalized(), k), {torso(p.x(), p.y())});
+  }
+  const auto t = tr.tracks();
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0].state, TrackState::kCandidate);
+  EXPECT_NEAR(t[0].position_odom_m.x(), p.x(), 0.08);
+  EXPECT_NEAR(t[0].position_odom_m.y(), p.y(), 0.08);
+  EXPECT_NEAR(t[0].velocity_odom_m_s.y(), 1.0, 0.2);
+  EXPECT_TRUE(t[0].torso_associated);
+  EXPECT_EQ(t[0].legs_associated, 2);
+  EXPECT_GT(t[0].detection_rate, 0.9);
+}
+
+TEST(PersonTracker, OdometryCompensationKeepsStaticPersonStatic) {
+  PersonTracker tr;
+  const Eigen::Vector2d person_odom(3, 1);
+  for (int k = 0; k < 120; ++k) {
+    // robot drives forward and turns
+    const Eigen::Isometry3d odom_T_base = pose(0.5 * k * kDt, 0.0, 0.8 * k * kDt);
+    const Eigen::Vector3d pb = odom_T_base.inverse() * Eigen::Vector3d(person_odom.x(), person_odom.y(), 0);
+    tr.update(at(k), odom_T_base, {leg(pb.x() + 0.1, pb.y()), leg(pb.x() - 0.1, pb.y())}, {torso(pb.x(), pb.y())});
+  }
+  const auto t = tr.tracks();
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_NEAR((t[0].position_odom_m - person_odom).norm(), 0.0, 0.05);
+  EXPECT_LT(t[0].velocity_odom_m_s.norm(), 0.15);
+  // base frame: consistent with the latest pose
+  const Eigen::Isometry3d last = pose(0.5 * 119 * kDt, 0.0, 0.8 * 119 * kDt);
+  const Eigen::Vector3d pb = last.inverse() * Eigen::Vector3d(3, 1, 0);
+  EXPECT_NEAR((t[0].position_base_m - pb.head<2>()).norm(), 0.0, 0.05);
+  // covariance rotated into base: same eigenvalues, symmetric
+  EXPECT_NEAR(t[0].covariance_base.trace(), t[0].covariance.trace(), 1e-9);
+  EXPECT_TRUE(t[0].covariance_base.isApprox(t[0].covariance_base.transpose()));
+}
+
+TEST(PersonTracker, HungarianGivesEachTorsoToOneTrack) {
+  PersonTracker tr;
+  const auto I = Eigen::Isometry3d::Identity();
+  for (int k = 0; k < 40; ++k) tr.update(at(k), I, {}, {torso(2, 0), torso(2, 0.6)});
+  auto t = tr.tracks();
+  ASSERT_EQ(t.size(), 2u);
+  for (const auto& x : t) EXPECT_TRUE(x.torso_associated);
+  EXPECT_NEAR(std::abs(t[0].position_odom_m.y() - t[1].position_odom_m.y()), 0.6, 0.05);
+}
+
+TEST(PersonTracker, TwoLaserModeCreatesTracksOnlyFromTorsos) {
+  TrackerParams p;
+  p.auto_single_laser = false;
+  PersonTracker tr(p);
+  const auto I = Eigen::Isometry3d::Identity();
+  for (int k = 0; k < 40; ++k) tr.update(at(k), I, {leg(1, 1), leg(1, 1.2)}, {});
+  EXPECT_EQ(tr.size(), 0u);
+  tr.update(at(40), I, {leg(1, 1), leg(1, 1.2)}, {torso(1, 1.1)});
+  EXPECT_EQ(tr.size(), 1u);
+}
+
+TEST(PersonTracker, SpuriousTorsoTrackIsRemoved) {
+  PersonTracker tr;
+  const auto I = Eigen::Isometry3d::Identity();
+  tr.update(at(0), I, {}, {torso(4, 2)});
+  EXPECT_EQ(tr.size(), 1u);
+  for (int k = 1; k < 60; ++k) tr.update(at(k), I, {}, {});
+  EXPECT_EQ(tr.size(), 0u);
+}
+
+TEST(PersonTracker, LowDetectionRateTrackIsRemoved) {
+  PersonTracker tr;
+  const auto I = Eigen::Isometry3d::Identity();
+  // a flickering clutter object: detected in 1 of 10 scans
+  for (int k = 0; k < 200; ++k) tr.update(at(k), I, {}, k % 10 == 0 ? Detections{torso(4, 2)} : Detections{});
+  EXPECT_EQ(tr.size(), 0u);
+}
+
+TEST(PersonTracker, SingleLaserWalkingLegPairStartsTrack) {
+  TrackerParams p;
+  p.single_laser = true;
+  PersonTracker tr(p);
+  const auto I = Eigen::Isometry3d::Identity();
+  const Eigen::Vector2d v(1.0, 0.3);
+  int first = -1;
+  for (int k = 0; k < 60; ++k) {
+    const Eigen::Vector2d c = Eigen::Vector2d(1, -1) + v * (k * kDt);
+    tr.update(at(k), I, legs_of(c, v.normalized(), k), {});
+    if (first < 0 && tr.size() > 0) first = k;
+  }
+  ASSERT_EQ(tr.size(), 1u);
+  EXPECT_GE(first, p.seed_pair_hits - 1);
+  EXPECT_LE(first, p.seed_window_scans);
+  const auto t = tr.tracks();
+  const Eigen::Vector2d c = Eigen::Vector2d(1, -1) + v * (59 * kDt);
+  EXPECT_NEAR((t[0].position_odom_m - c).norm(), 0.0, 0.12);
+  EXPECT_NEAR(t[0].velocity_odom_m_s.x(), v.x(), 0.35);
+}
+
+TEST(PersonTracker, SingleLaserStandingPersonGetsAndKeepsTrack) {
+  TrackerParams p;
+  p.single_laser = true;
+  PersonTracker tr(p);
+  const auto I = Eigen::Isometry3d::Identity();
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0, 0.01);
+  std::bernoulli_distribution seen(0.7);  // legs are missed now and then
+  std::uint32_t id = 0;
+  for (int k = 0; k < 40 * 30; ++k) {  // 30 s standing still, one leg often hides the other
+    Detections legs;
+    if (seen(rng)) legs.push_back(leg(2 + n(rng), 0.5 + n(rng)));
+    if (k % 3 == 0) legs.push_back(leg(2 + n(rng), 0.72 + n(rng)));
+    tr.update(at(k), I, legs, {});
+    if (k == 100) {
+      ASSERT_EQ(tr.size(), 1u);
+      id = tr.tracks()[0].id;
+    }
+  }
+  const auto t = tr.tracks();
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0].id, id);  // the same track all along
+  EXPECT_NEAR(t[0].position_odom_m.x(), 2.0, 0.08);
+  EXPECT_NEAR(t[0].position_odom_m.y(), 0.6, 0.12);
+}
+
+TEST(PersonTracker, SingleLaserLowConfidenceClutterDoesNotStartTracks) {
+  TrackerParams p;
+  p.single_laser = true;
+  PersonTracker tr(p);
+  const auto I = Eigen::Isometry3d::Identity();
+  for (int k = 0; k < 100; ++k) tr.update(at(k), I, {leg(1, 2, 0.35)}, {});
+  EXPECT_EQ(tr.size(), 0u);
+}
+
+TEST(PersonTracker, TwoPeopleCrossingKeepTheirIds) {
+  PersonTracker tr;
+  const auto I = Eigen::Isometry3d::Identity();
+  for (int k = 0; k < 160; ++k) {
+    const double s = k * kDt;
+    const Eigen::Vector2d a(1 + 1.0 * s, -0.6), b(5 - 1.0 * s, 0.6);  // pass 1.2 m apart
+    Detections legs = legs_of(a, {1, 0}, k);
+    const Detections lb = legs_of(b, {-1, 0}, k);
+    legs.insert(legs.end(), lb.begin(), lb.end());
+    tr.update(at(k), I, legs, {torso(a.x(), a.y()), torso(b.x(), b.y())});
+  }
+  const auto t = tr.tracks();
+  ASSERT_EQ(t.size(), 2u);
+  // id 1 started at a (y = -0.6) and must still be there
+  for (const auto& x : t) {
+    if (x.id == 1) {
+      EXPECT_LT(x.position_odom_m.y(), 0.0);
+    } else {
+      EXPECT_GT(x.position_odom_m.y(), 0.0);
+    }
+  }
+}
+
+TEST(PersonTracker, VerificationAndViewsAreRecorded) {
+  PersonTracker tr;
+  const auto I = Eigen::Isometry3d::Identity();
+  tr.update(at(0), I, {}, {torso(2, 0)});
+  const auto id = tr.tracks()[0].id;
+  EXPECT_TRUE(tr.on_viewed(id));
+  EXPECT_TRUE(tr.on_verified(id, at(1), 1.62));
+  EXPECT_TRUE(tr.on_verified(id, at(2), 0.0));  // upper body: keeps the face height
+  EXPECT_FALSE(tr.on_verified(999, at(2), 1.0));
+  const auto t = tr.tracks()[0];
+  EXPECT_EQ(t.state, TrackState::kVerified);
+  EXPECT_EQ(t.verifications, 2);
+  EXPECT_EQ(t.times_viewed, 1);
+  EXPECT_DOUBLE_EQ(t.face_height_m, 1.62);
+  EXPECT_EQ(t.verified_at, at(1));
+}
+
+TEST(PersonTracker, StaleScansAreIgnored) {
+  PersonTracker tr;
+  const auto I = Eigen::Isometry3d::Identity();
+  tr.update(at(10), I, {}, {torso(2, 0)});
+  tr.update(at(5), I, {}, {torso(3, 0)});
+  EXPECT_EQ(tr.stale_updates(), 1u);
+  EXPECT_EQ(tr.size(), 1u);
+}
+
+TEST(ToBase, AppliesLaserMount) {
+  Eigen::Isometry3d base_T_laser = pose(0.2, 0.0, M_PI / 2);
+  base_T_laser.translation().z() = 0.24;
+  Detection d = leg(1, 0);
+  d.covariance_m2 << 0.04, 0, 0, 0.01;
+  const auto out = core::tracking::to_base({d}, base_T_laser);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_NEAR(out[0].position_m.x(), 0.2, 1e-12);
+  EXPECT_NEAR(out[0].position_m.y(), 1.0, 1e-12);
+  EXPECT_NEAR(out[0].covariance_m2(1, 1), 0.04, 1e-12);
+  EXPECT_NEAR(out[0].covariance_m2(0, 0), 0.01, 1e-12);
+}

@@ -1,0 +1,120 @@
+#pragma once
+// Visual verification of person tracks (paper Sec. III-B).
+//
+// Faces: OpenCV Viola-Jones cascades, frontal and profile (the profile cascade finds
+// faces turned one way, so it also runs on the mirrored image). Each face is matched
+// to the track closest to the line of sight towards it (horizontal distance of the track
+// from the viewing ray) and must pass the paper's two scale checks:
+//   1. the track's projection lies horizontally within face_box_multiple x the face
+//      box width, centred on the box;
+//   2. face box width / projected width of a standard head (head_width_m) at the track's
+//      depth lies in [face_ratio_min, face_ratio_max].
+// The face height is the height of the face ray where it passes the track (the track
+// position projected onto the face direction in the horizontal plane).
+//
+// Upper bodies: run only on the patch where the track projects: a rectangle around the
+// track, orthogonal to the line of sight, patch_width_m wide, spanning patch_bottom_m ..
+// patch_bottom_m + patch_height_m (1 m in the paper). OpenCV ships no HOG upper-body
+// model; the default is OpenCV's haarcascade_upperbody.xml (a real upper-body model that
+// fits the paper's 1 m patch); "hog" runs cv::HOGDescriptor's default people detector
+// (full body, 64x128) on the patch extended down to the floor. See docs/tracking.md.
+//
+// Faces are searched on the same per-track patches by default (face_search:
+// "patches"), with the cascade's size window derived from the expected head size; the
+// whole frame can be searched instead ("frame"), which is what the benchmark compares.
+//
+// Frames: base_T_optical maps colour-camera optical-frame points (z forward, x right,
+// y down) into the base frame. Tracks: position_base_m must be for the image's stamp.
+// Thread safety: one Verifier per thread (cv::CascadeClassifier is not shareable).
+// No I/O except loading the cascade files named in the params (constructor; throws
+// std::runtime_error naming the file if one cannot be loaded).
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "core/people/track.hpp"
+#include "hal/types.hpp"
+
+namespace att::core::verify {
+
+struct VerifierParams {
+  std::string frontal_cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml";
+  std::string profile_cascade = "/usr/share/opencv4/haarcascades/haarcascade_profileface.xml";  ///< "" = off
+  std::string upper_body_cascade = "/usr/share/opencv4/haarcascades/haarcascade_upperbody.xml";
+  std::string upper_body_detector = "haar";  ///< "haar", "hog" or "none"
+  std::string face_search = "patches";       ///< "patches" (per-track regions) or "frame"
+  double scale_factor = 1.1;                 ///< cascade pyramid step
+  int min_neighbors = 3;                     ///< cascade grouping
+  int min_cascade_face_px = 20;              ///< smallest face the frontal cascade finds (24 px window)
+  double max_upsample = 3.0;                 ///< regions with smaller expected faces are upsampled up to this
+  // --- paper III-B scale checks (the paper gives no numbers; ours are documented) ---
+  double head_width_m = 0.16;                ///< "standard sized head"
+  double face_box_multiple = 2.0;            ///< track projection within this x box width
+  double face_ratio_min = 0.5;               ///< face box width / projected head width
+  double face_ratio_max = 1.8;
+  double max_line_of_sight_m = 0.5;          ///< a face farther than this from every track is unmatched
+  // --- upper-body patch (paper III-B: 1 m tall, orthogonal to the line of sight) ---
+  double patch_width_m = 1.0;                ///< covers reasonable upper-body widths
+  double patch_bottom_m = 0.9;               ///< z of the rectangle's bottom edge
+  double patch_height_m = 1.0;               ///< paper: 1 m
+  double upper_body_width_m = 0.5;           ///< expected detection width (shoulders + margin)
+  double upper_body_ratio_min = 0.5;
+  double upper_body_ratio_max = 2.0;
+  double hog_hit_threshold = 0.0;            ///< HOG SVM margin
+  double min_range_m = 0.5;                  ///< tracks nearer / farther are not examined
+  double max_range_m = 6.0;
+};
+
+struct Verification {
+  enum class Cue { kFrontalFace, kProfileFace, kUpperBody };
+  std::uint32_t track_id = 0;
+  Cue cue = Cue::kFrontalFace;
+  cv::Rect box;                 ///< detection in image pixels
+  double face_height_m = 0.0;   ///< base-frame z of the face (0 for upper bodies)
+  double scale_ratio = 0.0;     ///< box width / expected width
+};
+const char* to_string(Verification::Cue c);
+
+struct VerifierStats {
+  int regions = 0;               ///< patches examined
+  int faces = 0;                 ///< raw face detections (after de-duplication)
+  int faces_unmatched = 0;       ///< no track near the line of sight
+  int faces_rejected_position = 0;  ///< check 1 failed
+  int faces_rejected_scale = 0;     ///< check 2 failed
+  int upper_bodies = 0;
+};
+
+/// Where a track projects: the paper's rectangle (patch_width_m wide, orthogonal to the
+/// line of sight, z from bottom to bottom+height) as an image rectangle clipped to the
+/// image; nullopt if behind the camera, out of range or outside the image.
+std::optional<cv::Rect> project_patch(const Eigen::Vector2d& track_base_m, const Eigen::Isometry3d& base_T_optical,
+                                      const hal::Intrinsics& K, double width_m, double bottom_m, double height_m);
+
+class Verifier {
+ public:
+  explicit Verifier(VerifierParams params = {});
+  ~Verifier();
+  Verifier(Verifier&&) noexcept;
+  Verifier& operator=(Verifier&&) noexcept;
+
+  /// Detects faces and upper bodies and returns one entry per verified (track, cue).
+  std::vector<Verification> process(const hal::ColourImage& image, const Eigen::Isometry3d& base_T_optical,
+                                     const people::Tracks& tracks);
+  void process(const hal::ColourImage& image, const Eigen::Isometry3d& base_T_optical, const people::Tracks& tracks,
+               std::vector<Verification>& out);
+
+  const VerifierStats& last_stats() const { return stats_; }
+  const VerifierParams& params() const { return p_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  VerifierParams p_;
+  VerifierStats stats_;
+};
+
+}  // namespace att::core::verify
