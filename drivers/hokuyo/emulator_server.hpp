@@ -1,0 +1,48 @@
+#pragma once
+// Serves a ScipEmulator over TCP (one client at a time, loopback by default) or over a
+// pseudo-terminal (the way a USB CDC-ACM scanner appears), in a background thread.
+// Each connection gets a fresh emulator (a sensor power-cycles when re-plugged).
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "drivers/hokuyo/scip_emulator.hpp"
+
+namespace att::drivers::hokuyo {
+
+class EmulatorServer {
+ public:
+  using Factory = std::function<std::unique_ptr<ScipEmulator>()>;
+  explicit EmulatorServer(Factory factory);
+  ~EmulatorServer();
+
+  /// Listens on address:port (port 0 = any free port; see port()). Throws on failure.
+  void start_tcp(const std::string& address = "127.0.0.1", int port = 0);
+  /// Opens a pty; the slave's path is pty_path() (and a symlink at link_path if given).
+  void start_pty(const std::string& link_path = {});
+  void stop();
+  int port() const { return port_; }
+  const std::string& pty_path() const { return pty_path_; }
+  std::uint64_t connections() const { return connections_.load(); }
+  std::uint64_t scans_sent() const { return scans_.load(); }
+  /// Closes the current client's connection now (as if the cable was pulled).
+  void kick() { kick_ = true; }
+
+ private:
+  void serve_tcp();
+  void serve_pty();
+  /// Runs one session on fd until the peer leaves, a fault drops it, or stop.
+  void session(int fd, bool is_pty);
+
+  Factory factory_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false}, kick_{false};
+  int listen_fd_ = -1, pty_master_ = -1, pty_slave_ = -1;
+  int port_ = 0;
+  std::string pty_path_, link_path_;
+  std::atomic<std::uint64_t> connections_{0}, scans_{0};
+};
+
+}  // namespace att::drivers::hokuyo

@@ -1,0 +1,161 @@
+// The real driver against the SCIP emulator over TCP loopback and over a pty.
+#include "drivers/hokuyo/hokuyo_laser.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "drivers/hokuyo/emulator_server.hpp"
+
+using namespace att::drivers::hokuyo;
+using namespace std::chrono_literals;
+
+namespace {
+// A room: 3 m everywhere, one "pole" at 1.5 m around step 540 (straight ahead).
+void room(std::uint64_t, double, std::vector<std::uint32_t>& r, std::vector<std::uint32_t>& in) {
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    r[i] = (i >= 530 && i <= 550) ? 1500 : 3000;
+    in[i] = 1000;
+  }
+  r[10] = 1;  // an error code (below DMIN): must come out as "no return"
+}
+
+EmulatorServer::Factory factory(EmulatorFaults f = {}) {
+  return [f] { return std::make_unique<ScipEmulator>(emulator_model("utm30lx"), room, f); };
+}
+
+HokuyoParams fast_params() {
+  HokuyoParams p;
+  p.stall_timeout_s = 0.3;
+  p.reconnect_min_s = 0.05;
+  p.reconnect_max_s = 0.2;
+  p.command_timeout_s = 0.5;
+  return p;
+}
+
+int read_n(HokuyoLaser& l, int n, att::hal::LaserScan& s, std::chrono::seconds budget = 5s) {
+  int ok = 0;
+  const auto end = std::chrono::steady_clock::now() + budget;
+  while (ok < n && std::chrono::steady_clock::now() < end) {
+    if (l.read(s, 200ms) == att::hal::ReadStatus::kOk) ++ok;
+  }
+  return ok;
+}
+}  // namespace
+
+TEST(HokuyoLaser, HandshakesAndStreamsOverTcp) {
+  EmulatorServer server(factory());
+  server.start_tcp();
+  HokuyoLaser laser(fast_params(), make_tcp_stream("127.0.0.1", server.port()));
+  laser.configure();
+  EXPECT_EQ(laser.sensor_params().amax, 1080);
+  EXPECT_EQ(laser.sensor_info().at("PROT"), "SCIP 2.0");
+  laser.start();
+  att::hal::LaserScan s;
+  ASSERT_EQ(read_n(laser, 5, s), 5);
+  ASSERT_EQ(s.ranges_m.size(), 1081u);
+  EXPECT_NEAR(s.angle_min_rad, -135.0 * M_PI / 180.0, 1e-5);
+  EXPECT_NEAR(s.angle_increment_rad, 0.25 * M_PI / 180.0, 1e-6);
+  EXPECT_FLOAT_EQ(s.ranges_m[540], 1.5f);
+  EXPECT_FLOAT_EQ(s.ranges_m[100], 3.0f);
+  EXPECT_TRUE(std::isinf(s.ranges_m[10]));
+  EXPECT_EQ(s.intensities.size(), 1081u);
+  EXPECT_EQ(laser.health().state, att::hal::HealthState::kOk);
+  // the stamp is mapped onto the host clock: recent, and never in the future
+  const auto age = std::chrono::steady_clock::now() - s.header.stamp;
+  EXPECT_GE(age.count(), 0);
+  EXPECT_LT(age, 200ms);
+  laser.stop();
+}
+
+TEST(HokuyoLaser, SkipsCorruptScansAndCountsThem) {
+  EmulatorFaults f;
+  f.garble_probability = 0.3;
+  f.checksum_probability = 0.2;
+  f.truncate_probability = 0.1;
+  EmulatorServer server(factory(f));
+  server.start_tcp();
+  HokuyoLaser laser(fast_params(), make_tcp_stream("127.0.0.1", server.port()));
+  laser.configure();
+  laser.start();
+  att::hal::LaserScan s;
+  ASSERT_EQ(read_n(laser, 20, s, 10s), 20);
+  EXPECT_GT(laser.counters().errors, 0u);
+  EXPECT_FLOAT_EQ(s.ranges_m[540], 1.5f);  // what does come through is intact
+}
+
+TEST(HokuyoLaser, ReconnectsAfterTheConnectionDrops) {
+  EmulatorFaults f;
+  f.drop_after_scans = 8;
+  EmulatorServer server(factory(f));
+  server.start_tcp();
+  HokuyoLaser laser(fast_params(), make_tcp_stream("127.0.0.1", server.port()));
+  laser.configure();
+  laser.start();
+  att::hal::LaserScan s;
+  ASSERT_EQ(read_n(laser, 20, s, 10s), 20);  // needs at least two reconnects
+  EXPECT_GE(laser.counters().reconnects, 2u);
+  EXPECT_GE(server.connections(), 3u);
+}
+
+TEST(HokuyoLaser, RestartsASensorThatStopsStreaming) {
+  EmulatorFaults f;
+  f.stall_after_scans = 5;
+  EmulatorServer server(factory(f));
+  server.start_tcp();
+  HokuyoLaser laser(fast_params(), make_tcp_stream("127.0.0.1", server.port()));
+  laser.configure();
+  laser.start();
+  att::hal::LaserScan s;
+  ASSERT_EQ(read_n(laser, 5, s), 5);
+  // the 6th scan never comes on this connection: restart, then reconnect (fresh emulator)
+  ASSERT_EQ(read_n(laser, 3, s, 10s), 3);
+  EXPECT_GE(laser.counters().errors, 1u);
+  EXPECT_GE(server.connections(), 2u);
+}
+
+TEST(HokuyoLaser, StatusErrorsDegradeAndRecover) {
+  EmulatorFaults f;
+  f.status_error_probability = 0.2;
+  EmulatorServer server(factory(f));
+  server.start_tcp();
+  HokuyoLaser laser(fast_params(), make_tcp_stream("127.0.0.1", server.port()));
+  laser.configure();
+  laser.start();
+  att::hal::LaserScan s;
+  ASSERT_EQ(read_n(laser, 15, s, 10s), 15);
+  EXPECT_GT(laser.counters().errors, 0u);
+}
+
+TEST(HokuyoLaser, FailsClearlyWhenNothingListens) {
+  EmulatorServer server(factory());
+  server.start_tcp();
+  const int port = server.port();
+  server.stop();
+  HokuyoLaser laser(fast_params(), make_tcp_stream("127.0.0.1", port));
+  try {
+    laser.configure();
+    FAIL() << "configure() should throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot connect"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(laser.health().state, att::hal::HealthState::kFailed);
+  // read() does not block past its timeout and reports the error
+  att::hal::LaserScan s;
+  const auto t0 = std::chrono::steady_clock::now();
+  laser.read(s, 100ms);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
+}
+
+TEST(HokuyoLaser, StreamsOverAPseudoTerminal) {
+  EmulatorServer server(factory());
+  server.start_pty();
+  HokuyoParams p = fast_params();
+  p.transport = "serial";
+  HokuyoLaser laser(p, make_serial_stream(server.pty_path(), 115200));
+  laser.configure();
+  laser.start();
+  att::hal::LaserScan s;
+  ASSERT_EQ(read_n(laser, 5, s), 5);
+  EXPECT_FLOAT_EQ(s.ranges_m[545], 1.5f);
+}

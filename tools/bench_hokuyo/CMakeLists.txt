@@ -1,0 +1,1 @@
+att_benchmark(bench_hokuyo SOURCES bench_scip.cpp DEPS att_hokuyo)
