@@ -59,6 +59,32 @@ inline bool hit_box(const V3<T>& o, const V3<T>& d, const V3<T>& h, T t_min, T t
   return false;
 }
 
+// Box seen from outside: only the (at most 3) faces facing the origin can be the entry
+// face. Division-free rejection: for face axis i at x_i = s h_i, the hit lies on the
+// face iff |o_j d_i + (s h_i - o_i) d_j| <= h_j |d_i| for both other axes j.
+template <class T>
+inline bool hit_box_outside(const V3<T>& o, const V3<T>& d, const V3<T>& h, const int* faces, int n_faces, T t_min,
+                            T t_max, T& t, int& part) {
+  for (int k = 0; k < n_faces; ++k) {
+    const int f = faces[k];
+    const int i = f >> 1;
+    const T s = (f & 1) ? T(-1) : T(1);
+    const T di = d[i];
+    if (s * di >= T(0)) continue;
+    const T num = s * h[i] - o[i];
+    const int j = i == 0 ? 1 : 0, l = i == 2 ? 1 : 2;
+    const T adi = std::abs(di);
+    if (std::abs(o[j] * di + num * d[j]) > h[j] * adi) continue;
+    if (std::abs(o[l] * di + num * d[l]) > h[l] * adi) continue;
+    const T tt = num / di;
+    if (tt < t_min || tt > t_max) return false;
+    t = tt;
+    part = f;
+    return true;
+  }
+  return false;
+}
+
 // Sphere of radius rad centred at c (c given as its z offset along the local z axis).
 template <class T>
 inline bool hit_sphere(const V3<T>& o, const V3<T>& d, T cz, T rad, T t_min, T t_max, T& t) {
@@ -87,7 +113,9 @@ inline bool hit_cylinder(const V3<T>& o, const V3<T>& d, T r, T hl, bool capsule
     const T b = o.x() * d.x() + o.y() * d.y();
     const T c = o.x() * o.x() + o.y() * o.y() - r * r;
     const T disc = b * b - a * c;
-    if (disc >= T(0)) {
+    // Missing the infinite cylinder means missing the caps and capsule spheres too.
+    if (disc < T(0)) return false;
+    {
       const T s = std::sqrt(disc);
       const T cand[2] = {(-b - s) / a, (-b + s) / a};
       for (T tc : cand) {
@@ -511,6 +539,14 @@ void ImageCaster::prepare(const Scene& scene, const Eigen::Isometry3d& world_T_o
     p.ellipsoid = f.ellipsoid;
     const Eigen::Matrix3d Minv = f.M.inverse();
     p.o = (Minv * (cam - f.c)).cast<float>();
+    if (f.kind == PrimitiveKind::kBox) {
+      p.n_faces = 0;
+      for (int i = 0; i < 3; ++i) {
+        if (p.o[i] > p.half[i]) p.faces[p.n_faces++] = 2 * i;
+        if (p.o[i] < -p.half[i]) p.faces[p.n_faces++] = 2 * i + 1;
+      }
+      if (p.n_faces == 0) p.n_faces = -1;  // camera inside: slab test
+    }
     const Eigen::Matrix3d Lo = Minv * Rwo;  // optical direction -> local direction
     p.ex = (Lo.col(0) * ifx).cast<float>();
     p.ey = (Lo.col(1) * ify).cast<float>();
@@ -606,6 +642,15 @@ void ImageCaster::cast_image(std::vector<float>& depth, std::vector<std::uint32_
         switch (p.kind) {
           case PrimitiveKind::kBox: {
             const Eigen::Vector3f h = p.half;
+            if (p.n_faces > 0) {
+              const int* faces = p.faces;
+              const int nf = p.n_faces;
+              scan_rect(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(),
+                        [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
+                          return hit_box_outside<float>(o, d, h, faces, nf, near, tmax, t, part);
+                        });
+              break;
+            }
             scan_rect(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(),
                       [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
                         return hit_box<float>(o, d, h, near, tmax, t, part);
@@ -642,7 +687,10 @@ std::uint32_t ImageCaster::cast_prim(const Prim& p, std::uint32_t idx, float x, 
   int part = 0;
   bool ok = false;
   switch (p.kind) {
-    case PrimitiveKind::kBox: ok = hit_box<float>(p.o, d, p.half, kNearM, t_max, t, part); break;
+    case PrimitiveKind::kBox:
+      ok = p.n_faces > 0 ? hit_box_outside<float>(p.o, d, p.half, p.faces, p.n_faces, kNearM, t_max, t, part)
+                         : hit_box<float>(p.o, d, p.half, kNearM, t_max, t, part);
+      break;
     case PrimitiveKind::kCylinder:
       ok = hit_cylinder<float>(p.o, d, p.radius, p.half.z(), p.capsule, kNearM, t_max, t, part);
       break;

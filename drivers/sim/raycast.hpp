@@ -125,6 +125,47 @@ class ImageCaster {
   Eigen::Vector3f direction_world(float x, float y) const;
   /// Unit world normal of slot at (x, y, depth) (cheaper than hit()).
   Eigen::Vector3f normal_world(std::uint32_t slot, float x, float y, float depth) const;
+  /// -n . d / |d| at the hit of slot at (x, y, depth), d = the ray direction: the cosine
+  /// of the incidence angle (negative for back faces). Inline: the ToF's hot path.
+  float cos_incidence(std::uint32_t slot, float x, float y, float depth) const {
+    if (slot == kNoHit) return 0.f;
+    if (slot == kFloorSlot) {
+      const Eigen::Vector3f d = direction_world(x, y);
+      return -d.z() / d.norm();
+    }
+    const Prim& p = prims_[slot >> 3];
+    const int part = static_cast<int>(slot & 7u);
+    const Eigen::Vector3f dl = p.base + x * p.ex + y * p.ey;  // local direction
+    Eigen::Vector3f g;     // outward normal direction, local frame
+    Eigen::Vector3f dm = dl;  // direction in a metric (orthonormal) local frame
+    switch (p.kind) {
+      case PrimitiveKind::kBox: {
+        g = Eigen::Vector3f::Zero();
+        g[part >> 1] = (part & 1) ? -1.f : 1.f;
+        break;
+      }
+      case PrimitiveKind::kCylinder: {
+        const Eigen::Vector3f q = p.o + depth * dl;
+        if (part == kCylSide)
+          g = Eigen::Vector3f(q.x(), q.y(), 0.f);
+        else if (p.capsule)
+          g = Eigen::Vector3f(q.x(), q.y(), q.z() - (part == kCylEndA ? -p.half.z() : p.half.z()));
+        else
+          g = Eigen::Vector3f(0.f, 0.f, part == kCylEndA ? -1.f : 1.f);
+        break;
+      }
+      case PrimitiveKind::kEllipsoid: {
+        // unit-sphere frame q; ellipsoid-frame gradient q / r; metric direction r * dl
+        const Eigen::Vector3f q = p.o + depth * dl;
+        g = q.cwiseProduct(p.inv_radii);
+        dm = dl.cwiseQuotient(p.inv_radii);
+        break;
+      }
+      default: return 0.f;
+    }
+    const float den = g.norm() * dm.norm();
+    return den > 0.f ? -g.dot(dm) / den : 0.f;
+  }
   /// True if slot's surface has a texture or a face texture (needs sample_surface).
   bool textured(std::uint32_t slot) const;
   /// Kind of a slot's primitive (kFloor, kNone for kNoHit).
@@ -162,9 +203,14 @@ class ImageCaster {
     Eigen::Matrix3f rotation_f = Eigen::Matrix3f::Identity();
     Eigen::Vector3f inv_radii = Eigen::Vector3f::Ones();           ///< ellipsoid: 1 / radii
     int x0 = 0, y0 = 0, x1 = -1, y1 = -1;  ///< projected bounding rect (inclusive pixels)
+    int n_faces = -1;  ///< box seen from outside: number of faces facing the camera (-1: inside)
+    int faces[3] = {0, 0, 0};
     const Material* material = nullptr;
     const Ellipsoid* ellipsoid = nullptr;
   };
+
+  /// Prepared primitive of a (non-floor, hit) slot.
+  const Prim& prim(std::uint32_t slot) const { return prims_[slot >> 3]; }
 
  private:
   float floor_depth(float x, float y) const;

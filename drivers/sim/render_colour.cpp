@@ -121,22 +121,41 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
         } else {
           const float fx = static_cast<float>(x), fy = static_cast<float>(y);
           const float t = trow[x];
-          Eigen::Vector3f nrm;
+          float ndl;
           if (caster.textured(sl)) {
             const Hit h = caster.hit(sl, fx, fy, t);
             const SurfaceSample ss = sample_surface(h);
             b = ss.b;
             g = ss.g;
             r = ss.r;
-            nrm = h.normal.cast<float>();
+            ndl = h.normal.cast<float>().dot(to_light);
           } else {
-            const Material* m = caster.material(sl);
+            // Inline normal . light in the primitive's local frame (hot path).
+            const ImageCaster::Prim& pr = caster.prim(sl);
+            const Material* m = pr.material;
             b = m->colour.b;
             g = m->colour.g;
             r = m->colour.r;
-            nrm = caster.normal_world(sl, fx, fy, t);
+            const Eigen::Vector3f q = pr.o + t * (pr.base + fx * pr.ex + fy * pr.ey);
+            const Eigen::Vector3f l_local = pr.rotation_f.transpose() * to_light;
+            Eigen::Vector3f gr;
+            const int part = static_cast<int>(sl & 7u);
+            if (pr.kind == PrimitiveKind::kEllipsoid) {
+              gr = q.cwiseProduct(pr.inv_radii);
+            } else if (pr.kind == PrimitiveKind::kCylinder && part == kCylSide) {
+              gr = Eigen::Vector3f(q.x(), q.y(), 0.f);
+            } else if (pr.kind == PrimitiveKind::kCylinder && pr.capsule) {
+              gr = Eigen::Vector3f(q.x(), q.y(), q.z() - (part == kCylEndA ? -pr.half.z() : pr.half.z()));
+            } else if (pr.kind == PrimitiveKind::kCylinder) {
+              gr = Eigen::Vector3f(0.f, 0.f, part == kCylEndA ? -1.f : 1.f);
+            } else {
+              gr = caster.normal_world(sl, fx, fy, t);  // box
+              gr = pr.rotation_f.transpose() * gr;
+            }
+            const float gn = gr.norm();
+            ndl = gn > 0.f ? gr.dot(l_local) / gn : 0.f;
           }
-          const float shade = ambient + diffuse * std::max(0.f, nrm.dot(to_light));
+          const float shade = ambient + diffuse * std::max(0.f, ndl);
           b *= shade;
           g *= shade;
           r *= shade;

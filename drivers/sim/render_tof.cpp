@@ -12,12 +12,13 @@
 //              we drop them; the amplitude is still reported).
 //   mixed      at depth discontinuities (a 4-neighbour hits another primitive more
 //              than kJumpM away in depth, or nothing), the pixel footprint is
-//              supersampled with 4 x 4 sub-rays; depth = amplitude-weighted mean of the
+//              supersampled with 3 x 3 sub-rays, each tested against the primitives
+//              hit by the 3 x 3 neighbourhood's centre rays; depth = amplitude-weighted mean of the
 //              sub-ray depths, amplitude = mean sub-ray amplitude. All primitives are
 //              convex, so jumps only happen between different primitives: a flat wall
 //              never gets mixed pixels.
 //   textures   on face- or object-textured primitives the amplitude is integrated over
-//              the pixel footprint (3 x 3 sub-rays on the same primitive), like the
+//              the pixel footprint, like the
 //              real sensor's pixel area, so face photos are not aliased.
 #include <algorithm>
 #include <array>
@@ -36,8 +37,8 @@ constexpr float kJumpM = 0.03f;              // depth step that marks a jump edg
 constexpr float kMaxNoiseFactor = 10.f;      // cap of sqrt(A_ref / A)
 constexpr float kAmplitudeNoiseRel = 0.02f;  // amplitude noise sd, relative
 constexpr float kAmplitudeNoiseAbs = 0.001f; // amplitude noise sd, absolute
-constexpr int kEdgeSub = 4;                  // edge supersampling: kEdgeSub^2 sub-rays
-constexpr int kTexSub = 3;                   // texture footprint: kTexSub^2 sub-rays
+constexpr int kEdgeSub = 3;                  // edge supersampling: kEdgeSub^2 sub-rays
+constexpr int kTexSub = 2;                   // texture footprint: kTexSub^2 sub-rays
 
 constexpr std::uint64_t mix(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
@@ -115,15 +116,12 @@ void render_tof(const Scene& scene, const Eigen::Isometry3d& world_T_optical, co
 
   const float inf = std::numeric_limits<float>::infinity();
 
-  // Amplitude of one ray (sub-pixel point x, y) that hit `slot` at depth t.
-  auto amplitude_of = [&](std::uint32_t slot, float x, float y, float t, bool integrate_texture) -> float {
+  // Amplitude of the ray through (x, y) that hit `slot` at depth t (range r). With
+  // integrate_texture, the texture's NIR factor is averaged over the pixel footprint.
+  auto amplitude_of = [&](std::uint32_t slot, float x, float y, float t, float r, bool integrate_texture) -> float {
     const Material* m = caster.material(slot);
-    if (m == nullptr) return 0.f;
-    const Eigen::Vector3f d = caster.direction_world(x, y);
-    const float dn = d.norm();
-    const float r = t * dn;
-    const Eigen::Vector3f nrm = caster.normal_world(slot, x, y, t);
-    const float cosi = std::max(0.f, -nrm.dot(d) / dn);
+    if (m == nullptr || !(r > 0.f)) return 0.f;
+    const float cosi = std::max(0.f, caster.cos_incidence(slot, x, y, t));
     float nir = 1.f;
     if (caster.textured(slot)) {
       if (integrate_texture) {
@@ -145,6 +143,11 @@ void render_tof(const Scene& scene, const Eigen::Isometry3d& world_T_optical, co
       }
     }
     return kAmplitudeAt1m * m->reflectivity * nir * cosi / (r * r);
+  };
+  auto range_of = [&](float x, float y, float t) {
+    const float xp = (x - static_cast<float>(K.cx)) / static_cast<float>(K.fx);
+    const float yp = (y - static_cast<float>(K.cy)) / static_cast<float>(K.fy);
+    return t * std::sqrt(xp * xp + yp * yp + 1.f);
   };
 
   const auto& table = normal_table();
@@ -177,22 +180,57 @@ void render_tof(const Scene& scene, const Eigen::Isometry3d& world_T_optical, co
 
       float depth = 0.f, amp = 0.f;
       if (edge) {
-        float wsum = 0.f, dsum = 0.f;
+        // Candidates: the primitives the 3 x 3 neighbourhood's centre rays hit (a pixel's
+        // footprint lies between those centres), plus the floor.
+        std::uint32_t cand[10];
+        int n_cand = 0;
+        for (int ny = std::max(0, y - 1); ny <= std::min(H - 1, y + 1); ++ny)
+          for (int nx = std::max(0, x - 1); nx <= std::min(W - 1, x + 1); ++nx) {
+            const std::uint32_t sj = s.slot[static_cast<std::size_t>(ny) * W + nx];
+            if (sj == ImageCaster::kNoHit) continue;
+            bool dup = false;
+            for (int c = 0; c < n_cand; ++c) dup = dup || ImageCaster::primitive_of(cand[c]) == ImageCaster::primitive_of(sj);
+            if (!dup) cand[n_cand++] = sj;
+          }
+        // Sub-rays: per candidate, count, depth sum and mean position; the amplitude
+        // varies little within a pixel, so it is evaluated once per candidate.
+        int hits[10] = {};
+        float tsum[10] = {}, xsum[10] = {}, ysum[10] = {};
         for (int jy = 0; jy < kEdgeSub; ++jy)
           for (int jx = 0; jx < kEdgeSub; ++jx) {
             const float sx = fx + (static_cast<float>(jx) + 0.5f) / kEdgeSub - 0.5f;
             const float sy = fy + (static_cast<float>(jy) + 0.5f) / kEdgeSub - 0.5f;
-            float ts;
-            const std::uint32_t ss = caster.cast(sx, sy, ts);
-            if (ss == ImageCaster::kNoHit) continue;
-            const float a = amplitude_of(ss, sx, sy, ts, false);
-            wsum += a;
-            dsum += a * ts;
+            float ts = inf;
+            int best = -1;
+            for (int c = 0; c < n_cand; ++c) {
+              float tc;
+              if (caster.cast_slot(cand[c], sx, sy, tc) != ImageCaster::kNoHit && tc < ts) {
+                ts = tc;
+                best = c;
+              }
+            }
+            if (best < 0) continue;
+            ++hits[best];
+            tsum[best] += ts;
+            xsum[best] += sx;
+            ysum[best] += sy;
           }
+        float wsum = 0.f, dsum = 0.f;
+        for (int c = 0; c < n_cand; ++c) {
+          if (hits[c] == 0) continue;
+          const float inv = 1.f / static_cast<float>(hits[c]);
+          const float mx = xsum[c] * inv, my = ysum[c] * inv, mt = tsum[c] * inv;
+          float tc;
+          const std::uint32_t sc = caster.cast_slot(cand[c], mx, my, tc);  // exact part at the mean point
+          const std::uint32_t use = sc != ImageCaster::kNoHit ? sc : cand[c];
+          const float a = amplitude_of(use, mx, my, mt, range_of(mx, my, mt), false) * static_cast<float>(hits[c]);
+          wsum += a;
+          dsum += a * mt;
+        }
         amp = wsum / static_cast<float>(kEdgeSub * kEdgeSub);
         depth = wsum > 0.f ? dsum / wsum : 0.f;
       } else if (sl != ImageCaster::kNoHit && t < inf) {
-        amp = amplitude_of(sl, fx, fy, t, true);
+        amp = amplitude_of(sl, fx, fy, t, t / s.inv_norm[i], true);
         depth = t;
       }
 
