@@ -1,0 +1,101 @@
+#pragma once
+// Object recognition from colour histograms plus local features (paper IV-2; the paper
+// uses SURF as in its ref. [26]; we use OpenCV's SIFT, Debian's OpenCV has no SURF).
+//
+// ObjectDatabase: per object an H-S colour histogram (HSV hue x saturation, normalised to
+// sum 1; brightness is left out so that lighting matters less) and SIFT keypoints +
+// descriptors of its reference images, extracted at several scales (the object is seen
+// small: 20-60 px wide). Stored with cv::FileStorage (".yml.gz" is compressed).
+//
+// Decision rule (calibrated in docs/eval/showing.md): for every object, SIFT matches
+// (Lowe ratio test) verified by a RANSAC homography; score = w * hist_similarity +
+// (1 - w) * inliers / (inliers + saturation). The best-scoring object is accepted only if
+// it has >= min_inliers homography inliers, a histogram similarity >= the minimum and a
+// score >= accept_score; otherwise the result is "unknown" (with the best guess and
+// its score) -- never silently the nearest known object.
+#include <opencv2/core.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/showing/params.hpp"
+
+namespace att::core::showing {
+
+struct ObjectModel {
+  std::string name;
+  cv::Mat histogram;              ///< CV_32F hue_bins x saturation_bins, sums to 1
+  std::vector<cv::Point2f> points;  ///< keypoint positions in reference-image pixels
+  cv::Mat descriptors;            ///< CV_32F N x 128 (stored as CV_8U)
+  int image_width = 0, image_height = 0;  ///< first reference image
+  int images = 0;
+};
+
+class ObjectDatabase {
+ public:
+  /// Adds an object from its reference images (BGR). Several images of one object
+  /// (views, faces) are merged.
+  void add(const std::string& name, const std::vector<cv::Mat>& images_bgr, const RecogniseParams& p);
+  /// Builds from DIR/<name>/*.png|jpg or DIR/<name>.png|jpg; names in `exclude` are skipped.
+  /// Throws std::runtime_error if DIR has no images.
+  static ObjectDatabase from_folder(const std::string& dir, const RecogniseParams& p,
+                                    const std::vector<std::string>& exclude = {});
+  /// Throws std::runtime_error (with the path) on failure.
+  void save(const std::string& path) const;
+  static ObjectDatabase load(const std::string& path);
+
+  const std::vector<ObjectModel>& objects() const { return objects_; }
+  bool empty() const { return objects_.empty(); }
+  int hue_bins = 30, saturation_bins = 32;
+
+ private:
+  std::vector<ObjectModel> objects_;
+};
+
+/// H-S histogram (CV_32F, sums to 1) of the masked pixels (mask may be empty = all).
+cv::Mat hs_histogram(const cv::Mat& bgr, const cv::Mat& mask, int hue_bins, int sat_bins);
+/// 1 - Bhattacharyya distance, in [0, 1].
+double histogram_similarity(const cv::Mat& a, const cv::Mat& b);
+
+struct Candidate {
+  std::string name;
+  double score = 0;
+  double histogram_similarity = 0;
+  int inliers = 0;
+  int matches = 0;
+};
+
+struct Recognition {
+  std::string name;        ///< object name, or "unknown"
+  std::string best_guess;  ///< best-scoring database object (also when unknown)
+  double score = 0;        ///< best guess's combined score, 0..1
+  double histogram_similarity = 0;
+  int inliers = 0;
+  bool known = false;
+  std::vector<Candidate> ranking;  ///< all objects, best first
+  // For the debug view: the best guess's inlier matches (query pixel -> reference pixel).
+  std::vector<cv::Point2f> query_points, reference_points;
+  int query_features = 0;
+};
+
+/// Not thread-safe (owns the SIFT detector); one per thread.
+class Recogniser {
+ public:
+  Recogniser(ObjectDatabase db, RecogniseParams p);
+  ~Recogniser();
+  Recogniser(Recogniser&&) noexcept;
+  Recogniser& operator=(Recogniser&&) noexcept;
+
+  /// Recognises the object in roi_bgr (pixels outside mask, if given, are ignored).
+  Recognition recognise(const cv::Mat& roi_bgr, const cv::Mat& mask = {}) const;
+  const ObjectDatabase& database() const { return db_; }
+  const RecogniseParams& params() const { return p_; }
+
+ private:
+  struct Impl;
+  ObjectDatabase db_;
+  RecogniseParams p_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace att::core::showing

@@ -1,0 +1,190 @@
+#include "core/showing/showing_pipeline.hpp"
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+
+namespace att::core::showing {
+
+struct ShowingPipeline::Debug {
+  int tof_w = 0, tof_h = 0;
+  std::vector<float> depth;
+  std::vector<std::vector<int>> cluster_pixels;
+  std::vector<int> candidate_pixels;
+  cv::Mat colour;
+  cv::Rect roi;
+  std::vector<cv::Point> hull;
+  std::string text;
+};
+
+ShowingPipeline::ShowingPipeline(ShowingParams p, const std::string& database_path)
+    : ShowingPipeline(p, ObjectDatabase::load(database_path)) {}
+
+ShowingPipeline::ShowingPipeline(ShowingParams p, ObjectDatabase db)
+    : p_(p), seg_(p.segment), tracker_(p.track), rec_(std::move(db), p.recognise), dbg_(new Debug) {}
+
+ShowingPipeline::~ShowingPipeline() = default;
+
+void ShowingPipeline::reset() {
+  tracker_.reset();
+  pending_ = false;
+  attempts_ = 0;
+  best_attempt_.reset();
+  gaze_points_.clear();
+  last_candidate_.reset();
+}
+
+bool ShowingPipeline::project(const Cluster& c, const hal::ColourImage& colour, const Eigen::Isometry3d& tof_T_colour,
+                              cv::Rect& roi, cv::Mat& mask) const {
+  const hal::Intrinsics& k = colour.intrinsics;
+  if (k.width <= 0 || k.height <= 0 || k.fx <= 0 ||
+      colour.bgr.size() < static_cast<std::size_t>(k.width) * static_cast<std::size_t>(k.height) * 3)
+    return false;
+  const Eigen::Isometry3d colour_T_tof = tof_T_colour.inverse();
+  std::vector<cv::Point2f> px;
+  px.reserve(c.points.size());
+  double z_mean = 0;
+  for (const auto& p : c.points) {
+    const Eigen::Vector3d q = colour_T_tof * p.cast<double>();
+    if (q.z() <= 0.05) continue;
+    px.emplace_back(static_cast<float>(k.fx * q.x() / q.z() + k.cx), static_cast<float>(k.fy * q.y() / q.z() + k.cy));
+    z_mean += q.z();
+  }
+  if (px.size() < 3) return false;
+  z_mean /= static_cast<double>(px.size());
+  std::vector<cv::Point2f> hull_f;
+  cv::convexHull(px, hull_f);
+  std::vector<cv::Point> hull;
+  for (const auto& h : hull_f) hull.emplace_back(cvRound(h.x), cvRound(h.y));
+  const int margin = std::max(2, static_cast<int>(std::lround(k.fx * p_.recognise.roi_margin_m / z_mean)));
+  cv::Rect r = cv::boundingRect(hull);
+  r.x -= margin, r.y -= margin, r.width += 2 * margin, r.height += 2 * margin;
+  const cv::Rect img(0, 0, k.width, k.height);
+  const cv::Rect clipped = r & img;
+  if (clipped.area() < 0.5 * r.area() || clipped.width < 8 || clipped.height < 8) return false;
+  roi = clipped;
+  mask = cv::Mat::zeros(roi.size(), CV_8U);
+  for (auto& h : hull) h -= roi.tl();
+  cv::fillConvexPoly(mask, hull, cv::Scalar(255));
+  cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * margin + 1, 2 * margin + 1}));
+  dbg_->hull = hull;
+  for (auto& h : dbg_->hull) h += roi.tl();
+  return true;
+}
+
+std::optional<ShowingGesture> ShowingPipeline::process(const hal::TofFrame& tof, const hal::ColourImage* colour,
+                                                       const Eigen::Isometry3d& odom_T_tof,
+                                                       const Eigen::Isometry3d& tof_T_colour,
+                                                       std::optional<Eigen::Vector3d> head_odom) {
+  const hal::Time t = tof.header.stamp;
+  const Cluster* cand = seg_.candidate(tof, odom_T_tof, head_odom);
+  std::optional<Eigen::Vector3d> z;
+  if (cand) z = cand->centroid_odom;
+  // A candidate that is not the tracked one does not count (gate inside the tracker).
+  const auto ev = tracker_.update(t, z);
+  const bool associated = cand && tracker_.tracking() && (cand->centroid_odom - tracker_.position()).norm() < p_.track.gate_m;
+  if (cand && associated) last_candidate_ = *cand; else if (!tracker_.tracking()) last_candidate_.reset();
+
+  // Debug copy (cheap: the 176x144 frame).
+  dbg_->tof_w = tof.intrinsics.width;
+  dbg_->tof_h = tof.intrinsics.height;
+  dbg_->depth = tof.depth_m;
+  dbg_->cluster_pixels.clear();
+  for (const auto& c : seg_.clusters()) dbg_->cluster_pixels.push_back(c.pixels);
+  dbg_->candidate_pixels = cand ? cand->pixels : std::vector<int>{};
+
+  gaze_points_.clear();
+  if (tracker_.tracking()) {
+    if (head_odom) gaze_points_.push_back(*head_odom);
+    gaze_points_.push_back(tracker_.position());
+  }
+
+  if (ev == HoldTracker::Event::kHoldStarted) {
+    pending_ = true;
+    attempts_ = 0;
+    best_attempt_.reset();
+  }
+  if (!pending_) return std::nullopt;
+  if (!tracker_.holding() || !cand || !associated) {
+    // The hold ended before a confident recognition: report the best attempt.
+    pending_ = false;
+    auto g = best_attempt_;
+    best_attempt_.reset();
+    return g;
+  }
+  ShowingGesture g;
+  g.stamp = t;
+  g.object = "unknown";
+  g.position_odom_m = odom_T_tof * cand->box.centre;
+  g.size_m = cand->box.extents_m;
+  g.held_s = tracker_.held_s();
+  g.tracked_s = tracker_.tracked_s();
+  cv::Rect roi;
+  cv::Mat mask;
+  if (colour && project(*cand, *colour, tof_T_colour, roi, mask)) {
+    const cv::Mat img(colour->intrinsics.height, colour->intrinsics.width, CV_8UC3,
+                      const_cast<std::uint8_t*>(colour->bgr.data()));
+    const Recognition r = rec_.recognise(img(roi), mask);
+    g.had_colour = true;
+    g.best_guess = r.best_guess;
+    g.score = r.score;
+    g.known = r.known;
+    g.object = r.name;
+    g.inliers = r.inliers;
+    g.histogram_similarity = r.histogram_similarity;
+    if (!best_attempt_ || g.score > best_attempt_->score) {
+      last_recognition_ = r;
+      dbg_->colour = img.clone();
+      dbg_->roi = roi;
+    }
+  }
+  ++attempts_;
+  if (!best_attempt_ || g.score > best_attempt_->score || (g.known && !best_attempt_->known)) best_attempt_ = g;
+  dbg_->text = best_attempt_->object + " (" + best_attempt_->best_guess + " " +
+               std::to_string(static_cast<int>(100 * best_attempt_->score)) + "%)";
+  if (g.known || attempts_ >= std::max(1, p_.recognise.attempts)) {
+    pending_ = false;
+    auto out = g.known ? g : *best_attempt_;
+    out.stamp = t;
+    best_attempt_.reset();
+    return out;
+  }
+  return std::nullopt;
+}
+
+cv::Mat ShowingPipeline::debug_view() const {
+  const Debug& d = *dbg_;
+  const int scale = 3;
+  cv::Mat left;
+  if (d.tof_w > 0 && d.depth.size() >= static_cast<std::size_t>(d.tof_w * d.tof_h)) {
+    cv::Mat depth(d.tof_h, d.tof_w, CV_32F, const_cast<float*>(d.depth.data()));
+    cv::Mat d8;
+    depth.convertTo(d8, CV_8U, 255.0 / 4.0);
+    cv::cvtColor(d8, left, cv::COLOR_GRAY2BGR);
+    for (const auto& px : d.cluster_pixels)
+      for (int i : px) left.at<cv::Vec3b>(i / d.tof_w, i % d.tof_w) = cv::Vec3b(160, 80, 80);
+    for (int i : d.candidate_pixels) left.at<cv::Vec3b>(i / d.tof_w, i % d.tof_w) = cv::Vec3b(0, 220, 0);
+    cv::resize(left, left, {}, scale, scale, cv::INTER_NEAREST);
+  } else {
+    left = cv::Mat::zeros(144 * scale, 176 * scale, CV_8UC3);
+  }
+  cv::Mat right;
+  if (!d.colour.empty()) {
+    right = d.colour.clone();
+    if (!d.hull.empty()) cv::polylines(right, d.hull, true, cv::Scalar(0, 255, 0), 1);
+    cv::rectangle(right, d.roi, cv::Scalar(0, 255, 255), 1);
+    if (last_recognition_)
+      for (const auto& q : last_recognition_->query_points)
+        cv::circle(right, cv::Point2f(q.x + static_cast<float>(d.roi.x), q.y + static_cast<float>(d.roi.y)), 2,
+                   cv::Scalar(255, 0, 255), cv::FILLED);
+    cv::putText(right, d.text, {8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(0, 255, 255), 2);
+    const double s = static_cast<double>(left.rows) / right.rows;
+    cv::resize(right, right, {}, s, s, cv::INTER_AREA);
+  } else {
+    right = cv::Mat::zeros(left.rows, left.rows * 4 / 3, CV_8UC3);
+  }
+  cv::Mat out;
+  cv::hconcat(left, right, out);
+  return out;
+}
+
+}  // namespace att::core::showing

@@ -1,0 +1,122 @@
+// End-to-end on synthetic frames: a person raises an object, holds it, the pipeline
+// reports it once with the right name, position and size.
+#include "core/showing/showing_pipeline.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/showing/synthetic.hpp"
+#include "core/showing/synthetic_colour.hpp"
+
+namespace att::core::showing {
+namespace {
+
+const std::string kObjects = std::string(ATT_SOURCE_ROOT) + "/config/objects";
+
+hal::Intrinsics colour_intrinsics() {
+  hal::Intrinsics k;
+  k.width = 640, k.height = 480;
+  k.fx = k.fy = 320.0 / std::tan(30.0 * M_PI / 180);
+  k.cx = 319.5, k.cy = 239.5;
+  return k;
+}
+
+// Colour image from the same viewpoint as the ToF camera (identity extrinsics): the
+// texture is warped onto the projection of the object's front face.
+void render_colour(const cv::Mat& texture, const Eigen::Vector3d& centre, const Eigen::Vector3d& size,
+                   double brightness, hal::ColourImage& out) {
+  out.intrinsics = colour_intrinsics();
+  const auto& k = out.intrinsics;
+  cv::Mat img(k.height, k.width, CV_8UC3, cv::Scalar(100, 105, 110));
+  cv::rectangle(img, {220, 60}, {420, 480}, cv::Scalar(60, 60, 160), cv::FILLED);  // shirt
+  const double z = centre.z() - size.z() / 2;
+  auto px = [&](double x, double y) {
+    return cv::Point2f(static_cast<float>(k.fx * x / z + k.cx), static_cast<float>(k.fy * y / z + k.cy));
+  };
+  const double x0 = centre.x() - size.x() / 2, x1 = centre.x() + size.x() / 2;
+  const double y0 = centre.y() - size.y() / 2, y1 = centre.y() + size.y() / 2;
+  const std::vector<cv::Point2f> dst = {px(x0, y0), px(x1, y0), px(x1, y1), px(x0, y1)};
+  const std::vector<cv::Point2f> src = {{0, 0}, {float(texture.cols), 0}, {float(texture.cols), float(texture.rows)},
+                                        {0, float(texture.rows)}};
+  cv::Mat tex;
+  texture.convertTo(tex, -1, brightness, 0);
+  cv::Mat warped, m;
+  const cv::Mat H = cv::getPerspectiveTransform(src, dst);
+  cv::warpPerspective(tex, warped, H, img.size(), cv::INTER_AREA);
+  cv::warpPerspective(cv::Mat(texture.size(), CV_8U, cv::Scalar(255)), m, H, img.size(), cv::INTER_NEAREST);
+  warped.copyTo(img, m);
+  out.bgr.assign(img.data, img.data + img.total() * 3);
+}
+
+struct ShowRun {
+  int events = 0;
+  std::optional<ShowingGesture> first;
+  double first_t = -1;
+  bool gaze_seen = false;
+};
+
+ShowRun run(ShowingPipeline& pipe, const std::string& name, const Eigen::Vector3d& size, bool with_colour = true) {
+  const cv::Mat tex = cv::imread(kObjects + "/" + name + ".png");
+  EXPECT_FALSE(tex.empty());
+  const auto T = synthetic::camera_pose(1.4);
+  const Eigen::Vector3d head_odom(1.45, 0, 1.63);
+  ShowRun r;
+  hal::TofFrame f;
+  hal::ColourImage c;
+  for (int k = 0; k < 75; ++k) {  // 2.5 s at 30 Hz: raise for 1 s, hold 1.5 s
+    const double t = k / 30.0;
+    const double y = t < 1.0 ? 0.45 - 0.3 * t : 0.15;  // object rises from hip to chest
+    const Eigen::Vector3d centre(0.02, y, 1.0);
+    synthetic::render(synthetic::person_with_object(1.4, 2.6, centre, size), 1.4, 0.003, static_cast<unsigned>(k), f);
+    f.header.stamp = hal::time_from_seconds(10.0 + t);
+    render_colour(tex, centre, size, 1.0, c);
+    auto g = pipe.process(f, with_colour ? &c : nullptr, T, Eigen::Isometry3d::Identity(), head_odom);
+    r.gaze_seen |= pipe.gaze_points().size() == 2;
+    if (g) {
+      if (!r.first) r.first = g, r.first_t = t;
+      ++r.events;
+    }
+  }
+  return r;
+}
+
+ObjectDatabase database() {
+  return ObjectDatabase::from_folder(kObjects, RecogniseParams{}, {"detergent", "ketchup", "sponge"});
+}
+
+TEST(ShowingPipeline, RaisedAndHeldObjectIsReportedOnceWithNamePositionAndSize) {
+  ShowingParams p;
+  ShowingPipeline pipe(p, database());
+  const Eigen::Vector3d size(0.19, 0.28, 0.07);
+  const ShowRun r = run(pipe, "cornflakes", size);
+  EXPECT_EQ(r.events, 1);
+  ASSERT_TRUE(r.first);
+  EXPECT_EQ(r.first->object, "cornflakes");
+  EXPECT_TRUE(r.first->known);
+  EXPECT_GE(r.first->held_s, p.track.hold_time_s);
+  EXPECT_GT(r.first_t, 1.0 + p.track.hold_time_s - 0.05);  // not before the hold time
+  EXPECT_NEAR(r.first->position_odom_m.x(), 0.97, 0.05);
+  EXPECT_NEAR(r.first->position_odom_m.z(), 1.4 - 0.15, 0.05);
+  EXPECT_NEAR(r.first->size_m[0], 0.28, 0.04);
+  EXPECT_TRUE(r.gaze_seen);
+  const cv::Mat dbg = pipe.debug_view();
+  EXPECT_FALSE(dbg.empty());
+  EXPECT_EQ(dbg.type(), CV_8UC3);
+}
+
+TEST(ShowingPipeline, UnknownObjectAndMissingColourGiveUnknown) {
+  ShowingPipeline pipe(ShowingParams{}, database());
+  const ShowRun r = run(pipe, "detergent", {0.16, 0.24, 0.08});
+  ASSERT_TRUE(r.first);
+  EXPECT_EQ(r.first->object, "unknown");
+  EXPECT_FALSE(r.first->best_guess.empty());
+  pipe.reset();
+  const ShowRun r2 = run(pipe, "milk", {0.075, 0.2, 0.075}, /*with_colour=*/false);
+  ASSERT_TRUE(r2.first);
+  EXPECT_EQ(r2.first->object, "unknown");
+  EXPECT_FALSE(r2.first->had_colour);
+}
+
+}  // namespace
+}  // namespace att::core::showing
