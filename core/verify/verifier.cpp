@@ -153,8 +153,11 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
       if (mirrored) d.x = g->cols - f.x - f.width;
       const cv::Rect box(r.x + static_cast<int>(std::lround(d.x / s)), r.y + static_cast<int>(std::lround(d.y / s)),
                          static_cast<int>(std::lround(d.width / s)), static_cast<int>(std::lround(d.height / s)));
+      // one face, several detections (frontal + profile, overlapping regions)
+      const cv::Point c(box.x + box.width / 2, box.y + box.height / 2);
       for (const auto& e : m.faces)
-        if (iou(e.box, box) > 0.3) return;
+        if (iou(e.box, box) > 0.3 || e.box.contains(c) || box.contains({e.box.x + e.box.width / 2, e.box.y + e.box.height / 2}))
+          return;
       m.faces.push_back({box, cue});
     };
     m.found.clear();
@@ -243,7 +246,10 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
       ++stats_.faces_rejected_scale;
       continue;
     }
-    out.push_back({best->id, f.cue, f.box, face_z, ratio});
+    // at most one face verification per track and frame
+    bool dup = false;
+    for (const auto& o : out) dup = dup || o.track_id == best->id;
+    if (!dup) out.push_back({best->id, f.cue, f.box, face_z, ratio});
   }
 
   // ---- upper bodies, only on the track's patch ----
