@@ -1,0 +1,72 @@
+#pragma once
+// Factories for the daemon's device registry.
+//
+// How the daemon uses them (config/attentiond.yaml, actuators section):
+//   driver: canopen       real drives:
+//       auto can = canopen::make_socketcan(params.interface);   // throws if no such iface
+//       auto bus = canopen::make_canopen_joint_bus(section_reader, geometry, can);
+//   driver: canopen-sim   fake mode (same master code, simulated CiA 402 drives on an
+//                         in-process CAN bus):
+//       auto bus = canopen::make_fake_canopen_joint_bus(section_reader, geometry);
+// Then the usual hal::JointBus lifecycle: configure(), start(), command()/read() from
+// the actuator thread, stop(). start() starts the master's own cycle thread (and, in
+// fake mode, one thread per simulated drive); stop() joins them.
+// `section_reader` is the config::Reader of the canopen section; the factory reads all
+// keys (config/bind/canopen.hpp) and calls finish(). Joint limits come from `geometry`.
+#include <array>
+#include <memory>
+#include <string>
+
+#include "config/src/reader.hpp"
+#include "drivers/canopen/cia402_sim_drive.hpp"
+#include "drivers/canopen/inproc_bus.hpp"
+#include "drivers/canopen/master.hpp"
+#include "drivers/canopen/socketcan.hpp"
+#include "hal/device.hpp"
+#include "hal/geometry.hpp"
+
+namespace att::drivers::canopen {
+
+/// Real drives on a transport (SocketCAN, or any other CanTransport).
+std::unique_ptr<hal::JointBus> make_canopen_joint_bus(config::Reader& params, const hal::RobotGeometry& geometry,
+                                                      std::shared_ptr<CanTransport> transport);
+/// As above with the default robot geometry's limits.
+std::unique_ptr<hal::JointBus> make_canopen_joint_bus(config::Reader& params, std::shared_ptr<CanTransport> transport);
+
+/// Simulated drive parameters matching a joint (its node-id and limits, with margin so
+/// that the master's limits, not the drive's, are what is tested).
+SimDriveParams sim_drive_params_for(const CanopenJointParams& joint);
+
+/// The fake actuator set: in-process bus + three simulated CiA 402 drives + the master.
+/// It is a hal::JointBus; the drives are reachable for fault injection.
+class FakeCanopenJointBus final : public hal::JointBus {
+ public:
+  FakeCanopenJointBus(CanopenParams params);
+  ~FakeCanopenJointBus() override;
+  void configure() override { master_->configure(); }
+  void start() override;
+  void stop() override;
+  hal::Health health() const override { return master_->health(); }
+  hal::DriverCounters counters() const override { return master_->counters(); }
+  std::string driver_name() const override { return "canopen-sim"; }
+  void command(const hal::JointCommand& cmd) override { master_->command(cmd); }
+  hal::ReadStatus read(hal::JointStates& out, hal::Duration timeout) override { return master_->read(out, timeout); }
+
+  CanopenMaster& master() { return *master_; }
+  Cia402SimDrive& drive(std::size_t joint) { return *drives_.at(joint); }
+  InProcBus& bus() { return *bus_; }
+  /// A new endpoint on the same bus (e.g. a sniffer for benchmarks / candump-like logs).
+  std::shared_ptr<CanTransport> tap(const std::string& name) { return bus_->endpoint(name, 4096); }
+
+ private:
+  std::shared_ptr<InProcBus> bus_;
+  std::array<std::unique_ptr<Cia402SimDrive>, hal::kJointCount> drives_;
+  std::unique_ptr<CanopenMaster> master_;
+};
+
+std::unique_ptr<FakeCanopenJointBus> make_fake_canopen_joint_bus(config::Reader& params,
+                                                                 const hal::RobotGeometry& geometry);
+/// Without config (defaults + geometry limits), for tools and tests.
+std::unique_ptr<FakeCanopenJointBus> make_fake_canopen_joint_bus(const hal::RobotGeometry& geometry);
+
+}  // namespace att::drivers::canopen
