@@ -1,0 +1,11 @@
+# ToF / depth cameras: OpenNI2 (Debian's libopenni2).
+find_path(OPENNI2_INCLUDE_DIR OpenNI.h PATH_SUFFIXES openni2)
+find_library(OPENNI2_LIBRARY OpenNI2)
+if(OPENNI2_INCLUDE_DIR AND OPENNI2_LIBRARY)
+  att_library(att_tof SOURCES openni2_tof.cpp factory.cpp DEPS att_hal att_config ${OPENNI2_LIBRARY})
+  target_include_directories(att_tof PRIVATE ${OPENNI2_INCLUDE_DIR})
+  target_compile_definitions(att_tof PUBLIC ATT_HAVE_OPENNI2=1)
+  att_test(tof_openni2_test SOURCES openni2_tof_test.cpp DEPS att_tof)
+else()
+  message(WARNING "OpenNI2 not found (libopenni2-dev): the openni2 ToF driver is not built")
+endif()
