@@ -53,14 +53,21 @@ bool OpenNi2Tof::open(std::string& err) {
     impl_->device.close();
     return false;
   }
-  openni::VideoMode mode = impl_->depth.getVideoMode();
-  mode.setResolution(p_.width, p_.height);
-  mode.setFps(static_cast<int>(p_.rate_hz));
-  mode.setPixelFormat(openni::PIXEL_FORMAT_DEPTH_1_MM);
-  if (p_.uri.find(".oni") == std::string::npos && impl_->depth.setVideoMode(mode) != openni::STATUS_OK) {
-    err = oni_error("depth mode " + std::to_string(p_.width) + "x" + std::to_string(p_.height) + " not supported");
-    impl_->close();
-    return false;
+  const openni::VideoMode current = impl_->depth.getVideoMode();
+  const bool wanted = current.getResolutionX() == p_.width && current.getResolutionY() == p_.height &&
+                      current.getPixelFormat() == openni::PIXEL_FORMAT_DEPTH_1_MM;
+  if (!wanted) {
+    openni::VideoMode mode = current;
+    mode.setResolution(p_.width, p_.height);
+    mode.setFps(static_cast<int>(p_.rate_hz));
+    mode.setPixelFormat(openni::PIXEL_FORMAT_DEPTH_1_MM);
+    // recordings (.oni) and some devices cannot change mode: keep theirs if it is in mm
+    if (impl_->depth.setVideoMode(mode) != openni::STATUS_OK &&
+        current.getPixelFormat() != openni::PIXEL_FORMAT_DEPTH_1_MM) {
+      err = oni_error("depth mode " + std::to_string(p_.width) + "x" + std::to_string(p_.height) + " in mm not supported");
+      impl_->close();
+      return false;
+    }
   }
   if (p_.amplitude && impl_->device.hasSensor(openni::SENSOR_IR) &&
       impl_->ir.create(impl_->device, openni::SENSOR_IR) == openni::STATUS_OK) {

@@ -16,7 +16,9 @@ TEST(OpenNi2Tof, StreamsFromTheDummyDevice) {
   try {
     cam.configure();
   } catch (const std::exception& e) {
-    GTEST_SKIP() << "OpenNI2 Dummy device unavailable: " << e.what();
+    // only a missing Dummy driver is a reason to skip; anything else is a failure
+    if (std::string(e.what()).find("cannot open Dummy") != std::string::npos) GTEST_SKIP() << e.what();
+    FAIL() << e.what();
   }
   // the Dummy device has no IR sensor: amplitude is empty and health says so
   EXPECT_EQ(cam.health().state, att::hal::HealthState::kDegraded);
