@@ -1,0 +1,47 @@
+#include "config/bind/verify.hpp"
+
+namespace att::config {
+
+void read(Reader& r, core::verify::VerifierParams& p) {
+  p.frontal_cascade = r.get_string("frontal_cascade", p.frontal_cascade, "OpenCV frontal-face cascade file");
+  p.profile_cascade = r.get_string("profile_cascade", p.profile_cascade,
+                                   "OpenCV profile-face cascade file (run on the image and its mirror); empty = off");
+  p.upper_body_cascade = r.get_string("upper_body_cascade", p.upper_body_cascade,
+                                      "OpenCV upper-body cascade (upper_body_detector: haar)");
+  p.upper_body_detector = r.get_string("upper_body_detector", p.upper_body_detector,
+                                       "upper-body detector on the track's patch", {"haar", "hog", "none"});
+  p.face_search = r.get_string("face_search", p.face_search,
+                               "where faces are searched: per-track patches or the whole frame", {"patches", "frame"});
+  p.scale_factor = r.get_double("scale_factor", p.scale_factor, 1.01, 2.0, "", "cascade pyramid step");
+  p.min_neighbors = r.get_int("min_neighbors", p.min_neighbors, 0, 50, "", "cascade detection grouping");
+  p.min_cascade_face_px = r.get_int("min_cascade_face_px", p.min_cascade_face_px, 8, 200, "px",
+                                    "smallest face the cascade finds; smaller expected faces are upsampled");
+  p.max_upsample = r.get_double("max_upsample", p.max_upsample, 1.0, 8.0, "", "largest region upsampling factor");
+  p.head_width_m = r.get_double("head_width_m", p.head_width_m, 0.05, 0.5, "m", "width of a standard head (III-B)");
+  p.face_box_multiple = r.get_double("face_box_multiple", p.face_box_multiple, 0.1, 20.0, "",
+                                     "track projection must lie within this multiple of the face box width (III-B)");
+  p.face_ratio_min = r.get_double("face_ratio_min", p.face_ratio_min, 0.05, 10.0, "",
+                                  "lower bound of face box width / projected head width (III-B)");
+  p.face_ratio_max = r.get_double("face_ratio_max", p.face_ratio_max, 0.05, 10.0, "",
+                                  "upper bound of face box width / projected head width (III-B)");
+  if (p.face_ratio_max < p.face_ratio_min) r.fail("face_ratio_max", "must be >= face_ratio_min");
+  p.max_line_of_sight_m = r.get_double("max_line_of_sight_m", p.max_line_of_sight_m, 0.01, 5.0, "m",
+                                       "faces farther than this from every track's position are unmatched");
+  p.patch_width_m = r.get_double("patch_width_m", p.patch_width_m, 0.1, 5.0, "m",
+                                 "upper-body rectangle width, orthogonal to the line of sight (III-B)");
+  p.patch_bottom_m = r.get_double("patch_bottom_m", p.patch_bottom_m, 0.0, 3.0, "m", "height of the rectangle's bottom");
+  p.patch_height_m = r.get_double("patch_height_m", p.patch_height_m, 0.1, 3.0, "m",
+                                  "upper-body rectangle height (III-B: 1 m)");
+  p.upper_body_width_m = r.get_double("upper_body_width_m", p.upper_body_width_m, 0.1, 2.0, "m",
+                                      "expected upper-body detection width");
+  p.upper_body_ratio_min = r.get_double("upper_body_ratio_min", p.upper_body_ratio_min, 0.05, 10.0, "",
+                                        "lower bound of upper-body box width / expected width");
+  p.upper_body_ratio_max = r.get_double("upper_body_ratio_max", p.upper_body_ratio_max, 0.05, 10.0, "",
+                                        "upper bound of upper-body box width / expected width");
+  if (p.upper_body_ratio_max < p.upper_body_ratio_min) r.fail("upper_body_ratio_max", "must be >= upper_body_ratio_min");
+  p.hog_hit_threshold = r.get_double("hog_hit_threshold", p.hog_hit_threshold, -5.0, 5.0, "", "HOG SVM margin");
+  p.min_range_m = r.get_double("min_range_m", p.min_range_m, 0.0, 20.0, "m", "tracks nearer are not examined");
+  p.max_range_m = r.get_double("max_range_m", p.max_range_m, 0.1, 50.0, "m", "tracks farther are not examined");
+}
+
+}  // namespace att::config
