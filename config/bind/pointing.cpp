@@ -1,0 +1,68 @@
+#include "config/bind/pointing.hpp"
+
+namespace att::config {
+
+namespace {
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+}
+
+void read(Reader& r, core::pointing::PointingParams& p) {
+  {
+    Reader h = r.child("head", "head detection (Viola-Jones) and 3D head tracking (paper V-1)");
+    auto& q = p.head;
+    q.upsample = h.get_double("upsample", q.upsample, 1.0, 4.0, "", "amplitude image scale before the face cascades");
+    q.cascade_scale_factor = h.get_double("cascade_scale_factor", q.cascade_scale_factor, 1.01, 2.0, "", "cascade pyramid step");
+    q.cascade_min_neighbours = h.get_int("cascade_min_neighbours", q.cascade_min_neighbours, 0, 20, "", "cascade detections needed per face");
+    q.use_profile = h.get_bool("use_profile", q.use_profile, "also run the profile cascade (and on the mirrored image)");
+    q.face_width_min_m = h.get_double("face_width_min_m", q.face_width_min_m, 0.01, 1.0, "m", "smallest plausible face box width");
+    q.face_width_max_m = h.get_double("face_width_max_m", q.face_width_max_m, 0.01, 1.0, "m", "largest plausible face box width");
+    q.outlier_distance_m = h.get_double("outlier_distance_m", q.outlier_distance_m, 0.01, 1.0, "m", "face-box points farther than this from the centroid are outliers (paper V-1)");
+    q.min_points = h.get_int("min_points", q.min_points, 1, 10000, "", "3D points needed for a head centroid");
+    q.track_radius_m = h.get_double("track_radius_m", q.track_radius_m, 0.03, 0.5, "m", "radius of the tracked head cluster");
+    q.track_max_jump_m = h.get_double("track_max_jump_m", q.track_max_jump_m, 0.01, 2.0, "m", "larger head moves between frames = lost");
+    q.track_iterations = h.get_int("track_iterations", q.track_iterations, 1, 20, "", "mean-shift iterations of the head tracker");
+    q.max_lost_frames = h.get_int("max_lost_frames", q.max_lost_frames, 0, 100, "frames", "frames the last head is kept when neither tracked nor detected");
+    q.min_range_m = h.get_double("min_range_m", q.min_range_m, 0.1, 10, "m", "nearest head considered");
+    q.max_range_m = h.get_double("max_range_m", q.max_range_m, 0.1, 10, "m", "farthest head considered");
+    if (q.face_width_min_m >= q.face_width_max_m) h.fail("face_width_min_m", "must be below face_width_max_m");
+    if (q.min_range_m >= q.max_range_m) h.fail("min_range_m", "must be below max_range_m");
+    h.finish();
+  }
+  {
+    Reader b = r.child("body", "body segmentation, abdomen, arms, hand and elbow (paper V-2, V-3)");
+    auto& q = p.body;
+    const double jump_deg = b.get_double("jump_edge_angle_deg", q.jump_edge_angle_rad / kDeg, 0.5, 45, "deg", "jump edge: segment to a neighbour within this angle of the viewing ray");
+    q.jump_edge_angle_rad = jump_deg * kDeg;
+    q.grow_max_step_m = b.get_double("grow_max_step_m", q.grow_max_step_m, 0.005, 0.5, "m", "region growing: max 3D distance between neighbouring pixels");
+    q.below_head_m = b.get_double("below_head_m", q.below_head_m, 0.1, 3.0, "m", "body box extends this far below the head (paper: 1.0)");
+    q.horizontal_m = b.get_double("horizontal_m", q.horizontal_m, 0.1, 3.0, "m", "body box extends this far in each horizontal direction (paper: 1.0)");
+    q.above_head_m = b.get_double("above_head_m", q.above_head_m, 0.0, 2.0, "m", "body box extends this far above the head (raised hands)");
+    q.abdomen_centre_below_head_m = b.get_double("abdomen_centre_below_head_m", q.abdomen_centre_below_head_m, 0.1, 1.5, "m", "abdomen centre below the head (paper: 0.5)");
+    q.abdomen_min_below_head_m = b.get_double("abdomen_min_below_head_m", q.abdomen_min_below_head_m, 0.1, 1.5, "m", "abdomen points lie at least this far below the head (paper: 0.4)");
+    q.abdomen_slab_m = b.get_double("abdomen_slab_m", q.abdomen_slab_m, 0.01, 0.5, "m", "height of the slab in which the abdomen diameter is measured");
+    q.abdomen_margin_m = b.get_double("abdomen_margin_m", q.abdomen_margin_m, 0.0, 0.3, "m", "added to the abdomen radius before excluding points");
+    q.head_exclusion_m = b.get_double("head_exclusion_m", q.head_exclusion_m, 0.0, 0.5, "m", "points this close to the head are not arm points");
+    q.min_arm_points = b.get_int("min_arm_points", q.min_arm_points, 1, 100000, "", "smallest arm segment");
+    q.hand_cost_band_m = b.get_double("hand_cost_band_m", q.hand_cost_band_m, 0.001, 0.5, "m", "hand = centroid of the points within this of the maximum geodesic cost");
+    q.elbow_band_m = b.get_double("elbow_band_m", q.elbow_band_m, 0.001, 0.5, "m", "elbow = centroid of the points within this of the median cost");
+    q.min_arm_length_m = b.get_double("min_arm_length_m", q.min_arm_length_m, 0.0, 2.0, "m", "shortest usable arm segment (geodesic)");
+    b.finish();
+  }
+  {
+    Reader h = r.child("phase", "gesture phases (HMM, paper V-4)");
+    auto& q = p.phase;
+    q.velocity_window_frames = h.get_int("velocity_window_frames", q.velocity_window_frames, 1, 15, "frames", "hand speed over this many frames");
+    q.min_hold_frames = h.get_int("min_hold_frames", q.min_hold_frames, 1, 300, "frames", "consecutive hold frames before a gesture is reported");
+    q.hold_posterior_min = h.get_double("hold_posterior_min", q.hold_posterior_min, 0.0, 1.0, "", "hold if the hold states' posterior exceeds this");
+    h.finish();
+  }
+  {
+    Reader t = r.child("target", "pointing target selection (paper V-5)");
+    auto& q = p.target;
+    q.max_distance_m = t.get_double("max_distance_m", q.max_distance_m, 0.01, 20, "m", "best target farther than this from the ray = no target");
+    q.use_eye_hand = t.get_bool("use_eye_hand", q.use_eye_hand, "primary ray: eye-hand (true, paper VI-A) or elbow-hand (false)");
+    t.finish();
+  }
+}
+
+}  // namespace att::config

@@ -1,0 +1,96 @@
+#pragma once
+// Body segmentation on an organized ToF point cloud (paper V-2, V-3): jump-edge
+// filtering, region growing from the head over the pixel neighbourhood with a 3D
+// distance criterion and the upper-body bounds, abdomen diameter, arm segments and
+// hand / elbow / shoulder from the geodesic cost (distance travelled from the head).
+// All points are in the camera optical frame; "up" is the world's up direction
+// expressed in that frame (from the caller's pose), so the bounds are vertical even when
+// the head tilts. Buffers are members and reused: no allocation per frame once the
+// image size is known. Not thread-safe.
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "core/pointing/params.hpp"
+#include "hal/types.hpp"
+
+namespace att::core::pointing {
+
+/// Organized point cloud (row-major, width x height), optical frame, metres.
+struct Cloud {
+  int width = 0;
+  int height = 0;
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::uint8_t> valid;  ///< 1 = the depth was valid
+  const Eigen::Vector3f& at(int u, int v) const { return points[static_cast<std::size_t>(v) * width + u]; }
+  bool ok(int u, int v) const { return valid[static_cast<std::size_t>(v) * width + u] != 0; }
+};
+
+/// Back-projects a ToF frame (depth = optical z) into an organized cloud. Reuses buffers.
+void make_cloud(const hal::TofFrame& f, Cloud& out);
+
+/// Pixel rectangle [u0, u1) x [v0, v1).
+struct PixelRect {
+  int u0 = 0, v0 = 0, u1 = 0, v1 = 0;
+};
+
+/// Jump-edge filter after Fuchs & May: pixel i is a jump edge if, for some 8-neighbour
+/// n, the segment p_i -> p_n makes an angle below `angle_rad` with the viewing ray
+/// through p_i (the mixed pixels ToF cameras measure between foreground and background
+/// lie on such segments). Sets edge[i] = 1 for jump edges inside roi (others untouched
+/// inside roi are set to 0). Returns the number of jump-edge pixels.
+int jump_edge_filter(const Cloud& c, const PixelRect& roi, double angle_rad, std::vector<std::uint8_t>& edge);
+
+/// Pixel labels of the segmentation (debug views and tests).
+enum Label : std::uint8_t {
+  kLabelNone = 0,
+  kLabelBody = 1,      ///< grown body, not abdomen, not arm
+  kLabelAbdomen = 2,   ///< inside the abdomen's horizontal projection, >= 40 cm below the head
+  kLabelHead = 3,      ///< within head_exclusion_m of the head centroid
+  kLabelArm0 = 4,      ///< arm segment k has label kLabelArm0 + k
+  kLabelEdge = 250,    ///< removed by the jump-edge filter
+};
+
+struct Arm {
+  Eigen::Vector3f hand = Eigen::Vector3f::Zero();
+  Eigen::Vector3f elbow = Eigen::Vector3f::Zero();
+  Eigen::Vector3f shoulder = Eigen::Vector3f::Zero();
+  int points = 0;
+  float max_cost_m = 0;   ///< geodesic distance head -> fingertip
+  float min_cost_m = 0;
+  double phi_rad = 0;     ///< angle between shoulder -> hand and the downward axis
+};
+
+struct BodyResult {
+  bool ok = false;                   ///< body grown from the head
+  int body_points = 0;
+  int edge_points = 0;
+  PixelRect roi;                     ///< where the filter and the growth ran
+  Eigen::Vector3f head = Eigen::Vector3f::Zero();
+  Eigen::Vector3f abdomen_centre = Eigen::Vector3f::Zero();  ///< axis point of the abdomen disc, 50 cm below the head
+  float abdomen_diameter_m = 0;
+  std::vector<Arm> arms;             ///< reserved; size = arms found
+  int pointing_arm = -1;             ///< index into arms (largest phi), -1 = none
+  std::vector<std::uint8_t> label;   ///< per pixel, see Label
+  std::vector<float> cost_m;         ///< per pixel geodesic cost (body pixels only)
+};
+
+class BodySegmenter {
+ public:
+  explicit BodySegmenter(BodyParams p = {});
+  const BodyParams& params() const { return p_; }
+  /// Segments the body of the person whose head centroid is `head` (optical frame).
+  /// up: unit world-up vector in the optical frame. intr: for the ROI projection.
+  /// Returns out.ok = false if no valid pixel near the head.
+  void segment(const Cloud& c, const hal::Intrinsics& intr, const Eigen::Vector3f& head,
+               const Eigen::Vector3f& up, BodyResult& out);
+
+ private:
+  BodyParams p_;
+  std::vector<std::uint8_t> edge_;
+  std::vector<int> queue_;
+  std::vector<int> comp_;
+  std::vector<float> scratch_;
+};
+
+}  // namespace att::core::pointing

@@ -1,0 +1,180 @@
+#include "core/pointing/body.hpp"
+
+#include <gtest/gtest.h>
+
+#include "core/pointing/head.hpp"
+#include "core/pointing/testing/synthetic.hpp"
+
+namespace att::core::pointing {
+namespace {
+
+using testing::SynthPerson;
+using testing::SynthScene;
+
+const hal::Intrinsics kSr4000 = testing::intrinsics(176, 144, 43.6, 34.6);
+
+Eigen::Vector3f up_optical(const SynthScene& s) {
+  return (testing::camera_pose(s).linear().transpose() * Eigen::Vector3d::UnitZ()).cast<float>();
+}
+Eigen::Vector3f to_optical(const SynthScene& s, const Eigen::Vector3d& w) {
+  return (testing::camera_pose(s).inverse() * w).cast<float>();
+}
+
+TEST(JumpEdge, RemovesMixedPixelsBetweenBoxAndWall) {
+  SynthScene s;
+  s.wall_x_m = 3.0;
+  s.boxes.push_back({{1.5, -0.27, 1.13}, {1.8, 0.33, 1.71}});
+  hal::TofFrame f;
+  testing::render(s, kSr4000, f);
+  Cloud c;
+  make_cloud(f, c);
+  std::vector<std::uint8_t> edge;
+  const int n = jump_edge_filter(c, PixelRect{0, 0, c.width, c.height}, 10.0 * M_PI / 180, edge);
+  int mixed = 0, mixed_removed = 0, flat = 0, flat_removed = 0;
+  for (int v = 1; v + 1 < c.height; ++v)
+    for (int u = 1; u + 1 < c.width; ++u) {
+      if (!c.ok(u, v)) continue;
+      const float z = c.at(u, v).z();
+      const std::size_t i = static_cast<std::size_t>(v) * c.width + u;
+      if (z > 1.6f && z < 2.9f) {  // between the box front (1.5) and the wall (3.0): mixed
+        ++mixed;
+        mixed_removed += edge[i];
+      }
+      // Interior of the wall, far from the box silhouette.
+      if (z > 2.99f && (u < 30 || u > 146)) {
+        ++flat;
+        flat_removed += edge[i];
+      }
+    }
+  ASSERT_GT(mixed, 20);
+  EXPECT_EQ(mixed_removed, mixed);
+  EXPECT_GT(flat, 1000);
+  EXPECT_EQ(flat_removed, 0);
+  EXPECT_GE(n, mixed);
+}
+
+TEST(JumpEdge, KeepsSlantedPlane) {
+  SynthScene s;
+  s.wall_x_m = -1;
+  s.has_plane = true;
+  // A plane at 45 deg to the optical axis, crossing the axis 2 m ahead.
+  s.plane_n = Eigen::Vector3d(std::cos(45 * M_PI / 180), std::sin(45 * M_PI / 180), 0).normalized();
+  s.plane_d = s.plane_n.dot(Eigen::Vector3d(2, 0, 1.4));
+  hal::TofFrame f;
+  testing::render(s, kSr4000, f, 0.003);
+  Cloud c;
+  make_cloud(f, c);
+  std::vector<std::uint8_t> edge;
+  int valid = 0;
+  for (auto x : c.valid) valid += x;
+  ASSERT_GT(valid, 20000);
+  const int n = jump_edge_filter(c, PixelRect{0, 0, c.width, c.height}, 10.0 * M_PI / 180, edge);
+  EXPECT_EQ(n, 0);
+}
+
+struct BodyFixture : ::testing::Test {
+  SynthScene s;
+  SynthPerson p;
+  hal::TofFrame f;
+  Cloud c;
+  BodyResult r;
+  void build(const Eigen::Vector3d& arm_dir, double noise = 0.0) {
+    p.arm_dir = arm_dir;
+    testing::add_person(s, p);
+    testing::render(s, kSr4000, f, noise);
+    make_cloud(f, c);
+    BodySegmenter seg;
+    seg.segment(c, f.intrinsics, to_optical(s, p.eye + Eigen::Vector3d(0.0, 0, 0)), up_optical(s), r);
+  }
+};
+
+TEST_F(BodyFixture, RegionGrowingRespectsBoundsAndDoesNotLeakIntoWall) {
+  // Person at 2.8 m (so the camera sees below the 1 m bound), wall 50 cm behind.
+  p.pos = Eigen::Vector3d(2.8, 0, 0);
+  s.wall_x_m = 3.3;
+  build(Eigen::Vector3d(-0.5, 0.8, 0.1));
+  ASSERT_TRUE(r.ok);
+  EXPECT_GT(r.body_points, 1000);
+  const Eigen::Vector3f head = r.head;
+  const Eigen::Vector3f up = up_optical(s);
+  int wall = 0, out_of_box = 0;
+  float lowest = 0;
+  for (std::size_t i = 0; i < r.label.size(); ++i) {
+    const std::uint8_t l = r.label[i];
+    if (l == kLabelNone || l == kLabelEdge) continue;
+    const Eigen::Vector3f& q = c.points[i];
+    if (q.z() > 3.2f) ++wall;  // person's back is at ~2.95 m
+    const float down = -(q - head).dot(up);
+    lowest = std::max(lowest, down);
+    if (down > 1.0f + 1e-3f) ++out_of_box;
+  }
+  EXPECT_EQ(wall, 0);
+  EXPECT_EQ(out_of_box, 0);
+  EXPECT_GT(lowest, 0.9f);  // the legs are grown down to the bound
+}
+
+TEST_F(BodyFixture, LocatesHandElbowShoulderOfExtendedArm) {
+  build(Eigen::Vector3d(-0.6, 0.7, 0.15), 0.005);
+  ASSERT_TRUE(r.ok);
+  ASSERT_GE(r.pointing_arm, 0);
+  const Arm& a = r.arms[static_cast<std::size_t>(r.pointing_arm)];
+  const Eigen::Vector3f hand = to_optical(s, p.hand), elbow = to_optical(s, p.elbow), sh = to_optical(s, p.shoulder);
+  EXPECT_LT((a.hand - hand).norm(), 0.06f) << "hand";
+  EXPECT_LT((a.elbow - elbow).norm(), 0.08f) << "elbow";
+  EXPECT_LT((a.shoulder - sh).norm(), 0.08f) << "shoulder";
+  EXPECT_GT(a.phi_rad, 70 * M_PI / 180);
+  EXPECT_GT(r.abdomen_diameter_m, 0.25f);
+  EXPECT_LT(r.abdomen_diameter_m, 0.45f);
+}
+
+TEST_F(BodyFixture, HangingArmIsNotAPointingArm) {
+  build(Eigen::Vector3d::Zero());
+  ASSERT_TRUE(r.ok);
+  for (const Arm& a : r.arms) EXPECT_LT(a.phi_rad, 35 * M_PI / 180);
+}
+
+TEST(HeadCentroid, RejectsBackgroundInFaceBox) {
+  SynthScene s;
+  s.wall_x_m = 3.0;
+  SynthPerson p;
+  testing::add_person(s, p);
+  hal::TofFrame f;
+  testing::render(s, kSr4000, f);
+  Cloud c;
+  make_cloud(f, c);
+  HeadTracker ht(HeadParams{}, "", "");
+  // A box twice the head's size, so half of it is wall.
+  const Eigen::Vector3f h = (testing::camera_pose(s).inverse() * p.head).cast<float>();
+  const int u = static_cast<int>(kSr4000.fx * h.x() / h.z() + kSr4000.cx);
+  const int v = static_cast<int>(kSr4000.fy * h.y() / h.z() + kSr4000.cy);
+  const int half = static_cast<int>(kSr4000.fx * 0.2 / h.z());
+  Eigen::Vector3f m;
+  int n = 0;
+  ASSERT_TRUE(ht.centroid_from_box(c, cv::Rect(u - half, v - half, 2 * half, 2 * half), m, n));
+  EXPECT_LT((m - h).norm(), 0.12f);
+  EXPECT_LT(m.z(), 2.0f);  // on the face, not pulled towards the wall
+}
+
+TEST(HeadTracker, FollowsMovingHeadIn3D) {
+  HeadTracker ht(HeadParams{}, "", "");
+  SynthPerson p;
+  Eigen::Vector3f up;
+  for (int k = 0; k < 20; ++k) {
+    SynthScene s;
+    p.pos = Eigen::Vector3d(2.0, -0.3 + 0.02 * k, 0);
+    testing::add_person(s, p);
+    hal::TofFrame f;
+    testing::render(s, kSr4000, f);
+    Cloud c;
+    make_cloud(f, c);
+    up = up_optical(s);
+    if (k == 0) ht.seed(to_optical(s, p.eye));
+    const HeadState& st = ht.update(f, c, up);
+    ASSERT_TRUE(st.valid) << k;
+    EXPECT_FALSE(st.stale) << k;
+    EXPECT_LT((st.centroid - to_optical(s, p.eye)).norm(), 0.08f) << k;
+  }
+}
+
+}  // namespace
+}  // namespace att::core::pointing

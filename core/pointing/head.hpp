@@ -1,0 +1,66 @@
+#pragma once
+// Head detection and tracking (paper V-1). Viola-Jones frontal and profile (and the
+// mirrored profile) cascades on the amplitude image normalised to 8 bit and upsampled
+// (an SR4000 face at 2 m is ~18 px, below the cascades' ~20-24 px floor); the head
+// centroid from the 3D points in the face box with outliers rejected; then the head
+// cluster is tracked in 3D, so the cascades only run while no head is tracked.
+// Optical frame, metres. Not thread-safe; the cascades are loaded once.
+#include <opencv2/core.hpp>
+#include <opencv2/objdetect.hpp>
+#include <optional>
+#include <string>
+
+#include "core/pointing/body.hpp"
+#include "core/pointing/params.hpp"
+
+namespace att::core::pointing {
+
+struct HeadState {
+  bool valid = false;
+  bool from_face = false;          ///< this frame's estimate came from a face detection
+  bool stale = false;              ///< neither tracked nor detected this frame: last known position
+  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();  ///< optical frame
+  cv::Rect face_box;               ///< in original pixels (empty when tracked)
+  int points = 0;
+  int frames_tracked = 0;
+};
+
+class HeadTracker {
+ public:
+  /// frontal / profile: OpenCV cascade XML files ("" = skip that cascade). Throws
+  /// std::runtime_error if a given file cannot be loaded.
+  HeadTracker(HeadParams p, const std::string& frontal_cascade, const std::string& profile_cascade);
+
+  /// One frame. up = world up in the optical frame. If a head is tracked, it is
+  /// followed in 3D; otherwise (or once lost) the face detector runs. `prefer` (optical
+  /// frame), if given, picks the face nearest to it; else the nearest to the camera.
+  const HeadState& update(const hal::TofFrame& f, const Cloud& c, const Eigen::Vector3f& up,
+                          const std::optional<Eigen::Vector3f>& prefer = std::nullopt);
+  /// Start tracking from a known head position (tests, or a hint from the laser tracker).
+  void seed(const Eigen::Vector3f& centroid_optical);
+  void reset();
+  const HeadState& state() const { return state_; }
+  bool has_cascades() const { return !frontal_.empty() || !profile_.empty(); }
+  /// Number of face-detector runs so far (benchmarks, tests).
+  long detector_runs() const { return detector_runs_; }
+
+  /// Centroid of the face box's 3D points with outlier rejection (paper V-1). Exposed
+  /// for tests. Returns false if too few points.
+  bool centroid_from_box(const Cloud& c, const cv::Rect& box, Eigen::Vector3f& centroid, int& n) const;
+
+ private:
+  bool detect(const hal::TofFrame& f, const Cloud& c, const std::optional<Eigen::Vector3f>& prefer);
+  bool track(const Cloud& c, const hal::Intrinsics& intr, const Eigen::Vector3f& up);
+
+  HeadParams p_;
+  cv::CascadeClassifier frontal_, profile_;
+  HeadState state_;
+  float top_offset_m_ = 0.10f;  ///< head top above the centroid, measured at detection
+  int lost_frames_ = 0;
+  long detector_runs_ = 0;
+  cv::Mat amp8_, up8_, flipped_;
+  std::vector<cv::Rect> faces_;
+  std::vector<float> scratch_;
+};
+
+}  // namespace att::core::pointing

@@ -1,0 +1,68 @@
+#pragma once
+// Parameters of the pointing-gesture pipeline (paper Sec. V). Every threshold the paper
+// gives has the paper's value as its default; the others are our choices, documented in
+// docs/pointing.md. Units are in the names (SI, radians inside the code).
+#include <string>
+
+namespace att::core::pointing {
+
+struct HeadParams {
+  // Viola-Jones on the amplitude image (paper V-1).
+  double upsample = 2.5;            ///< amplitude image scale before the cascades (SR4000 faces are ~18 px)
+  double cascade_scale_factor = 1.1;
+  int cascade_min_neighbours = 3;
+  bool use_profile = true;          ///< also the profile cascade, on the image and its mirror
+  double face_width_min_m = 0.10;   ///< face box width in metres (box px * depth / f), plausibility
+  double face_width_max_m = 0.35;
+  double outlier_distance_m = 0.15; ///< reject face-box points farther than this from the centroid (V-1)
+  int min_points = 12;              ///< 3D points needed for a head centroid
+  // 3D tracking of the head cluster (V-1: "tracking the head cluster in the 3D point cloud").
+  double track_radius_m = 0.14;     ///< points within this of the prediction form the head cluster
+  double track_max_jump_m = 0.25;   ///< larger moves between frames = lost
+  int track_iterations = 3;
+  int max_lost_frames = 3;          ///< frames without a head cluster before face detection runs again
+  double min_range_m = 0.5;
+  double max_range_m = 4.5;
+};
+
+struct BodyParams {
+  // Jump-edge filter (Fuchs & May): a pixel is a jump edge if the segment to a neighbour
+  // is within this angle of the viewing ray.
+  double jump_edge_angle_rad = 0.1745;  ///< 10 deg
+  // Region growing over the 8-neighbourhood with a 3D distance criterion (V-2).
+  double grow_max_step_m = 0.06;        ///< max 3D distance between neighbouring pixels
+  double below_head_m = 1.00;           ///< paper V-2: box extends 100 cm below the head
+  double horizontal_m = 1.00;           ///< paper V-2: and 100 cm in each horizontal direction
+  double above_head_m = 0.50;           ///< not in the paper: room for a hand raised above the head
+  // Abdomen (V-2).
+  double abdomen_centre_below_head_m = 0.50;  ///< paper: abdomen centre 50 cm below the head
+  double abdomen_min_below_head_m = 0.40;     ///< paper: abdomen = points >= 40 cm below the head
+  double abdomen_slab_m = 0.10;               ///< slab around the centre in which the diameter is measured
+  double abdomen_margin_m = 0.04;             ///< added to the measured radius before excluding
+  double head_exclusion_m = 0.15;             ///< points this close to the head are not arm points
+  int min_arm_points = 15;
+  // Hand and elbow (V-3).
+  double hand_cost_band_m = 0.04;   ///< hand = centroid of points within this of the maximum cost
+  double elbow_band_m = 0.03;       ///< elbow = centroid of points within this of the median cost
+  double min_arm_length_m = 0.25;   ///< geodesic cost span of a usable arm (shoulder to tip)
+};
+
+struct PhaseParams {
+  int velocity_window_frames = 3;   ///< hand speed over this many frames (noise)
+  int min_hold_frames = 4;          ///< consecutive hold frames before a gesture is reported
+  double hold_posterior_min = 0.5;  ///< hold if the posterior of the hold states exceeds this
+};
+
+struct TargetParams {
+  double max_distance_m = 1.0;      ///< best target farther from the ray = "no target" (not in the paper)
+  bool use_eye_hand = true;         ///< primary ray for the target (paper VI-A: eye-hand is better)
+};
+
+struct PointingParams {
+  HeadParams head;
+  BodyParams body;
+  PhaseParams phase;
+  TargetParams target;
+};
+
+}  // namespace att::core::pointing
