@@ -57,6 +57,7 @@ struct PersonSpec {
   Bgr shirt{60, 60, 160};
   Bgr trousers{60, 40, 30};
   Bgr hair{30, 40, 50};
+  Bgr skin{150, 170, 210};        ///< (added) skin tone of face border, hands
   float clothing_reflectivity = 0.5f;
   double pointing_error_deg = 5.0;  ///< sd of the per-gesture angular error around eye-target
   bool right_handed = true;
@@ -134,12 +135,18 @@ struct TofProfile {  ///< MESA SR4000 defaults; see tof_profile_modern()
 };
 TofProfile tof_profile_sr4000();
 TofProfile tof_profile_modern();  ///< 512 x 424, 70 x 60 deg
+/// (added) Pinhole intrinsics of a profile, as render.hpp defines them:
+/// fx = (w/2)/tan(hfov/2), fy = (h/2)/tan(vfov/2) (colour: fy = fx), cx = (w-1)/2, cy = (h-1)/2.
+hal::Intrinsics tof_intrinsics(const TofProfile& p);
 
 struct ColourProfile {
   int width = 640, height = 480;
   double hfov_deg = 60.0, rate_hz = 30.0;
   double noise_sd = 2.0;  ///< grey levels
 };
+
+/// (added) See tof_intrinsics().
+hal::Intrinsics colour_intrinsics(const ColourProfile& p);
 
 struct SensorProfiles {
   LaserProfile laser_low, laser_high;
@@ -163,8 +170,19 @@ class World {
   hal::Time t0() const;
   void set_t0(hal::Time t0);
 
-  /// Flatten the world (room + people + objects) at time t.
+  /// Flatten the world (room + people + objects) at time t. Texture pointers in the
+  /// scene stay valid for the World's lifetime. Heads carry the frontal face texture.
   Scene scene(hal::Time t) const;
+  /// (added) Like scene(), but each head shows the face as seen from viewpoint_m
+  /// (world): frontal within 55 deg of the face direction, the profile photo (mirrored
+  /// for the left side) up to 120 deg, hair beyond. For a profile view the head
+  /// ellipsoid is re-expressed rotated by +-90 deg about its z axis (same solid), so
+  /// that the renderer's "+x face projection" lands on the side the viewer sees.
+  Scene scene_for_view(hal::Time t, const Eigen::Vector3d& viewpoint_m) const;
+  /// (added) Simulated seconds since the scenario start for a timestamp.
+  double sim_seconds(hal::Time t) const;
+  /// (added) Timestamp of a simulated second.
+  hal::Time stamp_at(double sim_s) const;
   /// Robot base pose in the world at t (true) and the odometry reading (with drift).
   Eigen::Isometry3d base_pose(hal::Time t) const;
   hal::Odometry odometry(hal::Time t, std::uint64_t seq) const;

@@ -1,0 +1,285 @@
+#include "drivers/sim/laser.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "drivers/sim/rng.hpp"
+
+namespace att::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kEps = 1e-9;
+
+struct Hit {
+  double t = kInf;
+  double cos_incidence = 1;
+};
+
+// ---- exact ray intersections (ray o + t d, |d| = 1, t > kEps; first entry point) ----
+
+Hit ray_box(const Box& b, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+  const Eigen::Matrix3d Rt = b.pose.linear().transpose();
+  const Eigen::Vector3d ol = Rt * (o - b.pose.translation());
+  const Eigen::Vector3d dl = Rt * d;
+  double t0 = -kInf, t1 = kInf;
+  int axis = -1;
+  for (int k = 0; k < 3; ++k) {
+    const double h = b.half_extents_m[k];
+    if (std::abs(dl[k]) < 1e-12) {
+      if (ol[k] < -h || ol[k] > h) return {};
+      continue;
+    }
+    double ta = (-h - ol[k]) / dl[k], tb = (h - ol[k]) / dl[k];
+    if (ta > tb) std::swap(ta, tb);
+    if (ta > t0) {
+      t0 = ta;
+      axis = k;
+    }
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return {};
+  }
+  if (t0 <= kEps || axis < 0) return {};  // origin inside (or behind): no entry hit
+  return {t0, std::abs(dl[axis])};
+}
+
+Hit ray_sphere(const Eigen::Vector3d& c, double r, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+  const Eigen::Vector3d m = o - c;
+  const double b = m.dot(d), cc = m.squaredNorm() - r * r;
+  const double disc = b * b - cc;
+  if (disc < 0) return {};
+  const double t = -b - std::sqrt(disc);
+  if (t <= kEps) return {};
+  const Eigen::Vector3d n = (m + t * d) / r;
+  return {t, std::abs(n.dot(d))};
+}
+
+/// Finite cylinder with flat caps.
+Hit ray_cylinder(const Eigen::Vector3d& a, const Eigen::Vector3d& bpt, double r, const Eigen::Vector3d& o,
+                 const Eigen::Vector3d& d) {
+  const Eigen::Vector3d ab = bpt - a;
+  const double L = ab.norm();
+  if (L < 1e-12) return {};
+  const Eigen::Vector3d w = ab / L;
+  const Eigen::Vector3d m = o - a;
+  const double dw = d.dot(w), mw = m.dot(w);
+  const Eigen::Vector3d dp = d - dw * w, mp = m - mw * w;
+  double r0 = -kInf, r1 = kInf;  // radial interval
+  const double A = dp.squaredNorm();
+  if (A < 1e-14) {
+    if (mp.squaredNorm() > r * r) return {};
+  } else {
+    const double B = mp.dot(dp), C = mp.squaredNorm() - r * r;
+    const double disc = B * B - A * C;
+    if (disc < 0) return {};
+    const double sq = std::sqrt(disc);
+    r0 = (-B - sq) / A;
+    r1 = (-B + sq) / A;
+  }
+  double a0 = -kInf, a1 = kInf;  // axial interval
+  if (std::abs(dw) < 1e-14) {
+    if (mw < 0 || mw > L) return {};
+  } else {
+    a0 = (0 - mw) / dw;
+    a1 = (L - mw) / dw;
+    if (a0 > a1) std::swap(a0, a1);
+  }
+  const double t0 = std::max(r0, a0), t1 = std::min(r1, a1);
+  if (t0 > t1 || t0 <= kEps) return {};
+  if (r0 >= a0) {
+    const Eigen::Vector3d n = (mp + t0 * dp) / r;
+    return {t0, std::abs(n.dot(d))};
+  }
+  return {t0, std::abs(dw)};
+}
+
+Hit ray_capsule_or_cylinder(const Cylinder& c, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+  Hit h = ray_cylinder(c.a_m, c.b_m, c.radius_m, o, d);
+  if (c.capped_spheres) {
+    for (const auto* p : {&c.a_m, &c.b_m}) {
+      const Hit s = ray_sphere(*p, c.radius_m, o, d);
+      if (s.t < h.t) h = s;
+    }
+  }
+  return h;
+}
+
+Hit ray_ellipsoid(const Ellipsoid& e, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+  const Eigen::Matrix3d Rt = e.pose.linear().transpose();
+  const Eigen::Vector3d inv = e.radii_m.cwiseInverse();
+  const Eigen::Vector3d ol = (Rt * (o - e.pose.translation())).cwiseProduct(inv);
+  const Eigen::Vector3d dl = (Rt * d).cwiseProduct(inv);
+  const double A = dl.squaredNorm(), B = ol.dot(dl), C = ol.squaredNorm() - 1;
+  const double disc = B * B - A * C;
+  if (disc < 0) return {};
+  const double t = (-B - std::sqrt(disc)) / A;
+  if (t <= kEps) return {};
+  const Eigen::Vector3d pl = ol + t * dl;  // on the unit sphere
+  const Eigen::Vector3d n = (e.pose.linear() * pl.cwiseProduct(inv)).normalized();
+  return {t, std::abs(n.dot(d))};
+}
+
+/// Bounding circle of a primitive's cut with the horizontal plane z = h.
+struct Circle {
+  Eigen::Vector2d c;
+  double r;
+};
+
+bool cut_box(const Box& b, double h, Circle& out) {
+  const Eigen::Matrix3d& R = b.pose.linear();
+  double ez = 0;
+  for (int j = 0; j < 3; ++j) ez += std::abs(R(2, j)) * b.half_extents_m[j];
+  const Eigen::Vector3d c = b.pose.translation();
+  if (h < c.z() - ez || h > c.z() + ez) return false;
+  double exy = 0;
+  for (int j = 0; j < 3; ++j) exy += std::hypot(R(0, j), R(1, j)) * b.half_extents_m[j];
+  out = {c.head<2>(), std::min(exy, b.half_extents_m.norm())};
+  return true;
+}
+
+bool cut_cylinder(const Cylinder& cy, double h, Circle& out) {
+  const Eigen::Vector3d& a = cy.a_m;
+  const Eigen::Vector3d& b = cy.b_m;
+  const double r = cy.radius_m;
+  const double zlo = std::min(a.z(), b.z()) - r, zhi = std::max(a.z(), b.z()) + r;
+  if (h < zlo || h > zhi) return false;
+  double u0 = 0, u1 = 1;
+  const double dz = b.z() - a.z();
+  if (std::abs(dz) > 1e-9) {
+    double ua = (h - r - a.z()) / dz, ub = (h + r - a.z()) / dz;
+    if (ua > ub) std::swap(ua, ub);
+    u0 = std::max(0.0, ua);
+    u1 = std::min(1.0, ub);
+    if (u0 > u1) return false;
+  }
+  const Eigen::Vector2d p0 = (a + u0 * (b - a)).head<2>(), p1 = (a + u1 * (b - a)).head<2>();
+  out = {0.5 * (p0 + p1), 0.5 * (p1 - p0).norm() + r};
+  return true;
+}
+
+bool cut_ellipsoid(const Ellipsoid& e, double h, Circle& out) {
+  const Eigen::Matrix3d& R = e.pose.linear();
+  double ez2 = 0;
+  for (int j = 0; j < 3; ++j) ez2 += (R(2, j) * e.radii_m[j]) * (R(2, j) * e.radii_m[j]);
+  const Eigen::Vector3d c = e.pose.translation();
+  const double ez = std::sqrt(ez2);
+  if (h < c.z() - ez || h > c.z() + ez) return false;
+  out = {c.head<2>(), e.radii_m.maxCoeff()};
+  return true;
+}
+
+}  // namespace
+
+std::size_t laser_beam_count(const LaserProfile& p) {
+  return static_cast<std::size_t>(std::lround(p.fov_deg / p.resolution_deg)) + 1;
+}
+
+void render_laser_scan(const Scene& scene, const Eigen::Isometry3d& world_T_laser, const LaserProfile& p,
+                       std::uint64_t noise_seed, hal::LaserScan& out) {
+  const std::size_t n = laser_beam_count(p);
+  const double inc = p.resolution_deg * kPi / 180.0;
+  const double amin = -0.5 * (static_cast<double>(n) - 1) * inc;
+  out.angle_min_rad = static_cast<float>(amin);
+  out.angle_increment_rad = static_cast<float>(inc);
+  out.range_min_m = static_cast<float>(p.range_min_m);
+  out.range_max_m = static_cast<float>(p.range_max_m);
+  out.time_increment_s = static_cast<float>(1.0 / (p.rate_hz * 360.0 / p.resolution_deg));
+  out.ranges_m.resize(n);
+  out.intensities.resize(n);
+
+  const Eigen::Vector3d o = world_T_laser.translation();
+  const Eigen::Matrix3d& R = world_T_laser.linear();
+  const bool level = (R.col(2) - Eigen::Vector3d::UnitZ()).norm() < 1e-6;
+  const double yaw = std::atan2(R(1, 0), R(0, 0));
+
+  // Per-beam state; thread_local scratch keeps the hot path allocation-free.
+  thread_local std::vector<Hit> best;
+  thread_local std::vector<Eigen::Vector3d> dirs;
+  best.assign(n, Hit{});
+  dirs.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = amin + static_cast<double>(i) * inc;
+    dirs[i] = level ? Eigen::Vector3d(std::cos(yaw + a), std::sin(yaw + a), 0.0)
+                    : Eigen::Vector3d(R * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0));
+  }
+
+  // Beam index range(s) covered by a bounding circle; calls f(i0, i1) inclusive.
+  auto for_beams = [&](const Circle* c, auto&& f) {
+    if (!level || c == nullptr) {
+      f(std::size_t{0}, n - 1);
+      return;
+    }
+    const Eigen::Vector2d q = c->c - o.head<2>();
+    const double D = q.norm();
+    if (D - c->r > p.range_max_m) return;
+    if (D <= c->r) {
+      f(std::size_t{0}, n - 1);
+      return;
+    }
+    const double half = std::asin(std::min(1.0, c->r / D)) + 1e-9;
+    const double beta = std::atan2(q.y(), q.x()) - yaw;
+    const double amax = amin + static_cast<double>(n - 1) * inc;
+    for (int k = -1; k <= 1; ++k) {
+      const double lo = std::max(beta + 2 * kPi * k - half, amin), hi = std::min(beta + 2 * kPi * k + half, amax);
+      if (lo > hi) continue;
+      const auto i0 = static_cast<std::size_t>(std::max(0.0, std::ceil((lo - amin) / inc - 1e-9)));
+      const auto i1 = std::min(n - 1, static_cast<std::size_t>(std::floor((hi - amin) / inc + 1e-9)));
+      if (i0 <= i1) f(i0, i1);
+    }
+  };
+  thread_local std::vector<float> refl;
+  refl.assign(n, 0.f);
+  auto consider = [&](std::size_t i, const Hit& h, float reflectivity) {
+    if (h.t < best[i].t) {
+      best[i] = h;
+      refl[i] = reflectivity;
+    }
+  };
+  Circle c{};
+  for (const Box& b : scene.boxes) {
+    if (level && !cut_box(b, o.z(), c)) continue;
+    for_beams(level ? &c : nullptr, [&](std::size_t i0, std::size_t i1) {
+      for (std::size_t i = i0; i <= i1; ++i) consider(i, ray_box(b, o, dirs[i]), b.material.reflectivity);
+    });
+  }
+  for (const Cylinder& cy : scene.cylinders) {
+    if (level && !cut_cylinder(cy, o.z(), c)) continue;
+    for_beams(level ? &c : nullptr, [&](std::size_t i0, std::size_t i1) {
+      for (std::size_t i = i0; i <= i1; ++i) consider(i, ray_capsule_or_cylinder(cy, o, dirs[i]), cy.material.reflectivity);
+    });
+  }
+  for (const Ellipsoid& e : scene.ellipsoids) {
+    if (level && !cut_ellipsoid(e, o.z(), c)) continue;
+    for_beams(level ? &c : nullptr, [&](std::size_t i0, std::size_t i1) {
+      for (std::size_t i = i0; i <= i1; ++i) consider(i, ray_ellipsoid(e, o, dirs[i]), e.material.reflectivity);
+    });
+  }
+  if (scene.has_floor && !level) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (dirs[i].z() < -1e-9) {
+        const double t = -o.z() / dirs[i].z();
+        if (t > kEps) consider(i, Hit{t, -dirs[i].z()}, scene.floor_material.reflectivity);
+      }
+    }
+  }
+
+  Rng rng(noise_seed);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double noise = rng.normal() * p.noise_sd_m;  // drawn for every beam: beam i's noise depends on i only
+    const Hit& h = best[i];
+    const double r = h.t + noise;
+    if (!std::isfinite(h.t) || h.t > p.range_max_m || r < p.range_min_m) {
+      out.ranges_m[i] = std::numeric_limits<float>::infinity();
+      out.intensities[i] = 0.f;
+      continue;
+    }
+    out.ranges_m[i] = static_cast<float>(std::min(r, p.range_max_m));
+    out.intensities[i] =
+        static_cast<float>(8000.0 * refl[i] * (0.2 + 0.8 * h.cos_incidence) / std::max(1.0, std::sqrt(h.t)));
+  }
+}
+
+}  // namespace att::sim

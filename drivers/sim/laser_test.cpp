@@ -1,0 +1,205 @@
+#include "drivers/sim/laser.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace att::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Eigen::Isometry3d laser_at(double x, double y, double z, double yaw = 0, double pitch = 0) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translation() = Eigen::Vector3d(x, y, z);
+  t.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()))
+                   .toRotationMatrix();
+  return t;
+}
+
+Scene wall_scene(double x_face, double half_len) {
+  Scene s;
+  Box b;
+  b.pose.translation() = Eigen::Vector3d(x_face + 0.05, 0, 1.0);
+  b.half_extents_m = Eigen::Vector3d(0.05, half_len, 1.0);
+  b.material.reflectivity = 0.7f;
+  s.boxes.push_back(b);
+  return s;
+}
+
+TEST(SimLaser, UtmDefaultsGive1081Beams) {
+  LaserProfile p;
+  EXPECT_EQ(laser_beam_count(p), 1081u);
+  hal::LaserScan scan;
+  render_laser_scan(Scene{}, laser_at(0, 0, 0.24), p, 1, scan);
+  ASSERT_EQ(scan.ranges_m.size(), 1081u);
+  EXPECT_NEAR(scan.angle_min_rad, -135.0 * kPi / 180, 1e-6);
+  EXPECT_NEAR(scan.angle(1080), 135.0 * kPi / 180, 1e-5);
+  for (std::size_t i = 0; i < scan.ranges_m.size(); ++i) EXPECT_FALSE(scan.valid(i)) << i;  // empty world
+}
+
+TEST(SimLaser, WallAtKnownDistanceGivesExactRanges) {
+  LaserProfile p;
+  p.noise_sd_m = 0;
+  hal::LaserScan scan;
+  render_laser_scan(wall_scene(3.0, 5.0), laser_at(0, 0, 0.24), p, 1, scan);
+  int checked = 0;
+  for (std::size_t i = 0; i < scan.ranges_m.size(); ++i) {
+    const double a = scan.angle(i);
+    if (std::abs(a) < 55 * kPi / 180) {
+      ASSERT_TRUE(scan.valid(i));
+      EXPECT_NEAR(scan.ranges_m[i], 3.0 / std::cos(a), 1e-4) << "beam " << i;
+      ++checked;
+    } else if (std::abs(a) > 62 * kPi / 180) {
+      EXPECT_FALSE(scan.valid(i)) << "beam " << i << " passes the wall's end";
+    }
+  }
+  EXPECT_GT(checked, 400);
+  // Intensity falls with incidence angle.
+  const std::size_t centre = 540;
+  EXPECT_GT(scan.intensities[centre], scan.intensities[centre + 180]);
+}
+
+TEST(SimLaser, WallSeenFromARotatedAndShiftedLaser) {
+  LaserProfile p;
+  p.noise_sd_m = 0;
+  hal::LaserScan scan;
+  // Laser at x=1 looking along +y (yaw 90 deg): the wall at x=3 is at -90 deg, 2 m away.
+  render_laser_scan(wall_scene(3.0, 5.0), laser_at(1, 0, 0.5, kPi / 2), p, 1, scan);
+  const std::size_t right = 180;  // -90 deg
+  EXPECT_NEAR(scan.angle(right), -kPi / 2, 1e-6);
+  EXPECT_NEAR(scan.ranges_m[right], 2.0, 1e-4);
+}
+
+TEST(SimLaser, NoiseHasTheConfiguredSpread) {
+  LaserProfile p;  // 1 cm
+  hal::LaserScan scan;
+  render_laser_scan(wall_scene(3.0, 5.0), laser_at(0, 0, 0.24), p, 42, scan);
+  double sum = 0, sum2 = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < scan.ranges_m.size(); ++i) {
+    const double a = scan.angle(i);
+    if (std::abs(a) > 55 * kPi / 180) continue;
+    const double e = scan.ranges_m[i] - 3.0 / std::cos(a);
+    sum += e;
+    sum2 += e * e;
+    ++n;
+  }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 0.0, 0.002);
+  EXPECT_NEAR(sd, 0.01, 0.0015);
+}
+
+TEST(SimLaser, CylinderGivesTheRightArc) {
+  LaserProfile p;
+  p.noise_sd_m = 0;
+  const double D = 2.0, r = 0.06;  // a leg at 2 m
+  Scene s;
+  Cylinder c;
+  c.a_m = Eigen::Vector3d(D, 0, 0);
+  c.b_m = Eigen::Vector3d(D, 0, 0.5);
+  c.radius_m = r;
+  s.cylinders.push_back(c);
+  hal::LaserScan scan;
+  render_laser_scan(s, laser_at(0, 0, 0.24), p, 1, scan);
+  const double half = std::asin(r / D);
+  int hits = 0;
+  double amin = 1e9, amax = -1e9;
+  for (std::size_t i = 0; i < scan.ranges_m.size(); ++i) {
+    const double a = scan.angle(i);
+    if (!scan.valid(i)) {
+      EXPECT_GT(std::abs(a), half - 1e-6) << "beam " << i << " should hit";
+      continue;
+    }
+    ++hits;
+    amin = std::min(amin, a);
+    amax = std::max(amax, a);
+    const double expect = D * std::cos(a) - std::sqrt(r * r - D * D * std::sin(a) * std::sin(a));
+    EXPECT_NEAR(scan.ranges_m[i], expect, 1e-4) << "beam " << i;
+  }
+  const double inc = p.resolution_deg * kPi / 180;
+  // The outermost hits lie within one beam step inside the true silhouette.
+  EXPECT_LE(amax - amin, 2 * half + 1e-9);
+  EXPECT_GE(amax - amin, 2 * half - 2 * inc);
+  EXPECT_NEAR(hits, 2 * half / inc, 1.0);
+  EXPECT_NEAR(scan.ranges_m[540], D - r, 1e-4);
+}
+
+TEST(SimLaser, CapsuleAndFlatCylinderDifferOnlyAtTheEnds) {
+  LaserProfile p;
+  p.noise_sd_m = 0;
+  Scene s;
+  Cylinder c;  // horizontal capsule crossing the scan plane end-on: its sphere end at x=2
+  c.a_m = Eigen::Vector3d(2.0, 0, 0.24);
+  c.b_m = Eigen::Vector3d(3.0, 0, 0.24);
+  c.radius_m = 0.05;
+  c.capped_spheres = true;
+  s.cylinders.push_back(c);
+  hal::LaserScan scan;
+  render_laser_scan(s, laser_at(0, 0, 0.24), p, 1, scan);
+  EXPECT_NEAR(scan.ranges_m[540], 1.95, 1e-4);
+  s.cylinders[0].capped_spheres = false;
+  render_laser_scan(s, laser_at(0, 0, 0.24), p, 1, scan);
+  EXPECT_NEAR(scan.ranges_m[540], 2.0, 1e-4);
+}
+
+TEST(SimLaser, EllipsoidCrossSectionShrinksAwayFromItsCentre) {
+  LaserProfile p;
+  p.noise_sd_m = 0;
+  Scene s;
+  Ellipsoid e;
+  e.pose.translation() = Eigen::Vector3d(2.0, 0, 1.0);
+  e.radii_m = Eigen::Vector3d(0.2, 0.3, 0.4);
+  s.ellipsoids.push_back(e);
+  hal::LaserScan scan;
+  render_laser_scan(s, laser_at(0, 0, 1.0), p, 1, scan);
+  EXPECT_NEAR(scan.ranges_m[540], 1.8, 1e-4);
+  render_laser_scan(s, laser_at(0, 0, 1.2), p, 1, scan);  // half way up: scale sqrt(0.75)
+  EXPECT_NEAR(scan.ranges_m[540], 2.0 - 0.2 * std::sqrt(0.75), 1e-4);
+  render_laser_scan(s, laser_at(0, 0, 1.45), p, 1, scan);  // above it
+  EXPECT_FALSE(scan.valid(540));
+}
+
+TEST(SimLaser, NoReturnPastMaxRange) {
+  LaserProfile p;
+  p.noise_sd_m = 0;
+  hal::LaserScan scan;
+  render_laser_scan(wall_scene(31.0, 5.0), laser_at(0, 0, 0.24), p, 1, scan);
+  EXPECT_TRUE(std::isinf(scan.ranges_m[540]));
+  p.range_max_m = 40;
+  render_laser_scan(wall_scene(31.0, 5.0), laser_at(0, 0, 0.24), p, 1, scan);
+  EXPECT_NEAR(scan.ranges_m[540], 31.0, 1e-4);
+}
+
+TEST(SimLaser, TiltedLaserSeesTheFloor) {
+  LaserProfile p;
+  p.noise_sd_m = 0;
+  hal::LaserScan scan;
+  const double pitch = 10 * kPi / 180;  // nose down
+  render_laser_scan(Scene{}, laser_at(0, 0, 0.24, 0, pitch), p, 1, scan);
+  EXPECT_NEAR(scan.ranges_m[540], 0.24 / std::sin(pitch), 1e-4);
+}
+
+TEST(SimLaser, ProfileParametersAreHonoured) {
+  LaserProfile p;
+  p.fov_deg = 180;
+  p.resolution_deg = 0.5;
+  p.noise_sd_m = 0;
+  hal::LaserScan scan;
+  render_laser_scan(wall_scene(3.0, 5.0), laser_at(0, 0, 0.24), p, 1, scan);
+  ASSERT_EQ(scan.ranges_m.size(), 361u);
+  EXPECT_NEAR(scan.ranges_m[180], 3.0, 1e-4);
+}
+
+TEST(SimLaser, SameSeedSameBytesOtherSeedOtherNoise) {
+  LaserProfile p;
+  hal::LaserScan a, b, c;
+  render_laser_scan(wall_scene(3.0, 5.0), laser_at(0, 0, 0.24), p, 7, a);
+  render_laser_scan(wall_scene(3.0, 5.0), laser_at(0, 0, 0.24), p, 7, b);
+  render_laser_scan(wall_scene(3.0, 5.0), laser_at(0, 0, 0.24), p, 8, c);
+  EXPECT_EQ(0, std::memcmp(a.ranges_m.data(), b.ranges_m.data(), a.ranges_m.size() * sizeof(float)));
+  EXPECT_NE(0, std::memcmp(a.ranges_m.data(), c.ranges_m.data(), a.ranges_m.size() * sizeof(float)));
+}
+
+}  // namespace
+}  // namespace att::sim
