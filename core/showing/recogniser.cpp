@@ -19,7 +19,7 @@ constexpr double kReferenceScales[] = {0.7, 0.45, 0.3};
 constexpr int kFeaturesPerScale = 200;
 // Very small query regions are upsampled to at least this many pixels on their longer
 // side (SIFT itself doubles the image for its first octave).
-constexpr int kMinQuerySide = 64;
+constexpr int kMinQuerySide = 128;
 
 cv::Ptr<cv::SIFT> make_sift(int nfeatures, double contrast) {
   return cv::SIFT::create(nfeatures, 3, contrast, 10, 1.6, CV_32F);
@@ -274,8 +274,9 @@ Recognition Recogniser::recognise(const cv::Mat& roi, const cv::Mat& mask_in) co
   r.inliers = best.inliers;
   r.query_points = inlier_sets[best_i].q;
   r.reference_points = inlier_sets[best_i].ref;
+  const int second_inliers = r.ranking.size() > 1 ? r.ranking[1].inliers : 0;
   r.known = best.inliers >= p_.min_inliers && best.histogram_similarity >= p_.min_histogram_similarity &&
-            best.score >= p_.accept_score;
+            best.score >= p_.accept_score && best.inliers >= p_.inlier_margin * second_inliers;
   if (r.known) r.name = best.name;
   return r;
 }
