@@ -210,9 +210,10 @@ std::map<std::string, std::string> parse_info(const ScipReply& reply, int* bad) 
   int nbad = 0;
   for (std::size_t i = 2; i < reply.lines.size(); ++i) {
     const std::string& l = reply.lines[i];
+    // KEY:VALUE;S — the ';' is always the second-last char (the checksum may itself be ';')
     const auto colon = l.find(':');
-    const auto semi = l.rfind(';');
-    if (colon == std::string::npos || semi == std::string::npos || semi + 2 != l.size() || semi < colon) {
+    const std::size_t semi = l.size() >= 2 ? l.size() - 2 : std::string::npos;
+    if (colon == std::string::npos || semi == std::string::npos || l[semi] != ';' || semi < colon) {
       ++nbad;
       continue;
     }

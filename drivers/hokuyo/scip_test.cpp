@@ -109,11 +109,22 @@ TEST(Scip, InfoLinesWithEitherChecksumConvention) {
   const std::string b = "DMAX:60000;";
   r.lines.push_back(b + scip_checksum(b));  // sum including ';'
   r.lines.push_back("ARES:1440;x");          // bad sum
+  // a line whose checksum char happens to be ';' (0x3B is in the alphabet)
+  std::string c = "TIME:";
+  for (char x = '0'; x <= 'o'; ++x) {
+    if (scip_checksum("TIME:" + std::string(1, x) + "000") == ';') {
+      c += std::string(1, x) + "000";
+      break;
+    }
+  }
+  ASSERT_EQ(scip_checksum(c), ';');
+  r.lines.push_back(c + ";;");
   int bad = 0;
   auto m = parse_info(r, &bad);
   EXPECT_EQ(m.at("DMIN"), "23");
   EXPECT_EQ(m.at("DMAX"), "60000");
   EXPECT_EQ(m.count("ARES"), 0u);
+  EXPECT_EQ(m.at("TIME").size(), 4u);
   EXPECT_EQ(bad, 1);
 }
 

@@ -1,4 +1,5 @@
+att_library(att_scip_emu_sources SOURCES bag_source.cpp DEPS att_hokuyo att_replay)
 add_executable(attention-scip-emu main.cpp)
-target_link_libraries(attention-scip-emu PRIVATE att_hokuyo)
+target_link_libraries(attention-scip-emu PRIVATE att_scip_emu_sources)
 att_warnings(attention-scip-emu)
 install(TARGETS attention-scip-emu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

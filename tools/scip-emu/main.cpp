@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "drivers/hokuyo/emulator_server.hpp"
+#include "tools/scip-emu/bag_source.hpp"
 
 using namespace att::drivers::hokuyo;
 
@@ -46,19 +47,29 @@ ScanSource synthetic(const SensorParams& p) {
 
 int main(int argc, char** argv) {
   CLI::App app{"attention-scip-emu: a SCIP 2.0 laser scanner emulator (TCP on loopback, or a pty)"};
-  std::string listen = "127.0.0.1:10940", pty, model = "utm30lx", faults;
+  std::string listen = "127.0.0.1:10940", pty, model = "utm30lx", faults, bag, topic = "/scan";
   double seconds = 0;
   app.add_option("--tcp", listen, "listen on ADDRESS:PORT (port 0 = any free port)");
   app.add_option("--pty", pty, "serve on a pseudo-terminal instead; create a symlink to it at this path");
   app.add_option("--model", model, "utm30lx | ust10lx | urg04lx");
   app.add_option("--fault", faults,
                  "fault injection: garble=P,checksum=P,truncate=P,status=P,stall-after=N,drop-after=N,seed=N");
+  app.add_option("--bag", bag, "serve the LaserScans of this ROS 1 bag (looping) instead of synthetic scans");
+  app.add_option("--topic", topic, "the bag's LaserScan topic");
   app.add_option("--seconds", seconds, "stop after this many seconds (0 = until SIGINT/SIGTERM)");
   CLI11_PARSE(app, argc, argv);
   try {
-    const EmulatorModel m = emulator_model(model);
+    EmulatorModel m = emulator_model(model);
     const EmulatorFaults f = parse_faults(faults);
-    EmulatorServer server([m, f] { return std::make_unique<ScipEmulator>(m, synthetic(m.params), f); });
+    ScanSource source = synthetic(m.params);
+    if (!bag.empty()) {
+      auto scans = att::tools::load_bag_scans(bag, topic);
+      m = scans->model;
+      source = att::tools::bag_scan_source(scans);
+      std::fprintf(stderr, "attention-scip-emu: %zu scans of %d beams from %s\n", scans->ranges_mm.size(),
+                   m.params.amax + 1, bag.c_str());
+    }
+    EmulatorServer server([m, f, source] { return std::make_unique<ScipEmulator>(m, source, f); });
     if (!pty.empty()) {
       server.start_pty(pty);
       std::fprintf(stderr, "attention-scip-emu: %s on %s (-> %s)\n", m.params.model.c_str(), pty.c_str(),
