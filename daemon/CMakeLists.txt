@@ -1,1 +1,21 @@
-# attentiond executable (daemon work)
+# daemon: att_daemon (threads, queues, config, command server, sd_notify, logging; the
+# wiring of drivers and algorithms) and the attentiond executable.
+set(ATT_DAEMON_DEFS ATT_VERSION="${PROJECT_VERSION}" ATT_SOURCE_ROOT="${PROJECT_SOURCE_DIR}"
+    ATT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+att_library(att_daemon_core
+  SOURCES threads.cpp sdnotify.cpp log.cpp events.cpp paths.cpp
+  DEPS att_hal att_config_daemon spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)
+target_include_directories(att_daemon_core SYSTEM PUBLIC ${Boost_INCLUDE_DIRS})
+target_compile_definitions(att_daemon_core PUBLIC ${ATT_DAEMON_DEFS})
+
+set(_att_daemon_deps att_daemon_core att_drivers_registry att_config att_core_people att_core_tracking)
+att_library(att_daemon SOURCES server.cpp settings.cpp daemon.cpp DEPS ${_att_daemon_deps})
+
+add_executable(attentiond main.cpp)
+target_link_libraries(attentiond PRIVATE att_daemon)
+att_warnings(attentiond)
+install(TARGETS attentiond RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+att_test(daemon_queue_test SOURCES queue_test.cpp DEPS att_daemon_core LABELS daemon tsan)
+att_test(daemon_unit_test SOURCES threads_test.cpp sdnotify_test.cpp events_test.cpp DEPS att_daemon_core LABELS daemon)

@@ -1,0 +1,368 @@
+#include "daemon/server.hpp"
+
+#include <fcntl.h>
+#include <spdlog/spdlog.h>
+#include <sys/epoll.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+
+namespace att::daemon {
+
+struct CommandServer::Client {
+  ClientInfo info;
+  std::string in;
+  std::string out;
+  std::size_t out_pos = 0;
+  std::bitset<kTopics.size()> topics;
+  bool dead = false;
+  bool want_write = false;
+};
+
+namespace {
+
+int topic_index(const std::string& t) {
+  for (std::size_t i = 0; i < kTopics.size(); ++i) {
+    if (t == kTopics[i]) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+void set_nonblock(int fd) { ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) | O_NONBLOCK); }
+
+int make_listener(const std::string& path, int mode) {
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  if (path.size() >= sizeof addr.sun_path) throw std::runtime_error("socket path too long: " + path);
+  std::memcpy(addr.sun_path, path.c_str(), path.size() + 1);
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty() && !std::filesystem::exists(parent)) {
+    std::error_code ec;
+    std::filesystem::create_directories(parent, ec);
+    if (ec) throw std::runtime_error("cannot create " + parent.string() + ": " + ec.message());
+  }
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0) {
+    if (!S_ISSOCK(st.st_mode)) throw std::runtime_error(path + " exists and is not a socket");
+    const int probe = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    const bool live = ::connect(probe, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
+    ::close(probe);
+    if (live) throw std::runtime_error("another attentiond is listening on " + path);
+    ::unlink(path.c_str());  // stale socket from a crashed run
+  }
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+  if (fd < 0) throw std::runtime_error(std::string("socket: ") + std::strerror(errno));
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    const int e = errno;
+    ::close(fd);
+    throw std::runtime_error("cannot bind " + path + ": " + std::strerror(e));
+  }
+  ::chmod(path.c_str(), static_cast<mode_t>(mode));
+  if (::listen(fd, 16) != 0) {
+    const int e = errno;
+    ::close(fd);
+    throw std::runtime_error("listen on " + path + ": " + std::strerror(e));
+  }
+  return fd;
+}
+
+}  // namespace
+
+CommandServer::CommandServer(ServerBackend& backend, std::string path, int mode, std::vector<int> inherited_fds,
+                             std::size_t client_buffer_bytes, int max_clients, Doorbell& events_bell)
+    : backend_(backend), path_(std::move(path)), buffer_bytes_(client_buffer_bytes), max_clients_(max_clients),
+      bell_(events_bell) {
+  if (!inherited_fds.empty()) {
+    listen_fd_ = inherited_fds.front();
+    activated_ = true;
+    set_nonblock(listen_fd_);
+    sockaddr_un a{};
+    socklen_t len = sizeof a;
+    if (::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&a), &len) == 0 && a.sun_path[0]) path_ = a.sun_path;
+    for (std::size_t i = 1; i < inherited_fds.size(); ++i) ::close(inherited_fds[i]);
+  } else {
+    listen_fd_ = make_listener(path_, mode);
+    created_ = true;
+  }
+  epoll_fd_ = ::epoll_create1(EPOLL_CLOEXEC);
+  epoll_event ev{};
+  ev.events = EPOLLIN;
+  ev.data.u64 = 0;  // 0 = listener
+  ::epoll_ctl(epoll_fd_, EPOLL_CTL_ADD, listen_fd_, &ev);
+  ev.data.u64 = 1;  // 1 = events bell
+  ::epoll_ctl(epoll_fd_, EPOLL_CTL_ADD, bell_.fd(), &ev);
+}
+
+CommandServer::~CommandServer() {
+  close_all();
+  if (epoll_fd_ >= 0) ::close(epoll_fd_);
+}
+
+void CommandServer::close_all() {
+  for (auto& c : clients_) {
+    if (!c->dead) ::close(c->info.fd);
+    c->dead = true;
+  }
+  clients_.clear();
+  stats_.clients = 0;
+  if (listen_fd_ >= 0) {
+    ::close(listen_fd_);
+    listen_fd_ = -1;
+    if (created_) ::unlink(path_.c_str());
+  }
+}
+
+void CommandServer::run(const std::atomic<bool>& stop, LoopStats& stats) {
+  epoll_event evs[32];
+  while (!stop.load(std::memory_order_relaxed)) {
+    stats.beat(hal::Clock::now());
+    const int n = ::epoll_wait(epoll_fd_, evs, 32, 100);
+    const hal::Time t0 = hal::Clock::now();
+    bool events_rung = false;
+    for (int i = 0; i < n; ++i) {
+      const std::uint64_t tag = evs[i].data.u64;
+      if (tag == 0) {
+        accept_clients();
+        continue;
+      }
+      if (tag == 1) {
+        events_rung = true;
+        continue;
+      }
+      for (auto& c : clients_) {
+        if (c->info.id != tag || c->dead) continue;
+        if (evs[i].events & (EPOLLERR | EPOLLHUP)) {
+          if (evs[i].events & EPOLLIN) on_readable(*c);
+          if (!c->dead) drop(*c, "hung up");
+        } else {
+          if (evs[i].events & EPOLLIN) on_readable(*c);
+          if (!c->dead && (evs[i].events & EPOLLOUT)) on_writable(*c);
+        }
+        break;
+      }
+    }
+    if (events_rung) bell_.wait(std::chrono::milliseconds(0));
+    // Events are drained every pass (also on timeout) so a missed ring costs <= 100 ms.
+    backend_.drain_events([this](const Event& e) { broadcast(e); });
+    reap();
+    stats.loop_done(hal::Clock::now() - t0);
+  }
+}
+
+void CommandServer::accept_clients() {
+  for (;;) {
+    const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+    if (fd < 0) return;
+    ucred cred{};
+    socklen_t len = sizeof cred;
+    ::getsockopt(fd, SOL_SOCKET, SO_PEERCRED, &cred, &len);
+    if (static_cast<int>(clients_.size()) >= max_clients_) {
+      spdlog::warn("server: refusing client pid={} uid={}: {} clients already connected", cred.pid, cred.uid,
+                   clients_.size());
+      const std::string msg =
+          R"({"ok":false,"error":{"code":"busy","message":"too many clients"}})"
+          "\n";
+      [[maybe_unused]] auto w = ::send(fd, msg.data(), msg.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+      ::close(fd);
+      continue;
+    }
+    auto c = std::make_unique<Client>();
+    c->info = {fd, cred.pid, static_cast<int>(cred.uid), static_cast<int>(cred.gid), next_client_++ + 1};
+    epoll_event ev{};
+    ev.events = EPOLLIN;
+    ev.data.u64 = c->info.id;
+    ::epoll_ctl(epoll_fd_, EPOLL_CTL_ADD, fd, &ev);
+    stats_.connections++;
+    spdlog::info("server: client {} connected (pid={} uid={} gid={})", c->info.id - 1, cred.pid, cred.uid, cred.gid);
+    nlohmann::json hello = {{"hello", "attentiond"},
+                            {"version", ATT_VERSION},
+                            {"protocol", kProtocolVersion},
+                            {"ops", backend_.ops()},
+                            {"topics", kTopics}};
+    Client& ref = *c;
+    clients_.push_back(std::move(c));
+    stats_.clients = static_cast<int>(clients_.size());
+    send(ref, hello.dump());
+  }
+}
+
+void CommandServer::on_readable(Client& c) {
+  char buf[8192];
+  for (;;) {
+    const ssize_t n = ::recv(c.info.fd, buf, sizeof buf, 0);
+    if (n > 0) {
+      c.in.append(buf, static_cast<std::size_t>(n));
+      std::size_t start = 0;
+      for (;;) {
+        const std::size_t nl = c.in.find('\n', start);
+        if (nl == std::string::npos) break;
+        std::string line = c.in.substr(start, nl - start);
+        start = nl + 1;
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (!line.empty()) handle_line(c, line);
+        if (c.dead) return;
+      }
+      c.in.erase(0, start);
+      if (c.in.size() > kMaxLineBytes) {
+        send(c, nlohmann::json{{"id", nullptr},
+                               {"ok", false},
+                               {"error", {{"code", "line_too_long"}, {"message", "request line over 64 KiB"}}}}
+                    .dump());
+        flush(c);
+        drop(c, "request line over 64 KiB");
+        return;
+      }
+      continue;
+    }
+    if (n == 0) {
+      drop(c, "closed by peer");
+      return;
+    }
+    if (errno == EAGAIN || errno == EWOULDBLOCK) return;
+    if (errno == EINTR) continue;
+    drop(c, std::string("recv: ") + std::strerror(errno));
+    return;
+  }
+}
+
+void CommandServer::handle_line(Client& c, const std::string& line) {
+  stats_.requests++;
+  nlohmann::json id = nullptr;
+  auto error = [&](const std::string& code, const std::string& msg) {
+    stats_.errors++;
+    send(c, nlohmann::json{{"id", id}, {"ok", false}, {"error", {{"code", code}, {"message", msg}}}}.dump());
+  };
+  nlohmann::json req;
+  try {
+    req = nlohmann::json::parse(line);
+  } catch (const nlohmann::json::parse_error& e) {
+    error("parse_error", std::string("malformed JSON: ") + e.what());
+    return;
+  }
+  if (!req.is_object()) {
+    error("bad_request", "a request is a JSON object {\"id\":..,\"op\":..}");
+    return;
+  }
+  if (req.contains("id")) id = req["id"];
+  if (!req.contains("op") || !req["op"].is_string()) {
+    error("bad_request", "missing string field 'op'");
+    return;
+  }
+  const std::string op = req["op"].get<std::string>();
+  try {
+    nlohmann::json result;
+    if (op == "ping") {
+      result = {{"pong", true}};
+    } else if (op == "subscribe" || op == "unsubscribe") {
+      std::vector<std::string> topics;
+      if (req.contains("topics")) {
+        if (!req["topics"].is_array()) throw ApiError("bad_args", "'topics' must be a list of strings");
+        for (const auto& t : req["topics"]) {
+          if (!t.is_string()) throw ApiError("bad_args", "'topics' must be a list of strings");
+          topics.push_back(t.get<std::string>());
+        }
+      } else {
+        topics.assign(kTopics.begin(), kTopics.end());
+      }
+      for (const auto& t : topics) {
+        const int i = topic_index(t);
+        if (i < 0) throw ApiError("bad_args", "unknown topic '" + t + "'");
+        c.topics.set(static_cast<std::size_t>(i), op == "subscribe");
+      }
+      nlohmann::json now = nlohmann::json::array();
+      for (std::size_t i = 0; i < kTopics.size(); ++i) {
+        if (c.topics.test(i)) now.push_back(kTopics[i]);
+      }
+      result = {{"topics", now}};
+    } else {
+      result = backend_.handle(op, req);
+    }
+    send(c, nlohmann::json{{"id", id}, {"ok", true}, {"result", result}}.dump());
+  } catch (const ApiError& e) {
+    error(e.code(), e.what());
+  } catch (const nlohmann::json::exception& e) {
+    error("bad_args", e.what());
+  } catch (const std::exception& e) {
+    error("internal", e.what());
+  }
+}
+
+void CommandServer::send(Client& c, const std::string& line) {
+  if (c.dead) return;
+  if (c.out.size() - c.out_pos + line.size() + 1 > buffer_bytes_) {
+    stats_.slow_disconnects++;
+    drop(c, "output buffer full (" + std::to_string(buffer_bytes_) + " bytes): client is not reading");
+    return;
+  }
+  if (c.out_pos > 0 && c.out_pos == c.out.size()) {
+    c.out.clear();
+    c.out_pos = 0;
+  }
+  c.out += line;
+  c.out += '\n';
+  flush(c);
+}
+
+void CommandServer::flush(Client& c) {
+  while (!c.dead && c.out_pos < c.out.size()) {
+    const ssize_t n = ::send(c.info.fd, c.out.data() + c.out_pos, c.out.size() - c.out_pos, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n > 0) {
+      c.out_pos += static_cast<std::size_t>(n);
+      continue;
+    }
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) break;
+    if (n < 0 && errno == EINTR) continue;
+    drop(c, std::string("send: ") + std::strerror(errno));
+    return;
+  }
+  if (c.dead) return;
+  if (c.out_pos == c.out.size()) {
+    c.out.clear();
+    c.out_pos = 0;
+  } else if (c.out_pos > (1u << 16)) {
+    c.out.erase(0, c.out_pos);
+    c.out_pos = 0;
+  }
+  const bool want = c.out_pos < c.out.size();
+  if (want != c.want_write) {
+    epoll_event ev{};
+    ev.events = EPOLLIN | (want ? EPOLLOUT : 0u);
+    ev.data.u64 = c.info.id;
+    ::epoll_ctl(epoll_fd_, EPOLL_CTL_MOD, c.info.fd, &ev);
+    c.want_write = want;
+  }
+}
+
+void CommandServer::on_writable(Client& c) { flush(c); }
+
+void CommandServer::drop(Client& c, const std::string& reason) {
+  if (c.dead) return;
+  c.dead = true;
+  ::epoll_ctl(epoll_fd_, EPOLL_CTL_DEL, c.info.fd, nullptr);
+  ::close(c.info.fd);
+  spdlog::info("server: client {} (pid={} uid={}) disconnected: {}", c.info.id - 1, c.info.pid, c.info.uid, reason);
+}
+
+void CommandServer::broadcast(const Event& e) {
+  if (console_) console_(e);
+  const int t = topic_index(topic(e.kind));
+  std::string line;
+  for (auto& c : clients_) {
+    if (c->dead || t < 0 || !c->topics.test(static_cast<std::size_t>(t))) continue;
+    if (line.empty()) line = to_json(e, backend_.origin()).dump();
+    send(*c, line);
+    stats_.events_sent++;
+  }
+}
+
+void CommandServer::reap() {
+  std::erase_if(clients_, [](const std::unique_ptr<Client>& c) { return c->dead; });
+  stats_.clients = static_cast<int>(clients_.size());
+}
+
+}  // namespace att::daemon

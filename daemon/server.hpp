@@ -1,0 +1,119 @@
+#pragma once
+// The command server: a Unix stream socket speaking newline-delimited JSON
+// (docs/protocol.md). One thread (epoll); never on a real-time path.
+//
+//  * On connect the server sends a greeting line naming the protocol version.
+//  * Each request line {"id":..,"op":..,...} gets exactly one response line with the
+//    same id: {"id":..,"ok":true,"result":{..}} or {"id":..,"ok":false,"error":
+//    {"code":..,"message":..}}. Malformed JSON, unknown ops and bad arguments get an
+//    error response; the connection stays open.
+//  * Subscribed clients also receive event lines {"event":..,...} (no id).
+//  * Each client has a bounded output buffer (daemon.client_buffer_bytes). A client
+//    that stops reading is disconnected when it fills, with a logged reason; nothing
+//    else ever waits for a client. Request lines longer than kMaxLineBytes are refused
+//    and the client disconnected.
+//  * Peer credentials (SO_PEERCRED: pid, uid, gid) are logged on connect.
+//  * The listening socket is either inherited (systemd socket activation) or created at
+//    `path` (a stale socket file is replaced; a live one is an error) and removed at stop.
+#include <atomic>
+#include <bitset>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "daemon/events.hpp"
+#include "daemon/queue.hpp"
+#include "daemon/threads.hpp"
+
+namespace att::daemon {
+
+inline constexpr int kProtocolVersion = 1;
+inline constexpr std::size_t kMaxLineBytes = 64 * 1024;
+
+/// Thrown by a handler: becomes an error response {"code": code, "message": what()}.
+class ApiError : public std::runtime_error {
+ public:
+  ApiError(std::string code, const std::string& message) : std::runtime_error(message), code_(std::move(code)) {}
+  const std::string& code() const { return code_; }
+
+ private:
+  std::string code_;
+};
+
+struct ClientInfo {
+  int fd = -1;
+  int pid = -1, uid = -1, gid = -1;
+  std::uint64_t id = 0;  ///< connection number
+};
+
+/// What the server asks of the rest of the daemon. Called on the server thread only.
+class ServerBackend {
+ public:
+  virtual ~ServerBackend() = default;
+  /// Handles every op except subscribe/unsubscribe/ping/help. Throws ApiError.
+  virtual nlohmann::json handle(const std::string& op, const nlohmann::json& request) = 0;
+  /// Hands every pending event to sink (drains the event rings).
+  virtual void drain_events(const std::function<void(const Event&)>& sink) = 0;
+  /// Time origin of event timestamps ("t" in seconds).
+  virtual hal::Time origin() const = 0;
+  /// Ops the backend knows (for the greeting and "unknown op" messages).
+  virtual std::vector<std::string> ops() const = 0;
+};
+
+struct ServerStats {
+  std::atomic<std::uint64_t> connections{0}, requests{0}, errors{0}, events_sent{0}, slow_disconnects{0};
+  std::atomic<int> clients{0};
+};
+
+class CommandServer {
+ public:
+  /// Creates/adopts the listening socket (throws std::runtime_error with the reason).
+  CommandServer(ServerBackend& backend, std::string path, int mode, std::vector<int> inherited_fds,
+                std::size_t client_buffer_bytes, int max_clients, Doorbell& events_bell);
+  ~CommandServer();
+  CommandServer(const CommandServer&) = delete;
+  CommandServer& operator=(const CommandServer&) = delete;
+
+  /// The server loop; returns when stop becomes true (checked at least every 100 ms).
+  void run(const std::atomic<bool>& stop, LoopStats& stats);
+  /// Closes every client and the listening socket; removes the socket file if we made it.
+  void close_all();
+
+  /// Lines printed to stdout for every event (the --fake console); set before run().
+  void set_console(std::function<void(const Event&)> f) { console_ = std::move(f); }
+  const ServerStats& stats() const { return stats_; }
+  const std::string& path() const { return path_; }
+  bool socket_activated() const { return activated_; }
+
+ private:
+  struct Client;
+  void accept_clients();
+  void on_readable(Client& c);
+  void on_writable(Client& c);
+  void handle_line(Client& c, const std::string& line);
+  void send(Client& c, const std::string& line);
+  void flush(Client& c);
+  void drop(Client& c, const std::string& reason);
+  void broadcast(const Event& e);
+  void reap();
+
+  ServerBackend& backend_;
+  std::string path_;
+  bool activated_ = false;
+  bool created_ = false;
+  int listen_fd_ = -1;
+  int epoll_fd_ = -1;
+  std::size_t buffer_bytes_;
+  int max_clients_;
+  Doorbell& bell_;
+  std::vector<std::unique_ptr<Client>> clients_;
+  std::uint64_t next_client_ = 1;
+  std::function<void(const Event&)> console_;
+  ServerStats stats_;
+};
+
+}  // namespace att::daemon

@@ -1,0 +1,75 @@
+#include "daemon/settings.hpp"
+
+namespace att::daemon {
+
+namespace {
+
+void read_targets(config::Reader& root, Settings& s) {
+  YAML::Node t = root.raw("targets", "list", "pointing targets: list of {name, position_m: [x, y, z]} (odom frame, m)");
+  if (!t || t.IsNull()) return;
+  if (!t.IsSequence()) root.fail("targets", "expected a list of {name, position_m}");
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    config::Reader r(t[i], root.file(), "targets[" + std::to_string(i) + "]");
+    Target x;
+    x.name = r.get_string("name", "", "target name");
+    if (x.name.empty()) r.fail("name", "a target needs a name");
+    const auto p = r.get_doubles("position_m", {0, 0, 0}, 3, "m", "target position in the odometry frame");
+    x.position_m = {p[0], p[1], p[2]};
+    r.finish();
+    s.targets.push_back(x);
+  }
+}
+
+}  // namespace
+
+Settings read_settings(const YAML::Node& doc, const std::string& file, config::SchemaLog* log) {
+  Settings s;
+  s.file = file;
+  s.doc = doc;
+  config::Reader root(doc, file, "", log);
+  {
+    auto r = root.child("daemon", "daemon: real-time, socket, queues, threads");
+    config::read(r, s.daemon);
+  }
+  {
+    auto r = root.child("geometry", "robot geometry (hal::RobotGeometry)");
+    config::read(r, s.geometry);
+  }
+  s.devices = root.raw("devices", "map", "one map per device role {driver: NAME, ...driver parameters}");
+  if (s.devices && !s.devices.IsNull() && !s.devices.IsMap()) root.fail("devices", "expected a map of device roles");
+  {
+    auto r = root.child("sim", "simulated hardware (driver: sim)");
+    s.scenario = r.get_string("scenario", "scenarios/demo.yaml",
+                              "scenario file (relative: searched in the data directories); --scenario overrides");
+    s.targets_from_scenario = r.get_bool("targets_from_scenario", true,
+                                         "use the scenario's pointing targets when `targets` is empty");
+    r.finish();
+  }
+  {
+    auto r = root.child("models", "model files (relative: searched in the data directories)");
+    s.leg_model = r.get_string("legs", "models/legs.yaml", "leg classifier (random forest, attention-train legs)");
+    r.finish();
+  }
+  read_targets(root, s);
+  root.finish();
+  return s;
+}
+
+Settings load_settings(const std::string& file, config::SchemaLog* log) {
+  return read_settings(config::load_yaml_file(file), file, log);
+}
+
+const std::vector<std::string>& live_prefixes() {
+  static const std::vector<std::string> p{"daemon.look_at_duration_s", "daemon.log_level", "daemon.fault_log_interval_ms",
+                                          "daemon.stale_after_ms", "daemon.print_events"};
+  return p;
+}
+
+bool is_live_key(const std::string& key) {
+  for (const auto& p : live_prefixes()) {
+    if (key == p || key.rfind(p + ".", 0) == 0) return true;
+  }
+  return false;
+}
+
+}  // namespace att::daemon

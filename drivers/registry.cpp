@@ -1,0 +1,248 @@
+#include "drivers/registry.hpp"
+
+#include <atomic>
+#include <cmath>
+#include <thread>
+
+namespace att::drivers {
+
+namespace {
+
+// ------------------------------------------------------------------ fakes ----
+// Minimal generators of well-formed samples at a fixed rate. They exist to test the
+// daemon's plumbing (queues, health, faults) without the simulated world.
+
+enum class Fault { kNone, kOff, kStuck, kIntermittent };
+
+struct FakeCommon {
+  double rate_hz = 30;
+  Fault fault = Fault::kNone;
+  std::string frame;
+  hal::HealthCell health;
+  std::atomic<std::uint64_t> samples{0}, errors{0};
+  std::atomic<bool> running{false};
+  hal::Time next{};
+  std::uint64_t seq = 0;
+
+  void read_params(config::Reader& r, double default_rate, const std::string& role) {
+    rate_hz = r.get_double("rate_hz", default_rate, 0.1, 1000, "Hz", "sample rate of the fake " + role);
+    const std::string f = r.get_string("fault", "none",
+                                       "injected fault: none, off (every read fails), stuck (no samples), "
+                                       "intermittent (fails 1 s in every 4 s)",
+                                       {"none", "off", "stuck", "intermittent"});
+    fault = f == "off" ? Fault::kOff : f == "stuck" ? Fault::kStuck : f == "intermittent" ? Fault::kIntermittent
+                                                                                          : Fault::kNone;
+    frame = r.get_string("frame_id", role, "frame id stamped on samples");
+    r.finish();
+  }
+  void start() {
+    running = true;
+    next = hal::Clock::now();
+  }
+  // Waits for the next sample time; returns the status the read should report.
+  hal::ReadStatus wait(hal::Duration timeout, hal::Time& stamp) {
+    const hal::Time now = hal::Clock::now();
+    const hal::Time limit = now + timeout;
+    if (!running) return hal::ReadStatus::kError;
+    if (fault == Fault::kStuck) {
+      std::this_thread::sleep_until(std::min(limit, now + std::chrono::milliseconds(50)));
+      health.set(hal::HealthState::kDegraded, "no data (injected: stuck)");
+      return hal::ReadStatus::kTimeout;
+    }
+    if (next > limit) {
+      std::this_thread::sleep_until(limit);
+      return hal::ReadStatus::kTimeout;
+    }
+    std::this_thread::sleep_until(next);
+    stamp = next;
+    next += std::chrono::duration_cast<hal::Duration>(std::chrono::duration<double>(1.0 / rate_hz));
+    if (next < hal::Clock::now()) next = hal::Clock::now();
+    const bool fail_now =
+        fault == Fault::kOff ||
+        (fault == Fault::kIntermittent && std::fmod(hal::to_seconds(stamp.time_since_epoch()), 4.0) < 1.0);
+    if (fail_now) {
+      errors.fetch_add(1);
+      health.set(hal::HealthState::kFailed, fault == Fault::kOff ? "device off (injected)" : "read error (injected)");
+      return hal::ReadStatus::kError;
+    }
+    health.set(hal::HealthState::kOk);
+    samples.fetch_add(1);
+    return hal::ReadStatus::kOk;
+  }
+  void header(hal::SampleHeader& h, hal::Time stamp) {
+    h.stamp = stamp;
+    h.frame_id = frame;
+    h.seq = seq++;
+  }
+};
+
+template <class Base>
+class FakeDevice : public Base {
+ public:
+  void start() override { c_.start(); }
+  void stop() override { c_.running = false; }
+  hal::Health health() const override { return c_.health.get(); }
+  hal::DriverCounters counters() const override { return {c_.samples.load(), c_.errors.load(), 0}; }
+  std::string driver_name() const override { return "fake"; }
+
+ protected:
+  FakeCommon c_;
+};
+
+class FakeLaser : public FakeDevice<hal::LaserScanner> {
+ public:
+  FakeLaser(config::Reader& r, const std::string& role) { c_.read_params(r, 40, role); }
+  hal::ReadStatus read(hal::LaserScan& out, hal::Duration timeout) override {
+    hal::Time t;
+    const auto st = c_.wait(timeout, t);
+    if (st != hal::ReadStatus::kOk) return st;
+    c_.header(out.header, t);
+    constexpr int kBeams = 1081;  // UTM-30LX: 270 deg at 0.25 deg
+    out.angle_min_rad = static_cast<float>(-135.0 * M_PI / 180.0);
+    out.angle_increment_rad = static_cast<float>(0.25 * M_PI / 180.0);
+    out.range_min_m = 0.023f;
+    out.range_max_m = 30.f;
+    out.time_increment_s = 1.f / 40.f / 1440.f;
+    out.ranges_m.resize(kBeams);
+    for (int i = 0; i < kBeams; ++i) {
+      // a 6 m x 8 m room around the robot
+      const double a = out.angle(static_cast<std::size_t>(i));
+      const double rx = std::abs(std::cos(a)) > 1e-6 ? 4.0 / std::abs(std::cos(a)) : 1e9;
+      const double ry = std::abs(std::sin(a)) > 1e-6 ? 3.0 / std::abs(std::sin(a)) : 1e9;
+      out.ranges_m[static_cast<std::size_t>(i)] = static_cast<float>(std::min(rx, ry));
+    }
+    out.intensities.clear();
+    return st;
+  }
+};
+
+void fake_intrinsics(hal::Intrinsics& k, int w, int h, double hfov_deg) {
+  k.width = w;
+  k.height = h;
+  k.fx = k.fy = (w / 2.0) / std::tan(hfov_deg * M_PI / 360.0);
+  k.cx = (w - 1) / 2.0;
+  k.cy = (h - 1) / 2.0;
+}
+
+class FakeTof : public FakeDevice<hal::TofCamera> {
+ public:
+  FakeTof(config::Reader& r, const std::string& role) { c_.read_params(r, 30, role); }
+  hal::ReadStatus read(hal::TofFrame& out, hal::Duration timeout) override {
+    hal::Time t;
+    const auto st = c_.wait(timeout, t);
+    if (st != hal::ReadStatus::kOk) return st;
+    c_.header(out.header, t);
+    fake_intrinsics(out.intrinsics, 176, 144, 43.6);
+    out.depth_m.assign(176 * 144, 3.0f);  // a wall at 3 m
+    out.amplitude.assign(176 * 144, 0.3f);
+    out.amplitude_max = 1.f;
+    return st;
+  }
+};
+
+class FakeColour : public FakeDevice<hal::ColourCamera> {
+ public:
+  FakeColour(config::Reader& r, const std::string& role) { c_.read_params(r, 30, role); }
+  hal::ReadStatus read(hal::ColourImage& out, hal::Duration timeout) override {
+    hal::Time t;
+    const auto st = c_.wait(timeout, t);
+    if (st != hal::ReadStatus::kOk) return st;
+    c_.header(out.header, t);
+    fake_intrinsics(out.intrinsics, 640, 480, 60.0);
+    out.bgr.assign(640 * 480 * 3, 128);
+    return st;
+  }
+};
+
+class FakeOdometry : public FakeDevice<hal::OdometrySource> {
+ public:
+  FakeOdometry(config::Reader& r, const std::string& role) { c_.read_params(r, 50, role); }
+  hal::ReadStatus read(hal::Odometry& out, hal::Duration timeout) override {
+    hal::Time t;
+    const auto st = c_.wait(timeout, t);
+    if (st != hal::ReadStatus::kOk) return st;
+    c_.header(out.header, t);
+    out.x_m = out.y_m = out.yaw_rad = 0;
+    out.vx_m_s = out.vy_m_s = out.wz_rad_s = 0;
+    return st;
+  }
+};
+
+/// Joints that follow commands with the configured velocity limits (no dynamics).
+class FakeJoints : public FakeDevice<hal::JointBus> {
+ public:
+  FakeJoints(config::Reader& r, const std::string& role, const hal::RobotGeometry& g) : limits_(g.limits) {
+    c_.read_params(r, 100, role);
+  }
+  void command(const hal::JointCommand& cmd) override { cmd_ = cmd; }
+  hal::ReadStatus read(hal::JointStates& out, hal::Duration timeout) override {
+    hal::Time t;
+    const auto st = c_.wait(timeout, t);
+    if (st != hal::ReadStatus::kOk) return st;
+    const double dt = last_ == hal::Time{} ? 0.0 : hal::to_seconds(t - last_);
+    last_ = t;
+    for (std::size_t j = 0; j < hal::kJointCount; ++j) {
+      const auto& l = limits_[j];
+      double v = 0;
+      if (!cmd_.hold) {
+        const double target = std::clamp(cmd_.target_rad[j], l.min_rad, l.max_rad);
+        const double vmax = cmd_.max_velocity_rad_s[j] > 0 ? std::min(cmd_.max_velocity_rad_s[j], l.max_velocity_rad_s)
+                                                            : l.max_velocity_rad_s;
+        const double err = target - q_[j];
+        const double step = std::clamp(err, -vmax * dt, vmax * dt);
+        q_[j] += step;
+        v = dt > 0 ? step / dt : 0.0;
+      }
+      out.position_rad[j] = q_[j];
+      out.velocity_rad_s[j] = v;
+      out.valid[j] = true;
+    }
+    c_.header(out.header, t);
+    return st;
+  }
+
+ private:
+  std::array<hal::JointLimits, hal::kJointCount> limits_;
+  hal::JointCommand cmd_{};
+  std::array<double, hal::kJointCount> q_{};
+  hal::Time last_{};
+};
+
+void register_fakes(Registry& reg, const std::string& name) {
+  reg.add<hal::LaserScanner>(name, [](DriverContext&, const std::string& role, config::Reader& r) {
+    return std::unique_ptr<hal::LaserScanner>(new FakeLaser(r, role));
+  });
+  reg.add<hal::TofCamera>(name, [](DriverContext&, const std::string& role, config::Reader& r) {
+    return std::unique_ptr<hal::TofCamera>(new FakeTof(r, role));
+  });
+  reg.add<hal::ColourCamera>(name, [](DriverContext&, const std::string& role, config::Reader& r) {
+    return std::unique_ptr<hal::ColourCamera>(new FakeColour(r, role));
+  });
+  reg.add<hal::OdometrySource>(name, [](DriverContext&, const std::string& role, config::Reader& r) {
+    return std::unique_ptr<hal::OdometrySource>(new FakeOdometry(r, role));
+  });
+  reg.add<hal::JointBus>(name, [](DriverContext& ctx, const std::string& role, config::Reader& r) {
+    return std::unique_ptr<hal::JointBus>(new FakeJoints(r, role, ctx.geometry));
+  });
+}
+
+}  // namespace
+
+void register_builtin_drivers(Registry& reg) {
+  register_fakes(reg, "fake");
+#ifndef ATT_HAVE_SIM
+  // Until the simulated world is built in, `sim` is served by the fakes so the shipped
+  // fake-hardware config runs.
+  register_fakes(reg, "sim");
+#endif
+}
+
+std::vector<std::string> builtin_driver_families() {
+  std::vector<std::string> f{"fake"};
+#ifdef ATT_HAVE_SIM
+  f.push_back("sim");
+#endif
+  return f;
+}
+
+}  // namespace att::drivers
