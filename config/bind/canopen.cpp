@@ -29,6 +29,8 @@ void read(Reader& r, drivers::canopen::CanopenParams& p) {
   p.home_at_start = r.get_bool("home_at_start", p.home_at_start, "home at start-up (the start pose is home_rad)");
   p.target_deadband_rad = r.get_double("target_deadband_rad", p.target_deadband_rad, 0, 0.1, "rad",
                                        "target changes below this send no new set-point");
+  p.rt_priority = r.get_int("rt_priority", p.rt_priority, 0, 99, "",
+                            "SCHED_FIFO priority of the master's cycle thread (0 = inherit)");
   Reader joints = r.child("joints", "per-joint drive settings: torso_yaw, neck_pan, neck_tilt");
   for (std::size_t j = 0; j < hal::kJointCount; ++j) {
     auto& a = p.joints[j];

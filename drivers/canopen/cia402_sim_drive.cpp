@@ -1,5 +1,7 @@
 #include "drivers/canopen/cia402_sim_drive.hpp"
 
+#include <pthread.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -151,9 +153,15 @@ void Cia402SimDrive::step(hal::Time now) {
   advance_locked(now);
 }
 
-void Cia402SimDrive::start(hal::Duration period) {
+void Cia402SimDrive::start(hal::Duration period, int rt_priority) {
   if (run_.exchange(true)) return;
-  thread_ = std::thread([this, period] {
+  thread_ = std::thread([this, period, rt_priority] {
+    pthread_setname_np(pthread_self(), "cia402-sim");
+    if (rt_priority > 0) {
+      sched_param sp{};
+      sp.sched_priority = rt_priority;
+      pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    }
     power_on(hal::Clock::now());
     hal::Time next = hal::Clock::now();
     CanFrame f;

@@ -70,7 +70,8 @@ class Cia402SimDrive {
   /// Drains received frames (non-blocking), advances motion and heartbeat to now.
   void step(hal::Time now);
   /// Real-time mode: own thread, steps every period with hal::Clock. stop() joins.
-  void start(hal::Duration period = std::chrono::milliseconds(1));
+  /// rt_priority > 0: SCHED_FIFO (best effort; silently stays SCHED_OTHER if denied).
+  void start(hal::Duration period = std::chrono::milliseconds(1), int rt_priority = 0);
   void stop();
 
   // ---- fault injection ----

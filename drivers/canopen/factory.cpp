@@ -49,7 +49,11 @@ FakeCanopenJointBus::FakeCanopenJointBus(CanopenParams params) : bus_(InProcBus:
 FakeCanopenJointBus::~FakeCanopenJointBus() { stop(); }
 
 void FakeCanopenJointBus::start() {
-  for (auto& d : drives_) d->start();
+  // The simulated drives stand in for hardware: with a real-time master they run just
+  // below it, so a preempted drive thread holding the bus lock cannot delay the SYNC
+  // (priority inversion on the in-process bus's mutex).
+  const int prio = master_->params().rt_priority;
+  for (auto& d : drives_) d->start(std::chrono::milliseconds(1), prio > 1 ? prio - 1 : prio);
   master_->start();
 }
 

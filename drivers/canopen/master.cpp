@@ -59,6 +59,7 @@ void CanopenMaster::configure() {
     bad("heartbeat_timeout_ms must exceed heartbeat_producer_ms > 0");
   }
   if (p_.homing_method != 35 && p_.homing_method != 37) bad("homing_method must be 35 or 37");
+  if (p_.rt_priority < 0 || p_.rt_priority > 99) bad("rt_priority must be in [0, 99]");
   for (std::size_t j = 0; j < hal::kJointCount; ++j) {
     const CanopenJointParams& a = p_.joints[j];
     if (a.node_id < 1 || a.node_id > 127) bad(joint_name(j) + ": node_id must be 1..127");
@@ -108,6 +109,11 @@ void CanopenMaster::stop() {
 
 void CanopenMaster::thread_main() {
   pthread_setname_np(pthread_self(), "canopen-master");
+  if (p_.rt_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = p_.rt_priority;
+    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) != 0) c_.rt_priority_failed = true;
+  }
   next_cycle_ = hal::Clock::now() + period_;
   CanFrame f;
   while (run_.load(std::memory_order_relaxed)) {
@@ -624,15 +630,17 @@ void CanopenMaster::cycle(hal::Time now) {
   }
 
   // 3. Command snapshot.
-  hal::JointCommand cmd;
-  std::uint64_t cmd_seq = 0;
-  hal::Time cmd_time{};
-  {
-    std::lock_guard<std::mutex> lk(cmd_m_);
-    cmd = cmd_;
-    cmd_seq = cmd_seq_;
-    cmd_time = cmd_time_;
+  // try_lock: if a (possibly preempted) caller holds the box, use the previous snapshot
+  // rather than wait: no priority inversion on the cycle path.
+  if (cmd_m_.try_lock()) {
+    cmd_snap_ = cmd_;
+    cmd_seq_snap_ = cmd_seq_;
+    cmd_time_snap_ = cmd_time_;
+    cmd_m_.unlock();
   }
+  const hal::JointCommand& cmd = cmd_snap_;
+  const std::uint64_t cmd_seq = cmd_seq_snap_;
+  const hal::Time cmd_time = cmd_time_snap_;
   bool cmd_ok = cmd_seq > 0 && !cmd.hold;
   for (double t : cmd.target_rad) {
     if (!std::isfinite(t)) cmd_ok = false;

@@ -34,7 +34,9 @@
 // cycle deadline and then std::this_thread::sleep_until(deadline) (absolute deadlines,
 // no drift; overruns are counted). command() / read() / health() / counters() may be
 // called from any thread (short mutex sections, no allocation on the cycle path after
-// start). Tests use start_stepped() + step(now) instead: no thread, simulated time.
+// start; the cycle only try_locks the command box). With rt_priority > 0 the cycle
+// thread is SCHED_FIFO; a caller of read() should then run real-time too (the publish
+// step takes the output mutex), as the daemon's actuator thread does. Tests use start_stepped() + step(now) instead: no thread, simulated time.
 #include <array>
 #include <atomic>
 #include <condition_variable>
@@ -77,6 +79,7 @@ struct CanopenCounters {
   std::uint64_t states_published = 0;
   std::int64_t last_lateness_ns = 0;  ///< cycle start - deadline, last cycle
   std::int64_t max_lateness_ns = 0;
+  bool rt_priority_failed = false;    ///< rt_priority was asked for but not granted
 };
 
 struct DriveStatus {
@@ -204,6 +207,9 @@ class CanopenMaster final : public hal::JointBus {
   hal::JointCommand cmd_{};
   std::uint64_t cmd_seq_ = 0;
   hal::Time cmd_time_{};
+  hal::JointCommand cmd_snap_{};  // cycle thread's copy
+  std::uint64_t cmd_seq_snap_ = 0;
+  hal::Time cmd_time_snap_{};
 
   // published state (cycle thread -> readers)
   mutable std::mutex out_m_;

@@ -47,6 +47,10 @@ struct CanopenParams {
   int homing_method = 37;              ///< 35 or 37: "current position is home"
   bool home_at_start = true;           ///< home (current position = home_rad) at start-up
   double target_deadband_rad = 1e-4;   ///< smaller target changes send no new set-point
+  /// SCHED_FIFO priority of the master's cycle thread (1..99); 0 = inherit the caller's
+  /// policy. If it cannot be set (no CAP_SYS_NICE) the thread runs as it is and
+  /// CanopenCounters::rt_priority_failed says so.
+  int rt_priority = 0;
   std::array<CanopenJointParams, hal::kJointCount> joints = [] {
     std::array<CanopenJointParams, hal::kJointCount> j{};
     for (std::size_t i = 0; i < j.size(); ++i) j[i].node_id = static_cast<int>(i) + 1;
