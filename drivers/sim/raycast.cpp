@@ -281,6 +281,7 @@ void finish(const Frame& f, const Eigen::Vector3d& p, int part, double t, Hit& h
         case kFacePosZ: hit.u = 0.5 + 0.5 * qy; hit.v = 0.5 + 0.5 * qx; break;
         default: hit.u = 0.5 + 0.5 * qy; hit.v = 0.5 - 0.5 * qx; break;
       }
+      hit.u_span_m = 2.0 * ((part == kFacePosX || part == kFaceNegX || part >= kFacePosZ) ? f.half.y() : f.half.x());
       hit.normal = f.R * n_local;
       break;
     }
@@ -290,7 +291,9 @@ void finish(const Frame& f, const Eigen::Vector3d& p, int part, double t, Hit& h
         n_local = Eigen::Vector3d(p.x(), p.y(), 0.0);
         hit.u = std::atan2(p.y(), p.x()) / (2 * kPi) + 0.5;
         hit.v = hl > 0 ? 0.5 - 0.5 * p.z() / hl : 0.5;
+        hit.u_span_m = 2 * kPi * f.radius;
       } else {
+        hit.u_span_m = 2 * f.radius;
         const double cz = part == kCylEndA ? -hl : hl;
         n_local = f.capsule ? Eigen::Vector3d(p.x(), p.y(), p.z() - cz) : Eigen::Vector3d(0, 0, cz < 0 ? -1 : 1);
         if (!f.capsule && hl == 0) n_local = Eigen::Vector3d(0, 0, part == kCylEndA ? -1 : 1);
@@ -303,6 +306,7 @@ void finish(const Frame& f, const Eigen::Vector3d& p, int part, double t, Hit& h
     }
     case PrimitiveKind::kEllipsoid: {
       hit.local = p.cwiseProduct(f.half);
+      hit.u_span_m = 2 * kPi * std::max(f.half.x(), f.half.y());
       hit.u = std::atan2(p.y(), p.x()) / (2 * kPi) + 0.5;
       hit.v = std::acos(std::clamp(p.z() / std::max(p.norm(), 1e-12), -1.0, 1.0)) / kPi;
       const Eigen::Vector3d g = p.cwiseQuotient(f.half);
@@ -425,7 +429,69 @@ bool sample_texture(const Texture& tex, double u, double v, float& b, float& g, 
   return true;
 }
 
-SurfaceSample sample_surface(const Hit& hit) {
+namespace {
+
+struct MipEntry {
+  const void* data = nullptr;
+  int width = 0, height = 0;
+  std::uint64_t signature = 0;
+  std::vector<Texture> levels;  // level 1, 2, ... (level 0 is the texture itself)
+};
+
+std::uint64_t signature_of(const Texture& t) {
+  std::uint64_t h = 1469598103934665603ull;
+  const std::size_t n = t.bgr.size();
+  const std::size_t step = std::max<std::size_t>(1, n / 257);
+  for (std::size_t i = 0; i < n; i += step) h = (h ^ t.bgr[i]) * 1099511628211ull;
+  return h;
+}
+
+const MipEntry& mips_of(const Texture& t) {
+  thread_local std::vector<MipEntry> cache;
+  const std::uint64_t sig = signature_of(t);
+  for (const MipEntry& e : cache)
+    if (e.data == t.bgr.data() && e.width == t.width && e.height == t.height && e.signature == sig) return e;
+  constexpr std::size_t kMaxEntries = 64;
+  if (cache.size() >= kMaxEntries) cache.erase(cache.begin());
+  MipEntry e;
+  e.data = t.bgr.data();
+  e.width = t.width;
+  e.height = t.height;
+  e.signature = sig;
+  const Texture* src = &t;
+  while (src->width > 1 && src->height > 1) {
+    Texture d;
+    d.width = src->width / 2;
+    d.height = src->height / 2;
+    d.bgr.resize(static_cast<std::size_t>(d.width) * d.height * 3);
+    for (int y = 0; y < d.height; ++y)
+      for (int x = 0; x < d.width; ++x)
+        for (int c = 0; c < 3; ++c) {
+          auto at = [&](int xx, int yy) {
+            return static_cast<int>(src->bgr[(static_cast<std::size_t>(yy) * src->width + xx) * 3 + c]);
+          };
+          const int sum = at(2 * x, 2 * y) + at(2 * x + 1, 2 * y) + at(2 * x, 2 * y + 1) + at(2 * x + 1, 2 * y + 1);
+          d.bgr[(static_cast<std::size_t>(y) * d.width + x) * 3 + c] = static_cast<std::uint8_t>((sum + 2) / 4);
+        }
+    e.levels.push_back(std::move(d));
+    src = &e.levels.back();
+  }
+  cache.push_back(std::move(e));
+  return cache.back();
+}
+
+}  // namespace
+
+bool sample_texture_filtered(const Texture& tex, double u, double v, double texels_per_pixel, float& b, float& g,
+                             float& r) {
+  if (!(texels_per_pixel >= 2.0)) return sample_texture(tex, u, v, b, g, r);
+  const MipEntry& e = mips_of(tex);
+  const int level = std::min(static_cast<int>(e.levels.size()), static_cast<int>(std::floor(std::log2(texels_per_pixel))));
+  if (level <= 0) return sample_texture(tex, u, v, b, g, r);
+  return sample_texture(e.levels[static_cast<std::size_t>(level - 1)], u, v, b, g, r);
+}
+
+SurfaceSample sample_surface(const Hit& hit, double footprint_m) {
   SurfaceSample s;
   if (hit.material == nullptr) return s;
   const Material& m = *hit.material;
@@ -439,8 +505,9 @@ SurfaceSample sample_surface(const Hit& hit) {
     const double fv = 0.5 - q.z() / std::max(e.face_height_m, 1e-6);
     const bool front = q.x() > 0.0;
     const bool above = fv < 0.0;
+    const double tpp = footprint_m * e.face_texture->width / std::max(e.face_width_m, 1e-6);
     if (front && fu >= 0.0 && fu <= 1.0 && fv >= 0.0 && fv <= 1.0 &&
-        sample_texture(*e.face_texture, fu, fv, s.b, s.g, s.r)) {
+        sample_texture_filtered(*e.face_texture, fu, fv, tpp, s.b, s.g, s.r)) {
       // photo
     } else if (front && !above) {
       s.b = e.skin.b;
@@ -451,7 +518,8 @@ SurfaceSample sample_surface(const Hit& hit) {
     return s;
   }
   if (m.texture != nullptr && hit.kind != PrimitiveKind::kFloor) {
-    if (sample_texture(*m.texture, hit.u, hit.v, s.b, s.g, s.r)) s.nir = nir_of(s.b, s.g, s.r);
+    const double tpp = footprint_m * m.texture->width / std::max(hit.u_span_m, 1e-6);
+    if (sample_texture_filtered(*m.texture, hit.u, hit.v, tpp, s.b, s.g, s.r)) s.nir = nir_of(s.b, s.g, s.r);
   }
   return s;
 }

@@ -59,6 +59,7 @@ struct Hit {
   const Material* material = nullptr;
   const Ellipsoid* ellipsoid = nullptr;            ///< set for ellipsoid hits (face mapping)
   Eigen::Vector3d local = Eigen::Vector3d::Zero();  ///< ellipsoid hits: point in the ellipsoid frame
+  double u_span_m = 1.0;  ///< surface length (metres) that u = 0..1 spans here (texture filtering)
 };
 
 /// Nearest intersection with t in [t_min, t_max]. On a hit fills `hit` (t, point, normal,
@@ -84,6 +85,11 @@ struct SurfaceSample {
 
 /// Bilinear texture lookup (u, v in [0, 1], clamped). Returns false if tex is empty.
 bool sample_texture(const Texture& tex, double u, double v, float& b, float& g, float& r);
+/// Mip-mapped lookup: texels_per_pixel > 1 selects a 2x2-box-filtered level (floor of
+/// log2) so that minified photos do not alias. Levels are built on first use and cached
+/// per thread (keyed by the texture's address, size and a sample of its bytes).
+bool sample_texture_filtered(const Texture& tex, double u, double v, double texels_per_pixel, float& b, float& g,
+                             float& r);
 
 /// Colour and NIR factor at a hit. Ellipsoids with a face_texture: the photo is projected
 /// orthographically along the ellipsoid's +x axis over face_width_m (ellipsoid y, u grows
@@ -91,7 +97,9 @@ bool sample_texture(const Texture& tex, double u, double v, float& b, float& g, 
 /// (ellipsoid z, v = 0 at the top), centred on the x axis, on the front half (x > 0);
 /// the rest of the front below the face's top edge is `skin`, the back half and the top
 /// above the face are hair (material.colour).
-SurfaceSample sample_surface(const Hit& hit);
+/// footprint_m: width of the pixel's footprint on the surface (metres, e.g. depth / fx);
+/// 0 = no filtering (plain bilinear).
+SurfaceSample sample_surface(const Hit& hit, double footprint_m = 0.0);
 
 /// The renderers' accelerated caster for one camera and one scene (see file comment).
 /// prepare() once per frame, then query. Keeps its buffers between frames (reuse one

@@ -87,6 +87,7 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
   const float ambient = static_cast<float>(scene.light.ambient);
   const float diffuse = static_cast<float>(scene.light.diffuse);
   const float noise_scale = static_cast<float>(p.noise_sd) / kTableScale;
+  const double inv_f = 1.0 / K.fx;
   const auto& table = noise_table();
   const std::uint64_t seed = mix(noise_seed ^ 0xC01000ull);
 
@@ -124,7 +125,7 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
           float ndl;
           if (caster.textured(sl)) {
             const Hit h = caster.hit(sl, fx, fy, t);
-            const SurfaceSample ss = sample_surface(h);
+            const SurfaceSample ss = sample_surface(h, t * inv_f);
             b = ss.b;
             g = ss.g;
             r = ss.r;

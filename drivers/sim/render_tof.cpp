@@ -17,9 +17,9 @@
 //              sub-ray depths, amplitude = mean sub-ray amplitude. All primitives are
 //              convex, so jumps only happen between different primitives: a flat wall
 //              never gets mixed pixels.
-//   textures   on face- or object-textured primitives the amplitude is integrated over
-//              the pixel footprint, like the
-//              real sensor's pixel area, so face photos are not aliased.
+//   textures   on face- or object-textured primitives the texture is sampled from the
+//              mip level matching the pixel footprint (like the real sensor's pixel
+//              area integrating the scene), so face photos are not aliased.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -38,7 +38,6 @@ constexpr float kMaxNoiseFactor = 10.f;      // cap of sqrt(A_ref / A)
 constexpr float kAmplitudeNoiseRel = 0.02f;  // amplitude noise sd, relative
 constexpr float kAmplitudeNoiseAbs = 0.001f; // amplitude noise sd, absolute
 constexpr int kEdgeSub = 3;                  // edge supersampling: kEdgeSub^2 sub-rays
-constexpr int kTexSub = 2;                   // texture footprint: kTexSub^2 sub-rays
 
 constexpr std::uint64_t mix(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
@@ -116,32 +115,14 @@ void render_tof(const Scene& scene, const Eigen::Isometry3d& world_T_optical, co
 
   const float inf = std::numeric_limits<float>::infinity();
 
-  // Amplitude of the ray through (x, y) that hit `slot` at depth t (range r). With
-  // integrate_texture, the texture's NIR factor is averaged over the pixel footprint.
-  auto amplitude_of = [&](std::uint32_t slot, float x, float y, float t, float r, bool integrate_texture) -> float {
+  // Amplitude of the ray through (x, y) that hit `slot` at depth t (range r).
+  const double footprint_per_m = 1.0 / std::min(K.fx, K.fy);  // pixel footprint / depth
+  auto amplitude_of = [&](std::uint32_t slot, float x, float y, float t, float r) -> float {
     const Material* m = caster.material(slot);
     if (m == nullptr || !(r > 0.f)) return 0.f;
     const float cosi = std::max(0.f, caster.cos_incidence(slot, x, y, t));
     float nir = 1.f;
-    if (caster.textured(slot)) {
-      if (integrate_texture) {
-        float sum = 0.f;
-        int cnt = 0;
-        for (int j = 0; j < kTexSub; ++j)
-          for (int i = 0; i < kTexSub; ++i) {
-            const float sx = x + (static_cast<float>(i) + 0.5f) / kTexSub - 0.5f;
-            const float sy = y + (static_cast<float>(j) + 0.5f) / kTexSub - 0.5f;
-            float ts;
-            const std::uint32_t ss = caster.cast_slot(slot, sx, sy, ts);
-            if (ss == ImageCaster::kNoHit) continue;
-            sum += sample_surface(caster.hit(ss, sx, sy, ts)).nir;
-            ++cnt;
-          }
-        nir = cnt ? sum / static_cast<float>(cnt) : sample_surface(caster.hit(slot, x, y, t)).nir;
-      } else {
-        nir = sample_surface(caster.hit(slot, x, y, t)).nir;
-      }
-    }
+    if (caster.textured(slot)) nir = sample_surface(caster.hit(slot, x, y, t), t * footprint_per_m).nir;
     return kAmplitudeAt1m * m->reflectivity * nir * cosi / (r * r);
   };
   auto range_of = [&](float x, float y, float t) {
@@ -223,14 +204,14 @@ void render_tof(const Scene& scene, const Eigen::Isometry3d& world_T_optical, co
           float tc;
           const std::uint32_t sc = caster.cast_slot(cand[c], mx, my, tc);  // exact part at the mean point
           const std::uint32_t use = sc != ImageCaster::kNoHit ? sc : cand[c];
-          const float a = amplitude_of(use, mx, my, mt, range_of(mx, my, mt), false) * static_cast<float>(hits[c]);
+          const float a = amplitude_of(use, mx, my, mt, range_of(mx, my, mt)) * static_cast<float>(hits[c]);
           wsum += a;
           dsum += a * mt;
         }
         amp = wsum / static_cast<float>(kEdgeSub * kEdgeSub);
         depth = wsum > 0.f ? dsum / wsum : 0.f;
       } else if (sl != ImageCaster::kNoHit && t < inf) {
-        amp = amplitude_of(sl, fx, fy, t, t / s.inv_norm[i], true);
+        amp = amplitude_of(sl, fx, fy, t, t / s.inv_norm[i]);
         depth = t;
       }
 
