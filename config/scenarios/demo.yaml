@@ -1,11 +1,11 @@
 # Default demo (README): Alice enters through the door, walks up to the robot, turns to
-# it, points at the shelf, shows a cereal box and leaves; Bob passes by behind her.
+# it, points at the sideboard behind the robot, shows a cereal box and leaves; Bob passes by behind her.
 # Units: metres, seconds, radians (degrees in comments only). World frame: x, y on the
 # floor, z up; the robot starts at the origin looking along +x.
 # Format: docs/sim.md.
 name: demo
 seed: 1
-duration_s: 30
+duration_s: 25
 light: {direction: [-0.3, 0.2, -1.0], ambient: 0.45, diffuse: 0.55}
 room:
   floor: {colour_rgb: [130, 110, 90], reflectivity: 0.3}
@@ -29,6 +29,7 @@ targets:
   - {name: table, position_m: [3.5, 2.0, 0.8]}
   - {name: floor_spot, position_m: [3.0, -1.2, 0.0]}
   - {name: wall_high, position_m: [5.95, 0.5, 2.0]}
+  - {name: sideboard, position_m: [-1.5, 1.3, 0.9]}
 objects:
   - {name: cereal, shape: box, size_m: [0.07, 0.19, 0.28], colour_rgb: [220, 160, 30], reflectivity: 0.6}
   - {name: cup, shape: cylinder, size_m: [0.08, 0.08, 0.10], colour_rgb: [40, 90, 200], rest_m: [3.3, 2.1, 0.8]}
@@ -51,7 +52,7 @@ people:
       - walk: {to_m: [[5.0, 2.45], [2.0, 0.3]], speed_m_s: 1.0}
       - turn_to_robot: {duration_s: 1.0}
       - stand: {duration_s: 2.0}
-      - point: {target: shelf_top}
+      - point: {target: sideboard}
       - stand: {duration_s: 1.0}
       - show: {object: cereal, duration_s: 5.0}
       - stand: {duration_s: 1.0}

@@ -3,6 +3,7 @@
 // file:line:key.
 #include <cmath>
 #include <filesystem>
+#include <array>
 #include <set>
 
 #include "config/src/reader.hpp"
@@ -15,8 +16,9 @@ using config::Reader;
 
 constexpr double kPi = 3.14159265358979323846;
 
-Bgr read_rgb(Reader& r, const std::string& key, Bgr def, const std::string& what) {
-  const auto v = r.get_doubles(key, {double(def.r), double(def.g), double(def.b)}, 3, "0..255",
+/// Colours are written [red, green, blue] in YAML (and in def_rgb); stored as Bgr.
+Bgr read_rgb(Reader& r, const std::string& key, std::array<int, 3> def_rgb, const std::string& what) {
+  const auto v = r.get_doubles(key, {double(def_rgb[0]), double(def_rgb[1]), double(def_rgb[2])}, 3, "0..255",
                                what + " colour as [red, green, blue]");
   for (double c : v) {
     if (c < 0 || c > 255) r.fail(key, "colour components must be in [0, 255]");
@@ -28,9 +30,9 @@ Bgr read_rgb(Reader& r, const std::string& key, Bgr def, const std::string& what
   return out;
 }
 
-Material read_material(Reader& r, Bgr def_colour, float def_refl, const std::string& what) {
+Material read_material(Reader& r, std::array<int, 3> def_rgb, float def_refl, const std::string& what) {
   Material m;
-  m.colour = read_rgb(r, "colour_rgb", def_colour, what);
+  m.colour = read_rgb(r, "colour_rgb", def_rgb, what);
   m.reflectivity = static_cast<float>(
       r.get_double("reflectivity", def_refl, 0.0, 1.0, "", what + " near-infrared reflectivity"));
   return m;
