@@ -1,0 +1,22 @@
+# Integration tests of attentiond: the real binary on fake hardware over its socket,
+# every shipped config, and the systemd unit checks.
+if(TARGET attentiond)
+  att_test(daemon_integration_test
+    SOURCES ${CMAKE_CURRENT_LIST_DIR}/daemon/daemon_test.cpp ${ATT_SOURCE_ROOT}/tools/attentionctl/client.cpp
+    DEPS nlohmann_json::nlohmann_json
+    LABELS daemon integration TIMEOUT 240)
+  target_compile_definitions(daemon_integration_test PRIVATE ATTENTIOND_BIN="$<TARGET_FILE:attentiond>")
+  target_include_directories(daemon_integration_test PRIVATE ${ATT_SOURCE_ROOT})
+  add_dependencies(daemon_integration_test attentiond)
+
+  att_test(daemon_configs_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/daemon/configs_test.cpp DEPS att_daemon
+    LABELS daemon TIMEOUT 120)
+
+  find_program(SYSTEMD_ANALYZE systemd-analyze)
+  if(SYSTEMD_ANALYZE)
+    add_test(NAME systemd_verify
+      COMMAND ${CMAKE_COMMAND} -DANALYZE=${SYSTEMD_ANALYZE} -DUNIT_DIR=${ATT_SOURCE_ROOT}/systemd
+              -DBIN=$<TARGET_FILE:attentiond> -P ${CMAKE_CURRENT_LIST_DIR}/daemon/systemd_check.cmake)
+    set_tests_properties(systemd_verify PROPERTIES LABELS "daemon;systemd" TIMEOUT 120)
+  endif()
+endif()

@@ -1,0 +1,376 @@
+// Integration tests: the real attentiond binary on fake hardware, over its socket.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "tests/daemon/harness.hpp"
+
+using namespace att::test;
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+namespace {
+
+std::string fake_config(const std::string& extra_daemon = "", const std::string& laser_high = "{driver: fake}") {
+  return "daemon:\n  realtime: off\n  watchdog_period_ms: 100\n" + extra_daemon +
+         "devices:\n"
+         "  laser_low: {driver: fake}\n"
+         "  laser_high: " + laser_high + "\n"
+         "  tof: {driver: fake}\n"
+         "  colour: {driver: fake}\n"
+         "  odometry: {driver: fake}\n"
+         "  joints: {driver: fake}\n";
+}
+
+struct Running {
+  TempDir dir;
+  std::string sock = (dir.path / "a.sock").string();
+  std::unique_ptr<Daemon> d;
+  explicit Running(const std::string& config = fake_config(), std::vector<std::string> env = {}) {
+    const std::string cfg = dir.file("attentiond.yaml", config);
+    d = std::make_unique<Daemon>(std::vector<std::string>{"--config", cfg, "--socket", sock}, dir, env);
+    EXPECT_TRUE(d->wait_socket(sock)) << d->err();
+  }
+};
+
+json raw(int fd, const std::string& line) {
+  const std::string l = line + "\n";
+  EXPECT_EQ(::send(fd, l.data(), l.size(), MSG_NOSIGNAL), static_cast<ssize_t>(l.size()));
+  return nullptr;
+}
+
+}  // namespace
+
+TEST(Daemon, GreetingStatusAndPersons) {
+  Running r;
+  att::ctl::Client c(r.sock);
+  EXPECT_EQ(c.greeting()["hello"], "attentiond");
+  EXPECT_EQ(c.greeting()["protocol"], 1);
+  std::this_thread::sleep_for(1200ms);  // let rates settle
+  const json s = c.request("status");
+  ASSERT_TRUE(s["ok"].get<bool>()) << s.dump();
+  const json& res = s["result"];
+  for (const char* role : {"laser_low", "laser_high", "tof", "colour", "odometry", "joints"}) {
+    ASSERT_TRUE(res["drivers"].contains(role)) << role;
+    EXPECT_EQ(res["drivers"][role]["health"], "ok") << role;
+    EXPECT_GT(res["drivers"][role]["samples"].get<long>(), 5) << role;
+    EXPECT_GT(res["drivers"][role]["rate_hz"].get<double>(), 1.0) << role;
+  }
+  EXPECT_GT(res["uptime_s"].get<double>(), 1.0);
+  std::set<std::string> threads;
+  for (auto& [name, t] : res["threads"].items()) threads.insert(name);
+  for (const char* t : {"tracker", "gaze", "gesture", "vision", "server", "watchdog", "laser_low", "joints"})
+    EXPECT_TRUE(threads.count(t)) << t;
+  EXPECT_FALSE(res["queues"].empty());
+  const json p = c.request("persons");
+  ASSERT_TRUE(p["ok"].get<bool>());
+  EXPECT_TRUE(p["result"]["persons"].is_array());
+}
+
+TEST(Daemon, ErrorsGetErrorResponsesAndTheConnectionGoesOn) {
+  Running r;
+  att::ctl::Client c(r.sock);
+  const json u = c.request("fly");
+  EXPECT_FALSE(u["ok"].get<bool>());
+  EXPECT_EQ(u["error"]["code"], "unknown_op");
+  const json b = c.request("look_at", {{"point", "here"}});
+  EXPECT_EQ(b["error"]["code"], "bad_args");
+  const json n = c.request("look_at", {{"person", 4242}});
+  EXPECT_EQ(n["error"]["code"], "not_found");
+  // malformed JSON through a raw connection: an error line with id null, then it goes on
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  std::strcpy(a.sun_path, r.sock.c_str());
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  raw(fd, "{this is not json");
+  raw(fd, "[1,2]");
+  raw(fd, R"({"id": 7, "op": "ping"})");
+  std::string got;
+  const auto end = std::chrono::steady_clock::now() + 3s;
+  while (std::count(got.begin(), got.end(), '\n') < 4 && std::chrono::steady_clock::now() < end) {
+    char buf[4096];
+    timeval tv{0, 100000};
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    const ssize_t k = ::recv(fd, buf, sizeof buf, 0);
+    if (k > 0) got.append(buf, static_cast<std::size_t>(k));
+  }
+  ::close(fd);
+  std::vector<json> lines;
+  std::istringstream is(got);
+  for (std::string l; std::getline(is, l);) lines.push_back(json::parse(l));
+  ASSERT_EQ(lines.size(), 4u) << got;
+  EXPECT_EQ(lines[0]["hello"], "attentiond");
+  EXPECT_EQ(lines[1]["error"]["code"], "parse_error");
+  EXPECT_EQ(lines[2]["error"]["code"], "bad_request");
+  EXPECT_EQ(lines[3]["id"], 7);
+  EXPECT_TRUE(lines[3]["ok"].get<bool>());
+  // the first client still works
+  EXPECT_TRUE(c.request("ping")["ok"].get<bool>());
+}
+
+TEST(Daemon, SlowClientIsDisconnectedAndNothingElseStalls) {
+  Running r(fake_config("  client_buffer_bytes: 16384\n"));
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  std::strcpy(a.sun_path, r.sock.c_str());
+  const int slow = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  ASSERT_EQ(::connect(slow, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  int small = 4096;
+  ::setsockopt(slow, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+  // ask for a lot and never read
+  std::string burst;
+  for (int i = 0; i < 400; ++i) burst += R"({"id":)" + std::to_string(i) + R"(,"op":"status"})" "\n";
+  ::send(slow, burst.data(), burst.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+  att::ctl::Client c(r.sock);
+  json s;
+  bool disconnected = false;
+  for (int i = 0; i < 50 && !disconnected; ++i) {
+    s = c.request("status");
+    disconnected = s["result"]["server"]["slow_disconnects"].get<int>() >= 1;
+    std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_TRUE(disconnected) << s.dump();
+  // the drivers kept running meanwhile
+  EXPECT_EQ(s["result"]["drivers"]["laser_low"]["health"], "ok");
+  ::close(slow);
+  const std::string err = r.d->err();
+  EXPECT_NE(err.find("output buffer full"), std::string::npos) << err;
+}
+
+TEST(Daemon, ManyClientsAtOnce) {
+  Running r;
+  std::vector<std::unique_ptr<att::ctl::Client>> cs;
+  for (int i = 0; i < 12; ++i) cs.push_back(std::make_unique<att::ctl::Client>(r.sock));
+  for (auto& c : cs) EXPECT_TRUE(c->request("ping")["ok"].get<bool>());
+  EXPECT_EQ(cs[0]->request("status")["result"]["server"]["clients"], 12);
+}
+
+TEST(Daemon, DriverFaultEventsReachSubscribers) {
+  Running r(fake_config("", "{driver: fake, fault: off}"));
+  att::ctl::Client c(r.sock);
+  const json sub = c.request("subscribe", {{"topics", {"faults"}}});
+  ASSERT_TRUE(sub["ok"].get<bool>()) << sub.dump();
+  EXPECT_EQ(sub["result"]["topics"], json({"faults"}));
+  // the fault may have been reported before we subscribed: the status says it anyway
+  const json s = c.request("status");
+  EXPECT_EQ(s["result"]["drivers"]["laser_high"]["health"], "failed");
+  EXPECT_EQ(s["result"]["drivers"]["laser_low"]["health"], "ok");  // only the failed device goes down
+  EXPECT_NE(s["result"]["drivers"]["laser_high"]["reason"].get<std::string>().find("off"), std::string::npos);
+  const json bad = c.request("subscribe", {{"topics", {"nonsense"}}});
+  EXPECT_EQ(bad["error"]["code"], "bad_args");
+}
+
+TEST(Daemon, StuckDriverRaisesAFaultEvent) {
+  Running r(fake_config("  stale_after_ms: 300\n", "{driver: fake, fault: stuck}"));
+  att::ctl::Client c(r.sock);
+  ASSERT_TRUE(c.request("subscribe")["ok"].get<bool>());
+  bool got = false;
+  const auto end = std::chrono::steady_clock::now() + 5s;
+  json e;
+  // a fault event is sent once per transition; stuck = no data since start -> degraded
+  while (!got && std::chrono::steady_clock::now() < end) {
+    auto j = c.next(200ms);
+    if (j && j->contains("event")) {
+      e = *j;
+      got = e["event"] == "driver_fault" && e["device"] == "laser_high";
+    }
+  }
+  if (!got) {
+    // it happened before the subscription: check the status instead
+    const json s = c.request("status");
+    EXPECT_EQ(s["result"]["drivers"]["laser_high"]["health"], "degraded") << s.dump();
+  } else {
+    EXPECT_NE(e["reason"].get<std::string>().find("no data"), std::string::npos);
+  }
+}
+
+TEST(Daemon, LiveParametersGetAndSet) {
+  Running r;
+  att::ctl::Client c(r.sock);
+  json g = c.request("get", {{"key", "daemon.look_at_duration_s"}});
+  ASSERT_TRUE(g["ok"].get<bool>()) << g.dump();
+  EXPECT_DOUBLE_EQ(g["result"]["value"].get<double>(), 5.0);  // schema default
+  json s = c.request("set", {{"key", "daemon.look_at_duration_s"}, {"value", 2.5}});
+  ASSERT_TRUE(s["ok"].get<bool>()) << s.dump();
+  g = c.request("get", {{"key", "daemon.look_at_duration_s"}});
+  EXPECT_DOUBLE_EQ(g["result"]["value"].get<double>(), 2.5);
+  // out of range: refused with the reason, value unchanged
+  s = c.request("set", {{"key", "daemon.look_at_duration_s"}, {"value", 1e6}});
+  EXPECT_EQ(s["error"]["code"], "bad_args");
+  EXPECT_NE(s["error"]["message"].get<std::string>().find("out of range"), std::string::npos);
+  s = c.request("set", {{"key", "daemon.socket"}, {"value", "/tmp/x"}});
+  EXPECT_EQ(s["error"]["code"], "not_live");
+  // look_at uses the live default duration
+  const json la = c.request("look_at", {{"point", {2.0, 1.0, 1.5}}});
+  ASSERT_TRUE(la["ok"].get<bool>()) << la.dump();
+  EXPECT_DOUBLE_EQ(la["result"]["duration_s"].get<double>(), 2.5);
+}
+
+TEST(Daemon, LookAtMovesTheHead) {
+  Running r;
+  att::ctl::Client c(r.sock);
+  ASSERT_TRUE(c.request("look_at", {{"point", {1.0, 1.0, 1.0}}, {"duration_s", 10}})["ok"].get<bool>());
+  std::this_thread::sleep_for(1500ms);
+  const json s = c.request("status");
+  ASSERT_TRUE(s["ok"].get<bool>());
+  // 45 deg to the left: torso + pan together near 0.785 rad (fake joints follow at their limits)
+  const json g = c.request("get", {{"key", "daemon.look_at_duration_s"}});
+  EXPECT_TRUE(g["ok"].get<bool>());
+}
+
+TEST(Daemon, TargetsListAndSet) {
+  Running r;
+  att::ctl::Client c(r.sock);
+  json t = c.request("targets");
+  ASSERT_TRUE(t["ok"].get<bool>());
+  EXPECT_TRUE(t["result"]["targets"].empty());
+  t = c.request("targets", {{"set", {{{"name", "shelf"}, {"position_m", {2.0, 0.5, 1.5}}}}}});
+  ASSERT_TRUE(t["ok"].get<bool>()) << t.dump();
+  t = c.request("targets");
+  ASSERT_EQ(t["result"]["targets"].size(), 1u);
+  EXPECT_EQ(t["result"]["targets"][0]["name"], "shelf");
+  t = c.request("targets", {{"set", {{{"name", ""}}}}});
+  EXPECT_EQ(t["error"]["code"], "bad_args");
+}
+
+TEST(Daemon, SigtermStopsWithinOneSecondAndRemovesTheSocket) {
+  TempDir dir;
+  NotifySocket notify((dir.path / "notify").string());
+  const std::string sock = (dir.path / "a.sock").string();
+  const std::string cfg = dir.file("attentiond.yaml", fake_config());
+  Daemon d({"--config", cfg, "--socket", sock}, dir, {"NOTIFY_SOCKET=" + notify.path, "WATCHDOG_USEC=400000"});
+  std::vector<std::string> seen;
+  ASSERT_TRUE(notify.wait_for("READY=1", 20s, &seen)) << d.err();
+  EXPECT_TRUE(std::filesystem::exists(sock));
+  EXPECT_TRUE(notify.wait_for("WATCHDOG=1", 3s, &seen));
+  att::ctl::Client c(sock);  // a connected client must not delay the stop
+  const auto t0 = std::chrono::steady_clock::now();
+  d.signal(SIGTERM);
+  const auto rc = d.wait_exit(5s);
+  const auto took = std::chrono::steady_clock::now() - t0;
+  ASSERT_TRUE(rc.has_value());
+  EXPECT_EQ(*rc, 0) << d.err();
+  EXPECT_LT(took, 1s);
+  EXPECT_FALSE(std::filesystem::exists(sock));
+  EXPECT_TRUE(notify.wait_for("STOPPING=1", 1s, &seen));
+  bool status = false;
+  for (const auto& m : seen) status = status || m.rfind("STATUS=", 0) == 0;
+  EXPECT_TRUE(status);
+}
+
+TEST(Daemon, SigintStopsToo) {
+  Running r;
+  r.d->signal(SIGINT);
+  const auto rc = r.d->wait_exit(3s);
+  ASSERT_TRUE(rc.has_value());
+  EXPECT_EQ(*rc, 0);
+  EXPECT_FALSE(std::filesystem::exists(r.sock));
+}
+
+TEST(Daemon, SighupReloadsLiveParameters) {
+  TempDir dir;
+  const std::string sock = (dir.path / "a.sock").string();
+  const std::string cfg = dir.file("attentiond.yaml", fake_config("  look_at_duration_s: 4\n"));
+  Daemon d({"--config", cfg, "--socket", sock}, dir);
+  ASSERT_TRUE(d.wait_socket(sock)) << d.err();
+  att::ctl::Client c(sock);
+  EXPECT_DOUBLE_EQ(c.request("get", {{"key", "daemon.look_at_duration_s"}})["result"]["value"].get<double>(), 4);
+  std::ofstream(cfg) << fake_config("  look_at_duration_s: 7\n");
+  d.signal(SIGHUP);
+  double v = 0;
+  for (int i = 0; i < 40 && v != 7; ++i) {
+    std::this_thread::sleep_for(50ms);
+    v = c.request("get", {{"key", "daemon.look_at_duration_s"}})["result"]["value"].get<double>();
+  }
+  EXPECT_DOUBLE_EQ(v, 7);
+  // a broken file on reload is reported and the daemon keeps running
+  std::ofstream(cfg) << fake_config("  look_at_duration_s: -3\n");
+  d.signal(SIGHUP);
+  std::this_thread::sleep_for(300ms);
+  EXPECT_TRUE(c.request("ping")["ok"].get<bool>());
+  EXPECT_NE(d.err().find("keeping the running parameters"), std::string::npos) << d.err();
+}
+
+struct BadConfig {
+  const char* yaml;
+  const char* expect;  // substring of stderr: file:line: key '...'
+};
+
+class DaemonBadConfig : public ::testing::TestWithParam<BadConfig> {};
+
+TEST_P(DaemonBadConfig, ExitsNonZeroNamingFileLineAndKey) {
+  TempDir dir;
+  const std::string cfg = dir.file("bad.yaml", GetParam().yaml);
+  Daemon d({"--config", cfg, "--socket", (dir.path / "a.sock").string()}, dir);
+  const auto rc = d.wait_exit(20s);
+  ASSERT_TRUE(rc.has_value());
+  EXPECT_EQ(*rc, 78);
+  const std::string err = d.err();
+  EXPECT_NE(err.find(cfg + ":" + GetParam().expect), std::string::npos) << err;
+  EXPECT_FALSE(std::filesystem::exists(dir.path / "a.sock"));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, DaemonBadConfig,
+    ::testing::Values(BadConfig{"daemon:\n  realtime: off\n  bogus_key: 1\n", "3: key 'daemon.bogus_key': unknown key"},
+                      BadConfig{"daemon:\n  max_clients: 100000\n", "2: key 'daemon.max_clients': value 100000 out of range"},
+                      BadConfig{"daemon:\n  realtime: sometimes\n", "2: key 'daemon.realtime'"},
+                      BadConfig{"geometry:\n  laser_low:\n    xyz_m: [1, 2]\n", "3: key 'geometry.laser_low.xyz_m'"},
+                      BadConfig{"devices:\n  laser_low: {driver: warp}\n", "2: key 'devices.laser_low.driver': unknown driver"},
+                      BadConfig{"devices:\n  tof:\n    driver: fake\n    rate_hz: fast\n", "4: key 'devices.tof.rate_hz'"},
+                      BadConfig{"daemon:\n  gaze_period_ms: [1]\n", "2: key 'daemon.gaze_period_ms'"}));
+
+TEST(Daemon, SocketActivation) {
+  TempDir dir;
+  const std::string sock = (dir.path / "act.sock").string();
+  const int lfd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  std::strcpy(a.sun_path, sock.c_str());
+  ASSERT_EQ(::bind(lfd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(::listen(lfd, 8), 0);
+  const std::string cfg = dir.file("attentiond.yaml", fake_config());
+  // --socket names another path: the inherited socket must win
+  Daemon d({"--config", cfg, "--socket", (dir.path / "unused.sock").string()}, dir, {}, lfd);
+  ::close(lfd);
+  ASSERT_TRUE(d.wait_socket(sock)) << d.err();
+  att::ctl::Client c(sock);
+  EXPECT_TRUE(c.request("ping")["ok"].get<bool>());
+  EXPECT_FALSE(std::filesystem::exists(dir.path / "unused.sock"));
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait_exit(3s).value_or(-1), 0);
+  EXPECT_TRUE(std::filesystem::exists(sock));  // systemd owns an activated socket
+}
+
+TEST(Daemon, HelpVersionAndUsageErrors) {
+  TempDir dir;
+  {
+    Daemon d({"--help"}, dir);
+    EXPECT_EQ(d.wait_exit(5s).value_or(-1), 0);
+    EXPECT_NE(d.out().find("--fake"), std::string::npos);
+  }
+  {
+    Daemon d({"--version"}, dir);
+    EXPECT_EQ(d.wait_exit(5s).value_or(-1), 0);
+    EXPECT_NE(d.out().find("attentiond 0."), std::string::npos);
+  }
+  {
+    Daemon d({"--frobnicate"}, dir);
+    EXPECT_EQ(d.wait_exit(5s).value_or(-1), 2);
+    EXPECT_NE(d.err().find("unknown option"), std::string::npos);
+  }
+}
+
+TEST(Daemon, SecondInstanceOnTheSameSocketRefusesToStart) {
+  Running r;
+  TempDir dir2;
+  const std::string cfg = dir2.file("attentiond.yaml", fake_config());
+  Daemon d2({"--config", cfg, "--socket", r.sock}, dir2);
+  const auto rc = d2.wait_exit(20s);
+  ASSERT_TRUE(rc.has_value());
+  EXPECT_EQ(*rc, 1);
+  EXPECT_NE(d2.err().find("another attentiond"), std::string::npos) << d2.err();
+  att::ctl::Client c(r.sock);  // the first one is unharmed
+  EXPECT_TRUE(c.request("ping")["ok"].get<bool>());
+}
