@@ -20,107 +20,135 @@ struct Hit {
 };
 
 // ---- exact ray intersections (ray o + t d, |d| = 1, t > kEps; first entry point) ----
+// Each primitive is "prepared" once per scan (everything that depends only on the ray
+// origin), so the per-beam work is a few multiply-adds.
 
-Hit ray_box(const Box& b, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-  const Eigen::Matrix3d Rt = b.pose.linear().transpose();
-  const Eigen::Vector3d ol = Rt * (o - b.pose.translation());
-  const Eigen::Vector3d dl = Rt * d;
-  double t0 = -kInf, t1 = kInf;
-  int axis = -1;
-  for (int k = 0; k < 3; ++k) {
-    const double h = b.half_extents_m[k];
-    if (std::abs(dl[k]) < 1e-12) {
-      if (ol[k] < -h || ol[k] > h) return {};
-      continue;
-    }
-    double ta = (-h - ol[k]) / dl[k], tb = (h - ol[k]) / dl[k];
-    if (ta > tb) std::swap(ta, tb);
-    if (ta > t0) {
-      t0 = ta;
-      axis = k;
-    }
-    t1 = std::min(t1, tb);
-    if (t0 > t1) return {};
+struct PreparedBox {
+  Eigen::Matrix3d Rt;
+  Eigen::Vector3d ol, h;
+  bool skip_z = false;  // upright box cut by a level scan plane: the z slab always holds
+  PreparedBox(const Box& b, const Eigen::Vector3d& o, bool level)
+      : Rt(b.pose.linear().transpose()), ol(Rt * (o - b.pose.translation())), h(b.half_extents_m) {
+    skip_z = level && std::abs(Rt(2, 2) - 1.0) < 1e-12;
   }
-  if (t0 <= kEps || axis < 0) return {};  // origin inside (or behind): no entry hit
-  return {t0, std::abs(dl[axis])};
-}
+  Hit operator()(const Eigen::Vector3d& d) const {
+    const Eigen::Vector3d dl = Rt * d;
+    double t0 = -kInf, t1 = kInf;
+    int axis = -1;
+    const int n = skip_z ? 2 : 3;
+    for (int k = 0; k < n; ++k) {
+      if (std::abs(dl[k]) < 1e-12) {
+        if (ol[k] < -h[k] || ol[k] > h[k]) return {};
+        continue;
+      }
+      const double inv = 1.0 / dl[k];
+      double ta = (-h[k] - ol[k]) * inv, tb = (h[k] - ol[k]) * inv;
+      if (ta > tb) std::swap(ta, tb);
+      if (ta > t0) {
+        t0 = ta;
+        axis = k;
+      }
+      t1 = std::min(t1, tb);
+      if (t0 > t1) return {};
+    }
+    if (t0 <= kEps || axis < 0) return {};  // origin inside (or behind): no entry hit
+    return {t0, std::abs(dl[axis])};
+  }
+};
 
-Hit ray_sphere(const Eigen::Vector3d& c, double r, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-  const Eigen::Vector3d m = o - c;
-  const double b = m.dot(d), cc = m.squaredNorm() - r * r;
-  const double disc = b * b - cc;
-  if (disc < 0) return {};
-  const double t = -b - std::sqrt(disc);
-  if (t <= kEps) return {};
-  const Eigen::Vector3d n = (m + t * d) / r;
-  return {t, std::abs(n.dot(d))};
-}
+struct PreparedSphere {
+  Eigen::Vector3d m;
+  double r, cc;
+  PreparedSphere(const Eigen::Vector3d& c, double radius, const Eigen::Vector3d& o)
+      : m(o - c), r(radius), cc(m.squaredNorm() - radius * radius) {}
+  Hit operator()(const Eigen::Vector3d& d) const {
+    const double b = m.dot(d);
+    const double disc = b * b - cc;
+    if (disc < 0) return {};
+    const double t = -b - std::sqrt(disc);
+    if (t <= kEps) return {};
+    return {t, std::abs((m + t * d).dot(d)) / r};
+  }
+};
 
-/// Finite cylinder with flat caps.
-Hit ray_cylinder(const Eigen::Vector3d& a, const Eigen::Vector3d& bpt, double r, const Eigen::Vector3d& o,
-                 const Eigen::Vector3d& d) {
-  const Eigen::Vector3d ab = bpt - a;
-  const double L = ab.norm();
-  if (L < 1e-12) return {};
-  const Eigen::Vector3d w = ab / L;
-  const Eigen::Vector3d m = o - a;
-  const double dw = d.dot(w), mw = m.dot(w);
-  const Eigen::Vector3d dp = d - dw * w, mp = m - mw * w;
-  double r0 = -kInf, r1 = kInf;  // radial interval
-  const double A = dp.squaredNorm();
-  if (A < 1e-14) {
-    if (mp.squaredNorm() > r * r) return {};
-  } else {
-    const double B = mp.dot(dp), C = mp.squaredNorm() - r * r;
+/// Finite cylinder with flat caps, or a capsule (cylinder + end spheres).
+struct PreparedCylinder {
+  Eigen::Vector3d w, mp;
+  double L = 0, mw = 0, r = 0, C = 0;
+  bool capsule = false;
+  PreparedSphere sa, sb;
+  PreparedCylinder(const Cylinder& c, const Eigen::Vector3d& o)
+      : sa(c.a_m, c.radius_m, o), sb(c.b_m, c.radius_m, o) {
+    const Eigen::Vector3d ab = c.b_m - c.a_m;
+    L = ab.norm();
+    w = L > 1e-12 ? Eigen::Vector3d(ab / L) : Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d m = o - c.a_m;
+    mw = m.dot(w);
+    mp = m - mw * w;
+    r = c.radius_m;
+    C = mp.squaredNorm() - r * r;
+    capsule = c.capped_spheres;
+  }
+  Hit body(const Eigen::Vector3d& d) const {
+    if (L < 1e-12) return {};
+    const double dw = d.dot(w);
+    const Eigen::Vector3d dp = d - dw * w;
+    double r0 = -kInf, r1 = kInf;  // radial interval
+    const double A = dp.squaredNorm();
+    if (A < 1e-14) {
+      if (C > 0) return {};
+    } else {
+      const double B = mp.dot(dp);
+      const double disc = B * B - A * C;
+      if (disc < 0) return {};
+      const double sq = std::sqrt(disc);
+      r0 = (-B - sq) / A;
+      r1 = (-B + sq) / A;
+    }
+    double a0 = -kInf, a1 = kInf;  // axial interval
+    if (std::abs(dw) < 1e-14) {
+      if (mw < 0 || mw > L) return {};
+    } else {
+      a0 = (0 - mw) / dw;
+      a1 = (L - mw) / dw;
+      if (a0 > a1) std::swap(a0, a1);
+    }
+    const double t0 = std::max(r0, a0), t1 = std::min(r1, a1);
+    if (t0 > t1 || t0 <= kEps) return {};
+    if (r0 >= a0) return {t0, std::abs((mp + t0 * dp).dot(d)) / r};
+    return {t0, std::abs(dw)};
+  }
+  Hit operator()(const Eigen::Vector3d& d) const {
+    Hit h = body(d);
+    if (capsule) {
+      const Hit a = sa(d);
+      if (a.t < h.t) h = a;
+      const Hit b = sb(d);
+      if (b.t < h.t) h = b;
+    }
+    return h;
+  }
+};
+
+struct PreparedEllipsoid {
+  Eigen::Matrix3d Rt, R;
+  Eigen::Vector3d inv, ol;
+  double C;
+  PreparedEllipsoid(const Ellipsoid& e, const Eigen::Vector3d& o)
+      : Rt(e.pose.linear().transpose()), R(e.pose.linear()), inv(e.radii_m.cwiseInverse()),
+        ol((Rt * (o - e.pose.translation())).cwiseProduct(inv)), C(ol.squaredNorm() - 1) {}
+  Hit operator()(const Eigen::Vector3d& d) const {
+    const Eigen::Vector3d dl = (Rt * d).cwiseProduct(inv);
+    const double A = dl.squaredNorm(), B = ol.dot(dl);
     const double disc = B * B - A * C;
     if (disc < 0) return {};
-    const double sq = std::sqrt(disc);
-    r0 = (-B - sq) / A;
-    r1 = (-B + sq) / A;
+    const double t = (-B - std::sqrt(disc)) / A;
+    if (t <= kEps) return {};
+    const Eigen::Vector3d pl = ol + t * dl;  // on the unit sphere
+    const Eigen::Vector3d n = (R * pl.cwiseProduct(inv)).normalized();
+    return {t, std::abs(n.dot(d))};
   }
-  double a0 = -kInf, a1 = kInf;  // axial interval
-  if (std::abs(dw) < 1e-14) {
-    if (mw < 0 || mw > L) return {};
-  } else {
-    a0 = (0 - mw) / dw;
-    a1 = (L - mw) / dw;
-    if (a0 > a1) std::swap(a0, a1);
-  }
-  const double t0 = std::max(r0, a0), t1 = std::min(r1, a1);
-  if (t0 > t1 || t0 <= kEps) return {};
-  if (r0 >= a0) {
-    const Eigen::Vector3d n = (mp + t0 * dp) / r;
-    return {t0, std::abs(n.dot(d))};
-  }
-  return {t0, std::abs(dw)};
-}
-
-Hit ray_capsule_or_cylinder(const Cylinder& c, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-  Hit h = ray_cylinder(c.a_m, c.b_m, c.radius_m, o, d);
-  if (c.capped_spheres) {
-    for (const auto* p : {&c.a_m, &c.b_m}) {
-      const Hit s = ray_sphere(*p, c.radius_m, o, d);
-      if (s.t < h.t) h = s;
-    }
-  }
-  return h;
-}
-
-Hit ray_ellipsoid(const Ellipsoid& e, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-  const Eigen::Matrix3d Rt = e.pose.linear().transpose();
-  const Eigen::Vector3d inv = e.radii_m.cwiseInverse();
-  const Eigen::Vector3d ol = (Rt * (o - e.pose.translation())).cwiseProduct(inv);
-  const Eigen::Vector3d dl = (Rt * d).cwiseProduct(inv);
-  const double A = dl.squaredNorm(), B = ol.dot(dl), C = ol.squaredNorm() - 1;
-  const double disc = B * B - A * C;
-  if (disc < 0) return {};
-  const double t = (-B - std::sqrt(disc)) / A;
-  if (t <= kEps) return {};
-  const Eigen::Vector3d pl = ol + t * dl;  // on the unit sphere
-  const Eigen::Vector3d n = (e.pose.linear() * pl.cwiseProduct(inv)).normalized();
-  return {t, std::abs(n.dot(d))};
-}
+};
 
 /// Bounding circle of a primitive's cut with the horizontal plane z = h.
 struct Circle {
@@ -238,23 +266,26 @@ void render_laser_scan(const Scene& scene, const Eigen::Isometry3d& world_T_lase
       refl[i] = reflectivity;
     }
   };
-  Circle c{};
+  Circle c{Eigen::Vector2d::Zero(), 0.0};
   for (const Box& b : scene.boxes) {
     if (level && !cut_box(b, o.z(), c)) continue;
+    const PreparedBox pb(b, o, level);
     for_beams(level ? &c : nullptr, [&](std::size_t i0, std::size_t i1) {
-      for (std::size_t i = i0; i <= i1; ++i) consider(i, ray_box(b, o, dirs[i]), b.material.reflectivity);
+      for (std::size_t i = i0; i <= i1; ++i) consider(i, pb(dirs[i]), b.material.reflectivity);
     });
   }
   for (const Cylinder& cy : scene.cylinders) {
     if (level && !cut_cylinder(cy, o.z(), c)) continue;
+    const PreparedCylinder pc(cy, o);
     for_beams(level ? &c : nullptr, [&](std::size_t i0, std::size_t i1) {
-      for (std::size_t i = i0; i <= i1; ++i) consider(i, ray_capsule_or_cylinder(cy, o, dirs[i]), cy.material.reflectivity);
+      for (std::size_t i = i0; i <= i1; ++i) consider(i, pc(dirs[i]), cy.material.reflectivity);
     });
   }
   for (const Ellipsoid& e : scene.ellipsoids) {
     if (level && !cut_ellipsoid(e, o.z(), c)) continue;
+    const PreparedEllipsoid pe(e, o);
     for_beams(level ? &c : nullptr, [&](std::size_t i0, std::size_t i1) {
-      for (std::size_t i = i0; i <= i1; ++i) consider(i, ray_ellipsoid(e, o, dirs[i]), e.material.reflectivity);
+      for (std::size_t i = i0; i <= i1; ++i) consider(i, pe(dirs[i]), e.material.reflectivity);
     });
   }
   if (scene.has_floor && !level) {
