@@ -31,6 +31,12 @@ void read(Reader& r, drivers::canopen::CanopenParams& p) {
                                        "target changes below this send no new set-point");
   p.rt_priority = r.get_int("rt_priority", p.rt_priority, 0, 99, "",
                             "SCHED_FIFO priority of the master's cycle thread (0 = inherit)");
+  p.master_node_id = r.get_int("master_node_id", p.master_node_id, 1, 127, "",
+                               "node-id of the master's own heartbeat (0x700 + id)");
+  p.master_heartbeat_ms = r.get_int("master_heartbeat_ms", p.master_heartbeat_ms, 0, 65535, "ms",
+                                    "period of the master's heartbeat (0 = none)");
+  p.drive_heartbeat_consumer_ms = r.get_int("drive_heartbeat_consumer_ms", p.drive_heartbeat_consumer_ms, 0, 65535, "ms",
+                                            "drives fault (stop) when the master's heartbeat is missing this long (0x1016; 0 = off)");
   Reader joints = r.child("joints", "per-joint drive settings: torso_yaw, neck_pan, neck_tilt");
   for (std::size_t j = 0; j < hal::kJointCount; ++j) {
     auto& a = p.joints[j];

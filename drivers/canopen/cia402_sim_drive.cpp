@@ -34,6 +34,9 @@ void Cia402SimDrive::reset_communication_locked() {
   put(kObjDeviceType, 0, 0x00020000u | kDeviceTypeDrive, 4, false);
   put(kObjErrorRegister, 0, 0, 1, false);
   put(kObjHeartbeatProducer, 0, p_.default_heartbeat_ms, 2, true);
+  put(kObjHeartbeatConsumer, 0, 1, 1, false);
+  put(kObjHeartbeatConsumer, 1, 0, 4, true);
+  consumer_armed_ = false;
   put(0x1018, 0, 1, 1, false);
   put(0x1018, 1, 0x00000ADDu, 4, false);  // vendor id of the simulator
   for (int k = 0; k < 2; ++k) {
@@ -219,6 +222,14 @@ void Cia402SimDrive::handle_locked(const CanFrame& f, hal::Time now) {
     case CobFunction::kSync:
       if (nmt_ == NmtState::kOperational) handle_sync_locked(now);
       return;
+    case CobFunction::kHeartbeat: {
+      const std::uint32_t consumer = od_[key(kObjHeartbeatConsumer, 1)].value;
+      if ((consumer & 0xFFFF) != 0 && c.node == ((consumer >> 16) & 0x7F)) {
+        consumer_armed_ = true;  // CiA 301: monitoring starts with the first heartbeat
+        last_consumer_hb_ = now;
+      }
+      return;
+    }
     case CobFunction::kSdoRx: {
       if (c.node != p_.node_id || nmt_ == NmtState::kStopped) return;
       const auto m = parse_sdo(f);
@@ -535,6 +546,21 @@ void Cia402SimDrive::advance_locked(hal::Time now) {
     const double h = std::min(dt, kMaxSubstepS);
     integrate_locked(h);
     dt -= h;
+  }
+  const std::uint32_t consumer = od_[key(kObjHeartbeatConsumer, 1)].value;
+  if (powered_ && consumer_armed_ && (consumer & 0xFFFF) != 0 &&
+      now - last_consumer_hb_ > std::chrono::milliseconds(consumer & 0xFFFF)) {
+    consumer_armed_ = false;  // heartbeat event: EMCY 0x8130, and the axis stops
+    if (state_ == State402::kOperationEnabled || state_ == State402::kQuickStopActive ||
+        state_ == State402::kSwitchedOn) {
+      enter_fault_locked(kEmcyHeartbeatError);
+    } else {
+      Emergency e;
+      e.node = p_.node_id;
+      e.code = kEmcyHeartbeatError;
+      e.error_register = 0x11;  // generic + communication
+      send_locked(make_emcy(e));
+    }
   }
   if (powered_ && !silent_) {
     const auto hb_ms = od_[key(kObjHeartbeatProducer, 0)].value;

@@ -24,6 +24,8 @@
 //     (sw bit 10), software limits 0x607D (internal limit sw bit 11).
 //   * EMCY on a fault (code, 0x1001 bit 0) and an "error reset" EMCY (code 0) after a
 //     successful fault reset.
+//   * Heartbeat consumer 0x1016:1 (node << 16 | ms): armed by the first heartbeat of
+//     that node; on timeout EMCY 0x8130 and, if the power stage is on, fault (stop).
 //   * Fault injection: silent (no answers, no heartbeat: a cut cable), fault with EMCY,
 //     sticky fault (fault reset refused), power cycle (encoder and comm reset, not homed).
 //
@@ -157,6 +159,8 @@ class Cia402SimDrive {
   double peak_vel_ = 0;
   std::optional<hal::Time> last_advance_;
   std::optional<hal::Time> last_heartbeat_;
+  bool consumer_armed_ = false;   ///< 0x1016 heartbeat consumer saw its producer
+  hal::Time last_consumer_hb_{};
   std::array<int, 2> sync_count_{};
   std::array<std::optional<CanFrame>, 2> rpdo_pending_;
   std::array<std::optional<CanFrame>, 2> tpdo_last_;

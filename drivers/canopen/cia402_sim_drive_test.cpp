@@ -271,5 +271,31 @@ TEST_F(SimDriveTest, SilentAndPowerCycle) {
   EXPECT_EQ(frames.front(), make_heartbeat(5, NmtState::kBootUp));
 }
 
+TEST_F(SimDriveTest, HeartbeatConsumerStopsTheAxisWhenTheMasterGoesQuiet) {
+  ASSERT_EQ(write(kObjHeartbeatConsumer, 1, (127u << 16) | 100u, 4), 0u);
+  enable();
+  write(kObjModesOfOperation, 0, kModeProfilePosition, 1);
+  write(kObjTargetPosition, 0, 50000, 4);
+  controlword(kCwEnableOperation | kCwNewSetPoint);
+  advance(300ms);  // not armed yet: no master heartbeat seen, keeps moving
+  EXPECT_EQ(drive->state(), State402::kOperationEnabled);
+  for (int i = 0; i < 5; ++i) {
+    ep->send(make_heartbeat(127, NmtState::kOperational));
+    advance(50ms);
+  }
+  EXPECT_EQ(drive->state(), State402::kOperationEnabled);
+  EXPECT_GT(std::abs(drive->velocity_counts_s()), 0.0);
+  drain();
+  advance(200ms);  // master silent > 100 ms
+  EXPECT_EQ(drive->state(), State402::kFault);
+  EXPECT_EQ(drive->velocity_counts_s(), 0.0);
+  bool emcy = false;
+  for (const CanFrame& f : drain()) {
+    const auto e = parse_emcy(f);
+    emcy = emcy || (e && e->code == kEmcyHeartbeatError);
+  }
+  EXPECT_TRUE(emcy);
+}
+
 }  // namespace
 }  // namespace att::drivers::canopen

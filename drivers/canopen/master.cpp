@@ -60,9 +60,15 @@ void CanopenMaster::configure() {
   }
   if (p_.homing_method != 35 && p_.homing_method != 37) bad("homing_method must be 35 or 37");
   if (p_.rt_priority < 0 || p_.rt_priority > 99) bad("rt_priority must be in [0, 99]");
+  if (p_.master_node_id < 1 || p_.master_node_id > 127) bad("master_node_id must be 1..127");
+  if (p_.drive_heartbeat_consumer_ms > 0 &&
+      (p_.master_heartbeat_ms <= 0 || p_.drive_heartbeat_consumer_ms <= p_.master_heartbeat_ms)) {
+    bad("drive_heartbeat_consumer_ms must exceed master_heartbeat_ms > 0");
+  }
   for (std::size_t j = 0; j < hal::kJointCount; ++j) {
     const CanopenJointParams& a = p_.joints[j];
     if (a.node_id < 1 || a.node_id > 127) bad(joint_name(j) + ": node_id must be 1..127");
+    if (a.node_id == p_.master_node_id) bad(joint_name(j) + ": node_id equals master_node_id");
     for (std::size_t k = 0; k < j; ++k) {
       if (p_.joints[k].node_id == a.node_id) bad(joint_name(j) + ": node_id used twice");
     }
@@ -363,6 +369,11 @@ void CanopenMaster::queue_configuration(Link& l) {
   w(kObjRpdoComm, 2, 255, 1);
   w(kObjRpdoComm, 1, kCobRpdo1 + n, 4);
   w(kObjHeartbeatProducer, 0, static_cast<std::uint32_t>(p_.heartbeat_producer_ms), 2);
+  if (p_.drive_heartbeat_consumer_ms > 0 && p_.master_heartbeat_ms > 0) {
+    // The drive's own watchdog on the master (CiA 301 heartbeat consumer).
+    w(kObjHeartbeatConsumer, 1,
+      (static_cast<std::uint32_t>(p_.master_node_id) << 16) | static_cast<std::uint32_t>(p_.drive_heartbeat_consumer_ms), 4);
+  }
   // Software limits in counts (the sign of counts_per_rad may swap them).
   const std::int32_t c0 = a.to_counts(a.min_rad);
   const std::int32_t c1 = a.to_counts(a.max_rad);
@@ -690,6 +701,11 @@ void CanopenMaster::cycle(hal::Time now) {
         ++c_.rpdo_sent;
       }
     }
+  }
+  if (p_.master_heartbeat_ms > 0 &&
+      (last_master_hb_ == hal::Time{} || now - last_master_hb_ >= std::chrono::milliseconds(p_.master_heartbeat_ms))) {
+    send(make_heartbeat(static_cast<std::uint8_t>(p_.master_node_id), NmtState::kOperational));
+    last_master_hb_ = now;
   }
   send(make_sync());
   ++c_.sync_sent;

@@ -197,6 +197,7 @@ class CanopenMaster final : public hal::JointBus {
   std::uint64_t hold_end_cmd_seq_ = 0;
   hal::Time next_cycle_{};
   hal::Time last_sync_{};
+  hal::Time last_master_hb_{};
   bool stepped_ = false;
   bool started_ = false;
   std::uint32_t health_sig_ = 0xFFFFFFFF;

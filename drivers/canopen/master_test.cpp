@@ -259,6 +259,28 @@ TEST(CanopenMaster, RebootedDriveIsRehomedAtItsLastPosition) {
   EXPECT_GE(r.master->canopen_counters().reinits, 1u);
 }
 
+TEST(CanopenMaster, DrivesStopWhenTheMasterGoesQuiet) {
+  Rig r;
+  r.bring_up();
+  for (std::size_t j = 0; j < 3; ++j) EXPECT_NE(r.drives[j]->heartbeat_ms(), 0);
+  r.command({0.0, 1.5, 0.0});
+  r.run(200ms);
+  ASSERT_GT(std::abs(r.drives[1]->velocity_counts_s()), 0.0);
+  // The master stops (crash, cable): only the drives keep running.
+  for (int i = 0; i < 400; ++i) {
+    r.t += 1ms;
+    for (auto& d : r.drives) d->step(r.t);
+  }
+  for (auto& d : r.drives) {
+    EXPECT_EQ(d->state(), State402::kFault);
+    EXPECT_EQ(d->velocity_counts_s(), 0.0);
+  }
+  // The master comes back: EMCY 0x8130 seen, fault reset, running again.
+  ASSERT_TRUE(r.run_until([&] { return r.master->all_running(); }, 3s)) << r.master->health().reason;
+  EXPECT_GE(r.master->canopen_counters().emcy, 3u);
+  EXPECT_EQ(r.master->drive_status(1).last_emcy_code, kEmcyHeartbeatError);
+}
+
 TEST(CanopenMaster, MissingDriveIsReportedNotFatal) {
   CanopenParams p = test_params();
   Rig r(p);

@@ -51,6 +51,13 @@ struct CanopenParams {
   /// policy. If it cannot be set (no CAP_SYS_NICE) the thread runs as it is and
   /// CanopenCounters::rt_priority_failed says so.
   int rt_priority = 0;
+  /// The master's own heartbeat (0x700 + master_node_id, every master_heartbeat_ms) and
+  /// each drive's heartbeat consumer 0x1016 on it: a drive that hears no master for
+  /// drive_heartbeat_consumer_ms raises EMCY 0x8130 and faults (stops), so the head also
+  /// stops when the master dies or a drive's receive path breaks. 0 = not configured.
+  int master_node_id = 127;
+  int master_heartbeat_ms = 50;
+  int drive_heartbeat_consumer_ms = 250;
   std::array<CanopenJointParams, hal::kJointCount> joints = [] {
     std::array<CanopenJointParams, hal::kJointCount> j{};
     for (std::size_t i = 0; i < j.size(); ++i) j[i].node_id = static_cast<int>(i) + 1;

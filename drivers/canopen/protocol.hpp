@@ -160,7 +160,9 @@ std::optional<std::vector<std::uint32_t>> unpack_pdo(const CanFrame& f, const st
 // ---------------------------------------------------------------- CiA 402 ----
 inline constexpr std::uint16_t kObjDeviceType = 0x1000;
 inline constexpr std::uint16_t kObjErrorRegister = 0x1001;
+inline constexpr std::uint16_t kObjHeartbeatConsumer = 0x1016;  ///< sub n: node << 16 | time_ms
 inline constexpr std::uint16_t kObjHeartbeatProducer = 0x1017;
+inline constexpr std::uint16_t kEmcyHeartbeatError = 0x8130;  ///< life guard / heartbeat error
 inline constexpr std::uint16_t kObjRpdoComm = 0x1400;
 inline constexpr std::uint16_t kObjRpdoMap = 0x1600;
 inline constexpr std::uint16_t kObjTpdoComm = 0x1800;

@@ -114,6 +114,7 @@ int main(int argc, char** argv) {
     p.heartbeat_timeout_ms = 500;
     p.sdo_timeout_ms = 200;
     p.lost_failed_after_s = 1.0;
+    p.drive_heartbeat_consumer_ms = 1500;
     std::array<std::unique_ptr<Cia402SimDrive>, 3> drives;
     for (std::size_t j = 0; j < 3; ++j) {
       SimDriveParams s;
