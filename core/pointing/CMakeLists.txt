@@ -1,6 +1,6 @@
 # core/pointing: pointing-gesture recognition from one ToF camera (paper Sec. V).
 att_library(att_core_pointing
-  SOURCES types.cpp body.cpp head.cpp hmm.cpp pointing_pipeline.cpp
+  SOURCES types.cpp body.cpp head.cpp hmm.cpp gesture.cpp pointing_pipeline.cpp
   DEPS att_hal Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_objdetect)
 att_test(core_pointing_test
   SOURCES types_test.cpp body_test.cpp hmm_test.cpp pointing_pipeline_test.cpp

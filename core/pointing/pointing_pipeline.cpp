@@ -21,18 +21,17 @@ PointingPipeline::PointingPipeline(PointingParams params, const std::string& mod
     : PointingPipeline(params, load_model(model_path), cascades) {}
 
 PointingPipeline::PointingPipeline(PointingParams params, PhaseHmm model, const CascadePaths& cascades)
-    : p_(params), hmm_(std::move(model)), head_(params.head, cascades.frontal, cascades.profile), seg_(params.body) {
+    : p_(params),
+      det_(params.phase, params.target, std::move(model)),
+      head_(params.head, cascades.frontal, cascades.profile),
+      seg_(params.body) {
   reset();
 }
 
 void PointingPipeline::reset() {
   head_.reset();
-  hmm_.reset();
+  det_.reset();
   hist_n_ = hist_head_ = 0;
-  hold_run_ = 0;
-  reported_ = false;
-  sum_n_ = 0;
-  sum_head_ = sum_elbow_ = sum_hand_ = sum_shoulder_ = Eigen::Vector3d::Zero();
   last_ = FrameResult{};
 }
 
@@ -96,43 +95,19 @@ std::optional<PointingGesture> PointingPipeline::process(const hal::TofFrame& fr
     hist_n_ = 0;
   }
 
-  last_.phase = hmm_.step(f);
-  last_.phase_posterior = hmm_.phase_posterior();
-  const bool hold = f.valid && last_.phase_posterior[static_cast<std::size_t>(Phase::kHold)] > p_.phase.hold_posterior_min;
-  if (last_.phase_posterior[static_cast<std::size_t>(Phase::kHold)] > p_.phase.hold_posterior_min)
-    last_.phase = Phase::kHold;
-  if (!hold) {
-    if (last_.phase != Phase::kHold) {  // an invalid frame inside a hold does not end it
-      hold_run_ = 0;
-      reported_ = false;
-      sum_n_ = 0;
-      sum_head_ = sum_elbow_ = sum_hand_ = sum_shoulder_ = Eigen::Vector3d::Zero();
-    }
-    return std::nullopt;
+  ArmObservation& o = last_.observation;
+  o.stamp = frame.header.stamp;
+  o.seq = frame.header.seq;
+  o.features = f;
+  if (f.valid) {
+    o.head_m = odom_T_optical * d3(last_.head.centroid);
+    o.hand_m = odom_T_optical * d3(last_.arm.hand);
+    o.elbow_m = odom_T_optical * d3(last_.arm.elbow);
+    o.shoulder_m = odom_T_optical * d3(last_.arm.shoulder);
   }
-  ++hold_run_;
-  if (reported_) return std::nullopt;
-  sum_head_ += odom_T_optical * d3(last_.head.centroid);
-  sum_hand_ += odom_T_optical * d3(last_.arm.hand);
-  sum_elbow_ += odom_T_optical * d3(last_.arm.elbow);
-  sum_shoulder_ += odom_T_optical * d3(last_.arm.shoulder);
-  ++sum_n_;
-  if (hold_run_ < p_.phase.min_hold_frames) return std::nullopt;
-  reported_ = true;
-  PointingGesture g;
-  g.stamp = frame.header.stamp;
-  g.seq = frame.header.seq;
-  const double inv = 1.0 / sum_n_;
-  g.head_m = sum_head_ * inv;
-  g.hand_m = sum_hand_ * inv;
-  g.elbow_m = sum_elbow_ * inv;
-  g.shoulder_m = sum_shoulder_ * inv;
-  g.hold_frames = sum_n_;
-  g.eye_hand = Ray{g.head_m, (g.hand_m - g.head_m).normalized()};
-  g.elbow_hand = Ray{g.elbow_m, (g.hand_m - g.elbow_m).normalized()};
-  g.eye_hand_target = match_target(g.eye_hand, targets_, p_.target.max_distance_m);
-  g.elbow_hand_target = match_target(g.elbow_hand, targets_, p_.target.max_distance_m);
-  g.target = p_.target.use_eye_hand ? g.eye_hand_target : g.elbow_hand_target;
+  auto g = det_.update(o, targets_);
+  last_.phase = det_.phase();
+  last_.phase_posterior = det_.posterior();
   return g;
 }
 

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "core/pointing/body.hpp"
+#include "core/pointing/gesture.hpp"
 #include "core/pointing/head.hpp"
 #include "core/pointing/hmm.hpp"
 #include "core/pointing/params.hpp"
@@ -65,6 +66,7 @@ struct FrameResult {
   Eigen::Isometry3d odom_T_optical = Eigen::Isometry3d::Identity();
   // In odom (valid if arm_ok): the per-frame rays (the gesture averages over the hold).
   Ray eye_hand_odom, elbow_hand_odom;
+  ArmObservation observation;  ///< what went into the GestureDetector (odom)
 };
 
 class PointingPipeline {
@@ -95,7 +97,7 @@ class PointingPipeline {
   const HeadState& head() const { return head_.state(); }
   const BodyResult& body() const { return body_; }
   const Cloud& cloud() const { return cloud_; }
-  const PhaseHmm& model() const { return hmm_; }
+  const PhaseHmm& model() const { return det_.model(); }
   const PointingParams& params() const { return p_; }
   long face_detector_runs() const { return head_.detector_runs(); }
 
@@ -110,7 +112,7 @@ class PointingPipeline {
   void update_features(const hal::TofFrame& frame, const Eigen::Isometry3d& odom_T_optical);
 
   PointingParams p_;
-  PhaseHmm hmm_;
+  GestureDetector det_;
   HeadTracker head_;
   BodySegmenter seg_;
   Cloud cloud_;
@@ -126,11 +128,6 @@ class PointingPipeline {
   std::array<Eigen::Vector3d, kHistory> hand_hist_{};
   std::array<double, kHistory> t_hist_{};
   int hist_n_ = 0, hist_head_ = 0;
-  // hold accumulation
-  int hold_run_ = 0;
-  bool reported_ = false;
-  Eigen::Vector3d sum_head_, sum_elbow_, sum_hand_, sum_shoulder_;
-  int sum_n_ = 0;
 };
 
 }  // namespace att::core::pointing

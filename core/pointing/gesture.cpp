@@ -1,0 +1,57 @@
+#include "core/pointing/gesture.hpp"
+
+namespace att::core::pointing {
+
+GestureDetector::GestureDetector(PhaseParams phase, TargetParams target, PhaseHmm model)
+    : pp_(phase), tp_(target), hmm_(std::move(model)) {
+  reset();
+}
+
+void GestureDetector::reset() {
+  hmm_.reset();
+  phase_ = Phase::kRest;
+  hold_run_ = 0;
+  reported_ = false;
+  sum_n_ = 0;
+  sum_head_ = sum_elbow_ = sum_hand_ = sum_shoulder_ = Eigen::Vector3d::Zero();
+}
+
+std::optional<PointingGesture> GestureDetector::update(const ArmObservation& o, const std::vector<Target>& targets) {
+  phase_ = hmm_.step(o.features);
+  const bool hold_post = hmm_.phase_posterior()[static_cast<std::size_t>(Phase::kHold)] > pp_.hold_posterior_min;
+  if (hold_post) phase_ = Phase::kHold;
+  if (!hold_post) {
+    hold_run_ = 0;
+    reported_ = false;
+    sum_n_ = 0;
+    sum_head_ = sum_elbow_ = sum_hand_ = sum_shoulder_ = Eigen::Vector3d::Zero();
+    return std::nullopt;
+  }
+  if (!o.features.valid) return std::nullopt;  // a frame without an arm inside a hold neither counts nor ends it
+  ++hold_run_;
+  if (reported_) return std::nullopt;
+  sum_head_ += o.head_m;
+  sum_hand_ += o.hand_m;
+  sum_elbow_ += o.elbow_m;
+  sum_shoulder_ += o.shoulder_m;
+  ++sum_n_;
+  if (hold_run_ < pp_.min_hold_frames) return std::nullopt;
+  reported_ = true;
+  PointingGesture g;
+  g.stamp = o.stamp;
+  g.seq = o.seq;
+  const double inv = 1.0 / sum_n_;
+  g.head_m = sum_head_ * inv;
+  g.hand_m = sum_hand_ * inv;
+  g.elbow_m = sum_elbow_ * inv;
+  g.shoulder_m = sum_shoulder_ * inv;
+  g.hold_frames = sum_n_;
+  g.eye_hand = Ray{g.head_m, (g.hand_m - g.head_m).normalized()};
+  g.elbow_hand = Ray{g.elbow_m, (g.hand_m - g.elbow_m).normalized()};
+  g.eye_hand_target = match_target(g.eye_hand, targets, tp_.max_distance_m);
+  g.elbow_hand_target = match_target(g.elbow_hand, targets, tp_.max_distance_m);
+  g.target = tp_.use_eye_hand ? g.eye_hand_target : g.elbow_hand_target;
+  return g;
+}
+
+}  // namespace att::core::pointing

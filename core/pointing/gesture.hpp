@@ -1,0 +1,49 @@
+#pragma once
+// Gesture detection from per-frame arm observations (paper V-4, V-5): the phase HMM is
+// stepped once per frame; a run of PhaseParams::min_hold_frames hold frames reports one
+// gesture whose rays are averaged over that run and matched to the targets. Separate
+// from the image pipeline so that evaluation can replay recorded observations with
+// another model. Not thread-safe; no allocation per frame (except the returned gesture).
+#include <optional>
+#include <vector>
+
+#include "core/pointing/hmm.hpp"
+#include "core/pointing/params.hpp"
+#include "core/pointing/types.hpp"
+
+namespace att::core::pointing {
+
+/// One frame's arm observation, odometry frame. features.valid == false: no arm.
+struct ArmObservation {
+  hal::Time stamp{};
+  std::uint64_t seq = 0;
+  Features features;
+  Eigen::Vector3d head_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d shoulder_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d elbow_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d hand_m = Eigen::Vector3d::Zero();
+};
+
+class GestureDetector {
+ public:
+  GestureDetector(PhaseParams phase, TargetParams target, PhaseHmm model);
+  /// One frame. Returns a gesture at the frame that confirms a hold phase (once per hold).
+  std::optional<PointingGesture> update(const ArmObservation& o, const std::vector<Target>& targets);
+  void reset();
+  Phase phase() const { return phase_; }  ///< decoded phase of the last frame (hold if the hold posterior wins)
+  const std::array<double, kPhaseCount>& posterior() const { return hmm_.phase_posterior(); }
+  int hold_run() const { return hold_run_; }
+  const PhaseHmm& model() const { return hmm_; }
+
+ private:
+  PhaseParams pp_;
+  TargetParams tp_;
+  PhaseHmm hmm_;
+  Phase phase_ = Phase::kRest;
+  int hold_run_ = 0;
+  bool reported_ = false;
+  Eigen::Vector3d sum_head_, sum_elbow_, sum_hand_, sum_shoulder_;
+  int sum_n_ = 0;
+};
+
+}  // namespace att::core::pointing
