@@ -96,9 +96,12 @@ BodyDims body_dims(const PersonSpec& p) {
   d.thigh_radius = std::clamp(0.075 * g * k, 0.06, 0.10);
   d.shank_radius = std::clamp(0.056 * g * k, 0.05, 0.07);  // 0.10-0.14 m cross-sections at 24 cm
   d.foot_length = 0.152 * H;
-  d.pelvis_rx = 0.115 * g * k;
-  d.pelvis_ry = 0.165 * g * k;
-  d.pelvis_rz = 0.12 * H;
+  // Pelvis/abdomen: sized so the 0.8 m scan plane cuts ~0.35-0.45 x 0.2-0.3 m for
+  // heights 1.50-1.95 m (with the thighs); its centre sits a little below the hip joints.
+  d.pelvis_rx = 0.13 * g * std::sqrt(k);
+  d.pelvis_ry = 0.19 * g * std::sqrt(k);
+  d.pelvis_rz = 0.15 * H;
+  d.pelvis_z = d.hip_z - 0.03 * H;
   d.shoulder_z = 0.818 * H;
   d.chest_z = 0.70 * H;
   d.chest_rz = 0.16 * H;
@@ -368,7 +371,7 @@ BodyPose PersonModel::neutral(const Segment& seg, double s) const {
     b.toe[k] = b.ankle[k] + f * (0.72 * dims_.foot_length) - z * (0.6 * dims_.ankle_z);
   }
   const Eigen::Vector3d base = b.root - drop;
-  b.pelvis = base + z * dims_.hip_z;
+  b.pelvis = base + z * dims_.pelvis_z;
   b.chest = base + z * dims_.chest_z;
   b.neck_base = base + z * dims_.shoulder_z;
   b.head = base + z * dims_.head_z;

@@ -55,7 +55,7 @@ struct BodyDims {
   double thigh = 0.43, shank = 0.43;
   double hip_half_width = 0.09;
   double thigh_radius = 0.075, shank_radius = 0.055, foot_length = 0.26;
-  double pelvis_rx = 0.12, pelvis_ry = 0.16, pelvis_rz = 0.2;
+  double pelvis_z = 0.88, pelvis_rx = 0.12, pelvis_ry = 0.16, pelvis_rz = 0.2;
   double chest_z = 1.25, chest_rx = 0.12, chest_ry = 0.19, chest_rz = 0.26;
   double shoulder_z = 1.43, shoulder_half_width = 0.18;
   double upper_arm = 0.325, forearm = 0.255, hand = 0.19;

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "drivers/sim/people.hpp"
@@ -131,6 +132,42 @@ TEST(SimWorld, LowLaserSeesTwoLegsHighLaserOneTorso) {
   for (const auto& cl : c) widest = std::max(widest, width_of(scan, cl));
   EXPECT_GT(widest, 0.30);
   EXPECT_LT(widest, 0.50);
+}
+
+TEST(SimWorld, LaserCrossSectionsAcrossBodyHeights) {
+  // Standing 2 m in front of the robot, side on (yaw 90 deg) and facing it (yaw 180 deg).
+  for (double h : {1.50, 1.75, 1.95}) {
+    for (double yaw : {1.5708, 3.14159}) {
+      const std::string y = "name: h\npeople:\n  - {height_m: " + std::to_string(h) +
+                            ", start_m: [2.2, 0], start_yaw_rad: " + std::to_string(yaw) + "}\n";
+      const Scenario sc = from_yaml("h.yaml", y);
+      SensorProfiles sp;
+      sp.laser_low.noise_sd_m = sp.laser_high.noise_sd_m = 0;
+      World w(sc, hal::RobotGeometry{}, sp);
+      hal::LaserScan low, high;
+      w.render_laser(w.stamp_at(1), 0, 0, low);
+      w.render_laser(w.stamp_at(1), 1, 0, high);
+      const auto legs = clusters(low, 8.0);
+      double torso = 0;
+      for (const auto& c : clusters(high, 8.0)) torso = std::max(torso, width_of(high, c));
+      std::cout << "height " << h << " yaw " << yaw << ": legs";
+      for (const auto& c : legs) std::cout << " " << width_of(low, c);
+      std::cout << ", widest 0.8 m cluster " << torso << "\n";
+      if (yaw > 3) {  // facing: two legs side by side
+        ASSERT_EQ(legs.size(), 2u) << h;
+        for (const auto& c : legs) {
+          EXPECT_GT(width_of(low, c), 0.07) << h;
+          EXPECT_LT(width_of(low, c), 0.15) << h;
+        }
+        EXPECT_GT(torso, 0.30) << h;  // chord of the first and last hit: a little under the width
+        EXPECT_LT(torso, 0.50) << h;
+      } else {  // side on: legs one behind the other, torso depth
+        EXPECT_GE(legs.size(), 1u) << h;
+        EXPECT_GT(torso, 0.17) << h;
+        EXPECT_LT(torso, 0.35) << h;
+      }
+    }
+  }
 }
 
 TEST(SimWorld, PointingHoldPutsTheFingertipOnTheEyeTargetLineWithinTheError) {
