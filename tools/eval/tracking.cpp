@@ -1,7 +1,511 @@
-// Placeholder until the area's work lands; replaced by the real command.
+// attention-eval track-bag / tracking (issue 4, tracking engineer).
+//
+// track-bag: leg detection + PersonTracker (single-laser mode) over a recorded ROS 1
+//   bag; CSV `stamp_s,id,x_m,y_m,state` per scan in the scan's frame (stamp = the scan
+//   header's stamp) on stdout or --out; with --gt CSV `stamp_s,id,x_m,y_m` also CLEAR-MOT
+//   at 0.75 m (Leigh et al., ICRA 2015) on stdout (text, or JSON with --json; the track
+//   CSV then needs --out).
+// tracking: the simulator in lockstep with the full loop (lasers -> detectors -> tracker,
+//   colour -> verifier, gaze -> SimHead -> camera pose); CLEAR-MOT against ground truth,
+//   time from entering the view to verification per person, non-person tracks verified.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "config/bind/tracking.hpp"
+#include "core/gaze/gaze_scheduler.hpp"
+#include "core/people/leg_detector.hpp"
+#include "core/people/torso_detector.hpp"
+#include "core/tracking/clear_mot.hpp"
+#include "core/tracking/person_tracker.hpp"
+#include "core/verify/verifier.hpp"
+#include "drivers/replay/rosbag.hpp"
+#include "drivers/sim/lockstep.hpp"
+#include "drivers/sim/world.hpp"
+#include "hal/geometry.hpp"
+#include "tools/common/cli.hpp"
 #include "tools/eval/commands.hpp"
+
 namespace att::eval {
-int track_bag(int, char**) { std::fprintf(stderr, "not built yet\n"); return 2; }
-int tracking(int, char**) { std::fprintf(stderr, "not built yet\n"); return 2; }
+
+namespace {
+
+using core::tracking::ClearMot;
+using core::tracking::ClearMotResult;
+using core::tracking::MotObject;
+namespace replay = drivers::replay;
+
+std::string default_model() {
+  for (const std::string& p : {std::string("config/models/legs.yaml"), std::string(ATT_TRACKING_LEG_MODEL)}) {
+    std::ifstream f(p);
+    if (f) return p;
+  }
+  return ATT_TRACKING_LEG_MODEL;
 }
+
+core::tracking::TrackerParams load_tracker_params(const std::string& file, bool single_laser) {
+  core::tracking::TrackerParams p;
+  p.single_laser = single_laser;
+  if (!file.empty()) {
+    config::Reader r(config::load_yaml_file(file), file);
+    config::read(r, p);
+    r.finish();
+  }
+  return p;
+}
+
+nlohmann::json mot_json(const ClearMotResult& r) {
+  return {{"mota", r.mota},       {"motp_m", r.motp_m},   {"id_switches", r.id_switches},
+          {"misses", r.misses},   {"false_positives", r.false_positives},
+          {"matches", r.matches}, {"ground_truth", r.ground_truth}, {"frames", r.frames}};
+}
+
+void print_mot_text(FILE* f, const char* title, const ClearMotResult& r, double dist) {
+  std::fprintf(f, "%s (CLEAR-MOT, match within %.2f m)\n", title, dist);
+  std::fprintf(f, "  MOTA             %.4f\n  MOTP             %.4f m\n  identity switches %lld\n", r.mota, r.motp_m,
+               static_cast<long long>(r.id_switches));
+  std::fprintf(f, "  misses           %lld\n  false positives  %lld\n  matches          %lld of %lld ground-truth objects, %lld frames\n",
+               static_cast<long long>(r.misses), static_cast<long long>(r.false_positives),
+               static_cast<long long>(r.matches), static_cast<long long>(r.ground_truth), static_cast<long long>(r.frames));
+}
+
+// Ground truth CSV: stamp_s,id,x_m,y_m (header line optional). Keyed by microseconds.
+std::map<std::int64_t, std::vector<MotObject>> load_gt(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("cannot open ground truth '" + path + "'");
+  std::map<std::int64_t, std::vector<MotObject>> gt;
+  std::string line;
+  int n = 0;
+  while (std::getline(f, line)) {
+    ++n;
+    if (line.empty() || line[0] == '#') continue;
+    if (line.find_first_of("abcdefghijklmnopqrstuvwxyz") != std::string::npos && n == 1) continue;  // header
+    double s, x, y;
+    long long id;
+    char c1, c2, c3;
+    std::istringstream is(line);
+    if (!(is >> s >> c1 >> id >> c2 >> x >> c3 >> y) || c1 != ',' || c2 != ',' || c3 != ',')
+      throw std::runtime_error(path + ":" + std::to_string(n) + ": expected stamp_s,id,x_m,y_m");
+    gt[std::llround(s * 1e6)].push_back({id, {x, y}});
+  }
+  return gt;
+}
+
+// ------------------------------------------------------------------ track-bag ----
+
+void usage_bag(FILE* f) {
+  std::fprintf(f,
+               "usage: attention-eval track-bag --bag FILE --scan-topic T [--odom-topic O] [--gt CSV]\n"
+               "                                [--out FILE] [--json] [--leg-model FILE] [--params YAML]\n"
+               "                                [--match-distance M] [--leg-threshold P]\n\n"
+               "Runs leg detection and the person tracker (single-laser mode) over a ROS 1 bag and writes\n"
+               "CSV stamp_s,id,x_m,y_m,state per scan, in the scan's frame (stamp = scan header stamp),\n"
+               "to stdout or --out. With --gt (CSV stamp_s,id,x_m,y_m, same frame and stamps) it also\n"
+               "prints CLEAR-MOT figures (MOTA, MOTP, identity switches, misses, false positives).\n\n"
+               "  --bag FILE           ROS 1 bag (v2.0)\n"
+               "  --scan-topic T       sensor_msgs/LaserScan topic\n"
+               "  --odom-topic O       nav_msgs/Odometry topic to compensate robot motion (default: none;\n"
+               "                       the laser is taken to sit at the odometry child frame)\n"
+               "  --gt CSV             ground truth; scans between its first and last stamp are scored,\n"
+               "                       a scan without rows has no people\n"
+               "  --out FILE           write the track CSV here instead of stdout\n"
+               "  --json               CLEAR-MOT as JSON (needs --gt; the CSV then needs --out)\n"
+               "  --leg-model FILE     leg classifier (default %s)\n"
+               "  --params YAML        tracker parameters (keys of the `tracking` config section)\n"
+               "  --match-distance M   CLEAR-MOT match distance (default 0.75)\n"
+               "  --leg-threshold P    leg detector confidence threshold (default: the detector's)\n",
+               default_model().c_str());
+}
+
+}  // namespace
+
+int track_bag(int argc, char** argv) {
+  std::string bag_path, scan_topic, odom_topic, gt_path, out_path, model = default_model(), params_file;
+  bool json = false;
+  double match = 0.75, leg_threshold = -1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto val = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::runtime_error("option " + a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      usage_bag(stdout);
+      return 0;
+    } else if (a == "--bag") bag_path = val();
+    else if (a == "--scan-topic") scan_topic = val();
+    else if (a == "--odom-topic") odom_topic = val();
+    else if (a == "--gt") gt_path = val();
+    else if (a == "--out") out_path = val();
+    else if (a == "--json") json = true;
+    else if (a == "--leg-model") model = val();
+    else if (a == "--params") params_file = val();
+    else if (a == "--match-distance") match = std::stod(val());
+    else if (a == "--leg-threshold") leg_threshold = std::stod(val());
+    else {
+      usage_bag(stderr);
+      throw std::runtime_error("unknown option " + a);
+    }
+  }
+  if (bag_path.empty() || scan_topic.empty()) {
+    usage_bag(stderr);
+    throw std::runtime_error("--bag and --scan-topic are required");
+  }
+  if (json && gt_path.empty()) throw std::runtime_error("--json needs --gt (it prints CLEAR-MOT)");
+  if (json && out_path.empty()) throw std::runtime_error("--json needs --out for the track CSV");
+
+  replay::BagReader bag(bag_path);
+  if (!replay::is_laser_scan_type(bag.topic_type(scan_topic)))
+    throw std::runtime_error("topic '" + scan_topic + "' is not a sensor_msgs/LaserScan topic in " + bag_path);
+  if (!odom_topic.empty() && !replay::is_odometry_type(bag.topic_type(odom_topic)))
+    throw std::runtime_error("topic '" + odom_topic + "' is not a nav_msgs/Odometry topic in " + bag_path);
+
+  core::people::LegDetectorParams lp;
+  if (leg_threshold >= 0) lp.confidence_threshold = leg_threshold;
+  const core::people::LegDetector legs(lp, model);
+  core::tracking::PersonTracker tracker(load_tracker_params(params_file, true));
+  std::optional<std::map<std::int64_t, std::vector<MotObject>>> gt;
+  if (!gt_path.empty()) gt = load_gt(gt_path);
+  ClearMot mot(match);
+
+  FILE* out = stdout;
+  std::unique_ptr<FILE, int (*)(FILE*)> out_file(nullptr, &std::fclose);
+  if (!out_path.empty()) {
+    out_file.reset(std::fopen(out_path.c_str(), "w"));
+    if (!out_file) throw std::runtime_error("cannot write '" + out_path + "'");
+    out = out_file.get();
+  }
+  std::fprintf(out, "stamp_s,id,x_m,y_m,state\n");
+
+  std::vector<std::string> topics{scan_topic};
+  if (!odom_topic.empty()) topics.push_back(odom_topic);
+  const auto msgs = bag.messages(topics);
+  tools::Progress progress("track-bag", msgs.size());
+  std::vector<std::uint8_t> buf;
+  replay::RosLaserScan ros_scan;
+  replay::RosOdometry ros_odom;
+  hal::LaserScan scan;
+  Eigen::Isometry3d odom_T_base = Eigen::Isometry3d::Identity();
+  core::people::Tracks tracks;
+  std::vector<MotObject> hyp;
+  std::size_t scans = 0, track_rows = 0, k = 0, leg_count = 0;
+  std::set<std::uint32_t> ids;
+  for (const auto& m : msgs) {
+    progress.update(++k);
+    bag.read(m, buf);
+    const std::string& topic = bag.connection(m).topic;
+    if (topic == odom_topic) {
+      replay::deserialize(buf.data(), buf.size(), ros_odom);
+      hal::Odometry o;
+      replay::to_hal(ros_odom, o);
+      odom_T_base = hal::odom_to_base(o);
+      continue;
+    }
+    replay::deserialize(buf.data(), buf.size(), ros_scan);
+    replay::to_hal(ros_scan, scan);
+    scan.header.stamp = replay::to_hal_time(ros_scan.header.stamp);
+    ++scans;
+    // The scan frame is the tracking "base" frame: the output is in the scan's frame.
+    const core::people::Detections d = legs.detect(scan);
+    leg_count += d.size();
+    tracker.update(scan.header.stamp, odom_T_base, d, {});
+    tracker.tracks(tracks);
+    const double stamp_s = ros_scan.header.stamp.seconds();
+    hyp.clear();
+    for (const auto& t : tracks) {
+      std::fprintf(out, "%.6f,%u,%.4f,%.4f,%s\n", stamp_s, t.id, t.position_base_m.x(), t.position_base_m.y(),
+                   core::people::to_string(t.state));
+      hyp.push_back({t.id, t.position_base_m});
+      ids.insert(t.id);
+      ++track_rows;
+    }
+    if (gt && !gt->empty()) {
+      const std::int64_t us = std::llround(stamp_s * 1e6);
+      if (us >= gt->begin()->first - 500 && us <= gt->rbegin()->first + 500) {
+        auto it = gt->lower_bound(us - 500);  // same stamp within 0.5 ms
+        static const std::vector<MotObject> kNone;
+        const bool hit = it != gt->end() && std::llabs(it->first - us) <= 500;
+        mot.add_frame(hit ? it->second : kNone, hyp);
+      }
+    }
+  }
+  progress.done();
+  std::fprintf(stderr, "track-bag: %zu scans, %zu leg detections (%.2f per scan), %zu track rows, %zu distinct tracks\n",
+               scans, leg_count, scans ? static_cast<double>(leg_count) / scans : 0.0, track_rows, ids.size());
+  if (gt) {
+    const auto r = mot.result();
+    if (json) {
+      std::printf("%s\n", mot_json(r).dump().c_str());
+    } else {
+      print_mot_text(out_path.empty() ? stderr : stdout, "track-bag", r, match);
+    }
+  }
+  return 0;
+}
+
+// -------------------------------------------------------------------- tracking ----
+
+namespace {
+
+void usage_sim(FILE* f) {
+  std::fprintf(f,
+               "usage: attention-eval tracking --scenario S [--json] [--duration S] [--leg-model FILE]\n"
+               "                               [--params YAML] [--single-laser]\n\n"
+               "Runs a simulated scenario in lockstep with the whole person-awareness loop (lasers ->\n"
+               "leg/torso detectors -> tracker; colour camera -> verifier; gaze -> simulated head) and\n"
+               "prints CLEAR-MOT (0.75 m) against ground truth, the time from entering the laser's view\n"
+               "to verification per person, and the number of non-person tracks ever verified.\n\n"
+               "  --scenario S      scenario YAML file, or a name in config/scenarios/ (e.g. demo)\n"
+               "  --json            JSON on stdout\n"
+               "  --duration S      simulated seconds (default: the scenario's)\n"
+               "  --leg-model FILE  leg classifier (default %s)\n"
+               "  --params YAML     tracker parameters (keys of the `tracking` config section)\n"
+               "  --single-laser    ignore the torso laser (legs only)\n",
+               default_model().c_str());
+}
+
+std::string find_scenario(const std::string& s) {
+  for (const std::string& p : {s, "config/scenarios/" + s + ".yaml", std::string(ATT_TRACKING_SCENARIOS) + "/" + s + ".yaml"}) {
+    std::ifstream f(p);
+    if (f) return p;
+  }
+  throw std::runtime_error("scenario '" + s + "' not found (a file, or a name in config/scenarios/)");
+}
+
+struct PersonStats {
+  std::string name;
+  std::optional<double> entered_s, verified_s;
+};
+
+class Loop : public sim::LockstepVisitor {
+ public:
+  Loop(const sim::World& world, sim::Lockstep& ls, const std::string& model, core::tracking::TrackerParams tp,
+       bool single_laser)
+      : world_(world),
+        ls_(ls),
+        geo_(world.geometry()),
+        legs_(core::people::LegDetectorParams{}, model),
+        tracker_(tp),
+        gaze_({}, world.geometry()),
+        single_laser_(single_laser) {}
+
+  void on_odometry(const hal::Odometry& o) override { odom_T_base_ = hal::odom_to_base(o); }
+  void on_joints(const hal::JointStates& j) override { joints_.push(j); }
+
+  void on_laser(int which, const hal::LaserScan& scan) override {
+    if (which == 0) {
+      core::tracking::to_base(legs_.detect(scan), geo_.laser_low.transform(), legs_base_);
+      have_legs_ = true;
+      if (single_laser_) step(scan.header.stamp);
+      return;
+    }
+    if (single_laser_) return;
+    core::tracking::to_base(torso_.detect(scan), geo_.laser_high.transform(), torsos_base_);
+    step(scan.header.stamp);
+  }
+
+  void on_colour(const hal::ColourImage& img) override {
+    const auto q = joints_.at(img.header.stamp);
+    if (!q) return;
+    const Eigen::Isometry3d base_T_opt = geo_.base_to_colour_optical(*q);
+    verifications_.clear();
+    verifier_.process(img, base_T_opt, tracks_, verifications_);
+    const double s = hal::to_seconds(img.header.stamp - world_.t0());
+    const auto truth = world_.ground_truth(img.header.stamp);
+    for (const auto& v : verifications_) {
+      tracker_.on_verified(v.track_id, img.header.stamp, v.face_height_m);
+      ++verification_events_;
+      // which person (if any) is this track on?
+      const core::people::Track* tr = nullptr;
+      for (const auto& t : tracks_)
+        if (t.id == v.track_id) tr = &t;
+      if (!tr) continue;
+      int best = -1;
+      double best_d = 0.75;
+      for (std::size_t i = 0; i < truth.persons.size(); ++i) {
+        const auto& p = truth.persons[i];
+        if (!p.present) continue;
+        const Eigen::Vector3d pb = truth.world_to_base.inverse() * p.position_m;
+        const double d = (pb.head<2>() - tr->position_base_m).norm();
+        if (d < best_d) {
+          best_d = d;
+          best = static_cast<int>(i);
+        }
+      }
+      if (best < 0) {
+        false_verified_.insert(v.track_id);
+      } else {
+        auto& ps = person(truth.persons[static_cast<std::size_t>(best)]);
+        if (!ps.verified_s) ps.verified_s = s;
+      }
+    }
+    ++colour_frames_;
+  }
+
+  bool keep_running(hal::Time) override { return true; }
+
+  ClearMotResult mot() const { return mot_.result(); }
+  ClearMotResult mot_verified() const { return mot_verified_.result(); }
+  const std::map<int, PersonStats>& persons() const { return persons_; }
+  std::size_t false_verifications() const { return false_verified_.size(); }
+  std::size_t verification_events() const { return verification_events_; }
+  std::size_t tracker_updates() const { return updates_; }
+  std::size_t colour_frames() const { return colour_frames_; }
+  std::size_t max_tracks() const { return max_tracks_; }
+
+ private:
+  PersonStats& person(const sim::PersonTruth& p) {
+    auto& ps = persons_[p.id];
+    ps.name = p.name;
+    return ps;
+  }
+
+  void step(hal::Time t) {
+    if (!have_legs_) return;
+    tracker_.update(t, odom_T_base_, legs_base_, single_laser_ ? kEmpty : torsos_base_);
+    tracker_.tracks(tracks_);
+    ++updates_;
+    max_tracks_ = std::max(max_tracks_, tracks_.size());
+    // gaze
+    const auto q = joints_.latest();
+    std::array<double, hal::kJointCount> qn{};
+    if (q) qn = q->position_rad;
+    const auto d = gaze_.update(t, tracks_, qn, odom_T_base_);
+    if (d.viewed) tracker_.on_viewed(*d.viewed);
+    ls_.head().command(d.command);
+    // CLEAR-MOT against the people inside the low laser's field of view
+    const auto truth = world_.ground_truth(t);
+    const double s = hal::to_seconds(t - world_.t0());
+    gt_.clear();
+    const Eigen::Isometry3d base_T_world = truth.world_to_base.inverse();
+    const Eigen::Isometry3d laser_T_base = geo_.laser_low.transform().inverse();
+    const auto& lp = world_.sensors().laser_low;
+    for (const auto& p : truth.persons) {
+      if (!p.present) continue;
+      const Eigen::Vector3d pb = base_T_world * p.position_m;
+      const Eigen::Vector3d pl = laser_T_base * Eigen::Vector3d(pb.x(), pb.y(), geo_.laser_low.xyz_m.z());
+      const double bearing = std::atan2(pl.y(), pl.x()) * 180.0 / M_PI;
+      if (std::abs(bearing) > 0.5 * lp.fov_deg || pl.head<2>().norm() > kMaxGtRangeM) continue;
+      gt_.push_back({p.id, pb.head<2>()});
+      auto& ps = person(p);
+      if (!ps.entered_s) ps.entered_s = s;
+    }
+    hyp_.clear();
+    hyp_verified_.clear();
+    for (const auto& tr : tracks_) {
+      hyp_.push_back({tr.id, tr.position_base_m});
+      if (tr.state == core::people::TrackState::kVerified) hyp_verified_.push_back({tr.id, tr.position_base_m});
+    }
+    mot_.add_frame(gt_, hyp_);
+    mot_verified_.add_frame(gt_, hyp_verified_);
+  }
+
+  static constexpr double kMaxGtRangeM = 8.0;
+  inline static const core::people::Detections kEmpty{};
+  const sim::World& world_;
+  sim::Lockstep& ls_;
+  hal::RobotGeometry geo_;
+  core::people::LegDetector legs_;
+  core::people::TorsoDetector torso_;
+  core::tracking::PersonTracker tracker_;
+  core::verify::Verifier verifier_;
+  core::gaze::GazeScheduler gaze_;
+  bool single_laser_;
+  hal::JointHistory joints_;
+  Eigen::Isometry3d odom_T_base_ = Eigen::Isometry3d::Identity();
+  core::people::Detections legs_base_, torsos_base_;
+  bool have_legs_ = false;
+  core::people::Tracks tracks_;
+  std::vector<core::verify::Verification> verifications_;
+  ClearMot mot_, mot_verified_;
+  std::vector<MotObject> gt_, hyp_, hyp_verified_;
+  std::map<int, PersonStats> persons_;
+  std::set<std::uint32_t> false_verified_;
+  std::size_t verification_events_ = 0, updates_ = 0, colour_frames_ = 0, max_tracks_ = 0;
+};
+
+}  // namespace
+
+int tracking(int argc, char** argv) {
+  std::string scenario, model = default_model(), params_file;
+  bool json = false, single_laser = false;
+  double duration = -1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto val = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::runtime_error("option " + a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      usage_sim(stdout);
+      return 0;
+    } else if (a == "--scenario") scenario = val();
+    else if (a == "--json") json = true;
+    else if (a == "--duration") duration = std::stod(val());
+    else if (a == "--leg-model") model = val();
+    else if (a == "--params") params_file = val();
+    else if (a == "--single-laser") single_laser = true;
+    else {
+      usage_sim(stderr);
+      throw std::runtime_error("unknown option " + a);
+    }
+  }
+  if (scenario.empty()) {
+    usage_sim(stderr);
+    throw std::runtime_error("--scenario is required");
+  }
+  const std::string path = find_scenario(scenario);
+  sim::World world(sim::load_scenario(path), hal::RobotGeometry{}, sim::SensorProfiles{});
+  sim::LockstepOptions lo;
+  lo.duration_s = duration;
+  lo.tof = false;  // not used by person awareness
+  sim::Lockstep ls(world, lo);
+  Loop loop(world, ls, model, load_tracker_params(params_file, single_laser), single_laser);
+  ls.run(loop);
+
+  const auto r = loop.mot();
+  const auto rv = loop.mot_verified();
+  nlohmann::json persons = nlohmann::json::array();
+  for (const auto& [id, p] : loop.persons()) {
+    nlohmann::json j{{"id", id}, {"name", p.name}};
+    j["entered_view_s"] = p.entered_s ? nlohmann::json(*p.entered_s) : nlohmann::json(nullptr);
+    j["verified_s"] = p.verified_s ? nlohmann::json(*p.verified_s) : nlohmann::json(nullptr);
+    j["time_to_verification_s"] =
+        (p.entered_s && p.verified_s) ? nlohmann::json(*p.verified_s - *p.entered_s) : nlohmann::json(nullptr);
+    persons.push_back(j);
+  }
+  if (json) {
+    nlohmann::json j = mot_json(r);
+    j["scenario"] = world.scenario().name;
+    j["false_verifications"] = loop.false_verifications();
+    j["verification_times"] = persons;
+    j["verified_only"] = mot_json(rv);
+    j["tracker_updates"] = loop.tracker_updates();
+    j["colour_frames"] = loop.colour_frames();
+    j["verification_events"] = loop.verification_events();
+    j["max_tracks"] = loop.max_tracks();
+    std::printf("%s\n", j.dump().c_str());
+  } else {
+    std::printf("scenario %s: %zu tracker updates, %zu colour frames, %zu verification events, max %zu tracks\n",
+                world.scenario().name.c_str(), loop.tracker_updates(), loop.colour_frames(), loop.verification_events(),
+                loop.max_tracks());
+    print_mot_text(stdout, "all tracks", r, 0.75);
+    print_mot_text(stdout, "verified tracks only", rv, 0.75);
+    std::printf("non-person tracks ever verified: %zu\n", loop.false_verifications());
+    for (const auto& p : persons) std::printf("person %s\n", p.dump().c_str());
+  }
+  return 0;
+}
+
+}  // namespace att::eval
