@@ -6,7 +6,7 @@
 # Format: docs/sim.md.
 name: pointing_lab
 seed: 11
-duration_s: 105
+duration_s: 125
 light: {direction: [0.2, -0.3, -1.0], ambient: 0.5, diffuse: 0.5}
 room:
   walls:
@@ -46,7 +46,7 @@ robot:
 people:
   - name: subject
     height_m: 1.76
-    pointing_error_deg: 6
+    pointing_error_deg: 8   # per-axis sd; mean angular error ~1.25 x that = 10 deg (paper Table I: 10.1)
     shirt_rgb: [50, 80, 170]
     start_m: [2.0, 0.0]
     start_yaw_rad: 3.14159265
