@@ -457,6 +457,12 @@ void CanopenMaster::supervise(Link& l, hal::Time now) {
     l.nmt_reset_sent = now;
     l.sw_valid = false;
     enter(l, LinkState::kLost, now, "heartbeat lost (node " + std::to_string(l.node) + ")");
+    return;
+  }
+  // TPDO1 supervision (heartbeat fine): heartbeats alone do not prove the process data flows.
+  if (armed && now - l.since > hb_timeout && now - l.last_tpdo > hb_timeout) {
+    ++c_.reinits;
+    enter(l, LinkState::kConfigure, now, "no TPDO1 for " + std::to_string(p_.heartbeat_timeout_ms) + " ms");
   }
 }
 

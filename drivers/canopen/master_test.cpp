@@ -281,6 +281,21 @@ TEST(CanopenMaster, DrivesStopWhenTheMasterGoesQuiet) {
   EXPECT_EQ(r.master->drive_status(1).last_emcy_code, kEmcyHeartbeatError);
 }
 
+TEST(CanopenMaster, MissingProcessDataIsDetectedAndReconfigured) {
+  Rig r;
+  r.bring_up();
+  r.bus->set_drop_filter([](const CanFrame& f) { return f.id == kCobTpdo1 + 3; });  // neck tilt's TPDO1
+  r.run(400ms);
+  EXPECT_FALSE(r.state().valid[2]);
+  EXPECT_NE(r.master->health().state, hal::HealthState::kOk);
+  EXPECT_NE(r.master->health().reason.find("no TPDO1"), std::string::npos) << r.master->health().reason;
+  r.bus->set_drop_filter(nullptr);
+  ASSERT_TRUE(r.run_until([&] { return r.master->all_running(); }, 2s)) << r.master->health().reason;
+  r.run(30ms);
+  EXPECT_TRUE(r.state().valid[2]);
+  EXPECT_GE(r.master->canopen_counters().reinits, 1u);
+}
+
 TEST(CanopenMaster, MissingDriveIsReportedNotFatal) {
   CanopenParams p = test_params();
   Rig r(p);
