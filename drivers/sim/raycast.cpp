@@ -435,6 +435,7 @@ struct MipEntry {
   const void* data = nullptr;
   int width = 0, height = 0;
   std::uint64_t signature = 0;
+  std::uint64_t epoch = 0;
   std::vector<Texture> levels;  // level 1, 2, ... (level 0 is the texture itself)
 };
 
@@ -446,11 +447,28 @@ std::uint64_t signature_of(const Texture& t) {
   return h;
 }
 
+struct MipCache {
+  std::vector<MipEntry> entries;
+  std::uint64_t epoch = 1;  // bumped per frame: signatures are re-checked once per frame
+};
+MipCache& mip_cache() {
+  thread_local MipCache c;
+  return c;
+}
+
 const MipEntry& mips_of(const Texture& t) {
-  thread_local std::vector<MipEntry> cache;
+  MipCache& mc = mip_cache();
+  std::vector<MipEntry>& cache = mc.entries;
+  for (MipEntry& e : cache) {
+    if (e.data != t.bgr.data() || e.width != t.width || e.height != t.height) continue;
+    if (e.epoch == mc.epoch) return e;
+    if (e.signature == signature_of(t)) {
+      e.epoch = mc.epoch;
+      return e;
+    }
+    e.data = nullptr;  // stale: same address, other pixels
+  }
   const std::uint64_t sig = signature_of(t);
-  for (const MipEntry& e : cache)
-    if (e.data == t.bgr.data() && e.width == t.width && e.height == t.height && e.signature == sig) return e;
   constexpr std::size_t kMaxEntries = 64;
   if (cache.size() >= kMaxEntries) cache.erase(cache.begin());
   MipEntry e;
@@ -458,6 +476,7 @@ const MipEntry& mips_of(const Texture& t) {
   e.width = t.width;
   e.height = t.height;
   e.signature = sig;
+  e.epoch = mc.epoch;
   const Texture* src = &t;
   while (src->width > 1 && src->height > 1) {
     Texture d;
@@ -481,6 +500,8 @@ const MipEntry& mips_of(const Texture& t) {
 }
 
 }  // namespace
+
+void texture_cache_new_frame() { ++mip_cache().epoch; }
 
 bool sample_texture_filtered(const Texture& tex, double u, double v, double texels_per_pixel, float& b, float& g,
                              float& r) {
@@ -527,6 +548,7 @@ SurfaceSample sample_surface(const Hit& hit, double footprint_m) {
 // ------------------------------------------------------------------- image caster ----
 
 void ImageCaster::prepare(const Scene& scene, const Eigen::Isometry3d& world_T_optical, const hal::Intrinsics& K) {
+  texture_cache_new_frame();
   K_ = K;
   scene_ = &scene;
   world_T_optical_ = world_T_optical;
@@ -605,6 +627,8 @@ void ImageCaster::prepare(const Scene& scene, const Eigen::Isometry3d& world_T_o
     if (f.kind == PrimitiveKind::kEllipsoid) p.inv_radii = f.half.cwiseInverse().cast<float>();
     p.material = f.material;
     p.ellipsoid = f.ellipsoid;
+    p.textured = (f.material != nullptr && f.material->texture != nullptr) ||
+                 (f.ellipsoid != nullptr && f.ellipsoid->face_texture != nullptr);
     const Eigen::Matrix3d Minv = f.M.inverse();
     p.o = (Minv * (cam - f.c)).cast<float>();
     if (f.kind == PrimitiveKind::kBox) {
@@ -830,13 +854,6 @@ Eigen::Vector3f ImageCaster::normal_world(std::uint32_t slot, float x, float y, 
     }
     default: return Eigen::Vector3f::UnitZ();
   }
-}
-
-bool ImageCaster::textured(std::uint32_t slot) const {
-  if (slot >= kFloorSlot) return false;
-  const Prim& p = prims_[slot >> 3];
-  if (p.ellipsoid != nullptr && p.ellipsoid->face_texture != nullptr) return true;
-  return p.material != nullptr && p.material->texture != nullptr;
 }
 
 const Material* ImageCaster::material(std::uint32_t slot) const {

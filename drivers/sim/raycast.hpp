@@ -87,7 +87,8 @@ struct SurfaceSample {
 bool sample_texture(const Texture& tex, double u, double v, float& b, float& g, float& r);
 /// Mip-mapped lookup: texels_per_pixel > 1 selects a 2x2-box-filtered level (floor of
 /// log2) so that minified photos do not alias. Levels are built on first use and cached
-/// per thread (keyed by the texture's address, size and a sample of its bytes).
+/// per thread (keyed by the texture's address, size and a sample of its bytes, which is
+/// re-checked once per frame, see texture_cache_new_frame()).
 bool sample_texture_filtered(const Texture& tex, double u, double v, double texels_per_pixel, float& b, float& g,
                              float& r);
 
@@ -100,6 +101,10 @@ bool sample_texture_filtered(const Texture& tex, double u, double v, double texe
 /// footprint_m: width of the pixel's footprint on the surface (metres, e.g. depth / fx);
 /// 0 = no filtering (plain bilinear).
 SurfaceSample sample_surface(const Hit& hit, double footprint_m = 0.0);
+/// Starts a new frame for the mip cache: each cached texture's byte sample is compared
+/// again on its next use (a texture freed and another allocated at the same address is
+/// detected). ImageCaster::prepare() calls it.
+void texture_cache_new_frame();
 
 /// The renderers' accelerated caster for one camera and one scene (see file comment).
 /// prepare() once per frame, then query. Keeps its buffers between frames (reuse one
@@ -175,7 +180,7 @@ class ImageCaster {
     return den > 0.f ? -g.dot(dm) / den : 0.f;
   }
   /// True if slot's surface has a texture or a face texture (needs sample_surface).
-  bool textured(std::uint32_t slot) const;
+  bool textured(std::uint32_t slot) const { return slot < kFloorSlot && prims_[slot >> 3].textured; }
   /// Kind of a slot's primitive (kFloor, kNone for kNoHit).
   PrimitiveKind kind_of(std::uint32_t slot) const {
     if (slot == kNoHit) return PrimitiveKind::kNone;
@@ -200,6 +205,7 @@ class ImageCaster {
   struct Prim {
     PrimitiveKind kind = PrimitiveKind::kNone;
     bool capsule = false;
+    bool textured = false;  ///< material texture or face texture
     int index = -1;
     Eigen::Vector3f half = Eigen::Vector3f::Zero();  ///< box: half extents; cylinder: (r, r, half length)
     float radius = 0;
