@@ -104,7 +104,7 @@ inline bool hit_sphere(const V3<T>& o, const V3<T>& d, T cz, T rad, T t_min, T t
 
 // Cylinder along local z, radius r, z in [-hl, hl]; flat caps or capsule spheres.
 template <class T>
-inline bool hit_cylinder(const V3<T>& o, const V3<T>& d, T r, T hl, bool capsule, T t_min, T t_max, T& t,
+__attribute__((always_inline)) inline bool hit_cylinder(const V3<T>& o, const V3<T>& d, T r, T hl, bool capsule, T t_min, T t_max, T& t,
                          int& part) {
   bool any = false;
   T best = t_max;
@@ -704,6 +704,48 @@ inline void scan_rect(const ImageCaster::Prim& p, std::uint32_t idx, int xa, int
   }
 }
 
+// Box seen from outside, rasteriser style: for a camera-facing face on axis i (x_i = s h_i)
+// and the other axes j, l, the quantities D = s d_i, P_j = o_j d_i + (s h_i - o_i) d_j and
+// P_l are linear in the pixel coordinates (d is). The ray hits the face iff D < 0,
+// |P_j| <= h_j |d_i| and |P_l| <= h_l |d_i|, at t = (s h_i - o_i) / d_i. Equivalent to
+// hit_box_outside, with three multiply-adds per pixel and no division on misses.
+inline void scan_box_faces(const ImageCaster::Prim& p, std::uint32_t idx, int xa, int xb, int ya, int yb, int width,
+                           float* depth, std::uint32_t* slot) {
+  for (int k = 0; k < p.n_faces; ++k) {
+    const int f = p.faces[k];
+    const int i = f >> 1;
+    const float s = (f & 1) ? -1.f : 1.f;
+    const int j = i == 0 ? 1 : 0, l = i == 2 ? 1 : 2;
+    const float num = s * p.half[i] - p.o[i];
+    const float hj = p.half[j], hl = p.half[l];
+    // linear coefficients (value at pixel (0,0), per x, per y)
+    const float di0 = p.base[i], dix = p.ex[i], diy = p.ey[i];
+    const float pj0 = p.o[j] * di0 + num * p.base[j], pjx = p.o[j] * dix + num * p.ex[j],
+                pjy = p.o[j] * diy + num * p.ey[j];
+    const float pl0 = p.o[l] * di0 + num * p.base[l], plx = p.o[l] * dix + num * p.ex[l],
+                ply = p.o[l] * diy + num * p.ey[l];
+    const std::uint32_t code = (idx << 3) | static_cast<std::uint32_t>(f);
+    for (int y = ya; y <= yb; ++y) {
+      const float fy = static_cast<float>(y);
+      const float di_r = di0 + fy * diy, pj_r = pj0 + fy * pjy, pl_r = pl0 + fy * ply;
+      float* drow = depth + static_cast<std::size_t>(y) * width;
+      std::uint32_t* srow = slot + static_cast<std::size_t>(y) * width;
+      for (int x = xa; x <= xb; ++x) {
+        const float fx = static_cast<float>(x);
+        const float di = di_r + fx * dix;
+        if (s * di >= 0.f) continue;
+        const float adi = std::abs(di);
+        if (std::abs(pj_r + fx * pjx) > hj * adi || std::abs(pl_r + fx * plx) > hl * adi) continue;
+        const float t = num / di;
+        if (t >= ImageCaster::kNearM && t < drow[x]) {
+          drow[x] = t;
+          srow[x] = code;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void ImageCaster::cast_image(std::vector<float>& depth, std::vector<std::uint32_t>& slot) const {
@@ -735,12 +777,7 @@ void ImageCaster::cast_image(std::vector<float>& depth, std::vector<std::uint32_
           case PrimitiveKind::kBox: {
             const Eigen::Vector3f h = p.half;
             if (p.n_faces > 0) {
-              const int* faces = p.faces;
-              const int nf = p.n_faces;
-              scan_rect(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(),
-                        [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
-                          return hit_box_outside<float>(o, d, h, faces, nf, near, tmax, t, part);
-                        });
+              scan_box_faces(p, k, xa, xb, ya, yb, W, depth.data(), slot.data());
               break;
             }
             scan_rect(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(),
