@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "drivers/sim/people.hpp"
@@ -286,6 +287,44 @@ TEST(SimWorld, DeterministicAcrossWorldsAndSeeds) {
   a.render_laser(a.stamp_at(1), 0, 1, sa);
   a.render_laser(a.stamp_at(1), 0, 2, sb);
   EXPECT_NE(0, std::memcmp(sa.ranges_m.data(), sb.ranges_m.data(), sa.ranges_m.size() * sizeof(float)));
+}
+
+TEST(SimWorld, SameBytesWhateverTheThreadInterleaving) {
+  const Scenario sc = from_yaml("threads.yaml", kScript);
+  const World w(sc, hal::RobotGeometry{}, SensorProfiles{});
+  constexpr int kScans = 60;
+  auto render = [&](int k, hal::LaserScan& out) {
+    w.render_laser(w.stamp_at(0.1 * k), k % 2, static_cast<std::uint64_t>(k), out);
+  };
+  std::vector<std::vector<float>> serial(kScans), parallel(kScans);
+  hal::LaserScan s;
+  for (int k = 0; k < kScans; ++k) {
+    render(k, s);
+    serial[static_cast<std::size_t>(k)] = s.ranges_m;
+  }
+  // Two threads, opposite orders, sharing the World.
+  std::thread a([&] {
+    hal::LaserScan x;
+    for (int k = 0; k < kScans; k += 2) {
+      render(k, x);
+      parallel[static_cast<std::size_t>(k)] = x.ranges_m;
+    }
+  });
+  std::thread b([&] {
+    hal::LaserScan x;
+    for (int k = kScans - 1; k >= 1; k -= 2) {
+      render(k, x);
+      parallel[static_cast<std::size_t>(k)] = x.ranges_m;
+    }
+  });
+  a.join();
+  b.join();
+  for (int k = 0; k < kScans; ++k) {
+    const auto& p = parallel[static_cast<std::size_t>(k)];
+    const auto& q = serial[static_cast<std::size_t>(k)];
+    ASSERT_EQ(p.size(), q.size());
+    EXPECT_EQ(0, std::memcmp(p.data(), q.data(), p.size() * sizeof(float))) << k;
+  }
 }
 
 TEST(SimWorld, RobotMotionAndOdometryDrift) {
