@@ -166,8 +166,13 @@ int track_bag(int argc, char** argv) {
   if (json && out_path.empty()) throw std::runtime_error("--json needs --out for the track CSV");
 
   replay::BagReader bag(bag_path);
-  if (!replay::is_laser_scan_type(bag.topic_type(scan_topic)))
-    throw std::runtime_error("topic '" + scan_topic + "' is not a sensor_msgs/LaserScan topic in " + bag_path);
+  if (!replay::is_laser_scan_type(bag.topic_type(scan_topic))) {
+    std::string have;
+    for (const auto& t : bag.topics())
+      if (replay::is_laser_scan_type(bag.topic_type(t))) have += (have.empty() ? "" : ", ") + t;
+    throw std::runtime_error("topic '" + scan_topic + "' is not a sensor_msgs/LaserScan topic in " + bag_path +
+                             " (LaserScan topics: " + (have.empty() ? "none" : have) + ")");
+  }
   if (!odom_topic.empty() && !replay::is_odometry_type(bag.topic_type(odom_topic)))
     throw std::runtime_error("topic '" + odom_topic + "' is not a nav_msgs/Odometry topic in " + bag_path);
 
@@ -261,7 +266,7 @@ namespace {
 void usage_sim(FILE* f) {
   std::fprintf(f,
                "usage: attention-eval tracking --scenario S [--json] [--duration S] [--leg-model FILE]\n"
-               "                               [--params YAML] [--single-laser]\n\n"
+               "                               [--params YAML] [--single-laser] [--verify-rate HZ]\n\n"
                "Runs a simulated scenario in lockstep with the whole person-awareness loop (lasers ->\n"
                "leg/torso detectors -> tracker; colour camera -> verifier; gaze -> simulated head) and\n"
                "prints CLEAR-MOT (0.75 m) against ground truth, the time from entering the laser's view\n"
@@ -271,7 +276,8 @@ void usage_sim(FILE* f) {
                "  --duration S      simulated seconds (default: the scenario's)\n"
                "  --leg-model FILE  leg classifier (default %s)\n"
                "  --params YAML     tracker parameters (keys of the `tracking` config section)\n"
-               "  --single-laser    ignore the torso laser (legs only)\n",
+               "  --single-laser    ignore the torso laser (legs only)\n"
+               "  --verify-rate HZ  colour frames given to the verifier per second (default 5)\n",
                default_model().c_str());
 }
 
@@ -291,14 +297,15 @@ struct PersonStats {
 class Loop : public sim::LockstepVisitor {
  public:
   Loop(const sim::World& world, sim::Lockstep& ls, const std::string& model, core::tracking::TrackerParams tp,
-       bool single_laser)
+       bool single_laser, double verify_rate_hz)
       : world_(world),
         ls_(ls),
         geo_(world.geometry()),
         legs_(core::people::LegDetectorParams{}, model),
         tracker_(tp),
         gaze_({}, world.geometry()),
-        single_laser_(single_laser) {}
+        single_laser_(single_laser),
+        verify_rate_hz_(verify_rate_hz) {}
 
   void on_odometry(const hal::Odometry& o) override { odom_T_base_ = hal::odom_to_base(o); }
   void on_joints(const hal::JointStates& j) override { joints_.push(j); }
@@ -316,6 +323,10 @@ class Loop : public sim::LockstepVisitor {
   }
 
   void on_colour(const hal::ColourImage& img) override {
+    // the verifier runs at verify_rate_hz (the daemon's verification thread drops frames too)
+    if (have_verified_ && hal::to_seconds(img.header.stamp - last_verify_) < 1.0 / verify_rate_hz_ - 1e-6) return;
+    have_verified_ = true;
+    last_verify_ = img.header.stamp;
     const auto q = joints_.at(img.header.stamp);
     if (!q) return;
     const Eigen::Isometry3d base_T_opt = geo_.base_to_colour_optical(*q);
@@ -422,6 +433,9 @@ class Loop : public sim::LockstepVisitor {
   core::verify::Verifier verifier_;
   core::gaze::GazeScheduler gaze_;
   bool single_laser_;
+  double verify_rate_hz_;
+  bool have_verified_ = false;
+  hal::Time last_verify_{};
   hal::JointHistory joints_;
   Eigen::Isometry3d odom_T_base_ = Eigen::Isometry3d::Identity();
   core::people::Detections legs_base_, torsos_base_;
@@ -440,7 +454,7 @@ class Loop : public sim::LockstepVisitor {
 int tracking(int argc, char** argv) {
   std::string scenario, model = default_model(), params_file;
   bool json = false, single_laser = false;
-  double duration = -1;
+  double duration = -1, verify_rate = 5.0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto val = [&]() -> std::string {
@@ -456,6 +470,7 @@ int tracking(int argc, char** argv) {
     else if (a == "--leg-model") model = val();
     else if (a == "--params") params_file = val();
     else if (a == "--single-laser") single_laser = true;
+    else if (a == "--verify-rate") verify_rate = std::stod(val());
     else {
       usage_sim(stderr);
       throw std::runtime_error("unknown option " + a);
@@ -471,7 +486,8 @@ int tracking(int argc, char** argv) {
   lo.duration_s = duration;
   lo.tof = false;  // not used by person awareness
   sim::Lockstep ls(world, lo);
-  Loop loop(world, ls, model, load_tracker_params(params_file, single_laser), single_laser);
+  if (!(verify_rate > 0)) throw std::runtime_error("--verify-rate must be > 0");
+  Loop loop(world, ls, model, load_tracker_params(params_file, single_laser), single_laser, verify_rate);
   ls.run(loop);
 
   const auto r = loop.mot();
