@@ -1,5 +1,5 @@
 # Default demo (README): Alice enters through the door, walks up to the robot, turns to
-# it, points at the sideboard behind the robot, shows a cereal box and leaves; Bob passes by behind her.
+# it, points at the sideboard behind the robot, shows a cornflakes box and leaves; Bob passes by behind her.
 # Units: metres, seconds, radians (degrees in comments only). World frame: x, y on the
 # floor, z up; the robot starts at the origin looking along +x.
 # Format: docs/sim.md.
@@ -31,8 +31,8 @@ targets:
   - {name: wall_high, position_m: [5.95, 0.5, 2.0]}
   - {name: sideboard, position_m: [-1.5, 1.3, 0.9]}
 objects:
-  - {name: cereal, shape: box, size_m: [0.07, 0.19, 0.28], colour_rgb: [220, 160, 30], reflectivity: 0.6}
-  - {name: cup, shape: cylinder, size_m: [0.08, 0.08, 0.10], colour_rgb: [40, 90, 200], rest_m: [3.3, 2.1, 0.8]}
+  - {name: cornflakes, shape: box, size_m: [0.07, 0.19, 0.28], colour_rgb: [220, 160, 30], reflectivity: 0.6}   # texture: config/objects/cornflakes.png
+  - {name: cola, shape: cylinder, size_m: [0.066, 0.066, 0.12], colour_rgb: [200, 30, 30], rest_m: [3.3, 2.1, 0.81]}
 robot:
   start_m: [0, 0]
   start_yaw_rad: 0
@@ -54,7 +54,7 @@ people:
       - stand: {duration_s: 2.0}
       - point: {target: sideboard}
       - stand: {duration_s: 1.0}
-      - show: {object: cereal, duration_s: 5.0}
+      - show: {object: cornflakes, duration_s: 5.0}
       - stand: {duration_s: 1.0}
       - leave: {to_m: [[5.0, 2.45], [6.7, 2.45]], speed_m_s: 1.1}
   - name: bob

@@ -13,9 +13,10 @@ room:
   tables:
     - {centre_m: [2.2, 1.6], size_m: [1.0, 0.6]}
 objects:
-  - {name: cereal, shape: box, size_m: [0.07, 0.19, 0.28], colour_rgb: [220, 160, 30]}
-  - {name: cup, shape: cylinder, size_m: [0.08, 0.08, 0.10], colour_rgb: [40, 90, 200], rest_m: [2.0, 1.6, 0.8]}
-  - {name: book, shape: box, size_m: [0.03, 0.17, 0.24], colour_rgb: [30, 130, 60]}
+  # textures: config/objects/<name>.png (sizes as config/objects/objects.yaml)
+  - {name: cornflakes, shape: box, size_m: [0.07, 0.19, 0.28], colour_rgb: [220, 160, 30]}
+  - {name: chips, shape: cylinder, size_m: [0.075, 0.075, 0.23], colour_rgb: [200, 40, 40], rest_m: [2.0, 1.6, 0.865]}
+  - {name: muesli, shape: box, size_m: [0.07, 0.18, 0.26], colour_rgb: [30, 130, 60]}
 robot:
   start_m: [0, 0]
 people:
@@ -29,9 +30,9 @@ people:
     start_yaw_rad: 3.14159265
     script:
       - stand: {duration_s: 1.0}
-      - show: {object: cereal, duration_s: 5}
+      - show: {object: cornflakes, duration_s: 5}
       - stand: {duration_s: 1.5}
-      - show: {object: cup, duration_s: 5}
+      - show: {object: chips, duration_s: 5}
       - stand: {duration_s: 1.5}
-      - show: {object: book, duration_s: 5}
+      - show: {object: muesli, duration_s: 5}
       - stand: {duration_s: 5}

@@ -20,7 +20,7 @@ targets:
   - {name: shelf, position_m: [5.0, -2.75, 1.5]}
   - {name: floor, position_m: [1.0, -1.5, 0.0]}
 objects:
-  - {name: cereal, shape: box, size_m: [0.07, 0.19, 0.28], colour_rgb: [220, 160, 30]}
+  - {name: cornflakes, shape: box, size_m: [0.07, 0.19, 0.28], colour_rgb: [220, 160, 30]}
 robot:
   start_m: [0, 0]
 people:
@@ -50,6 +50,6 @@ people:
     start_m: [1.6, -0.5]
     start_yaw_rad: 3.1416
     script:
-      - show: {object: cereal, duration_s: 6}
+      - show: {object: cornflakes, duration_s: 6}
       - stand: {duration_s: 1}
-      - show: {object: cereal, duration_s: 6}
+      - show: {object: cornflakes, duration_s: 6}
