@@ -121,6 +121,30 @@ INSTANTIATE_TEST_SUITE_P(Distances, SimFaces,
                          ::testing::Combine(::testing::Values("astronaut", "grace_hopper"),
                                             ::testing::Values(1.0, 2.0, 3.0)));
 
+TEST(SimFacesProfile, SideViewShowsAProfileFace) {
+  const char* kProfile = "/usr/share/opencv4/haarcascades/haarcascade_profileface.xml";
+  if (!std::filesystem::exists(kProfile)) GTEST_SKIP() << "opencv-data not installed";
+  cv::CascadeClassifier cascade(kProfile);
+  // The profile cascade finds faces looking one way; run it on the image and its mirror.
+  for (double yaw : {1.5708, -1.5708}) {
+    const auto w = world_with_person(1.5, yaw, "astronaut");
+    const View v = colour_view(*w, 1.0);
+    int hits = 0;
+    for (bool mirror : {false, true}) {
+      cv::Mat g = v.grey;
+      if (mirror) cv::flip(v.grey, g, 1);
+      std::vector<cv::Rect> found;
+      cascade.detectMultiScale(g, found, 1.1, 3, 0, cv::Size(20, 20));
+      for (const auto& r : found) {
+        cv::Point2d c(r.x + 0.5 * r.width, r.y + 0.5 * r.height);
+        if (mirror) c.x = g.cols - 1 - c.x;
+        if (cv::norm(c - v.head_px) < 1.2 * v.head_radius_px) ++hits;
+      }
+    }
+    EXPECT_GE(hits, 1) << "profile at yaw " << yaw;
+  }
+}
+
 TEST(SimFacesTof, AmplitudeFaceIsFoundWhenUpsampled) {
   if (!std::filesystem::exists(kFrontal)) GTEST_SKIP() << "opencv-data not installed";
   for (double d : {1.2, 2.0}) {
