@@ -322,7 +322,10 @@ TEST(CanopenMaster, RejectsBadParams) {
 }
 
 TEST(CanopenMaster, RealTimeFakeSetFromConfig) {
-  config::Reader reader(YAML::Load("sync_rate_hz: 100\njoints:\n  neck_tilt:\n    node_id: 7\n"), "t.yaml");
+  // As the daemon's registry does: the device map also holds `driver`, read first.
+  config::Reader reader(YAML::Load("driver: canopen-sim\nsync_rate_hz: 100\njoints:\n  neck_tilt:\n    node_id: 7\n"),
+                        "t.yaml");
+  EXPECT_EQ(reader.get_string("driver", "sim", "driver"), "canopen-sim");
   auto fake = make_fake_canopen_joint_bus(reader, hal::RobotGeometry());
   EXPECT_EQ(fake->driver_name(), "canopen-sim");
   fake->configure();
