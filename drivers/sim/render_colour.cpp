@@ -49,6 +49,8 @@ struct ColourScratch {
   ImageCaster caster;
   std::vector<float> t;
   std::vector<std::uint32_t> slot;
+  double noise_sd = -1;                        // noise_sd the scaled table was built for
+  std::array<std::int16_t, kTableSize> noise{};  // round(noise_sd * N(0,1)) grey levels
 };
 
 ColourScratch& scratch() {
@@ -56,9 +58,7 @@ ColourScratch& scratch() {
   return s;
 }
 
-inline std::uint8_t to_u8(float v) {
-  return static_cast<std::uint8_t>(std::clamp(v + 0.5f, 0.f, 255.f));
-}
+inline std::uint8_t to_u8(int v) { return static_cast<std::uint8_t>(std::clamp(v, 0, 255)); }
 
 }  // namespace
 
@@ -86,9 +86,14 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
   const Eigen::Vector3f to_light = (-ld).cast<float>();
   const float ambient = static_cast<float>(scene.light.ambient);
   const float diffuse = static_cast<float>(scene.light.diffuse);
-  const float noise_scale = static_cast<float>(p.noise_sd) / kTableScale;
   const double inv_f = 1.0 / K.fx;
-  const auto& table = noise_table();
+  if (s.noise_sd != p.noise_sd) {  // scaled integer noise, rebuilt only when noise_sd changes
+    const auto& table = noise_table();
+    for (std::size_t k = 0; k < kTableSize; ++k)
+      s.noise[k] = static_cast<std::int16_t>(std::lround(p.noise_sd * table[k] / kTableScale));
+    s.noise_sd = p.noise_sd;
+  }
+  const std::int16_t* noise = s.noise.data();
   const std::uint64_t seed = mix(noise_seed ^ 0xC01000ull);
 
   // Untextured surfaces with a constant normal (floor, box faces) are shaded once per run
@@ -163,9 +168,9 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
         }
       }
       const std::size_t k = row_off + 3 * static_cast<std::size_t>(x);
-      px[0] = to_u8(b + noise_scale * table[k & (kTableSize - 1)]);
-      px[1] = to_u8(g + noise_scale * table[(k + 1) & (kTableSize - 1)]);
-      px[2] = to_u8(r + noise_scale * table[(k + 2) & (kTableSize - 1)]);
+      px[0] = to_u8(static_cast<int>(b + 0.5f) + noise[k & (kTableSize - 1)]);
+      px[1] = to_u8(static_cast<int>(g + 0.5f) + noise[(k + 1) & (kTableSize - 1)]);
+      px[2] = to_u8(static_cast<int>(r + 0.5f) + noise[(k + 2) & (kTableSize - 1)]);
     }
   }
 }

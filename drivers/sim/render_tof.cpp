@@ -12,7 +12,7 @@
 //              we drop them; the amplitude is still reported).
 //   mixed      at depth discontinuities (a 4-neighbour hits another primitive more
 //              than kJumpM away in depth, or nothing), the pixel footprint is
-//              supersampled with 3 x 3 sub-rays, each tested against the primitives
+//              supersampled with 2 x 2 sub-rays, each tested against the primitives
 //              hit by the 3 x 3 neighbourhood's centre rays; depth = amplitude-weighted mean of the
 //              sub-ray depths, amplitude = mean sub-ray amplitude. All primitives are
 //              convex, so jumps only happen between different primitives: a flat wall
@@ -37,7 +37,7 @@ constexpr float kJumpM = 0.03f;              // depth step that marks a jump edg
 constexpr float kMaxNoiseFactor = 10.f;      // cap of sqrt(A_ref / A)
 constexpr float kAmplitudeNoiseRel = 0.02f;  // amplitude noise sd, relative
 constexpr float kAmplitudeNoiseAbs = 0.001f; // amplitude noise sd, absolute
-constexpr int kEdgeSub = 3;                  // edge supersampling: kEdgeSub^2 sub-rays
+constexpr int kEdgeSub = 2;                  // edge supersampling: kEdgeSub^2 sub-rays
 
 constexpr std::uint64_t mix(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
