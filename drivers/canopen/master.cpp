@@ -245,13 +245,14 @@ void CanopenMaster::handle(const CanFrame& f, hal::Time now) {
       return;
     }
     case CobFunction::kTpdo: {
-      if (c.pdo != 1) return;
-      static const std::vector<PdoMapEntry> kMap{{kObjStatusword, 0, 16}, {kObjPositionActual, 0, 32}};
-      const auto v = unpack_pdo(f, kMap);
-      if (!v) return;
-      l.sw = static_cast<std::uint16_t>((*v)[0]);
+      // Our mapping (queue_configuration): statusword U16 + position actual I32. Decoded
+      // in place (no allocation on the cycle thread); the generic unpack_pdo is the same.
+      if (c.pdo != 1 || f.dlc < 6) return;
+      l.sw = static_cast<std::uint16_t>(f.data[0] | (f.data[1] << 8));
       l.sw_valid = true;
-      l.pos = static_cast<std::int32_t>((*v)[1]);
+      l.pos = static_cast<std::int32_t>(static_cast<std::uint32_t>(f.data[2]) | (static_cast<std::uint32_t>(f.data[3]) << 8) |
+                                        (static_cast<std::uint32_t>(f.data[4]) << 16) |
+                                        (static_cast<std::uint32_t>(f.data[5]) << 24));
       l.pos_valid = true;
       l.last_tpdo = now;
       l.fresh = true;
@@ -701,11 +702,16 @@ void CanopenMaster::cycle(hal::Time now) {
   for (Link& l : links_) {
     if (l.st == LinkState::kEnable || l.st == LinkState::kHoming || l.st == LinkState::kRunning ||
         l.st == LinkState::kFaultReset) {
-      static const std::vector<PdoMapEntry> kMap{{kObjControlword, 0, 16}, {kObjTargetPosition, 0, 32}};
-      if (const auto f = pack_pdo(kCobRpdo1 + l.node, kMap, {l.cw, static_cast<std::uint32_t>(l.target)})) {
-        send(*f);
-        ++c_.rpdo_sent;
-      }
+      // RPDO1 = controlword U16 + target position I32, encoded in place (no allocation).
+      CanFrame f;
+      f.id = kCobRpdo1 + l.node;
+      f.dlc = 6;
+      const auto t = static_cast<std::uint32_t>(l.target);
+      f.data = {static_cast<std::uint8_t>(l.cw), static_cast<std::uint8_t>(l.cw >> 8), static_cast<std::uint8_t>(t),
+                static_cast<std::uint8_t>(t >> 8), static_cast<std::uint8_t>(t >> 16), static_cast<std::uint8_t>(t >> 24),
+                0, 0};
+      send(f);
+      ++c_.rpdo_sent;
     }
   }
   if (p_.master_heartbeat_ms > 0 &&
