@@ -6,11 +6,79 @@
 
 namespace att::core::people {
 
+// The OpenCV forest, plus a flat copy of its trees for inference: OpenCV's getVotes()
+// allocates and dispatches per sample and costs ~10x more than walking the nodes here.
+// Walking them gives exactly OpenCV's votes (checked by a test): ordered splits go left
+// when x <= c (the other way if the split is inversed); leaves carry the class label.
 class LegClassifier {
  public:
-  explicit LegClassifier(cv::Ptr<cv::ml::RTrees> m) : model(std::move(m)) {}
+  explicit LegClassifier(cv::Ptr<cv::ml::RTrees> m) : model(std::move(m)) {
+    const auto& nodes = model->getNodes();
+    const auto& splits = model->getSplits();
+    flat.reserve(nodes.size());
+    for (const auto& n : nodes) {
+      FlatNode f;
+      f.value = static_cast<float>(n.value);
+      if (n.split >= 0) {
+        const auto& sp = splits[static_cast<std::size_t>(n.split)];
+        f.var = sp.varIdx;
+        f.threshold = sp.c;
+        f.left = sp.inversed ? n.right : n.left;
+        f.right = sp.inversed ? n.left : n.right;
+      }
+      flat.push_back(f);
+    }
+    roots = model->getRoots();
+    for (const auto& f : flat)
+      if (f.var >= kLegFeatureCount || (f.var >= 0 && (f.left < 0 || f.right < 0)))
+        throw std::runtime_error("leg model: unsupported tree structure");
+  }
+  /// Fraction of trees voting class 1 ("leg").
+  double vote(const LegFeatures& x) const {
+    int yes = 0;
+    for (int r : roots) {
+      int i = r;
+      while (flat[static_cast<std::size_t>(i)].var >= 0) {
+        const FlatNode& n = flat[static_cast<std::size_t>(i)];
+        i = x[static_cast<std::size_t>(n.var)] <= n.threshold ? n.left : n.right;
+      }
+      yes += flat[static_cast<std::size_t>(i)].value == 1.f ? 1 : 0;
+    }
+    return roots.empty() ? 0.0 : static_cast<double>(yes) / static_cast<double>(roots.size());
+  }
+
+  struct FlatNode {
+    int var = -1;  ///< -1 = leaf
+    float threshold = 0.f;
+    int left = -1, right = -1;
+    float value = 0.f;
+  };
   cv::Ptr<cv::ml::RTrees> model;
+  std::vector<FlatNode> flat;
+  std::vector<int> roots;
 };
+
+void opencv_votes(const LegClassifier& m, const std::vector<LegCandidate>& c, std::vector<double>& out) {
+  out.assign(c.size(), 0.0);
+  if (c.empty()) return;
+  cv::Mat samples(static_cast<int>(c.size()), kLegFeatureCount, CV_32F);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    float* row = samples.ptr<float>(static_cast<int>(i));
+    for (int k = 0; k < kLegFeatureCount; ++k) row[k] = c[i].features[static_cast<std::size_t>(k)];
+  }
+  cv::Mat votes;
+  m.model->getVotes(samples, votes, 0);
+  // votes: row 0 = class labels, then one row per sample with the vote count per class.
+  int leg_col = -1;
+  for (int k = 0; k < votes.cols; ++k)
+    if (votes.at<int>(0, k) == 1) leg_col = k;
+  if (leg_col < 0) return;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    int total = 0;
+    for (int k = 0; k < votes.cols; ++k) total += votes.at<int>(static_cast<int>(i) + 1, k);
+    out[i] = total > 0 ? static_cast<double>(votes.at<int>(static_cast<int>(i) + 1, leg_col)) / total : 0.0;
+  }
+}
 
 void extract_leg_candidates(const LegDetectorParams& p, const hal::LaserScan& scan, std::vector<LegCandidate>& out) {
   out.clear();
@@ -38,25 +106,8 @@ LegDetector::LegDetector(LegDetectorParams p, std::shared_ptr<const LegClassifie
 LegDetector::~LegDetector() = default;
 
 void LegDetector::score(const std::vector<LegCandidate>& c, std::vector<double>& out) const {
-  out.assign(c.size(), 0.0);
-  if (c.empty()) return;
-  cv::Mat samples(static_cast<int>(c.size()), kLegFeatureCount, CV_32F);
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    float* row = samples.ptr<float>(static_cast<int>(i));
-    for (int k = 0; k < kLegFeatureCount; ++k) row[k] = c[i].features[static_cast<std::size_t>(k)];
-  }
-  cv::Mat votes;
-  model_->model->getVotes(samples, votes, 0);
-  // votes: row 0 = class labels, then one row per sample with the vote count per class.
-  int leg_col = -1;
-  for (int k = 0; k < votes.cols; ++k)
-    if (votes.at<int>(0, k) == 1) leg_col = k;
-  if (leg_col < 0) return;
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    int total = 0;
-    for (int k = 0; k < votes.cols; ++k) total += votes.at<int>(static_cast<int>(i) + 1, k);
-    out[i] = total > 0 ? static_cast<double>(votes.at<int>(static_cast<int>(i) + 1, leg_col)) / total : 0.0;
-  }
+  out.resize(c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) out[i] = model_->vote(c[i].features);
 }
 
 Detections LegDetector::detect(const hal::LaserScan& scan) const {

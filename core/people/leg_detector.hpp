@@ -31,8 +31,11 @@ struct LegDetectorParams {
   double max_width_m = 0.8;
   /// Beams farther than this are ignored (m); leg_tracker: 10 m.
   double max_range_m = 10.0;
-  /// A segment is reported as a leg if the vote fraction is at least this.
-  double confidence_threshold = 0.5;
+  /// A segment is reported as a leg if the vote fraction is at least this. The paper
+  /// gives none; 0.3 maximised F1 (with false detections on negative_2 still < 0.2 per
+  /// scan) when a model trained on positives 1-4 was validated on positive_6
+  /// (docs/eval/legs.md). positive_7 played no part in the choice.
+  double confidence_threshold = 0.3;
   /// Position standard deviation reported in Detection::covariance_m2 (m).
   double position_sigma_m = 0.05;
 };
@@ -48,13 +51,14 @@ struct LegCandidate {
 void extract_leg_candidates(const LegDetectorParams& p, const hal::LaserScan& scan, std::vector<LegCandidate>& out);
 
 /// Random forest settings for train_leg_model (deterministic for a given seed).
+/// Defaults = the shipped model; chosen by validating positives 1-4 -> positive_6.
 struct LegTrainParams {
-  int trees = 60;
-  int max_depth = 12;
-  int min_sample_count = 4;
+  int trees = 30;
+  int max_depth = 14;
+  int min_sample_count = 10;
   int active_vars = 0;  ///< features tried per split; 0 = sqrt(feature count)
-  /// Weight of the positive class relative to the negative one (class imbalance).
-  double positive_weight = 1.0;
+  /// Class prior of legs relative to non-legs (there are ~37 non-leg segments per leg).
+  double positive_weight = 3.0;
   std::uint64_t seed = 42;
 };
 
@@ -95,5 +99,8 @@ std::shared_ptr<const LegClassifier> train_leg_model(const std::vector<LegFeatur
 void save_leg_model(const LegClassifier& model, const std::string& path);
 /// Loads a model; throws std::runtime_error naming the file on failure.
 std::shared_ptr<const LegClassifier> load_leg_model(const std::string& path);
+/// Vote fractions computed by OpenCV itself (RTrees::getVotes); slow, for checking
+/// that LegDetector::score agrees with OpenCV.
+void opencv_votes(const LegClassifier& model, const std::vector<LegCandidate>& candidates, std::vector<double>& out);
 
 }  // namespace att::core::people

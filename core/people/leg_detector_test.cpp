@@ -100,6 +100,37 @@ TEST(LegDetector, TrainingIsDeterministic) {
   EXPECT_EQ(sa, sb);
 }
 
+TEST(LegDetector, FastVotesEqualOpenCvVotes) {
+  LegDetectorParams p;
+  std::vector<LegFeatures> x;
+  std::vector<int> y;
+  collect(p, 30, 5, x, y);
+  LegTrainParams tp;
+  tp.trees = 15;
+  tp.positive_weight = 3.0;
+  const auto model = train_leg_model(x, y, tp);
+  const LegDetector det(p, model);
+  std::vector<LegCandidate> c;
+  std::mt19937 rng(21);
+  std::size_t checked = 0;
+  int mixed = 0;
+  for (int k = 0; k < 25; ++k) {
+    std::vector<Eigen::Vector2d> legs;
+    extract_leg_candidates(p, synth::render_utm30(random_world(rng, legs), 0.01, 100 + static_cast<unsigned>(k)), c);
+    std::vector<double> fast, ref;
+    det.score(c, fast);
+    opencv_votes(*model, c, ref);
+    ASSERT_EQ(fast.size(), ref.size());
+    for (std::size_t i = 0; i < fast.size(); ++i) {
+      EXPECT_DOUBLE_EQ(fast[i], ref[i]) << "scan " << k << " segment " << i;
+      mixed += (fast[i] > 0 && fast[i] < 1) ? 1 : 0;
+    }
+    checked += fast.size();
+  }
+  EXPECT_GT(checked, 50u);
+  EXPECT_GT(mixed, 0);  // some split votes, so the comparison is not trivially 0/1
+}
+
 TEST(LegDetector, TrainingNeedsBothClasses) {
   std::vector<LegFeatures> x(4);
   std::vector<int> y(4, 0);
