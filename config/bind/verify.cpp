@@ -17,6 +17,8 @@ void read(Reader& r, core::verify::VerifierParams& p) {
   p.min_cascade_face_px = r.get_int("min_cascade_face_px", p.min_cascade_face_px, 8, 200, "px",
                                     "smallest face the cascade finds; smaller expected faces are upsampled");
   p.max_upsample = r.get_double("max_upsample", p.max_upsample, 1.0, 8.0, "", "largest region upsampling factor");
+  p.profile_only_without_frontal = r.get_bool("profile_only_without_frontal", p.profile_only_without_frontal,
+                                              "skip the profile cascades in a region where a frontal face was found");
   p.head_width_m = r.get_double("head_width_m", p.head_width_m, 0.05, 0.5, "m", "width of a standard head (III-B)");
   p.face_box_multiple = r.get_double("face_box_multiple", p.face_box_multiple, 0.1, 20.0, "",
                                      "track projection must lie within this multiple of the face box width (III-B)");

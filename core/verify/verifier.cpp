@@ -163,7 +163,7 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
     m.found.clear();
     m.frontal.detectMultiScale(*g, m.found, p_.scale_factor, p_.min_neighbors, 0, min_size, max_size);
     for (const auto& f : m.found) add(f, Verification::Cue::kFrontalFace, false);
-    if (m.has_profile) {
+    if (m.has_profile && !(p_.profile_only_without_frontal && !m.found.empty())) {
       m.found.clear();
       m.profile.detectMultiScale(*g, m.found, p_.scale_factor, p_.min_neighbors, 0, min_size, max_size);
       for (const auto& f : m.found) add(f, Verification::Cue::kProfileFace, false);

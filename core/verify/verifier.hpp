@@ -51,6 +51,7 @@ struct VerifierParams {
   int min_neighbors = 3;                     ///< cascade grouping
   int min_cascade_face_px = 20;              ///< smallest face the frontal cascade finds (24 px window)
   double max_upsample = 3.0;                 ///< regions with smaller expected faces are upsampled up to this
+  bool profile_only_without_frontal = true;  ///< skip the profile cascades in a region with a frontal face
   // --- paper III-B scale checks (the paper gives no numbers; ours are documented) ---
   double head_width_m = 0.16;                ///< "standard sized head"
   double face_box_multiple = 2.0;            ///< track projection within this x box width

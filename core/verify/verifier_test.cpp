@@ -115,7 +115,7 @@ TEST(Verifier, ProjectPatchIsOneMetreTallAroundTrack) {
 class VerifierFaces : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(VerifierFaces, FrontalFaceVerifiesTheRightTrackAndGivesFaceHeight) {
-  for (const std::string& search : {"patches", "frame"}) {
+  for (const std::string search : {"patches", "frame"}) {
     VerifierParams p;
     p.face_search = search;
     p.upper_body_detector = "none";
@@ -145,7 +145,7 @@ TEST_P(VerifierFaces, RejectedWhenTrackFarBehindTheFace) {
   const Eigen::Vector2d c = camera_pose().translation().head<2>();
   const Eigen::Vector2d far = c + (Eigen::Vector2d(2.0, 0.3) - c) * (5.0 - c.x()) / (2.0 - c.x());
   const Tracks tracks{track(3, far.x(), far.y())};
-  for (const std::string& search : {"patches", "frame"}) {
+  for (const std::string search : {"patches", "frame"}) {
     VerifierParams p;
     p.face_search = search;
     p.upper_body_detector = "none";

@@ -5,6 +5,8 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <map>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -28,8 +30,10 @@ namespace {
 const people::LegDetector& leg_detector() {
   static const people::LegDetector det = [] {
     people::LegDetectorParams p;
-    std::ifstream f(ATT_BENCH_LEG_MODEL);
-    if (f) return people::LegDetector(p, ATT_BENCH_LEG_MODEL);
+    const char* env = std::getenv("ATT_BENCH_LEG_MODEL");  // e.g. a freshly trained model
+    const std::string path = env ? env : ATT_BENCH_LEG_MODEL;
+    std::ifstream f(path);
+    if (f) return people::LegDetector(p, path);
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(0, 1);
     std::vector<people::LegFeatures> x;
@@ -273,4 +277,10 @@ BENCHMARK(BM_UpperBodyCascadeWholeFrame)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);  // one core, as in the daemon's verification thread
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
