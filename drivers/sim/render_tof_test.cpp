@@ -341,11 +341,13 @@ int detections_near(const std::vector<cv::Rect>& d, double u, double v, double r
 
 constexpr double kUpsample = 3.0;
 
-TEST(RenderTof, HaarFindsFaceInUpsampledAmplitudeAt1_5To2_5m) {
+// Works from 0.8 to 3.5 m (measured once, see docs/eval/sim-render.md); the test covers
+// 1-3 m, beyond the 1.5-2.5 m.
+TEST(RenderTof, HaarFindsFaceInUpsampledAmplitudeAt1To3m) {
   for (const char* file : {"astronaut.png", "grace_hopper.jpg"}) {
     const Texture tex = face_texture(file, "haarcascade_frontalface_default.xml");
     ASSERT_GT(tex.width, 0);
-    for (double d : {1.5, 2.0, 2.5}) {
+    for (double d : {1.0, 1.5, 2.0, 2.5, 3.0}) {
       const Scene s = head_scene(d, kPi, &tex);
       hal::TofFrame f;
       render_tof(s, kCam, TofProfile{}, 4, f);
