@@ -313,12 +313,14 @@ class Loop : public sim::LockstepVisitor {
   void on_laser(int which, const hal::LaserScan& scan) override {
     if (which == 0) {
       core::tracking::to_base(legs_.detect(scan), geo_.laser_low.transform(), legs_base_);
+      leg_detections_ += legs_base_.size();
       have_legs_ = true;
       if (single_laser_) step(scan.header.stamp);
       return;
     }
     if (single_laser_) return;
     core::tracking::to_base(torso_.detect(scan), geo_.laser_high.transform(), torsos_base_);
+    torso_detections_ += torsos_base_.size();
     step(scan.header.stamp);
   }
 
@@ -374,6 +376,8 @@ class Loop : public sim::LockstepVisitor {
   std::size_t tracker_updates() const { return updates_; }
   std::size_t colour_frames() const { return colour_frames_; }
   std::size_t max_tracks() const { return max_tracks_; }
+  std::size_t leg_detections() const { return leg_detections_; }
+  std::size_t torso_detections() const { return torso_detections_; }
 
  private:
   PersonStats& person(const sim::PersonTruth& p) {
@@ -447,6 +451,7 @@ class Loop : public sim::LockstepVisitor {
   std::map<int, PersonStats> persons_;
   std::set<std::uint32_t> false_verified_;
   std::size_t verification_events_ = 0, updates_ = 0, colour_frames_ = 0, max_tracks_ = 0;
+  std::size_t leg_detections_ = 0, torso_detections_ = 0;
 };
 
 }  // namespace
@@ -511,11 +516,14 @@ int tracking(int argc, char** argv) {
     j["colour_frames"] = loop.colour_frames();
     j["verification_events"] = loop.verification_events();
     j["max_tracks"] = loop.max_tracks();
+    j["leg_detections"] = loop.leg_detections();
+    j["torso_detections"] = loop.torso_detections();
     std::printf("%s\n", j.dump().c_str());
   } else {
-    std::printf("scenario %s: %zu tracker updates, %zu colour frames, %zu verification events, max %zu tracks\n",
-                world.scenario().name.c_str(), loop.tracker_updates(), loop.colour_frames(), loop.verification_events(),
-                loop.max_tracks());
+    std::printf("scenario %s: %zu tracker updates, %zu leg / %zu torso detections, %zu colour frames verified, "
+                "%zu verification events, max %zu tracks\n",
+                world.scenario().name.c_str(), loop.tracker_updates(), loop.leg_detections(), loop.torso_detections(),
+                loop.colour_frames(), loop.verification_events(), loop.max_tracks());
     print_mot_text(stdout, "all tracks", r, 0.75);
     print_mot_text(stdout, "verified tracks only", rv, 0.75);
     std::printf("non-person tracks ever verified: %zu\n", loop.false_verifications());
