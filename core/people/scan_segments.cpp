@@ -3,6 +3,8 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <tuple>
+#include <utility>
 
 namespace att::core::people {
 
@@ -12,12 +14,16 @@ void scan_to_points(const hal::LaserScan& scan, ScanPoints& out, double max_rang
   out.xy.reserve(n);
   out.range_m.reserve(n);
   out.beam.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
+  // Beam directions by rotation recurrence instead of sin/cos per beam (which cost more
+  // than everything else here); in double the drift over a few thousand beams is ~1e-13.
+  const double a0 = scan.angle_min_rad, da = scan.angle_increment_rad;
+  const double cd = std::cos(da), sd = std::sin(da);
+  double c = std::cos(a0), s = std::sin(a0);
+  for (std::size_t i = 0; i < n; ++i, std::tie(c, s) = std::make_pair(c * cd - s * sd, s * cd + c * sd)) {
     if (!scan.valid(i)) continue;
     const float r = scan.ranges_m[i];
     if (max_range_m > 0.0 && r > max_range_m) continue;
-    const double a = scan.angle(i);
-    out.xy.emplace_back(r * std::cos(a), r * std::sin(a));
+    out.xy.emplace_back(r * c, r * s);
     out.range_m.push_back(r);
     out.beam.push_back(static_cast<std::uint32_t>(i));
   }

@@ -29,7 +29,7 @@ Scene make_scene() {
     w->lines.push_back({{-3, -5}, {6, -5}});
   }
   // Table legs and chair legs (thin) in the low scan, the table top edge in the high one.
-  for (const Eigen::Vector2d c : {Eigen::Vector2d(4.5, 3.0), Eigen::Vector2d(4.5, 4.0), Eigen::Vector2d(5.3, 3.0)})
+  for (const Eigen::Vector2d& c : {Eigen::Vector2d(4.5, 3.0), Eigen::Vector2d(4.5, 4.0), Eigen::Vector2d(5.3, 3.0)})
     low.circles.push_back({c, 0.025});
   high.lines.push_back({{4.4, 2.9}, {4.4, 4.1}});
   for (int i = 0; i < 10; ++i) {
