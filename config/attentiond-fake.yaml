@@ -7,7 +7,7 @@ daemon:
   print_events: true
 
 sim:
-  scenario: scenarios/demo.yaml  # --scenario overrides
+  scenario: config/scenarios/demo.yaml  # --scenario overrides
   targets_from_scenario: true
 
 devices:

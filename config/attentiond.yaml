@@ -37,15 +37,24 @@ geometry:
     neck_tilt: {min_rad: -0.6, max_rad: 0.6, max_velocity_rad_s: 2.0, max_acceleration_rad_s2: 6.0}    # +-34 deg
 
 devices:
-  laser_low:  {driver: fake}
-  laser_high: {driver: fake}
-  tof:        {driver: fake}
-  colour:     {driver: fake}
-  odometry:   {driver: fake}
-  joints:     {driver: fake}
-
-models:
-  legs: models/legs.yaml
+  laser_low:                     # Hokuyo UTM-30LX-EW at 24 cm (legs)
+    driver: hokuyo
+    transport: tcp
+    host: 192.168.0.10
+    port: 10940
+  laser_high:                    # Hokuyo UTM-30LX-EW at ~80 cm (torsos)
+    driver: hokuyo
+    transport: tcp
+    host: 192.168.0.11
+    port: 10940
+  tof: {driver: fake}            # no live ToF driver yet (replay: recorded frames)
+  colour:
+    driver: v4l2
+    device: /dev/video0
+  odometry: {driver: fake}       # the base's odometry (stationary until a base driver exists)
+  joints:
+    driver: canopen              # CiA 402 drives of torso yaw, neck pan, neck tilt
+    interface: can0
 
 # Pointing targets in the odometry frame (replaced live with `attentionctl targets set`).
 targets: []

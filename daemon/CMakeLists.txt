@@ -9,8 +9,13 @@ att_library(att_daemon_core
 target_include_directories(att_daemon_core SYSTEM PUBLIC ${Boost_INCLUDE_DIRS})
 target_compile_definitions(att_daemon_core PUBLIC ${ATT_DAEMON_DEFS})
 
-set(_att_daemon_deps att_daemon_core att_drivers_registry att_config att_core_people att_core_tracking)
+set(_att_daemon_deps att_daemon_core att_drivers_registry att_config att_core_people att_core_tracking
+    att_core_gaze att_config_people att_config_tracking att_config_gaze
+    att_core_pointing att_config_pointing att_core_showing att_config_showing att_core_verify att_config_verify)
 att_library(att_daemon SOURCES server.cpp settings.cpp daemon.cpp DEPS ${_att_daemon_deps})
+if(TARGET att_sim)
+  target_compile_definitions(att_daemon PRIVATE ATT_HAVE_SIM_WORLD=1)
+endif()
 
 add_executable(attentiond main.cpp)
 target_link_libraries(attentiond PRIVATE att_daemon)

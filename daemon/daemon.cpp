@@ -12,6 +12,9 @@
 #include <thread>
 
 #include "core/people/track.hpp"
+#include "core/pointing/pointing_pipeline.hpp"
+#include "core/showing/showing_pipeline.hpp"
+#include "core/verify/verifier.hpp"
 #include "daemon/events.hpp"
 #include "daemon/log.hpp"
 #include "daemon/paths.hpp"
@@ -23,6 +26,9 @@
 #include "drivers/registry.hpp"
 #include "hal/device.hpp"
 #include "hal/geometry.hpp"
+#ifdef ATT_HAVE_SIM_WORLD
+#include "drivers/sim/world.hpp"
+#endif
 
 namespace att::daemon {
 
@@ -64,7 +70,7 @@ struct LookAt {
   double duration_s = 0;
 };
 
-struct Verification {
+struct VerifiedTrack {
   std::uint32_t id = 0;
   hal::Time stamp{};
   double face_height_m = 0;
@@ -108,16 +114,22 @@ struct Daemon::Impl : public ServerBackend {
   LatestBox<hal::JointStates> joints_for_gaze;
   LatestBox<hal::JointCommand> gaze_command;
   LatestBox<hal::Odometry> odom_for_gaze, odom_for_server;
-  std::unique_ptr<LatestBox<people_tracks>> tracks_for_gaze, tracks_for_server, tracks_for_vision;
+  std::unique_ptr<LatestBox<people_tracks>> tracks_for_gaze, tracks_for_server, tracks_for_vision, tracks_for_gesture;
+  LatestBox<hal::Odometry> odom_for_gesture, odom_for_vision;
   std::unique_ptr<EventRing<Event>> tracker_events, gesture_events, vision_events, watchdog_events;
   std::unique_ptr<EventRing<LookAt>> look_at_ring;
-  std::unique_ptr<EventRing<Verification>> verification_ring;
+  std::unique_ptr<EventRing<VerifiedTrack>> verification_ring;
   Mailbox<std::vector<Target>> targets_for_gesture;
 
   // algorithms (owned by their threads once running)
   std::optional<core::people::LegDetector> leg_detector;
   core::people::TorsoDetector torso_detector;
   core::tracking::PersonTracker tracker;
+  std::optional<core::gaze::GazeScheduler> gaze;
+  std::unique_ptr<core::pointing::PointingPipeline> pointing;
+  std::unique_ptr<core::showing::ShowingPipeline> showing;
+  std::unique_ptr<core::verify::Verifier> verifier;
+  LatestBox<std::uint32_t> viewed_for_tracker{0};
 
   // server-side state
   std::vector<Target> targets;  // server thread's copy
@@ -151,8 +163,16 @@ struct Daemon::Impl : public ServerBackend {
     build_edges();
     leg_detector_setup();
     tracker = core::tracking::PersonTracker(settings.tracker);
-    torso_detector = core::people::TorsoDetector(settings.torsos);
+    torso_detector = core::people::TorsoDetector(settings.people.torso);
+    gaze.emplace(settings.gaze, settings.geometry);
+    stages_setup();
     targets = settings.targets;
+#ifdef ATT_HAVE_SIM_WORLD
+    if (ctx.world && targets.empty() && settings.targets_from_scenario) {
+      for (const auto& t : ctx.world->scenario().targets) targets.push_back({t.name, t.position_m});
+      settings.targets = targets;
+    }
+#endif
   }
 
   ~Impl() override { stop(); }
@@ -162,6 +182,8 @@ struct Daemon::Impl : public ServerBackend {
   void build_devices() {
     drivers::register_builtin_drivers(registry);
     ctx.geometry = settings.geometry;
+    ctx.sim_sensors = settings.sim_sensors;
+    ctx.config_file = settings.file;
     const std::string scen_rel = opt.scenario.empty() ? settings.scenario : opt.scenario;
     ctx.scenario_path = find_data(scen_rel);
     if (ctx.scenario_path.empty()) ctx.scenario_path = scen_rel;  // the sim reports it missing
@@ -240,27 +262,53 @@ struct Daemon::Impl : public ServerBackend {
     tracks_for_gaze = std::make_unique<LatestBox<people_tracks>>(empty);
     tracks_for_server = std::make_unique<LatestBox<people_tracks>>(empty);
     tracks_for_vision = std::make_unique<LatestBox<people_tracks>>(empty);
+    tracks_for_gesture = std::make_unique<LatestBox<people_tracks>>(empty);
     const auto ed = static_cast<std::size_t>(q.event_depth);
     tracker_events = std::make_unique<EventRing<Event>>(ed, &server_bell);
     gesture_events = std::make_unique<EventRing<Event>>(ed, &server_bell);
     vision_events = std::make_unique<EventRing<Event>>(ed, &server_bell);
     watchdog_events = std::make_unique<EventRing<Event>>(ed, &server_bell);
     look_at_ring = std::make_unique<EventRing<LookAt>>(16);
-    verification_ring = std::make_unique<EventRing<Verification>>(64);
+    verification_ring = std::make_unique<EventRing<VerifiedTrack>>(64);
     server_tracks.reserve(kMaxTracks);
   }
 
   void leg_detector_setup() {
-    const std::string path = find_data(settings.leg_model);
+    const std::string path = find_data(settings.people.leg_model);
     if (path.empty()) {
-      spdlog::warn("legs: model '{}' not found in {}; leg detection off (torso laser only)", settings.leg_model,
+      spdlog::warn("legs: model '{}' not found in {}; leg detection off (torso laser only)", settings.people.leg_model,
                    fmt::join(data_dirs(), ":"));
       return;
     }
     try {
-      leg_detector.emplace(settings.legs, path);
+      leg_detector.emplace(settings.people.legs, path);
     } catch (const std::exception& e) {
       spdlog::warn("legs: {}; leg detection off", e.what());
+    }
+  }
+
+  void stages_setup() {
+    try {
+      auto casc = core::pointing::default_cascades();
+      pointing = std::make_unique<core::pointing::PointingPipeline>(settings.pointing, find_data(settings.pointing_model),
+                                                                     casc);
+    } catch (const std::exception& e) {
+      spdlog::warn("pointing: {}; pointing gestures off", e.what());
+    }
+    const std::string db = find_data(settings.showing.database_path);
+    if (db.empty()) {
+      spdlog::warn("showing: object database '{}' not found; showing gestures off", settings.showing.database_path);
+    } else {
+      try {
+        showing = std::make_unique<core::showing::ShowingPipeline>(settings.showing.params, db);
+      } catch (const std::exception& e) {
+        spdlog::warn("showing: {}; showing gestures off", e.what());
+      }
+    }
+    try {
+      verifier = std::make_unique<core::verify::Verifier>(settings.verify);
+    } catch (const std::exception& e) {
+      spdlog::warn("verify: {}; person verification off", e.what());
     }
   }
 
@@ -386,6 +434,8 @@ struct Daemon::Impl : public ServerBackend {
             [this](hal::Odometry& o) {
               odom_for_gaze.write(o);
               odom_for_server.write(o);
+              odom_for_gesture.write(o);
+              odom_for_vision.write(o);
               q_odom->publish();
             });
       });
@@ -484,8 +534,9 @@ struct Daemon::Impl : public ServerBackend {
         core::tracking::to_base(torsos, base_T_high, torsos_base);
       }
       tracker.update(t, odom_T_base, legs_base, torsos_base);
-      Verification v;
+      VerifiedTrack v;
       while (verification_ring->pop(v)) tracker.on_verified(v.id, v.stamp, v.face_height_m);
+      if (viewed_for_tracker.update()) tracker.on_viewed(viewed_for_tracker.read());
       tracker.tracks(out);
       publish_tracks(out, t, known);
     };
@@ -584,7 +635,7 @@ struct Daemon::Impl : public ServerBackend {
       tracker_events->push(e);
     }
     std::erase_if(known, [](const Known& k) { return !k.seen; });
-    for (auto* box : {tracks_for_gaze.get(), tracks_for_server.get(), tracks_for_vision.get()}) {
+    for (auto* box : {tracks_for_gaze.get(), tracks_for_server.get(), tracks_for_vision.get(), tracks_for_gesture.get()}) {
       box->write_buffer() = tracks;
       box->publish();
     }
@@ -592,105 +643,136 @@ struct Daemon::Impl : public ServerBackend {
 
   void gaze_loop(LoopStats& ls) {
     PeriodicTimer timer(std::chrono::milliseconds(settings.daemon.gaze_period_ms));
-    LookAt override_{};
-    bool overriding = false;
-    hal::Time override_until{};
-    hal::JointCommand cmd{};
-    std::uint64_t seq = 0;
     while (!stop_flag.load(std::memory_order_relaxed)) {
       const hal::Time now = hal::Clock::now();
       ls.beat(now);
       LookAt la;
       while (look_at_ring->pop(la)) {
-        if (la.kind == LookAt::Kind::kCancel) {
-          overriding = false;
-        } else {
-          overriding = true;
-          override_ = la;
-          override_until = now + hal::from_seconds(la.duration_s);
-        }
+        const hal::Time until = now + hal::from_seconds(la.duration_s);
+        if (la.kind == LookAt::Kind::kCancel) gaze->cancel_look_at();
+        else if (la.kind == LookAt::Kind::kPerson) gaze->look_at_person(la.person, until);
+        else gaze->look_at_point(Eigen::Vector3d(la.point[0], la.point[1], la.point[2]), until);
       }
-      if (overriding && now > override_until) overriding = false;
       const people_tracks& tracks = tracks_for_gaze->latest();
       const hal::Odometry& odom = odom_for_gaze.latest();
-      const Eigen::Isometry3d base_T_odom = hal::odom_to_base(odom).inverse();
-      std::optional<Eigen::Vector3d> target_odom;
-      if (overriding) {
-        if (override_.kind == LookAt::Kind::kPoint) {
-          target_odom = Eigen::Vector3d(override_.point[0], override_.point[1], override_.point[2]);
-        } else {
-          for (const auto& t : tracks) {
-            if (t.id == override_.person) {
-              const double h = t.face_height_m > 0 ? t.face_height_m : kDefaultLookHeight_m;
-              target_odom = Eigen::Vector3d(t.position_odom_m.x(), t.position_odom_m.y(), h);
-            }
-          }
-        }
-      } else {
-        // Until the gaze scheduler is wired: the nearest track.
-        double best = 1e9;
-        for (const auto& t : tracks) {
-          const double d = t.position_base_m.norm();
-          if (d < best) {
-            best = d;
-            const double h = t.face_height_m > 0 ? t.face_height_m : kDefaultLookHeight_m;
-            target_odom = Eigen::Vector3d(t.position_odom_m.x(), t.position_odom_m.y(), h);
-          }
-        }
-      }
+      const hal::JointStates& js = joints_for_gaze.latest();
+      const core::gaze::GazeDecision d = gaze->update(now, tracks, js.position_rad, hal::odom_to_base(odom));
+      if (d.viewed) viewed_for_tracker.write(*d.viewed);
+      hal::JointCommand& cmd = gaze_command.write_buffer();
+      cmd = d.command;
       cmd.header.stamp = now;
-      cmd.header.frame_id = "base";
-      cmd.header.seq = seq++;
-      cmd.hold = false;
-      cmd.target_rad = {0, 0, 0};
-      if (target_odom) cmd.target_rad = look_joints(base_T_odom * *target_odom);
-      gaze_command.write(cmd);
+      gaze_command.publish();
       ls.loop_done(hal::Clock::now() - now);
       timer.wait(ls);
     }
   }
 
-  /// Joint targets that point the cameras at p (base frame): torso and pan share the
-  /// yaw (torso half, pan the rest within its limits), tilt from the head height.
-  std::array<double, hal::kJointCount> look_joints(const Eigen::Vector3d& p) const {
-    const auto& g = settings.geometry;
-    const double yaw = std::atan2(p.y(), p.x());
-    const auto& lt = g.limits[0];
-    const auto& lp = g.limits[1];
-    const auto& lk = g.limits[2];
-    const double torso = std::clamp(0.5 * yaw, lt.min_rad, lt.max_rad);
-    const double pan = std::clamp(yaw - torso, lp.min_rad, lp.max_rad);
-    const Eigen::Vector3d head = g.base_to_head({torso, pan, 0}).translation();
-    const double dist = std::hypot(p.x() - head.x(), p.y() - head.y());
-    const double tilt = std::clamp(std::atan2(head.z() - p.z(), std::max(dist, 0.1)), lk.min_rad, lk.max_rad);
-    return {torso, pan, tilt};
+  static std::vector<core::pointing::Target> pointing_targets(const std::vector<Target>& t) {
+    std::vector<core::pointing::Target> out;
+    for (const auto& x : t) out.push_back({x.name, x.position_m});
+    return out;
+  }
+
+  std::array<double, hal::kJointCount> head_at(hal::Time t) {
+    auto q = joint_history.at(t);
+    return q ? *q : std::array<double, hal::kJointCount>{};
+  }
+
+  /// Track nearest to a point (odom, xy), for naming the gesturing person.
+  static std::uint32_t nearest_track(const people_tracks& tracks, const Eigen::Vector3d& p) {
+    std::uint32_t id = 0;
+    double best = 1.0;  // m: farther than this is nobody's gesture
+    for (const auto& t : tracks) {
+      const double d = (t.position_odom_m - p.head<2>()).norm();
+      if (d < best) best = d, id = t.id;
+    }
+    return id;
   }
 
   void gesture_loop(LoopStats& ls) {
-    std::vector<Target> tg = settings.targets;
+    std::vector<Target> tg = targets;
+    if (pointing) pointing->set_targets(pointing_targets(tg));
+    hal::ColourImage colour_latest;
+    colour_latest.bgr.reserve(static_cast<std::size_t>(settings.daemon.queues.max_image_pixels) * 3);
+    bool have_colour = false;
     while (!stop_flag.load(std::memory_order_relaxed)) {
       gesture_bell.wait(std::chrono::milliseconds(50));
       const hal::Time t0 = hal::Clock::now();
       ls.beat(t0);
-      targets_for_gesture.take(tg);
-      if (q_tof) {
-        if (q_tof->pop()) q_tof->release();  // pointing / showing pipelines plug in here
-      }
+      if (targets_for_gesture.take(tg) && pointing) pointing->set_targets(pointing_targets(tg));
       if (q_colour_gesture) {
-        if (q_colour_gesture->pop()) q_colour_gesture->release();
+        if (hal::ColourImage* c = q_colour_gesture->pop()) {
+          colour_latest = *c;  // copy-assign into reserved buffers
+          have_colour = true;
+          q_colour_gesture->release();
+        }
+      }
+      hal::TofFrame* f = q_tof ? q_tof->pop() : nullptr;
+      if (f) {
+        const auto q = head_at(f->header.stamp);
+        const Eigen::Isometry3d odom_T_base = hal::odom_to_base(odom_for_gesture.latest());
+        const Eigen::Isometry3d base_T_tof = settings.geometry.base_to_tof_optical(q);
+        const Eigen::Isometry3d odom_T_tof = odom_T_base * base_T_tof;
+        const people_tracks& tracks = tracks_for_gesture->latest();
+        if (pointing) {
+          if (auto g = pointing->process(*f, odom_T_tof)) {
+            Event e;
+            e.kind = EventKind::kPointing;
+            e.stamp = g->stamp;
+            e.person_id = nearest_track(tracks, g->head_m);
+            const auto& m = g->target;
+            e.name.set(m.name);
+            for (const auto& t : tg) {
+              if (t.name == m.name) e.x_m = t.position_m.x(), e.y_m = t.position_m.y(), e.z_m = t.position_m.z();
+            }
+            e.distance_m = m.distance_m;
+            e.angle_rad = m.angle_rad;
+            e.score = 1;
+            for (int i = 0; i < 3; ++i) {
+              e.ray_origin[i] = g->eye_hand.origin_m[i];
+              e.ray_dir[i] = g->eye_hand.direction[i];
+            }
+            gesture_events->push(e);
+          }
+        }
+        if (showing) {
+          const Eigen::Isometry3d tof_T_colour = base_T_tof.inverse() * settings.geometry.base_to_colour_optical(q);
+          if (auto g = showing->process(*f, have_colour ? &colour_latest : nullptr, odom_T_tof, tof_T_colour,
+                                        std::nullopt)) {
+            Event e;
+            e.kind = EventKind::kShowing;
+            e.stamp = g->stamp;
+            e.person_id = nearest_track(tracks, g->position_odom_m);
+            e.name.set(g->object);
+            e.score = g->score;
+            e.x_m = g->position_odom_m.x(), e.y_m = g->position_odom_m.y(), e.z_m = g->position_odom_m.z();
+            for (int i = 0; i < 3; ++i) e.size_m[i] = g->size_m[i];
+            e.distance_m = (odom_T_base.inverse() * g->position_odom_m).head<2>().norm();
+            gesture_events->push(e);
+          }
+        }
+        q_tof->release();
       }
       ls.loop_done(hal::Clock::now() - t0);
     }
   }
 
   void vision_loop(LoopStats& ls) {
+    std::vector<core::verify::Verification> found;
     while (!stop_flag.load(std::memory_order_relaxed)) {
       vision_bell.wait(std::chrono::milliseconds(100));
       const hal::Time t0 = hal::Clock::now();
       ls.beat(t0);
-      if (q_colour_vision && q_colour_vision->pop()) {
-        tracks_for_vision->update();  // face / HOG verification plugs in here
-        q_colour_vision->release();
+      if (q_colour_vision) {
+        if (hal::ColourImage* img = q_colour_vision->pop()) {
+          const people_tracks& tracks = tracks_for_vision->latest();
+          if (verifier && !tracks.empty()) {
+            const auto q = head_at(img->header.stamp);
+            verifier->process(*img, settings.geometry.base_to_colour_optical(q), tracks, found);
+            for (const auto& v : found) verification_ring->push({v.track_id, img->header.stamp, v.face_height_m});
+          }
+          q_colour_vision->release();
+        }
       }
       ls.loop_done(hal::Clock::now() - t0);
     }
@@ -773,6 +855,11 @@ struct Daemon::Impl : public ServerBackend {
   void start() {
     if (started) return;
     started = true;
+    if (ctx.world) {
+      // the scenario starts now, not when the config was read
+      ctx.world_t0 = hal::Clock::now();
+      ctx.world->set_t0(ctx.world_t0);
+    }
     memory_lock_error = lock_memory(settings.daemon.realtime);
     memory_locked = memory_lock_error.empty() && settings.daemon.realtime != config::RealtimeMode::kOff;
     if (!memory_lock_error.empty()) spdlog::warn("realtime: {}; continuing without", memory_lock_error);

@@ -171,7 +171,6 @@ int main(int argc, char** argv) {
       att::daemon::shutdown_logging();
       return 0;
     }
-    d.start();
     if (opt.fake) {
       std::printf("attentiond %s on simulated hardware; command socket %s%s\n", ATT_VERSION, d.socket_path().c_str(),
                   opt.exit_at_scenario_end ? "; stops when the scenario ends"
@@ -179,6 +178,7 @@ int main(int argc, char** argv) {
                                            : "; Ctrl-C stops");
       std::fflush(stdout);
     }
+    d.start();
     const timespec tick{0, 50 * 1000 * 1000};
     while (!d.finished()) {
       const int s = sigtimedwait(&sigs, nullptr, &tick);

@@ -33,7 +33,7 @@ std::vector<std::string> data_dirs() {
   };
   if (const char* env = std::getenv("ATTENTIOND_DATA_DIR")) add(env);
 #ifdef ATT_SOURCE_ROOT
-  if (running_from_build_tree()) add(fs::path(ATT_SOURCE_ROOT) / "config");
+  if (running_from_build_tree()) add(fs::path(ATT_SOURCE_ROOT));
 #endif
   const std::string exe = executable_path();
   if (!exe.empty()) add(fs::path(exe).parent_path().parent_path() / "share" / "attentiond");
@@ -46,9 +46,13 @@ std::string find_data(const std::string& rel) {
   if (rel.empty()) return {};
   if (fs::path(rel).is_absolute()) return fs::exists(rel, ec) ? rel : std::string();
   if (fs::exists(rel, ec)) return fs::absolute(rel, ec).string();
+  // "config/scenarios/x.yaml" (source layout) is "scenarios/x.yaml" when installed
+  const std::string short_rel = rel.rfind("config/", 0) == 0 ? rel.substr(7) : rel;
   for (const auto& d : data_dirs()) {
-    const fs::path p = fs::path(d) / rel;
-    if (fs::exists(p, ec)) return p.string();
+    for (const auto& r : {rel, short_rel, "config/" + rel}) {
+      const fs::path p = fs::path(d) / r;
+      if (fs::exists(p, ec)) return p.string();
+    }
   }
   return {};
 }

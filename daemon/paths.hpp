@@ -4,9 +4,11 @@
 // Data (scenarios, models, assets; paths in the config relative to the data dir):
 //   1. $ATTENTIOND_DATA_DIR, if set;
 //   2. the source tree, if the running binary lives in this build tree (ATT_BINARY_DIR
-//      at compile time): <source>/config;
+//      at compile time): <source>;
 //   3. <prefix>/share/attentiond next to the binary (<bindir>/../share/attentiond);
 //   4. /usr/share/attentiond.
+// In each directory the path is tried as written, without a leading "config/" (installed
+// layout: config/scenarios -> share/attentiond/scenarios) and with one (source layout).
 // The first directory containing the file wins. Absolute paths are used as they are;
 // relative paths that exist from the current directory are used as they are too.
 //

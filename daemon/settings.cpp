@@ -39,15 +39,46 @@ Settings read_settings(const YAML::Node& doc, const std::string& file, config::S
   if (s.devices && !s.devices.IsNull() && !s.devices.IsMap()) root.fail("devices", "expected a map of device roles");
   {
     auto r = root.child("sim", "simulated hardware (driver: sim)");
-    s.scenario = r.get_string("scenario", "scenarios/demo.yaml",
+    s.scenario = r.get_string("scenario", "config/scenarios/demo.yaml",
                               "scenario file (relative: searched in the data directories); --scenario overrides");
     s.targets_from_scenario = r.get_bool("targets_from_scenario", true,
                                          "use the scenario's pointing targets when `targets` is empty");
+    s.sim_sensors = r.raw("sensors", "map", "sensor profiles of the simulated devices (drivers/sim/devices.hpp)");
+    r.finish();
+  }
+  {
+    auto r = root.child("people", "laser leg and torso detectors (paper III-A)");
+    config::read(r, s.people);
+    r.finish();
+  }
+  {
+    auto r = root.child("tracking", "multi-hypothesis person tracker (paper III-A)");
+    config::read(r, s.tracker);
+    r.finish();
+  }
+  {
+    auto r = root.child("gaze", "gaze scheduler (paper III-C)");
+    config::read(r, s.gaze);
+    r.finish();
+  }
+  {
+    auto r = root.child("verify", "face and upper-body verification of tracks (paper III-B)");
+    config::read(r, s.verify);
+    r.finish();
+  }
+  {
+    auto r = root.child("pointing", "pointing gestures from the ToF camera (paper V)");
+    config::read(r, s.pointing);
+    r.finish();
+  }
+  {
+    auto r = root.child("showing", "showing gestures (paper IV)");
+    config::read(r, s.showing);
     r.finish();
   }
   {
     auto r = root.child("models", "model files (relative: searched in the data directories)");
-    s.leg_model = r.get_string("legs", "models/legs.yaml", "leg classifier (random forest, attention-train legs)");
+    s.pointing_model = r.get_string("pointing_hmm", "", "gesture-phase HMM (attention-train pointing); \"\" = built-in");
     r.finish();
   }
   read_targets(root, s);

@@ -11,6 +11,13 @@
 
 #include "config/bind/daemon.hpp"
 #include "config/src/reader.hpp"
+#include "config/bind/gaze.hpp"
+#include "config/bind/people.hpp"
+#include "config/bind/pointing.hpp"
+#include "config/bind/showing.hpp"
+#include "config/bind/verify.hpp"
+#include "config/bind/tracking.hpp"
+#include "core/gaze/gaze_scheduler.hpp"
 #include "core/people/leg_detector.hpp"
 #include "core/people/torso_detector.hpp"
 #include "core/tracking/person_tracker.hpp"
@@ -30,12 +37,16 @@ struct Settings {
   hal::RobotGeometry geometry;
   YAML::Node devices;       ///< `devices:` map, read by the registry
   std::string scenario;     ///< `sim.scenario` as written (resolved by the daemon)
+  YAML::Node sim_sensors;   ///< `sim.sensors` (read by the sim drivers' world)
   bool targets_from_scenario = true;  ///< sim: use the scenario's targets if `targets` is empty
   std::vector<Target> targets;
-  std::string leg_model;    ///< `models.legs` as written
-  core::people::LegDetectorParams legs;
-  core::people::TorsoDetectorParams torsos;
-  core::tracking::TrackerParams tracker;
+  config::PeopleDetectionParams people;  ///< `people:` (leg model path, legs, torso)
+  core::tracking::TrackerParams tracker;  ///< `tracking:`
+  core::gaze::GazeParams gaze;            ///< `gaze:`
+  core::verify::VerifierParams verify;    ///< `verify:`
+  core::pointing::PointingParams pointing;  ///< `pointing:`
+  std::string pointing_model;             ///< `models.pointing_hmm` ("" = built-in)
+  config::ShowingConfig showing;          ///< `showing:` (+ object database)
 };
 
 /// Reads every section of doc. Throws config::ConfigError.

@@ -4,6 +4,23 @@
 #include <cmath>
 #include <thread>
 
+#ifdef ATT_HAVE_SIM
+#include "drivers/sim/devices.hpp"
+#include "drivers/sim/world.hpp"
+#endif
+#ifdef ATT_HAVE_CANOPEN
+#include "drivers/canopen/factory.hpp"
+#endif
+#ifdef ATT_HAVE_HOKUYO
+#include "drivers/hokuyo/factory.hpp"
+#endif
+#ifdef ATT_HAVE_CAMERA
+#include "drivers/camera/factory.hpp"
+#endif
+#ifdef ATT_HAVE_REPLAY
+#include "drivers/replay/replay_driver.hpp"
+#endif
+
 namespace att::drivers {
 
 namespace {
@@ -226,14 +243,82 @@ void register_fakes(Registry& reg, const std::string& name) {
   });
 }
 
+#ifdef ATT_HAVE_SIM
+std::shared_ptr<const sim::World> world(DriverContext& ctx) {
+  if (!ctx.world) {
+    sim::Scenario scen = sim::load_scenario(ctx.scenario_path);
+    config::Reader sr(ctx.sim_sensors, ctx.config_file, "sim.sensors");
+    const sim::SensorProfiles profiles = sim::read_sensor_profiles(sr);
+    ctx.scenario_duration_s = scen.duration_s;
+    ctx.world = std::make_shared<sim::World>(std::move(scen), ctx.geometry, profiles);
+    ctx.world_t0 = hal::Clock::now();
+    ctx.world->set_t0(ctx.world_t0);
+  }
+  return ctx.world;
+}
+
+void register_sim(Registry& reg) {
+  reg.add<hal::LaserScanner>("sim", [](DriverContext& ctx, const std::string& role, config::Reader& r) {
+    return sim::make_sim_laser(world(ctx), role == "laser_high" ? 1 : 0, r);
+  });
+  reg.add<hal::TofCamera>("sim", [](DriverContext& ctx, const std::string&, config::Reader& r) {
+    return sim::make_sim_tof(world(ctx), ctx.head_joints, r);
+  });
+  reg.add<hal::ColourCamera>("sim", [](DriverContext& ctx, const std::string&, config::Reader& r) {
+    return sim::make_sim_colour(world(ctx), ctx.head_joints, r);
+  });
+  reg.add<hal::OdometrySource>("sim", [](DriverContext& ctx, const std::string&, config::Reader& r) {
+    return sim::make_sim_odometry(world(ctx), r);
+  });
+}
+#endif
+
 }  // namespace
 
 void register_builtin_drivers(Registry& reg) {
   register_fakes(reg, "fake");
-#ifndef ATT_HAVE_SIM
-  // Until the simulated world is built in, `sim` is served by the fakes so the shipped
-  // fake-hardware config runs.
+#ifdef ATT_HAVE_SIM
+  register_sim(reg);
+#else
+  // Without the simulated world `sim` is served by the fakes so the shipped
+  // fake-hardware config still runs.
   register_fakes(reg, "sim");
+#endif
+#ifdef ATT_HAVE_HOKUYO
+  reg.add<hal::LaserScanner>("hokuyo", [](DriverContext&, const std::string& role, config::Reader& r) {
+    return hokuyo::make_hokuyo_laser(r, role);
+  });
+#endif
+#ifdef ATT_HAVE_CAMERA
+  reg.add<hal::ColourCamera>("v4l2", [](DriverContext&, const std::string& role, config::Reader& r) {
+    return camera::make_v4l2_colour(r, role);
+  });
+  reg.add<hal::ColourCamera>("replay", [](DriverContext&, const std::string& role, config::Reader& r) {
+    return camera::make_replay_colour(r, role);
+  });
+  reg.add<hal::TofCamera>("replay", [](DriverContext&, const std::string& role, config::Reader& r) {
+    return camera::make_replay_tof(r, role);
+  });
+#endif
+#ifdef ATT_HAVE_REPLAY
+  reg.add<hal::LaserScanner>("replay", [](DriverContext&, const std::string&, config::Reader& r) {
+    return replay::make_replay_laser_scanner(r);
+  });
+  reg.add<hal::OdometrySource>("replay", [](DriverContext&, const std::string&, config::Reader& r) {
+    return replay::make_replay_odometry(r);
+  });
+#endif
+#ifdef ATT_HAVE_CANOPEN
+  reg.add<hal::JointBus>("sim", [](DriverContext& ctx, const std::string&, config::Reader& r) {
+    return std::unique_ptr<hal::JointBus>(drivers::canopen::make_fake_canopen_joint_bus(r, ctx.geometry));
+  });
+  reg.add<hal::JointBus>("canopen-sim", [](DriverContext& ctx, const std::string&, config::Reader& r) {
+    return std::unique_ptr<hal::JointBus>(drivers::canopen::make_fake_canopen_joint_bus(r, ctx.geometry));
+  });
+  reg.add<hal::JointBus>("canopen", [](DriverContext& ctx, const std::string&, config::Reader& r) {
+    const std::string iface = r.get_string("interface", "can0", "SocketCAN interface of the head drives");
+    return drivers::canopen::make_canopen_joint_bus(r, ctx.geometry, drivers::canopen::make_socketcan(iface));
+  });
 #endif
 }
 
@@ -241,6 +326,18 @@ std::vector<std::string> builtin_driver_families() {
   std::vector<std::string> f{"fake"};
 #ifdef ATT_HAVE_SIM
   f.push_back("sim");
+#endif
+#ifdef ATT_HAVE_CANOPEN
+  f.push_back("canopen");
+#endif
+#ifdef ATT_HAVE_HOKUYO
+  f.push_back("hokuyo");
+#endif
+#ifdef ATT_HAVE_CAMERA
+  f.push_back("v4l2");
+#endif
+#ifdef ATT_HAVE_REPLAY
+  f.push_back("replay");
 #endif
   return f;
 }

@@ -15,7 +15,12 @@
 // Built-in drivers always available:
 //   fake  minimal generators of well-formed samples (and on-purpose faults, key
 //         `fault: none|off|stuck|intermittent`), for tests of the daemon itself.
-//   sim   the simulated world (drivers/sim) when it is built into this binary.
+//   sim   the simulated world (drivers/sim) when it is built into this binary: lasers,
+//         cameras and odometry from drivers/sim/devices.hpp; the joints are the CANopen
+//         master driving three simulated CiA 402 drives on an in-process CAN bus
+//         (drivers/canopen, "canopen-sim"), or the fake joints if canopen is absent.
+//   canopen  real CiA 402 drives over SocketCAN (params: see config/bind/canopen.hpp).
+//   none  (handled by the daemon) the device is absent.
 // Others (hokuyo, canopen, replay, v4l2, ...) are registered when their libraries are.
 #include <array>
 #include <functional>
@@ -45,9 +50,13 @@ struct DriverContext {
   std::string scenario_path;
   /// Head joint positions at t (from the joint-state history); for simulated cameras.
   std::function<std::array<double, hal::kJointCount>(hal::Time)> head_joints;
+  /// `sim.sensors` map (sensor profiles of the simulated devices) and its file.
+  YAML::Node sim_sensors;
+  std::string config_file;
   /// The simulated world, created by the first sim factory that needs it (shared by
-  /// every sim driver so they see the same people).
-  std::shared_ptr<const sim::World> world;
+  /// every sim driver so they see the same people). The daemon re-anchors its time
+  /// origin (set_t0) right before the devices start.
+  std::shared_ptr<sim::World> world;
   /// Scenario duration (s) once a world exists; 0 = unknown / endless.
   double scenario_duration_s = 0.0;
   /// Time origin of the world (steady clock) once it exists.
