@@ -137,12 +137,17 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
   auto detect_faces = [&](const cv::Rect& r, double min_px, double max_px) {
     cv::cvtColor(bgr(r), m.roi_grey, cv::COLOR_BGR2GRAY);
     cv::equalizeHist(m.roi_grey, m.roi_grey);
-    double s = 1.0;
-    if (min_px < p_.min_cascade_face_px) s = std::min(p_.max_upsample, p_.min_cascade_face_px / std::max(1.0, min_px));
+    // Scale the region so that the smallest acceptable face is just the cascade's window:
+    // upsample small faces (far tracks), downsample large ones (the finest pyramid level
+    // dominates the cascade's cost).
+    double s = std::min(p_.max_upsample, p_.min_cascade_face_px / std::max(1.0, min_px));
+    if (max_px <= 0) s = 1.0;  // whole-frame search: as is
     const cv::Mat* g = &m.roi_grey;
-    if (s > 1.0) {
-      cv::resize(m.roi_grey, m.scaled, cv::Size(), s, s, cv::INTER_LINEAR);
+    if (std::abs(s - 1.0) > 0.05) {
+      cv::resize(m.roi_grey, m.scaled, cv::Size(), s, s, s > 1.0 ? cv::INTER_LINEAR : cv::INTER_AREA);
       g = &m.scaled;
+    } else {
+      s = 1.0;
     }
     const int mn = std::max(1, static_cast<int>(min_px * s));
     const cv::Size min_size(mn, mn);

@@ -49,14 +49,14 @@ struct VerifierParams {
   std::string face_search = "patches";       ///< "patches" (per-track regions) or "frame"
   double scale_factor = 1.1;                 ///< cascade pyramid step
   int min_neighbors = 3;                     ///< cascade grouping
-  int min_cascade_face_px = 20;              ///< smallest face the frontal cascade finds (24 px window)
+  int min_cascade_face_px = 24;              ///< the frontal cascade's window; regions are scaled to it
   double max_upsample = 3.0;                 ///< regions with smaller expected faces are upsampled up to this
   bool profile_only_without_frontal = true;  ///< skip the profile cascades in a region with a frontal face
   // --- paper III-B scale checks (the paper gives no numbers; ours are documented) ---
   double head_width_m = 0.16;                ///< "standard sized head"
   double face_box_multiple = 2.0;            ///< track projection within this x box width
-  double face_ratio_min = 0.5;               ///< face box width / projected head width
-  double face_ratio_max = 1.8;
+  double face_ratio_min = 0.65;              ///< face box width / projected head width
+  double face_ratio_max = 1.6;
   double max_line_of_sight_m = 0.5;          ///< a face farther than this from every track is unmatched
   // --- upper-body patch (paper III-B: 1 m tall, orthogonal to the line of sight) ---
   double patch_width_m = 1.0;                ///< covers reasonable upper-body widths
