@@ -203,7 +203,8 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
       const double d = depth_of(t, p_.patch_bottom_m + 0.5 * p_.patch_height_m);
       if (d <= 0) continue;
       const double head_px = K.fx * p_.head_width_m / d;
-      detect_faces(*patch, head_px * p_.face_ratio_min, head_px * p_.face_ratio_max);
+      // search a little beyond the accepted ratios: box sizes jitter between pyramid levels
+      detect_faces(*patch, 0.8 * head_px * p_.face_ratio_min, 1.25 * head_px * p_.face_ratio_max);
     }
   }
   stats_.faces = static_cast<int>(m.faces.size());
