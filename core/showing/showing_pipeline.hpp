@@ -81,6 +81,12 @@ class ShowingPipeline {
   const std::vector<Eigen::Vector3d>& gaze_points() const { return gaze_points_; }
   /// True while a candidate is tracked in front of the person.
   bool gesture_in_progress() const { return tracker_.tracking(); }
+  /// True if the next process() call may run the recogniser (a recognition is pending,
+  /// or the hold time is about to be reached): callers that decode or render colour
+  /// images on demand pass one then (others simply always pass the latest).
+  bool wants_colour() const {
+    return pending_ || (tracker_.holding() && tracker_.held_s() + 0.1 >= p_.track.hold_time_s);
+  }
 
   /// Debug view of the last frame (BGR): left the depth image with the clusters (grey)
   /// and the candidate (green), right the colour image with the projected candidate

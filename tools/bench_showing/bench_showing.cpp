@@ -1,0 +1,62 @@
+// Benchmarks of the showing-gesture pipeline (issue 6): candidate detection per
+// 176 x 144 ToF frame (target: median < 1 ms on one core) and recognition of a shown
+// object (target: < 20 ms). Run with --benchmark_repetitions=10 for medians.
+#include <benchmark/benchmark.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/showing/recogniser.hpp"
+#include "core/showing/segmentation.hpp"
+#include "core/showing/synthetic.hpp"
+#include "core/showing/synthetic_colour.hpp"
+
+namespace cs = att::core::showing;
+
+namespace {
+
+const std::string kObjects = std::string(ATT_SOURCE_ROOT) + "/config/objects";
+
+void BM_CandidateDetection(benchmark::State& st) {
+  att::hal::TofFrame f;
+  cs::synthetic::render(cs::synthetic::person_with_object(1.4, 2.6, {0.02, 0.13, 1.0}, {0.19, 0.28, 0.07}), 1.4,
+                        0.004, 7, f);
+  cs::Segmenter seg;
+  const auto T = cs::synthetic::camera_pose(1.4);
+  const Eigen::Vector3d head(1.5, 0, 1.63);
+  for (auto _ : st) {
+    const cs::Cluster* c = seg.candidate(f, T, head);
+    benchmark::DoNotOptimize(c);
+  }
+  st.counters["clusters"] = static_cast<double>(seg.clusters().size());
+}
+BENCHMARK(BM_CandidateDetection)->Unit(benchmark::kMicrosecond);
+
+const cs::ObjectDatabase& database() {
+  static const cs::ObjectDatabase db =
+      cs::ObjectDatabase::from_folder(kObjects, cs::RecogniseParams{}, {"detergent", "ketchup", "sponge"});
+  return db;
+}
+
+// Recognition of one view (range(0) = object width in pixels: 60 ~ a 0.1 m box at 1 m).
+void BM_Recognition(benchmark::State& st) {
+  cs::Recogniser rec(database(), cs::RecogniseParams{});
+  const cv::Mat tex = cv::imread(kObjects + "/cornflakes.png");
+  cs::synthetic::ViewParams v;
+  v.width_px = static_cast<int>(st.range(0));
+  v.angle_deg = 8;
+  cv::Mat mask;
+  const cv::Mat view = cs::synthetic::make_view(tex, v, &mask);
+  int known = 0;
+  for (auto _ : st) {
+    const cs::Recognition r = rec.recognise(view, mask);
+    known += r.known;
+    benchmark::DoNotOptimize(r);
+  }
+  st.counters["database_objects"] = static_cast<double>(database().objects().size());
+  st.counters["recognised_fraction"] = static_cast<double>(known) / static_cast<double>(st.iterations());
+}
+BENCHMARK(BM_Recognition)->Arg(40)->Arg(60)->Arg(100)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
