@@ -33,6 +33,10 @@ void read(Reader& r, core::pointing::PointingParams& p) {
     auto& q = p.body;
     const double jump_deg = b.get_double("jump_edge_angle_deg", q.jump_edge_angle_rad / kDeg, 0.5, 45, "deg", "jump edge: segment to a neighbour within this angle of the viewing ray");
     q.jump_edge_angle_rad = jump_deg * kDeg;
+    q.jump_edge_min_step_m = b.get_double("jump_edge_min_step_m", q.jump_edge_min_step_m, 0.0, 1.0, "m", "jump edge: shorter segments never count (plus 3 noise sd)");
+    q.depth_median_px = b.get_int("depth_median_px", q.depth_median_px, 0, 5, "px", "median filter of the depth image (0 = off, 3 or 5)");
+    if (q.depth_median_px != 0 && q.depth_median_px != 3 && q.depth_median_px != 5) b.fail("depth_median_px", "must be 0, 3 or 5");
+    q.depth_noise_sd_at_1m_m = b.get_double("depth_noise_sd_at_1m_m", q.depth_noise_sd_at_1m_m, 0.0, 0.1, "m", "depth noise sd at 1 m after the median (grows with z^2); widens the growth step and jump-edge minimum by 3 sd");
     q.grow_max_step_m = b.get_double("grow_max_step_m", q.grow_max_step_m, 0.005, 0.5, "m", "region growing: max 3D distance between neighbouring pixels");
     q.below_head_m = b.get_double("below_head_m", q.below_head_m, 0.1, 3.0, "m", "body box extends this far below the head (paper: 1.0)");
     q.horizontal_m = b.get_double("horizontal_m", q.horizontal_m, 0.1, 3.0, "m", "body box extends this far in each horizontal direction (paper: 1.0)");
@@ -41,6 +45,7 @@ void read(Reader& r, core::pointing::PointingParams& p) {
     q.abdomen_min_below_head_m = b.get_double("abdomen_min_below_head_m", q.abdomen_min_below_head_m, 0.1, 1.5, "m", "abdomen points lie at least this far below the head (paper: 0.4)");
     q.abdomen_slab_m = b.get_double("abdomen_slab_m", q.abdomen_slab_m, 0.01, 0.5, "m", "height of the slab in which the abdomen diameter is measured");
     q.abdomen_margin_m = b.get_double("abdomen_margin_m", q.abdomen_margin_m, 0.0, 0.3, "m", "added to the abdomen radius before excluding points");
+    q.torso_front_margin_m = b.get_double("torso_front_margin_m", q.torso_front_margin_m, 0.0, 0.5, "m", "points farther than this in front of the torso surface are arm points");
     q.head_exclusion_m = b.get_double("head_exclusion_m", q.head_exclusion_m, 0.0, 0.5, "m", "points this close to the head are not arm points");
     q.min_arm_points = b.get_int("min_arm_points", q.min_arm_points, 1, 100000, "", "smallest arm segment");
     q.hand_cost_band_m = b.get_double("hand_cost_band_m", q.hand_cost_band_m, 0.001, 0.5, "m", "hand = centroid of the points within this of the maximum geodesic cost");

@@ -3,40 +3,41 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 
 namespace att::core::pointing {
 
 namespace {
 constexpr int kDu[8] = {-1, 0, 1, -1, 1, -1, 0, 1};
 constexpr int kDv[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
-// The jump-edge criterion only looks at segments longer than this: shorter ones are
-// within the depth noise of a continuous surface, whatever their direction.
-constexpr float kJumpMinStepM = 0.03f;
 constexpr float kFallbackAbdomenDiameterM = 0.30f;
 constexpr int kMinSlabPoints = 8;
 constexpr std::size_t kMaxArms = 8;
+constexpr float kBesideBodyM = 0.15f;  // lateral band beside the abdomen counted as abdomen level
 
 // |cos| of the angle between segment p->n and the viewing ray through p, squared test.
-inline bool jump_pair(const Eigen::Vector3f& p, const Eigen::Vector3f& n, float cos2_th) {
+// Segments shorter than min_step are within the depth noise, whatever their direction.
+inline bool jump_pair(const Eigen::Vector3f& p, const Eigen::Vector3f& n, float cos2_th, float min_step) {
   const Eigen::Vector3f s = n - p;
   const float s2 = s.squaredNorm();
-  if (s2 < kJumpMinStepM * kJumpMinStepM) return false;
+  if (s2 < min_step * min_step) return false;
   const float d = s.dot(p);  // sign irrelevant: both directions along the ray count
   return d * d > cos2_th * s2 * p.squaredNorm();
 }
 
-inline bool is_jump_edge(const Cloud& c, int u, int v, float cos2_th) {
+inline bool is_jump_edge(const Cloud& c, int u, int v, float cos2_th, float min_step_base, const NoiseModel& nm) {
   const Eigen::Vector3f& p = c.at(u, v);
+  const float min_step = nm.at(min_step_base, p.z());
   for (int k = 0; k < 8; ++k) {
     const int uu = u + kDu[k], vv = v + kDv[k];
     if (uu < 0 || vv < 0 || uu >= c.width || vv >= c.height || !c.ok(uu, vv)) continue;
-    if (jump_pair(p, c.at(uu, vv), cos2_th)) return true;
+    if (jump_pair(p, c.at(uu, vv), cos2_th, min_step)) return true;
   }
   return false;
 }
 }  // namespace
 
-void make_cloud(const hal::TofFrame& f, Cloud& out) {
+void make_cloud(const hal::TofFrame& f, Cloud& out, int median_ksize) {
   const int w = f.intrinsics.width, h = f.intrinsics.height;
   out.width = w;
   out.height = h;
@@ -49,11 +50,28 @@ void make_cloud(const hal::TofFrame& f, Cloud& out) {
     std::fill(out.valid.begin(), out.valid.end(), 0);
     return;
   }
+  const float* depth = f.depth_m.data();
+  if (median_ksize == 3 || median_ksize == 5) {
+    out.depth_in.resize(n);
+    out.depth_filtered.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const float z = f.depth_m[i];
+      out.depth_in[i] = (z > 0.f && std::isfinite(z)) ? z : 0.f;
+    }
+    const cv::Mat src(h, w, CV_32F, out.depth_in.data());
+    cv::Mat dst(h, w, CV_32F, out.depth_filtered.data());
+    cv::medianBlur(src, dst, median_ksize);
+    // Keep invalid pixels invalid, and do not invent depth where the median mixes
+    // valid and invalid neighbours (it may return 0 there: invalid).
+    for (std::size_t i = 0; i < n; ++i)
+      if (out.depth_in[i] == 0.f) out.depth_filtered[i] = 0.f;
+    depth = out.depth_filtered.data();
+  }
   for (int v = 0; v < h; ++v) {
     const float yf = (static_cast<float>(v) - cy) / fy;
     const std::size_t row = static_cast<std::size_t>(v) * w;
     for (int u = 0; u < w; ++u) {
-      const float z = f.depth_m[row + u];
+      const float z = depth[row + u];
       const bool ok = z > 0.f && std::isfinite(z);
       out.valid[row + u] = ok ? 1 : 0;
       const float zz = ok ? z : 0.f;
@@ -62,7 +80,8 @@ void make_cloud(const hal::TofFrame& f, Cloud& out) {
   }
 }
 
-int jump_edge_filter(const Cloud& c, const PixelRect& roi, double angle_rad, std::vector<std::uint8_t>& edge) {
+int jump_edge_filter(const Cloud& c, const PixelRect& roi, double angle_rad, std::vector<std::uint8_t>& edge,
+                     double min_step_m, NoiseModel noise) {
   edge.resize(static_cast<std::size_t>(c.width) * c.height, 0);
   const float cth = static_cast<float>(std::cos(angle_rad));
   const float cos2 = cth * cth;
@@ -70,7 +89,7 @@ int jump_edge_filter(const Cloud& c, const PixelRect& roi, double angle_rad, std
   for (int v = std::max(0, roi.v0); v < std::min(c.height, roi.v1); ++v) {
     for (int u = std::max(0, roi.u0); u < std::min(c.width, roi.u1); ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * c.width + u;
-      const bool e = c.valid[i] && is_jump_edge(c, u, v, cos2);
+      const bool e = c.valid[i] && is_jump_edge(c, u, v, cos2, static_cast<float>(min_step_m), noise);
       edge[i] = e ? 1 : 0;
       n += e ? 1 : 0;
     }
@@ -109,7 +128,10 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
 
   const float below = static_cast<float>(p_.below_head_m), above = static_cast<float>(p_.above_head_m);
   const float horiz = static_cast<float>(p_.horizontal_m);
-  const float step2 = static_cast<float>(p_.grow_max_step_m * p_.grow_max_step_m);
+  NoiseModel nm;
+  nm.sd_at_1m_m = static_cast<float>(p_.depth_noise_sd_at_1m_m);
+  const float step_base = static_cast<float>(p_.grow_max_step_m);
+  const float jump_base = static_cast<float>(p_.jump_edge_min_step_m);
   const float cth = static_cast<float>(std::cos(p_.jump_edge_angle_rad));
   const float cos2 = cth * cth;
 
@@ -121,7 +143,7 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
   };
   auto edge_at = [&](int u, int v) {
     const std::size_t i = static_cast<std::size_t>(v) * w + u;
-    if (edge_[i] == 0) edge_[i] = is_jump_edge(c, u, v, cos2) ? 1 : 2;
+    if (edge_[i] == 0) edge_[i] = is_jump_edge(c, u, v, cos2, jump_base, nm) ? 1 : 2;
     return edge_[i] == 1;
   };
 
@@ -153,6 +175,8 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
     const int u = i % w, v = i / w;
     const Eigen::Vector3f& p = c.points[static_cast<std::size_t>(i)];
     const float ci = out.cost_m[static_cast<std::size_t>(i)];
+    const float st = nm.at(step_base, p.z());
+    const float step2 = st * st;
     for (int k = 0; k < 8; ++k) {
       const int uu = u + kDu[k], vv = v + kDv[k];
       if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
@@ -178,50 +202,96 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
     }
   out.edge_points = edges;
 
-  // Abdomen (paper V-2): diameter measured in a slab around 50 cm below the head; its
-  // horizontal projection is a disc whose front is the measured surface.
+  // Torso model. Paper V-2: the abdomen's diameter, measured 50 cm below the head; arm
+  // points are those outside its horizontal projection. We keep the measurement but
+  // apply it per height bin (5 cm): in each bin the torso's lateral half width (the
+  // narrower side around the abdomen's centre line: an arm beside the body widens only
+  // its own side) and its front surface (median depth); a point is torso if it lies
+  // within half width + margin laterally and not more than front_margin in front of the
+  // surface. A single disc from the abdomen lets a chest that is wider or deeper than the
+  // abdomen leak into the arm segments.
   const float ab_c = static_cast<float>(p_.abdomen_centre_below_head_m);
   const float slab = static_cast<float>(p_.abdomen_slab_m) * 0.5f;
-  scratch_.clear();
-  std::vector<float>& lat_v = scratch_;
-  if (lat_v.capacity() < 2 * static_cast<std::size_t>(body_n)) lat_v.reserve(2 * static_cast<std::size_t>(body_n));
+  const float bin_m = 0.05f;
+  const int nbins = std::max(1, static_cast<int>(std::ceil(below / bin_m)));
+  bin_count_.assign(static_cast<std::size_t>(nbins) + 1, 0);
+  bin_half_.assign(static_cast<std::size_t>(nbins), -1.f);
+  bin_front_.assign(static_cast<std::size_t>(nbins), 0.f);
+  scratch_.resize(3 * static_cast<std::size_t>(body_n) + 8);
+  float* lat_all = scratch_.data();
+  float* dep_all = lat_all + body_n;
+  float* tmp = dep_all + body_n;
+  // Lateral centre line from the abdomen slab (median), robust to one arm.
   int ns = 0;
   for (int k = 0; k < body_n; ++k) {
     const Eigen::Vector3f d = c.points[static_cast<std::size_t>(queue_[k])] - head;
-    const float down = -d.dot(up);
-    if (std::abs(down - ab_c) <= slab) {
-      lat_v.push_back(d.dot(lat));
-      ++ns;
+    lat_all[k] = d.dot(lat);
+    dep_all[k] = d.dot(fwd);
+    if (std::abs(-d.dot(up) - ab_c) <= slab) tmp[ns++] = lat_all[k];
+  }
+  float lat_c = 0;
+  if (ns >= kMinSlabPoints) {
+    std::nth_element(tmp, tmp + ns / 2, tmp + ns);
+    lat_c = tmp[ns / 2];
+  }
+  // Counting sort of the body points by height bin.
+  auto bin_of = [&](int k) {
+    const float down = -(c.points[static_cast<std::size_t>(queue_[k])] - head).dot(up);
+    return down < 0 ? -1 : std::min(nbins - 1, static_cast<int>(down / bin_m));
+  };
+  for (int k = 0; k < body_n; ++k) {
+    const int b = bin_of(k);
+    if (b >= 0) ++bin_count_[static_cast<std::size_t>(b) + 1];
+  }
+  for (int b = 0; b < nbins; ++b) bin_count_[static_cast<std::size_t>(b) + 1] += bin_count_[static_cast<std::size_t>(b)];
+  order_.resize(static_cast<std::size_t>(body_n));
+  {
+    bin_fill_.assign(bin_count_.begin(), bin_count_.end() - 1);
+    for (int k = 0; k < body_n; ++k) {
+      const int b = bin_of(k);
+      if (b >= 0) order_[static_cast<std::size_t>(bin_fill_[static_cast<std::size_t>(b)]++)] = k;
     }
   }
-  for (int k = 0; k < body_n; ++k) {
-    const Eigen::Vector3f d = c.points[static_cast<std::size_t>(queue_[k])] - head;
-    const float down = -d.dot(up);
-    if (std::abs(down - ab_c) <= slab) lat_v.push_back(d.dot(fwd));
+  for (int b = 0; b < nbins; ++b) {
+    const int b0 = bin_count_[static_cast<std::size_t>(b)], b1 = bin_count_[static_cast<std::size_t>(b) + 1];
+    const int m = b1 - b0;
+    if (m < kMinSlabPoints) continue;
+    for (int q = 0; q < m; ++q) tmp[q] = lat_all[order_[static_cast<std::size_t>(b0 + q)]];
+    const int i5 = m / 20, i95 = m - 1 - m / 20;
+    std::nth_element(tmp, tmp + i5, tmp + m);
+    const float l5 = tmp[i5];
+    std::nth_element(tmp, tmp + i95, tmp + m);
+    const float l95 = tmp[i95];
+    const float half = std::max(0.05f, std::min(lat_c - l5, l95 - lat_c));
+    int mf = 0;
+    for (int q = 0; q < m; ++q) {
+      const int k = order_[static_cast<std::size_t>(b0 + q)];
+      if (std::abs(lat_all[k] - lat_c) < half) tmp[mf++] = dep_all[k];
+    }
+    if (mf < 3) continue;
+    std::nth_element(tmp, tmp + mf / 2, tmp + mf);
+    bin_half_[static_cast<std::size_t>(b)] = half;
+    bin_front_[static_cast<std::size_t>(b)] = tmp[mf / 2];
   }
-  float lat_c = 0, dep_front = 0, radius = kFallbackAbdomenDiameterM * 0.5f;
-  if (ns >= kMinSlabPoints) {
-    auto lo = lat_v.begin(), hi = lat_v.begin() + ns;
-    const auto i5 = static_cast<std::ptrdiff_t>(ns / 20), i95 = static_cast<std::ptrdiff_t>(ns - 1 - ns / 20);
-    std::nth_element(lo, lo + i5, hi);
-    const float l5 = lo[i5];
-    std::nth_element(lo, lo + i95, hi);
-    const float l95 = lo[i95];
-    // Centre: the median; radius: the narrower half, because an arm hanging beside the
-    // abdomen widens only its own side.
-    std::nth_element(lo, lo + ns / 2, hi);
-    lat_c = lo[ns / 2];
-    radius = std::max(0.05f, std::min(lat_c - l5, l95 - lat_c));
-    auto dl = hi, dh = lat_v.end();
-    std::nth_element(dl, dl + ns / 2, dh);
-    dep_front = dl[ns / 2];
-  } else {
-    dep_front = 0.05f;
+  // Bins without enough points inherit from the nearest measured bin below, then above.
+  const int ab_bin = std::min(nbins - 1, static_cast<int>(ab_c / bin_m));
+  float fallback_half = bin_half_[static_cast<std::size_t>(ab_bin)] > 0 ? bin_half_[static_cast<std::size_t>(ab_bin)]
+                                                                       : kFallbackAbdomenDiameterM * 0.5f;
+  float fallback_front = bin_half_[static_cast<std::size_t>(ab_bin)] > 0 ? bin_front_[static_cast<std::size_t>(ab_bin)] : 0.05f;
+  for (int b = nbins - 1; b >= 0; --b) {
+    if (bin_half_[static_cast<std::size_t>(b)] > 0) {
+      fallback_half = bin_half_[static_cast<std::size_t>(b)];
+      fallback_front = bin_front_[static_cast<std::size_t>(b)];
+    } else {
+      bin_half_[static_cast<std::size_t>(b)] = fallback_half;
+      bin_front_[static_cast<std::size_t>(b)] = fallback_front;
+    }
   }
+  const float radius = bin_half_[static_cast<std::size_t>(ab_bin)];
   out.abdomen_diameter_m = 2 * radius;
-  const float dep_c = dep_front + radius;
-  out.abdomen_centre = head - ab_c * up + lat_c * lat + dep_c * fwd;
-  const float r_ex = radius + static_cast<float>(p_.abdomen_margin_m);
+  out.abdomen_centre = head - ab_c * up + lat_c * lat + (bin_front_[static_cast<std::size_t>(ab_bin)] + radius) * fwd;
+  const float margin = static_cast<float>(p_.abdomen_margin_m);
+  const float front_margin = static_cast<float>(p_.torso_front_margin_m);
   const float head_ex2 = static_cast<float>(p_.head_exclusion_m * p_.head_exclusion_m);
   const float ab_min = static_cast<float>(p_.abdomen_min_below_head_m);
 
@@ -232,8 +302,15 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
       out.label[i] = kLabelHead;
       continue;
     }
-    const float dl = d.dot(lat) - lat_c, df = d.dot(fwd) - dep_c;
-    if (dl * dl + df * df < r_ex * r_ex) {
+    const int b = bin_of(k);
+    const float dl = std::abs(lat_all[k] - lat_c);
+    const bool in_front = b >= 0 && dep_all[k] < bin_front_[static_cast<std::size_t>(b)] - front_margin;
+    // Inside the abdomen's horizontal projection (its half width, the front surface of
+    // the torso at this height) = torso. Outside it but >= 40 cm below the head and
+    // close beside the body = abdomen level (hips, a wide chest, a hanging forearm).
+    bool torso = b >= 0 && dl < radius + margin && !in_front;
+    if (!torso && !in_front && -d.dot(up) >= ab_min && dl < radius + margin + kBesideBodyM) torso = true;
+    if (torso) {
       out.label[i] = (-d.dot(up) >= ab_min) ? kLabelAbdomen : kLabelBody;
     } else {
       out.label[i] = kLabelArm0;  // candidate; components below
@@ -255,6 +332,8 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
       const int i = cq[h0++];
       const int u = i % w, v = i / w;
       const Eigen::Vector3f& p = c.points[static_cast<std::size_t>(i)];
+      const float st = nm.at(step_base, p.z());
+      const float step2 = st * st;
       for (int kk = 0; kk < 8; ++kk) {
         const int uu = u + kDu[kk], vv = v + kDv[kk];
         if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;

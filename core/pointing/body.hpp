@@ -22,24 +22,36 @@ struct Cloud {
   int height = 0;
   std::vector<Eigen::Vector3f> points;
   std::vector<std::uint8_t> valid;  ///< 1 = the depth was valid
+  std::vector<float> depth_in, depth_filtered;  ///< scratch of make_cloud's median filter
   const Eigen::Vector3f& at(int u, int v) const { return points[static_cast<std::size_t>(v) * width + u]; }
   bool ok(int u, int v) const { return valid[static_cast<std::size_t>(v) * width + u] != 0; }
 };
 
 /// Back-projects a ToF frame (depth = optical z) into an organized cloud. Reuses buffers.
-void make_cloud(const hal::TofFrame& f, Cloud& out);
+/// median_ksize 3 or 5: median-filter the depth first (ToF depth noise at 2-3 m is a few
+/// cm; the SR4000 firmware filters likewise); 0 = raw. Invalid pixels stay invalid.
+void make_cloud(const hal::TofFrame& f, Cloud& out, int median_ksize = 0);
 
 /// Pixel rectangle [u0, u1) x [v0, v1).
 struct PixelRect {
   int u0 = 0, v0 = 0, u1 = 0, v1 = 0;
 };
 
+/// Depth-noise-aware thresholds: base + k * sd(z), sd(z) = sd_at_1m * z^2.
+struct NoiseModel {
+  float sd_at_1m_m = 0.0f;
+  float k = 3.0f;
+  float at(float base_m, float z) const { return base_m + k * sd_at_1m_m * z * z; }
+};
+
 /// Jump-edge filter after Fuchs & May: pixel i is a jump edge if, for some 8-neighbour
 /// n, the segment p_i -> p_n makes an angle below `angle_rad` with the viewing ray
 /// through p_i (the mixed pixels ToF cameras measure between foreground and background
-/// lie on such segments). Sets edge[i] = 1 for jump edges inside roi (others untouched
-/// inside roi are set to 0). Returns the number of jump-edge pixels.
-int jump_edge_filter(const Cloud& c, const PixelRect& roi, double angle_rad, std::vector<std::uint8_t>& edge);
+/// lie on such segments). Segments shorter than noise.at(min_step_m, z) are within the
+/// depth noise and never count. Sets edge[i] = 1 for jump edges inside roi (0 for the
+/// others inside roi). Returns the number of jump-edge pixels.
+int jump_edge_filter(const Cloud& c, const PixelRect& roi, double angle_rad, std::vector<std::uint8_t>& edge,
+                     double min_step_m = 0.03, NoiseModel noise = {});
 
 /// Pixel labels of the segmentation (debug views and tests).
 enum Label : std::uint8_t {
@@ -91,6 +103,8 @@ class BodySegmenter {
   std::vector<int> queue_;
   std::vector<int> comp_;
   std::vector<float> scratch_;
+  std::vector<int> bin_count_, bin_fill_, order_;
+  std::vector<float> bin_half_, bin_front_;
 };
 
 }  // namespace att::core::pointing

@@ -29,6 +29,11 @@ struct BodyParams {
   // Jump-edge filter (Fuchs & May): a pixel is a jump edge if the segment to a neighbour
   // is within this angle of the viewing ray.
   double jump_edge_angle_rad = 0.1745;  ///< 10 deg
+  double jump_edge_min_step_m = 0.03;   ///< shorter segments never count (plus the noise term)
+  int depth_median_px = 3;              ///< median filter of the depth before everything (0 = off)
+  /// Depth noise sd at 1 m (grows with z^2), after the median filter; the region-growing
+  /// step and the jump-edge minimum step grow by 3 sd(z). SR4000 datasheet ~5 mm at 1 m.
+  double depth_noise_sd_at_1m_m = 0.004;
   // Region growing over the 8-neighbourhood with a 3D distance criterion (V-2).
   double grow_max_step_m = 0.06;        ///< max 3D distance between neighbouring pixels
   double below_head_m = 1.00;           ///< paper V-2: box extends 100 cm below the head
@@ -38,7 +43,8 @@ struct BodyParams {
   double abdomen_centre_below_head_m = 0.50;  ///< paper: abdomen centre 50 cm below the head
   double abdomen_min_below_head_m = 0.40;     ///< paper: abdomen = points >= 40 cm below the head
   double abdomen_slab_m = 0.10;               ///< slab around the centre in which the diameter is measured
-  double abdomen_margin_m = 0.04;             ///< added to the measured radius before excluding
+  double abdomen_margin_m = 0.04;             ///< added to the measured half width before excluding
+  double torso_front_margin_m = 0.10;         ///< points farther than this in front of the torso surface are arm points
   double head_exclusion_m = 0.15;             ///< points this close to the head are not arm points
   int min_arm_points = 15;
   // Hand and elbow (V-3).

@@ -45,7 +45,7 @@ std::optional<PointingGesture> PointingPipeline::process(const hal::TofFrame& fr
   last_.odom_T_optical = odom_T_optical;
   last_.body_ok = last_.arm_ok = false;
   last_.features = Features{};
-  make_cloud(frame, cloud_);
+  make_cloud(frame, cloud_, p_.body.depth_median_px);
   intr_ = frame.intrinsics;
   amp_store_.resize(cloud_.points.size());
   std::copy_n(frame.amplitude.begin(), std::min(frame.amplitude.size(), amp_store_.size()), amp_store_.begin());

@@ -1,7 +1,182 @@
-// Placeholder until the area's work lands; replaced by the real command.
+// attention-eval pointing | gestures: the paper's experiments VI-A and VI-B in
+// simulation (issue 5). Results on stdout (text, or JSON with --json), progress on stderr.
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include "core/pointing/pointing_pipeline.hpp"
+#include "tools/bench_pointing/experiment.hpp"
 #include "tools/eval/commands.hpp"
+
+#ifndef ATT_POINTING_DEFAULT_MODEL
+#define ATT_POINTING_DEFAULT_MODEL "config/models/pointing_hmm.yaml"
+#endif
+
 namespace att::eval {
-int pointing(int, char**) { std::fprintf(stderr, "not built yet\n"); return 2; }
-int gestures(int, char**) { std::fprintf(stderr, "not built yet\n"); return 2; }
+
+namespace {
+
+namespace pe = pointing_eval;
+namespace cp = core::pointing;
+
+struct Args {
+  bool json = false;
+  std::string scenario, plot, model = ATT_POINTING_DEFAULT_MODEL, debug_dir;
+  pe::ExperimentOptions exp;
+  int debug_every = 30;
+};
+
+void usage(const char* cmd, bool gestures) {
+  std::printf(
+      "usage: attention-eval %s [--json] [--tof sr4000|modern] [--seed N] [--persons N]\n"
+      "%s"
+      "       [--distance MIN[:MAX]] [--faces-away] [--second-person]\n"
+      "\n%s\n"
+      "  --json             results as one JSON object on stdout\n"
+      "  --tof PROFILE      simulated ToF camera: sr4000 (176x144, default) or modern (512x424)\n"
+      "  --seed N           experiment seed (targets, persons, orders); default 1\n"
+      "  --persons N        number of persons (default 16)\n"
+      "  --distance A[:B]   person distance from the robot in m, drawn per person in [A, B] (default 2)\n"
+      "  --faces-away       persons turned 45-70 deg away from the robot\n"
+      "  --second-person    a bystander in view\n",
+      cmd,
+      gestures ? ""
+               : "       [--scenario FILE] [--plot PNG] [--model FILE] [--debug-png DIR [--debug-every N]]\n",
+      gestures ? "HMM gesture recognition (paper VI-B): train on the first half of the persons' gestures,\n"
+                 "test on the other half; hold phases detected, missed, too short, false detections."
+               : "Pointing accuracy (paper VI-A, Table I, Fig. 5): e_d and e_theta of the eye-hand and\n"
+                 "elbow-hand rays against the true target, target identification rate, and the perception\n"
+                 "error against the simulated body's true eye-hand / elbow-hand lines.");
+  if (!gestures)
+    std::printf(
+        "  --scenario FILE    run the people and targets of this scenario file (one run per person)\n"
+        "  --plot PNG         errors against the distance to the target (like the paper's Fig. 5)\n"
+        "  --model FILE       HMM model (default %s)\n"
+        "  --debug-png DIR    write the pipeline's debug view (Fig. 3) every N-th frame of the first person\n",
+        ATT_POINTING_DEFAULT_MODEL);
 }
+
+Args parse(int argc, char** argv, bool gestures) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto val = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::invalid_argument(s + " needs a value");
+      return argv[++i];
+    };
+    if (s == "--help" || s == "-h") {
+      usage(argv[0], gestures);
+      std::exit(0);
+    } else if (s == "--json") a.json = true;
+    else if (s == "--tof") a.exp.tof = val();
+    else if (s == "--seed") a.exp.seed = std::stoull(val());
+    else if (s == "--persons") a.exp.persons = std::stoi(val());
+    else if (s == "--distance") {
+      const std::string v = val();
+      const auto c = v.find(':');
+      a.exp.distance_min_m = std::stod(v.substr(0, c));
+      a.exp.distance_max_m = c == std::string::npos ? a.exp.distance_min_m : std::stod(v.substr(c + 1));
+    } else if (s == "--faces-away") a.exp.faces_away = true;
+    else if (s == "--second-person") a.exp.second_person = true;
+    else if (!gestures && s == "--scenario") a.exp.scenario_file = val();
+    else if (!gestures && s == "--plot") a.plot = val();
+    else if (!gestures && s == "--model") a.model = val();
+    else if (!gestures && s == "--debug-png") a.debug_dir = val();
+    else if (!gestures && s == "--debug-every") a.debug_every = std::max(1, std::stoi(val()));
+    else throw std::invalid_argument("unknown option '" + s + "' (see --help)");
+  }
+  if (a.exp.persons < (gestures ? 2 : 1)) throw std::invalid_argument("--persons too small");
+  pe::sensors_for(a.exp.tof);  // validates --tof
+  return a;
+}
+
+void print_ray(const char* name, const pe::RayStats& r, bool last) {
+  std::printf("\"%s\": {\"e_d_mean_m\": %.4f, \"e_d_sd_m\": %.4f, \"e_theta_mean_deg\": %.3f, \"e_theta_sd_deg\": %.3f, "
+              "\"target_rate\": %.4f}%s",
+              name, r.e_d_mean_m, r.e_d_sd_m, r.e_theta_mean_deg, r.e_theta_sd_deg, r.target_rate, last ? "" : ", ");
+}
+
+}  // namespace
+
+int pointing(int argc, char** argv) {
+  const Args a = parse(argc, argv, false);
+  cp::PointingParams params;
+  cp::PhaseHmm model = cp::PhaseHmm::load(a.model);
+  std::function<void(const cp::PointingPipeline&, int, int)> dbg;
+  if (!a.debug_dir.empty()) {
+    std::filesystem::create_directories(a.debug_dir);
+    dbg = [&](const cp::PointingPipeline& pp, int person, int frame) {
+      if (person != (a.exp.scenario_file.empty() ? a.exp.first_person : 0) || frame % a.debug_every != 0) return;
+      char name[64];
+      std::snprintf(name, sizeof name, "/pointing_%05d.png", frame);
+      pp.write_debug_png(a.debug_dir + name);
+    };
+  }
+  const auto runs = pe::run_experiment(a.exp, params, dbg);
+  const pe::AccuracyResult r = pe::accuracy(runs, params, model);
+  double ms = 0;
+  long face_runs = 0;
+  std::size_t frames = 0;
+  for (const auto& run : runs) {
+    ms += run.pipeline_ms_mean * static_cast<double>(run.frames.size());
+    frames += run.frames.size();
+    face_runs += run.face_detector_runs;
+  }
+  ms = frames ? ms / static_cast<double>(frames) : 0;
+  if (!a.plot.empty() && !pe::write_error_plot(r, a.plot)) throw std::runtime_error("cannot write plot '" + a.plot + "'");
+  if (a.json) {
+    std::printf("{");
+    print_ray("eye_hand", r.eye_hand, false);
+    print_ray("elbow_hand", r.elbow_hand, false);
+    std::printf("\"perception\": {\"eye_hand_deg\": %.3f, \"elbow_hand_deg\": %.3f}, \"gestures\": %d, "
+                "\"truth_gestures\": %d, \"missed\": %d, \"head_frames_rate\": %.4f, \"pipeline_ms_mean\": %.3f, "
+                "\"face_detector_runs\": %ld, \"frames\": %zu, \"tof\": \"%s\"}\n",
+                r.eye_hand.perception_deg, r.elbow_hand.perception_deg, r.gestures, r.truth_gestures, r.missed,
+                r.face_frames_rate, ms, face_runs, frames, a.exp.tof.c_str());
+  } else {
+    std::printf("pointing accuracy (%s ToF, %zu persons): %d of %d gestures detected (%d missed)\n", a.exp.tof.c_str(),
+                runs.size(), r.gestures, r.truth_gestures, r.missed);
+    std::printf("%-12s %10s %10s %14s %14s %12s %16s\n", "ray", "e_d [m]", "sd [m]", "e_theta [deg]", "sd [deg]",
+                "target ok", "perception [deg]");
+    const pe::RayStats* rs[2] = {&r.eye_hand, &r.elbow_hand};
+    const char* nm[2] = {"eye-hand", "elbow-hand"};
+    for (int k = 0; k < 2; ++k)
+      std::printf("%-12s %10.3f %10.3f %14.2f %14.2f %11.1f%% %16.2f\n", nm[k], rs[k]->e_d_mean_m, rs[k]->e_d_sd_m,
+                  rs[k]->e_theta_mean_deg, rs[k]->e_theta_sd_deg, 100 * rs[k]->target_rate, rs[k]->perception_deg);
+    std::printf("paper Table I: eye-hand 0.43 m (0.19) / 10.1 deg (4.38); elbow-hand 0.53 m (0.28) / 12.58 deg (6.91)\n");
+    std::printf("head valid in %.1f%% of frames; face detector ran %ld times; pipeline %.2f ms/frame\n",
+                100 * r.face_frames_rate, face_runs, ms);
+  }
+  return 0;
+}
+
+int gestures(int argc, char** argv) {
+  Args a = parse(argc, argv, true);
+  cp::PointingParams params;
+  const auto runs = pe::run_experiment(a.exp, params);
+  const std::size_t half = runs.size() / 2;
+  const std::vector<pe::PersonRun> train(runs.begin(), runs.begin() + static_cast<std::ptrdiff_t>(half));
+  const std::vector<pe::PersonRun> test(runs.begin() + static_cast<std::ptrdiff_t>(half), runs.end());
+  cp::PhaseHmm model;
+  model.train(pe::training_data(train));
+  const pe::RecognitionResult r = pe::recognition(test, params, model);
+  int train_g = 0;
+  for (const auto& run : train) train_g += static_cast<int>(run.gestures.size());
+  if (a.json) {
+    std::printf("{\"test_gestures\": %d, \"detected\": %d, \"missed\": %d, \"too_short\": %d, \"false_detections\": %d, "
+                "\"train_gestures\": %d, \"tof\": \"%s\"}\n",
+                r.test_gestures, r.detected, r.missed, r.too_short, r.false_detections, train_g, a.exp.tof.c_str());
+  } else {
+    std::printf("gesture recognition (%s ToF): trained on %zu persons (%d gestures), tested on %zu persons\n",
+                a.exp.tof.c_str(), train.size(), train_g, test.size());
+    std::printf("test gestures %d: detected %d, missed %d, too short %d; false detections %d\n", r.test_gestures,
+                r.detected, r.missed, r.too_short, r.false_detections);
+    std::printf("paper VI-B: 187 of 192 detected, 1 too short, 4 false detections\n");
+  }
+  return 0;
+}
+
+}  // namespace att::eval

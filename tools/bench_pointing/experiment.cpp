@@ -1,0 +1,498 @@
+#include "tools/bench_pointing/experiment.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <stdexcept>
+
+#include "drivers/sim/lockstep.hpp"
+#include "hal/geometry.hpp"
+
+namespace att::pointing_eval {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kRad2Deg = 180.0 / kPi;
+constexpr double kTargetHeights[4] = {0.0, 0.8, 1.5, 2.0};  // paper VI-A
+constexpr double kMinTargetSpacingM = 0.5;                  // paper VI-A
+constexpr double kLookHeightM = 1.30;   // the robot looks at the person's upper body
+constexpr int kMatchSlackFrames = 15;   // a gesture may be confirmed up to 0.5 s after the action ends
+constexpr double kRoomX0 = -1.6, kRoomX1 = 4.6, kRoomY = 2.9, kRoomH = 2.6;
+
+cp::Phase to_phase(sim::GesturePhase p) {
+  switch (p) {
+    case sim::GesturePhase::kPreparation: return cp::Phase::kPreparation;
+    case sim::GesturePhase::kHold: return cp::Phase::kHold;
+    case sim::GesturePhase::kRetraction: return cp::Phase::kRetraction;
+    default: return cp::Phase::kRest;
+  }
+}
+
+void add_wall(sim::Scene& s, Eigen::Vector2d a, Eigen::Vector2d b) {
+  sim::Box w;
+  const Eigen::Vector2d d = b - a;
+  w.pose = Eigen::Isometry3d::Identity();
+  w.pose.translation() = Eigen::Vector3d(0.5 * (a.x() + b.x()), 0.5 * (a.y() + b.y()), kRoomH / 2);
+  w.pose.linear() = Eigen::AngleAxisd(std::atan2(d.y(), d.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  w.half_extents_m = Eigen::Vector3d(d.norm() / 2, 0.05, kRoomH / 2);
+  w.material.colour = sim::Bgr{205, 215, 215};
+  w.material.reflectivity = 0.6f;
+  s.boxes.push_back(w);
+}
+
+std::vector<sim::TargetSpec> make_targets(std::uint64_t seed) {
+  // 20 targets, five per height, in front of and beside the person standing at (2, 0)
+  // facing the robot, >= 0.5 m apart, not at the robot.
+  std::mt19937_64 rng(seed * 7349 + 17);
+  std::uniform_real_distribution<double> ux(kRoomX0 + 0.3, kRoomX1 - 1.0), uy(-kRoomY + 0.2, kRoomY - 0.2);
+  const Eigen::Vector2d person(2.0, 0.0);
+  std::vector<sim::TargetSpec> t;
+  for (int h = 0; h < 4; ++h)
+    for (int k = 0; k < 5; ++k) {
+      for (int tries = 0; tries < 10000; ++tries) {
+        const Eigen::Vector3d p(ux(rng), uy(rng), kTargetHeights[h]);
+        const Eigen::Vector2d d = p.head<2>() - person;
+        if (d.norm() < 0.9 || p.head<2>().norm() < 0.8) continue;
+        const double ang = std::acos(std::clamp(d.normalized().dot(Eigen::Vector2d(-1, 0)), -1.0, 1.0));
+        if (ang > 110 * kPi / 180) continue;  // not behind the person
+        bool ok = true;
+        for (const auto& q : t) ok = ok && (q.position_m - p).norm() >= kMinTargetSpacingM;
+        if (!ok) continue;
+        char name[16];
+        std::snprintf(name, sizeof name, "t%02d_%d", static_cast<int>(kTargetHeights[h] * 10), k);
+        t.push_back({name, p});
+        break;
+      }
+    }
+  return t;
+}
+
+}  // namespace
+
+sim::SensorProfiles sensors_for(const std::string& tof) {
+  sim::SensorProfiles s;
+  if (tof == "sr4000") s.tof = sim::tof_profile_sr4000();
+  else if (tof == "modern") s.tof = sim::tof_profile_modern();
+  else throw std::invalid_argument("unknown --tof '" + tof + "' (sr4000|modern)");
+  return s;
+}
+
+sim::Scenario make_scenario(const ExperimentOptions& o, int i) {
+  sim::Scenario sc;
+  sc.name = "pointing_experiment_p" + std::to_string(i);
+  sc.seed = o.seed * 1000 + static_cast<std::uint64_t>(i);
+  add_wall(sc.room, {kRoomX0, -kRoomY}, {kRoomX1, -kRoomY});
+  add_wall(sc.room, {kRoomX1, -kRoomY}, {kRoomX1, kRoomY});
+  add_wall(sc.room, {kRoomX1, kRoomY}, {kRoomX0, kRoomY});
+  add_wall(sc.room, {kRoomX0, kRoomY}, {kRoomX0, -kRoomY});
+  sc.targets = make_targets(o.seed);
+
+  std::mt19937_64 rng(o.seed * 104729 + static_cast<std::uint64_t>(i) * 7919 + 3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  sim::PersonSpec p;
+  p.name = "person" + std::to_string(i);
+  // Builds: heights 1.55-1.95 m spread over the persons, shoulders and girth with them.
+  p.height_m = 1.55 + 0.40 * static_cast<double>((i * 7) % 16) / 15.0;
+  p.shoulder_width_m = 0.36 + 0.12 * u(rng);
+  p.girth_scale = 0.85 + 0.40 * u(rng);
+  p.right_handed = (i % 6) != 4;
+  p.shirt = sim::Bgr{static_cast<std::uint8_t>(40 + 150 * u(rng)), static_cast<std::uint8_t>(40 + 150 * u(rng)),
+                     static_cast<std::uint8_t>(40 + 150 * u(rng))};
+  p.clothing_reflectivity = static_cast<float>(0.35 + 0.3 * u(rng));
+  p.pointing_error_deg = 5.0;
+  const double d = o.distance_min_m + (o.distance_max_m - o.distance_min_m) * u(rng);
+  p.start_m = Eigen::Vector2d(d, 0.0);
+  double yaw = kPi;
+  if (o.faces_away) yaw += (u(rng) < 0.5 ? -1 : 1) * (45 + 25 * u(rng)) * kPi / 180;
+  p.start_yaw_rad = yaw;
+  // 24 gestures: every target once, some twice, shuffled, no immediate repeats.
+  std::vector<int> order;
+  const int nt = static_cast<int>(sc.targets.size());
+  for (int k = 0; k < o.gestures_per_person; ++k) order.push_back(k % nt);
+  for (int tries = 0; tries < 1000; ++tries) {
+    std::shuffle(order.begin(), order.end(), rng);
+    bool ok = true;
+    for (std::size_t k = 1; k < order.size(); ++k) ok = ok && order[k] != order[k - 1];
+    if (ok) break;
+  }
+  sim::Action st;
+  st.kind = sim::Action::Kind::kStand;
+  st.duration_s = 1.2;
+  p.script.push_back(st);
+  double dur = 1.2;
+  for (int k : order) {
+    sim::Action pt;
+    pt.kind = sim::Action::Kind::kPoint;
+    pt.target = sc.targets[static_cast<std::size_t>(k)].name;
+    p.script.push_back(pt);
+    st.duration_s = 0.5 + 0.6 * u(rng);
+    p.script.push_back(st);
+    dur += 5.0 + st.duration_s;  // point actions last at most 4.9 s (drawn per person)
+  }
+  sc.people.push_back(p);
+  if (o.second_person) {
+    sim::PersonSpec b;
+    b.name = "bystander";
+    b.height_m = 1.70;
+    b.start_m = Eigen::Vector2d(d + 0.4, (i % 2 ? 1 : -1) * 0.85);
+    b.start_yaw_rad = kPi;
+    sim::Action s2;
+    s2.kind = sim::Action::Kind::kStand;
+    s2.duration_s = dur + 2;
+    b.script.push_back(s2);
+    sc.people.push_back(b);
+  }
+  sc.duration_s = dur + 2.0;
+  return sc;
+}
+
+namespace {
+
+class Visitor : public sim::LockstepVisitor {
+ public:
+  Visitor(const sim::World& w, sim::Lockstep& ls, cp::PointingPipeline& pp, PersonRun& run, int who,
+          const std::function<void(const cp::PointingPipeline&, int)>& dbg)
+      : w_(w), ls_(ls), pp_(pp), run_(run), who_(who), dbg_(dbg) {
+    const hal::Time t0 = w.stamp_at(0);
+    odom_T_world_ = hal::odom_to_base(w.odometry(t0, 0)) * w.base_pose(t0).inverse();
+    for (const auto& t : w.scenario().targets) run_.targets.push_back({t.name, odom_T_world_ * t.position_m});
+    pp_.set_targets(run_.targets);
+    for (const auto& a : w.scenario().people[static_cast<std::size_t>(who)].script)
+      points_ += a.kind == sim::Action::Kind::kPoint ? 1 : 0;
+  }
+
+  void on_tof(const hal::TofFrame& f) override {
+    const double t = w_.sim_seconds(f.header.stamp);
+    if (!commanded_) {
+      // Look at the person's upper body (gaze control is not part of this experiment).
+      const auto& ps = w_.scenario().people[static_cast<std::size_t>(who_)];
+      const Eigen::Isometry3d cam = w_.geometry().base_to_tof_optical({0, 0, 0});
+      const Eigen::Vector3d target = w_.base_pose(f.header.stamp).inverse() * Eigen::Vector3d(ps.start_m.x(), ps.start_m.y(), kLookHeightM);
+      hal::JointCommand c;
+      c.target_rad = {0.0, std::atan2(target.y(), target.x()),
+                      std::atan2(cam.translation().z() - target.z(), target.head<2>().norm())};
+      ls_.head().command(c);
+      commanded_ = true;
+    }
+    const Eigen::Isometry3d odom_T_optical =
+        hal::odom_to_base(w_.odometry(f.header.stamp, 0)) * w_.geometry().base_to_tof_optical(ls_.head().positions());
+    const auto c0 = std::chrono::steady_clock::now();
+    pp_.process(f, odom_T_optical);
+    ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - c0).count();
+    FrameRecord r;
+    r.t_s = t;
+    r.obs = pp_.last().observation;
+    r.head_valid = pp_.last().head.valid;
+    r.from_face = pp_.last().head.from_face;
+    const sim::GroundTruth gt = w_.ground_truth(f.header.stamp);
+    for (const auto& p : gt.persons) {
+      if (p.id != who_ && p.name != w_.scenario().people[static_cast<std::size_t>(who_)].name) continue;
+      r.truth = p.phase;
+      r.eye = odom_T_world_ * p.eye_m;
+      r.elbow = odom_T_world_ * p.elbow_m;
+      r.hand = odom_T_world_ * p.hand_m;
+      r.head_truth = odom_T_world_ * p.head_m;
+      for (std::size_t k = 0; k < run_.targets.size(); ++k)
+        if (!p.pointed_target.empty() && run_.targets[k].name == p.pointed_target) r.truth_target = static_cast<int>(k);
+      break;
+    }
+    if (r.truth_target < 0 && r.truth != sim::GesturePhase::kNone) r.truth = sim::GesturePhase::kNone;
+    if (prev_active_ && r.truth == sim::GesturePhase::kNone) ++finished_;
+    prev_active_ = r.truth != sim::GesturePhase::kNone;
+    run_.frames.push_back(r);
+    if (dbg_) dbg_(pp_, static_cast<int>(run_.frames.size()) - 1);
+    if (finished_ >= points_ && r.truth == sim::GesturePhase::kNone) ++tail_;
+  }
+  bool keep_running(hal::Time) override { return tail_ < 20; }
+  double mean_ms() const { return run_.frames.empty() ? 0 : ms_ / static_cast<double>(run_.frames.size()); }
+
+ private:
+  const sim::World& w_;
+  sim::Lockstep& ls_;
+  cp::PointingPipeline& pp_;
+  PersonRun& run_;
+  int who_;
+  const std::function<void(const cp::PointingPipeline&, int)>& dbg_;
+  Eigen::Isometry3d odom_T_world_;
+  bool commanded_ = false, prev_active_ = false;
+  int points_ = 0, finished_ = 0, tail_ = 0;
+  double ms_ = 0;
+};
+
+void index_gestures(PersonRun& run) {
+  const int n = static_cast<int>(run.frames.size());
+  int k = 0;
+  while (k < n) {
+    if (run.frames[static_cast<std::size_t>(k)].truth == sim::GesturePhase::kNone) {
+      ++k;
+      continue;
+    }
+    TruthGesture g;
+    g.begin = k;
+    g.target = run.frames[static_cast<std::size_t>(k)].truth_target;
+    g.hold_begin = g.hold_end = -1;
+    while (k < n && run.frames[static_cast<std::size_t>(k)].truth != sim::GesturePhase::kNone &&
+           run.frames[static_cast<std::size_t>(k)].truth_target == g.target) {
+      if (run.frames[static_cast<std::size_t>(k)].truth == sim::GesturePhase::kHold) {
+        if (g.hold_begin < 0) g.hold_begin = k;
+        g.hold_end = k + 1;
+      }
+      ++k;
+    }
+    g.end = k;
+    if (g.hold_begin < 0) g.hold_begin = g.hold_end = g.begin;
+    run.gestures.push_back(g);
+  }
+}
+
+}  // namespace
+
+PersonRun run_scenario(const sim::Scenario& sc, const ExperimentOptions& o, const cp::PointingParams& params,
+                       int person_index, const std::function<void(const cp::PointingPipeline&, int)>& debug_frame) {
+  sim::World world(sc, hal::RobotGeometry{}, sensors_for(o.tof));
+  sim::LockstepOptions lo;
+  lo.laser_low = lo.laser_high = lo.colour = lo.odometry = lo.joints = false;
+  lo.tof = true;
+  sim::Lockstep ls(world, lo);
+  cp::PointingPipeline pp(params, cp::PhaseHmm::default_model(), cp::default_cascades());
+  PersonRun run;
+  run.person = person_index;
+  run.name = sc.people.empty() ? "" : sc.people[0].name;
+  Visitor v(world, ls, pp, run, 0, debug_frame);
+  ls.run(v);
+  run.face_detector_runs = pp.face_detector_runs();
+  run.pipeline_ms_mean = v.mean_ms();
+  index_gestures(run);
+  return run;
+}
+
+std::vector<PersonRun> run_experiment(const ExperimentOptions& o, const cp::PointingParams& params,
+                                      const std::function<void(const cp::PointingPipeline&, int, int)>& debug) {
+  std::vector<PersonRun> runs;
+  std::vector<sim::Scenario> scs;
+  if (!o.scenario_file.empty()) {
+    const sim::Scenario base = sim::load_scenario(o.scenario_file);
+    // One run per person in the file (the others stay in the scene as bystanders).
+    for (std::size_t k = 0; k < base.people.size(); ++k) {
+      sim::Scenario sc = base;
+      std::rotate(sc.people.begin(), sc.people.begin() + static_cast<std::ptrdiff_t>(k), sc.people.end());
+      scs.push_back(sc);
+    }
+  } else {
+    for (int i = o.first_person; i < o.persons; ++i) scs.push_back(make_scenario(o, i));
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t k = 0; k < scs.size(); ++k) {
+    const int idx = o.scenario_file.empty() ? o.first_person + static_cast<int>(k) : static_cast<int>(k);
+    std::function<void(const cp::PointingPipeline&, int)> dbg;
+    if (debug) dbg = [&](const cp::PointingPipeline& pp, int f) { debug(pp, idx, f); };
+    runs.push_back(run_scenario(scs[k], o, params, idx, dbg));
+    if (o.verbose) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::fprintf(stderr, "pointing: person %zu/%zu (%s): %zu frames, %zu gestures, pipeline %.2f ms/frame, %.0f s elapsed\n",
+                   k + 1, scs.size(), runs.back().name.c_str(), runs.back().frames.size(), runs.back().gestures.size(),
+                   runs.back().pipeline_ms_mean, el);
+    }
+  }
+  return runs;
+}
+
+std::vector<cp::LabelledSequence> training_data(const std::vector<PersonRun>& runs) {
+  std::vector<cp::LabelledSequence> out;
+  for (const auto& r : runs) {
+    cp::LabelledSequence s;
+    for (const auto& f : r.frames) {
+      s.features.push_back(f.obs.features);
+      s.labels.push_back(to_phase(f.truth));
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::vector<Detection> replay(const PersonRun& run, const cp::PointingParams& params, const cp::PhaseHmm& model,
+                              std::vector<std::uint8_t>* hold_frames) {
+  cp::GestureDetector det(params.phase, params.target, model);
+  std::vector<Detection> out;
+  if (hold_frames) hold_frames->assign(run.frames.size(), 0);
+  for (std::size_t k = 0; k < run.frames.size(); ++k) {
+    if (auto g = det.update(run.frames[k].obs, run.targets)) out.push_back({static_cast<int>(k), *g});
+    if (hold_frames) (*hold_frames)[k] = det.phase() == cp::Phase::kHold ? 1 : 0;
+  }
+  return out;
+}
+
+namespace {
+void mean_sd(const std::vector<double>& v, double& m, double& sd) {
+  m = sd = 0;
+  if (v.empty()) return;
+  for (double x : v) m += x;
+  m /= static_cast<double>(v.size());
+  for (double x : v) sd += (x - m) * (x - m);
+  sd = v.size() > 1 ? std::sqrt(sd / static_cast<double>(v.size() - 1)) : 0;
+}
+double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * kRad2Deg;
+}
+}  // namespace
+
+AccuracyResult accuracy(const std::vector<PersonRun>& runs, const cp::PointingParams& params, const cp::PhaseHmm& model) {
+  AccuracyResult res;
+  std::vector<double> ed[2], et[2], perc[2];
+  int hit[2] = {0, 0};
+  long frames = 0, head_frames = 0;
+  for (const auto& run : runs) {
+    const auto dets = replay(run, params, model);
+    for (const auto& f : run.frames) {
+      ++frames;
+      head_frames += f.head_valid ? 1 : 0;
+    }
+    for (const auto& tg : run.gestures) {
+      ++res.truth_gestures;
+      const Detection* d = nullptr;
+      for (const auto& x : dets)
+        if (x.frame >= tg.begin && x.frame < tg.end + kMatchSlackFrames) {
+          d = &x;
+          break;
+        }
+      if (d == nullptr || tg.target < 0) {
+        ++res.missed;
+        continue;
+      }
+      ++res.gestures;
+      const cp::Target& T = run.targets[static_cast<std::size_t>(tg.target)];
+      const FrameRecord& fr = run.frames[static_cast<std::size_t>(d->frame)];
+      const cp::Ray* rays[2] = {&d->g.eye_hand, &d->g.elbow_hand};
+      const cp::TargetMatch* m[2] = {&d->g.eye_hand_target, &d->g.elbow_hand_target};
+      std::array<double, 5> pg{};
+      pg[0] = (T.position_m - fr.eye).norm();
+      for (int k = 0; k < 2; ++k) {
+        double dd = 0, aa = 0;
+        cp::ray_point_error(*rays[k], T.position_m, dd, aa);
+        ed[k].push_back(dd);
+        et[k].push_back(aa * kRad2Deg);
+        hit[k] += m[k]->name == T.name ? 1 : 0;
+        pg[static_cast<std::size_t>(1 + 2 * k)] = dd;
+        pg[static_cast<std::size_t>(2 + 2 * k)] = aa * kRad2Deg;
+      }
+      perc[0].push_back(angle_deg(d->g.eye_hand.direction, fr.hand - fr.eye));
+      perc[1].push_back(angle_deg(d->g.elbow_hand.direction, fr.hand - fr.elbow));
+      res.per_gesture.push_back(pg);
+    }
+  }
+  RayStats* st[2] = {&res.eye_hand, &res.elbow_hand};
+  for (int k = 0; k < 2; ++k) {
+    mean_sd(ed[k], st[k]->e_d_mean_m, st[k]->e_d_sd_m);
+    mean_sd(et[k], st[k]->e_theta_mean_deg, st[k]->e_theta_sd_deg);
+    double sd = 0;
+    mean_sd(perc[k], st[k]->perception_deg, sd);
+    st[k]->target_rate = res.gestures > 0 ? static_cast<double>(hit[k]) / res.gestures : 0;
+  }
+  res.face_frames_rate = frames > 0 ? static_cast<double>(head_frames) / static_cast<double>(frames) : 0;
+  return res;
+}
+
+RecognitionResult recognition(const std::vector<PersonRun>& runs, const cp::PointingParams& params,
+                              const cp::PhaseHmm& model) {
+  RecognitionResult r;
+  for (const auto& run : runs) {
+    std::vector<std::uint8_t> hold;
+    const auto dets = replay(run, params, model, &hold);
+    std::vector<int> used(dets.size(), 0);
+    for (const auto& tg : run.gestures) {
+      ++r.test_gestures;
+      int n = 0;
+      for (std::size_t k = 0; k < dets.size(); ++k)
+        if (dets[k].frame >= tg.begin && dets[k].frame < tg.end + kMatchSlackFrames && !used[k]) {
+          used[k] = 1;
+          ++n;
+        }
+      if (n >= 1) {
+        ++r.detected;
+        r.false_detections += n - 1;
+        continue;
+      }
+      bool any = false;
+      for (int k = tg.hold_begin; k < tg.hold_end; ++k) any = any || hold[static_cast<std::size_t>(k)];
+      if (any) ++r.too_short;
+      else ++r.missed;
+    }
+    for (std::size_t k = 0; k < dets.size(); ++k) r.false_detections += used[k] ? 0 : 1;
+  }
+  return r;
+}
+
+bool write_error_plot(const AccuracyResult& r, const std::string& path) {
+  const int W = 1000, H = 460, pw = 440, ph = 340, top = 50;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  const double xmax = 5.0;
+  const double ymax[2] = {2.0, 40.0};
+  const char* ylab[2] = {"e_d [m]", "e_theta [deg]"};
+  for (int panel = 0; panel < 2; ++panel) {
+    const int x0 = 70 + panel * (pw + 80);
+    const int y0 = top + ph;
+    auto px = [&](double x, double y) {
+      return cv::Point(x0 + static_cast<int>(x / xmax * pw), y0 - static_cast<int>(std::min(y, ymax[panel]) / ymax[panel] * ph));
+    };
+    cv::rectangle(img, cv::Point(x0, top), cv::Point(x0 + pw, y0), cv::Scalar(0, 0, 0), 1);
+    for (int k = 0; k <= 5; ++k) {
+      const double x = k * xmax / 5, y = k * ymax[panel] / 5;
+      char b[32];
+      std::snprintf(b, sizeof b, "%.1f", x);
+      cv::putText(img, b, px(x, 0) + cv::Point(-10, 18), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0));
+      std::snprintf(b, sizeof b, panel == 0 ? "%.1f" : "%.0f", y);
+      cv::putText(img, b, px(0, y) + cv::Point(-40, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0));
+      cv::line(img, px(0, y), px(xmax, y), cv::Scalar(230, 230, 230), 1);
+    }
+    cv::putText(img, "distance person - target [m]", cv::Point(x0 + 120, y0 + 40), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0));
+    cv::putText(img, ylab[panel], cv::Point(x0, top - 10), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0));
+    const cv::Scalar col[2] = {cv::Scalar(200, 80, 0), cv::Scalar(0, 0, 200)};  // eye-hand blue, elbow-hand red
+    for (int ray = 0; ray < 2; ++ray) {
+      const std::size_t idx = static_cast<std::size_t>(1 + 2 * ray + panel);
+      for (const auto& g : r.per_gesture) {
+        cv::Scalar c = col[ray];
+        c = cv::Scalar(255 - (255 - c[0]) * 0.35, 255 - (255 - c[1]) * 0.35, 255 - (255 - c[2]) * 0.35);
+        cv::circle(img, px(g[0], g[idx]) + cv::Point(ray * 3, 0), 2, c, -1);
+      }
+      // Bin means and sd per 0.5 m.
+      cv::Point prev(-1, -1);
+      for (int b = 0; b < 10; ++b) {
+        double s = 0, s2 = 0;
+        int n = 0;
+        for (const auto& g : r.per_gesture)
+          if (g[0] >= b * 0.5 && g[0] < (b + 1) * 0.5) {
+            s += g[idx];
+            s2 += g[idx] * g[idx];
+            ++n;
+          }
+        if (n < 3) continue;
+        const double m = s / n, sd = std::sqrt(std::max(0.0, s2 / n - m * m));
+        const double xc = (b + 0.5) * 0.5 + (ray ? 0.04 : -0.04);
+        const cv::Point p = px(xc, m);
+        cv::line(img, px(xc, std::max(0.0, m - sd)), px(xc, m + sd), col[ray], 1);
+        cv::circle(img, p, 4, col[ray], -1);
+        if (prev.x >= 0) cv::line(img, prev, p, col[ray], 2);
+        prev = p;
+      }
+    }
+    cv::putText(img, "eye-hand", cv::Point(x0 + 10, top + 20), cv::FONT_HERSHEY_SIMPLEX, 0.45, col[0], 1);
+    cv::putText(img, "elbow-hand", cv::Point(x0 + 10, top + 38), cv::FONT_HERSHEY_SIMPLEX, 0.45, col[1], 1);
+  }
+  char title[160];
+  std::snprintf(title, sizeof title, "pointing errors vs distance to target (N = %d gestures; dots: gestures, lines: mean +- sd per 0.5 m)",
+                r.gestures);
+  cv::putText(img, title, cv::Point(20, 22), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1);
+  try {
+    return cv::imwrite(path, img);
+  } catch (const cv::Exception&) {
+    return false;
+  }
+}
+
+}  // namespace att::pointing_eval

@@ -1,0 +1,117 @@
+#pragma once
+// The paper's pointing experiments (Sec. VI-A, VI-B) in simulation, shared by
+// `attention-eval pointing|gestures` and `attention-train pointing`: builds the seeded
+// scenarios (16 persons of different builds, 24 gestures each towards 20 targets at
+// 0 / 0.8 / 1.5 / 2 m, >= 0.5 m apart, in random order without immediate repeats, the
+// person 2 m in front of the robot), runs the ToF camera in lockstep through the
+// PointingPipeline once per person and records per-frame arm observations with the
+// simulator's ground truth. The phase detector is then replayed on the records with any
+// model (train on some persons, test on others) without re-rendering.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/pointing/gesture.hpp"
+#include "core/pointing/pointing_pipeline.hpp"
+#include "drivers/sim/world.hpp"
+
+namespace att::pointing_eval {
+
+namespace cp = core::pointing;
+
+struct ExperimentOptions {
+  std::uint64_t seed = 1;
+  int persons = 16;
+  int gestures_per_person = 24;
+  double distance_min_m = 2.0;   ///< person distance from the robot, drawn per person in [min, max]
+  double distance_max_m = 2.0;
+  std::string tof = "sr4000";    ///< "sr4000" or "modern"
+  bool faces_away = false;       ///< persons turned 45-70 deg away from the robot
+  bool second_person = false;    ///< a bystander in view beside the person
+  std::string scenario_file;     ///< run this file's people and targets instead (room included)
+  int first_person = 0;          ///< simulate persons [first_person, persons)
+  bool verbose = true;           ///< progress on stderr
+};
+
+/// Per-frame record (odometry frame; odom = world for the non-moving robot).
+struct FrameRecord {
+  double t_s = 0;
+  cp::ArmObservation obs;
+  bool head_valid = false;
+  bool from_face = false;
+  sim::GesturePhase truth = sim::GesturePhase::kNone;
+  int truth_target = -1;  ///< index into PersonRun::targets during a point action
+  Eigen::Vector3d eye = Eigen::Vector3d::Zero(), elbow = Eigen::Vector3d::Zero(), hand = Eigen::Vector3d::Zero();
+  Eigen::Vector3d head_truth = Eigen::Vector3d::Zero();
+};
+
+/// One labelled gesture of the ground truth: frame indices [begin, end) of the whole
+/// point action, [hold_begin, hold_end) of its hold phase.
+struct TruthGesture {
+  int target = -1;
+  int begin = 0, hold_begin = 0, hold_end = 0, end = 0;
+};
+
+struct PersonRun {
+  int person = 0;
+  std::string name;
+  std::vector<cp::Target> targets;  ///< odom frame
+  std::vector<FrameRecord> frames;
+  std::vector<TruthGesture> gestures;
+  long face_detector_runs = 0;
+  double pipeline_ms_mean = 0;
+};
+
+/// Builds person i's scenario (room, targets, the person's script; the bystander if
+/// asked). Deterministic in (options.seed, i).
+sim::Scenario make_scenario(const ExperimentOptions& o, int i);
+sim::SensorProfiles sensors_for(const std::string& tof);
+
+/// Simulates one scenario through the pipeline. `debug_frame`, if set, is called with
+/// the pipeline after every frame (debug PNGs).
+PersonRun run_scenario(const sim::Scenario& sc, const ExperimentOptions& o, const cp::PointingParams& params,
+                       int person_index, const std::function<void(const cp::PointingPipeline&, int)>& debug_frame = {});
+
+/// All persons of the experiment (or of --scenario FILE: one run per person in it).
+std::vector<PersonRun> run_experiment(const ExperimentOptions& o, const cp::PointingParams& params,
+                                      const std::function<void(const cp::PointingPipeline&, int, int)>& debug = {});
+
+/// Training sequences (features + ground-truth phases) from runs.
+std::vector<cp::LabelledSequence> training_data(const std::vector<PersonRun>& runs);
+
+/// A gesture found when replaying the detector, with the frame index.
+struct Detection {
+  int frame = 0;
+  cp::PointingGesture g;
+};
+/// Replays the detector over a run; also returns, per frame, whether the decoded phase is hold.
+std::vector<Detection> replay(const PersonRun& run, const cp::PointingParams& params, const cp::PhaseHmm& model,
+                              std::vector<std::uint8_t>* hold_frames = nullptr);
+
+/// Accuracy figures (paper Table I) over runs.
+struct RayStats {
+  double e_d_mean_m = 0, e_d_sd_m = 0, e_theta_mean_deg = 0, e_theta_sd_deg = 0, target_rate = 0;
+  double perception_deg = 0;  ///< mean angle estimated ray vs the body's true line
+};
+struct AccuracyResult {
+  RayStats eye_hand, elbow_hand;
+  int gestures = 0;        ///< matched gestures (the statistics' N)
+  int truth_gestures = 0;  ///< point actions in the ground truth
+  int missed = 0;
+  double face_frames_rate = 0;  ///< share of frames with a valid head
+  // For the plot: per gesture (eye-hand): distance person -> target, e_d, e_theta.
+  std::vector<std::array<double, 5>> per_gesture;  ///< dist_m, eh_e_d, eh_e_theta_deg, el_e_d, el_e_theta_deg
+};
+AccuracyResult accuracy(const std::vector<PersonRun>& runs, const cp::PointingParams& params, const cp::PhaseHmm& model);
+
+/// Recognition figures (paper VI-B) over runs.
+struct RecognitionResult {
+  int test_gestures = 0, detected = 0, missed = 0, too_short = 0, false_detections = 0;
+};
+RecognitionResult recognition(const std::vector<PersonRun>& runs, const cp::PointingParams& params,
+                              const cp::PhaseHmm& model);
+
+/// Fig. 5-like plot (OpenCV): e_d and e_theta against the distance to the target, both rays.
+bool write_error_plot(const AccuracyResult& r, const std::string& path);
+
+}  // namespace att::pointing_eval

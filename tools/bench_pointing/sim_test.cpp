@@ -1,0 +1,59 @@
+// End-to-end on the simulator: a short scenario (one person, three gestures, no human
+// pointing error) through the ToF pipeline; the detector finds the hold phases and the
+// right targets.
+#include <gtest/gtest.h>
+
+#include "tools/bench_pointing/experiment.hpp"
+
+namespace att::pointing_eval {
+namespace {
+
+TEST(PointingSim, DetectsHoldPhasesAndTargetsInShortScenario) {
+  ExperimentOptions o;
+  o.persons = 1;
+  o.gestures_per_person = 3;
+  o.seed = 7;
+  o.verbose = false;
+  sim::Scenario sc = make_scenario(o, 0);
+  sc.people[0].pointing_error_deg = 0.0;
+  const cp::PointingParams params;
+  const PersonRun run = run_scenario(sc, o, params, 0);
+  ASSERT_EQ(run.gestures.size(), 3u);
+  int head_frames = 0;
+  for (const auto& f : run.frames) head_frames += f.head_valid ? 1 : 0;
+  EXPECT_GT(head_frames, static_cast<int>(0.8 * run.frames.size()));
+  const AccuracyResult acc = accuracy({run}, params, cp::PhaseHmm::default_model());
+  EXPECT_GE(acc.gestures, 2) << "hold phases found";
+  EXPECT_LE(acc.missed, 1);
+  EXPECT_GE(acc.eye_hand.target_rate, 0.5);
+  EXPECT_LT(acc.eye_hand.perception_deg, 15.0);
+}
+
+}  // namespace
+}  // namespace att::pointing_eval
+
+namespace att::pointing_eval {
+namespace {
+// Diagnostics, run by hand: --gtest_also_run_disabled_tests --gtest_filter=*Dump*
+TEST(PointingSim, DISABLED_DumpDebugViews) {
+  ExperimentOptions o;
+  o.persons = 1;
+  o.gestures_per_person = 3;
+  o.seed = 7;
+  o.verbose = false;
+  sim::Scenario sc = make_scenario(o, 0);
+  sc.people[0].pointing_error_deg = 0.0;
+  const cp::PointingParams params;
+  const PersonRun run = run_scenario(sc, o, params, 0, [](const cp::PointingPipeline& pp, int f) {
+    const auto& l = pp.last();
+    std::printf("%4d head=%d face=%d stale=%d body=%d pts=%d arms=%zu arm=%d r=%.2f phi=%.0f v=%.2f phase=%s abd=%.2f\n", f,
+                l.head.valid, l.head.from_face, l.head.stale, l.body_ok, pp.body().body_points, pp.body().arms.size(),
+                l.arm_ok, l.features.r_m, l.features.phi_rad * 57.3, l.features.v_m_s, cp::to_string(l.phase),
+                pp.body().abdomen_diameter_m);
+    if (f % 20 == 0) pp.write_debug_png("/tmp/pdbg/sim_" + std::to_string(f) + ".png");
+  });
+  for (std::size_t k = 0; k < run.frames.size(); k += 10)
+    std::printf("truth %zu %s target %d\n", k, sim::to_string(run.frames[k].truth), run.frames[k].truth_target);
+}
+}  // namespace
+}  // namespace att::pointing_eval
