@@ -2,6 +2,7 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/ml.hpp>
+#include <filesystem>
 #include <stdexcept>
 
 namespace att::core::people {
@@ -177,6 +178,8 @@ void save_leg_model(const LegClassifier& model, const std::string& path) {
 }
 
 std::shared_ptr<const LegClassifier> load_leg_model(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path))
+    throw std::runtime_error("cannot read leg model '" + path + "': no such file (build it with `attention-train legs`)");
   cv::Ptr<cv::ml::RTrees> m;
   try {
     m = cv::Algorithm::load<cv::ml::RTrees>(path);
