@@ -57,6 +57,20 @@ TEST(TorsoDetector, RejectsBoxCorner) {
   for (unsigned seed = 1; seed <= 5; ++seed) EXPECT_TRUE(run(w, seed).empty()) << "seed " << seed;
 }
 
+TEST(TorsoDetector, CornerTestIsWhatRejectsCorners) {
+  // Without the two-line test the same corner passes every other check: the test above
+  // is not passing by accident.
+  synth::World w;
+  const Eigen::Vector2d c(2.0, 0.0);
+  const double h = 0.3 / std::sqrt(2.0);
+  const Eigen::Vector2d f = c + Eigen::Vector2d(-h, 0), l = c + Eigen::Vector2d(0, h), r = c + Eigen::Vector2d(0, -h),
+                        b = c + Eigen::Vector2d(h, 0);
+  w.lines = {{f, l}, {f, r}, {l, b}, {r, b}};
+  TorsoDetectorParams p;
+  p.min_corner_rms_m = 0.0;
+  EXPECT_EQ(TorsoDetector(p).detect(synth::render_utm30(w, 0.005, 1)).size(), 1u);
+}
+
 TEST(TorsoDetector, RejectsThinChairLeg) {
   synth::World w;
   w.circles.push_back({{1.5, 0.2}, 0.02});
