@@ -11,6 +11,9 @@ if(TARGET attentiond)
 
   att_test(daemon_configs_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/daemon/configs_test.cpp DEPS att_daemon
     LABELS daemon TIMEOUT 120)
+  if(TARGET att_sim)
+    target_compile_definitions(daemon_configs_test PRIVATE ATT_HAVE_SIM_WORLD=1)
+  endif()
 
   find_program(SYSTEMD_ANALYZE systemd-analyze)
   if(SYSTEMD_ANALYZE)

@@ -153,7 +153,12 @@ TEST(Daemon, DriverFaultEventsReachSubscribers) {
   ASSERT_TRUE(sub["ok"].get<bool>()) << sub.dump();
   EXPECT_EQ(sub["result"]["topics"], json({"faults"}));
   // the fault may have been reported before we subscribed: the status says it anyway
-  const json s = c.request("status");
+  json s;
+  for (int i = 0; i < 60; ++i) {
+    s = c.request("status");
+    if (s["result"]["drivers"]["laser_high"]["health"] == "failed") break;
+    std::this_thread::sleep_for(50ms);
+  }
   EXPECT_EQ(s["result"]["drivers"]["laser_high"]["health"], "failed");
   EXPECT_EQ(s["result"]["drivers"]["laser_low"]["health"], "ok");  // only the failed device goes down
   EXPECT_NE(s["result"]["drivers"]["laser_high"]["reason"].get<std::string>().find("off"), std::string::npos);
@@ -373,4 +378,29 @@ TEST(Daemon, SecondInstanceOnTheSameSocketRefusesToStart) {
   EXPECT_NE(d2.err().find("another attentiond"), std::string::npos) << d2.err();
   att::ctl::Client c(r.sock);  // the first one is unharmed
   EXPECT_TRUE(c.request("ping")["ok"].get<bool>());
+}
+
+TEST(Daemon, FakeModeOnTheSimulatorPrintsAndPublishesPersons) {
+  TempDir dir;
+  const std::string sock = (dir.path / "sim.sock").string();
+  Daemon d({"--fake", "--socket", sock, "--scenario", source("config/scenarios/demo.yaml")}, dir);
+  ASSERT_TRUE(d.wait_socket(sock, 60s)) << d.err();
+  att::ctl::Client c(sock);
+  ASSERT_TRUE(c.request("subscribe", {{"topics", {"persons"}}})["ok"].get<bool>());
+  bool event = false;
+  const auto end = std::chrono::steady_clock::now() + 20s;
+  while (!event && std::chrono::steady_clock::now() < end) {
+    auto j = c.next(200ms);
+    event = j && j->contains("event") && (*j)["event"].get<std::string>().rfind("person_", 0) == 0;
+  }
+  EXPECT_TRUE(event);
+  const json s = c.request("status");
+  EXPECT_EQ(s["result"]["mode"], "fake");
+  EXPECT_EQ(s["result"]["drivers"]["laser_high"]["driver"], "sim");
+  EXPECT_EQ(s["result"]["drivers"]["laser_high"]["health"], "ok");
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait_exit(3s).value_or(-1), 0);
+  const std::string out = d.out();
+  EXPECT_NE(out.find("on simulated hardware"), std::string::npos) << out;
+  EXPECT_NE(out.find("person "), std::string::npos) << out;
 }
