@@ -52,10 +52,10 @@ struct RecogniseParams {
   double roi_margin_m = 0.01;           ///< projected cluster hull is grown by this
   double ratio_test = 0.8;              ///< Lowe's ratio test
   double ransac_reprojection_px = 3.0;  ///< homography RANSAC threshold (query pixels)
-  int min_inliers = 8;                  ///< homography inliers needed to accept a match
+  int min_inliers = 6;                  ///< homography inliers needed to accept a match
   double inlier_margin = 1.5;           ///< best inliers >= this * second-best inliers
-  double min_histogram_similarity = 0.25;  ///< 1 - Bhattacharyya distance, to accept
-  double accept_score = 0.35;           ///< combined score needed to accept
+  double min_histogram_similarity = 0.15;  ///< 1 - Bhattacharyya distance, to accept
+  double accept_score = 0.30;           ///< combined score needed to accept
   double histogram_weight = 0.4;        ///< score = w * hist + (1 - w) * feature score
   double inlier_saturation = 12.0;      ///< feature score = inliers / (inliers + this)
   int max_query_features = 250;

@@ -94,6 +94,8 @@ struct Tally {
 struct Confusion {
   std::string shown, reported, best_guess;
   double score;
+  int inliers = 0;
+  double histogram_similarity = 0;
 };
 
 // Head joints that point the ToF camera's optical axis at a point (base frame).
@@ -290,7 +292,7 @@ Tally run(const RunSpec& spec, const Options& opt, const std::vector<ObjectInfo>
           ++tally.wrong;
         }
         if (e.object != (in_db ? g.object : std::string("unknown")))
-          confusions.push_back({g.object, e.object, e.best_guess, e.score});
+          confusions.push_back({g.object, e.object, e.best_guess, e.score, e.inliers, e.histogram_similarity});
       }
     }
     progress.update(++done);
@@ -400,7 +402,8 @@ int showing(int argc, char** argv) {
     jruns[r.name]["description"] = r.description;
     nlohmann::json errs = nlohmann::json::array();
     for (const auto& c : confusions[r.name])
-      errs.push_back({{"shown", c.shown}, {"reported", c.reported}, {"best_guess", c.best_guess}, {"score", c.score}});
+      errs.push_back({{"shown", c.shown}, {"reported", c.reported}, {"best_guess", c.best_guess}, {"score", c.score},
+                      {"inliers", c.inliers}, {"histogram_similarity", c.histogram_similarity}});
     jruns[r.name]["errors"] = errs;
   }
   progress.done();
@@ -418,8 +421,8 @@ int showing(int argc, char** argv) {
       std::printf("%-18s %6d %10d %6d %7d %6d %8d %12.2f s\n", r.name.c_str(), t.trials, t.recognised, t.wrong,
                   t.unknown, t.missed, t.spurious, t.mean_time());
       for (const auto& c : confusions[r.name])
-        std::printf("    %s -> %s (best guess %s, score %.2f)\n", c.shown.c_str(), c.reported.c_str(),
-                    c.best_guess.c_str(), c.score);
+        std::printf("    %s -> %s (best guess %s, score %.2f, inliers %d, histogram %.2f)\n", c.shown.c_str(),
+                    c.reported.c_str(), c.best_guess.c_str(), c.score, c.inliers, c.histogram_similarity);
     }
   }
   return 0;
