@@ -69,7 +69,14 @@ int print_schema(const att::daemon::Options& base, bool as_json) {
     o.config_path = f;
     o.fake = f.find("fake") != std::string::npos;
     o.schema = &log;
-    att::daemon::Daemon d(o);
+    try {
+      att::daemon::Daemon d(o);
+    } catch (const att::config::ConfigError&) {
+      throw;
+    } catch (const std::exception& e) {
+      // a real device missing on this machine: the keys read so far are recorded
+      std::fprintf(stderr, "attentiond: note: %s: %s (schema of the remaining devices incomplete)\n", f.c_str(), e.what());
+    }
   }
   if (as_json) {
     nlohmann::json arr = nlohmann::json::array();

@@ -78,7 +78,8 @@ Settings read_settings(const YAML::Node& doc, const std::string& file, config::S
   }
   {
     auto r = root.child("models", "model files (relative: searched in the data directories)");
-    s.pointing_model = r.get_string("pointing_hmm", "", "gesture-phase HMM (attention-train pointing); \"\" = built-in");
+    s.pointing_model = r.get_string("pointing_hmm", "config/models/pointing_hmm.yaml",
+                                     "gesture-phase HMM (attention-train pointing); missing or \"\" = built-in");
     r.finish();
   }
   read_targets(root, s);
