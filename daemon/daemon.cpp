@@ -42,6 +42,10 @@ constexpr auto kMergeWait = std::chrono::milliseconds(30);   // wait for the oth
 constexpr auto kPairWindow = std::chrono::milliseconds(15);  // scans closer than this are one update
 constexpr std::size_t kMaxTracks = 64;
 constexpr double kDefaultLookHeight_m = 1.6;
+// ToF frames are processed only while a track is this close (the robot approaches its
+// partner before gestures, paper Sec. I; the ToF range is 5 m): the idle daemon must not
+// run face detection on empty rooms.
+constexpr double kGestureRange_m = 4.0;
 
 double round3(double v) { return std::round(v * 1000.0) / 1000.0; }
 std::int64_t ns(hal::Time t) { return t.time_since_epoch().count(); }
@@ -708,6 +712,12 @@ struct Daemon::Impl : public ServerBackend {
         }
       }
       hal::TofFrame* f = q_tof ? q_tof->pop() : nullptr;
+      bool someone_near = false;
+      for (const auto& t : tracks_for_gesture->latest()) someone_near = someone_near || t.position_base_m.norm() < kGestureRange_m;
+      if (f && !someone_near) {
+        q_tof->release();
+        f = nullptr;
+      }
       if (f) {
         const auto q = head_at(f->header.stamp);
         const Eigen::Isometry3d odom_T_base = hal::odom_to_base(odom_for_gesture.latest());

@@ -101,9 +101,9 @@ int main(int argc, char** argv) {
   double total = 0, non_sim = 0;
   std::fprintf(stderr, "%-16s %8s\n", "THREAD", "CPU_%");
   for (const auto& [n, pct] : by_name) {
-    std::fprintf(stderr, "%-16s %8.2f%s\n", n.c_str(), pct, sim.count(n) || n.rfind("drive", 0) == 0 ? "  (sim)" : "");
+    std::fprintf(stderr, "%-16s %8.2f%s\n", n.c_str(), pct, sim.count(n) || n.rfind("cia402-sim", 0) == 0 ? "  (sim)" : "");
     total += pct;
-    if (!sim.count(n) && n.rfind("drive", 0) != 0) non_sim += pct;
+    if (!sim.count(n) && n.rfind("cia402-sim", 0) != 0) non_sim += pct;
   }
   std::printf("{\"window_s\": %.1f, \"cpu_percent_all\": %.2f, \"cpu_percent_without_sim\": %.2f, \"rss_mb\": %.1f}\n",
               wall, total, non_sim, static_cast<double>(rss) / 1024.0);
