@@ -17,6 +17,9 @@
 #ifdef ATT_HAVE_CAMERA
 #include "drivers/camera/factory.hpp"
 #endif
+#ifdef ATT_HAVE_TOF
+#include "drivers/tof/factory.hpp"
+#endif
 #ifdef ATT_HAVE_REPLAY
 #include "drivers/replay/replay_driver.hpp"
 #endif
@@ -289,6 +292,11 @@ void register_builtin_drivers(Registry& reg) {
     return hokuyo::make_hokuyo_laser(r, role);
   });
 #endif
+#ifdef ATT_HAVE_TOF
+  reg.add<hal::TofCamera>("openni2", [](DriverContext&, const std::string& role, config::Reader& r) {
+    return tof::make_openni2_tof(r, role);
+  });
+#endif
 #ifdef ATT_HAVE_CAMERA
   reg.add<hal::ColourCamera>("v4l2", [](DriverContext&, const std::string& role, config::Reader& r) {
     return camera::make_v4l2_colour(r, role);
@@ -332,6 +340,9 @@ std::vector<std::string> builtin_driver_families() {
 #endif
 #ifdef ATT_HAVE_HOKUYO
   f.push_back("hokuyo");
+#endif
+#ifdef ATT_HAVE_TOF
+  f.push_back("openni2");
 #endif
 #ifdef ATT_HAVE_CAMERA
   f.push_back("v4l2");

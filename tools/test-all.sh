@@ -10,6 +10,9 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 tools/setup.sh
 jobs=${ATT_JOBS:-2}
+# ccache keyed on paths relative to the clone, so a fresh clone in another folder
+# reuses what an earlier build on this machine compiled
+export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=true
 export CTEST_OUTPUT_ON_FAILURE=1
 
 echo "== ci preset ==" >&2
