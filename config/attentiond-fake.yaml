@@ -2,7 +2,7 @@
 # simulated world of the scenario below; everything else as in attentiond.yaml.
 # All keys: docs/config.md (attentiond --print-schema).
 daemon:
-  realtime: warn                 # dev machines and CI: try, warn, run normally
+  realtime: warn                 # dev machines and CI: SCHED_FIFO if permitted, no mlockall
   socket: /run/attentiond/attentiond.sock
   print_events: true
 

@@ -18,7 +18,9 @@ const ThreadSpec& thread_spec(std::string_view name) {
 }
 
 std::string lock_memory(config::RealtimeMode mode) {
-  if (mode == config::RealtimeMode::kOff) return {};
+  // Only on the robot (enforce): locking everything a development build maps (OpenCV,
+  // PCL and its VTK dependencies) makes ~0.5 GB resident for nothing.
+  if (mode != config::RealtimeMode::kEnforce) return {};
   if (::mlockall(MCL_CURRENT | MCL_FUTURE) == 0) return {};
   const std::string why = std::string("mlockall failed: ") + std::strerror(errno) +
                           " (raise LimitMEMLOCK / ulimit -l, or set realtime: warn)";

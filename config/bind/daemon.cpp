@@ -57,8 +57,8 @@ const std::vector<std::string>& daemon_thread_names() {
 
 void read(Reader& r, DaemonParams& p) {
   const std::string rt = r.get_string("realtime", "warn",
-                                      "enforce: mlockall + SCHED_FIFO or refuse to start (robot); warn: try, "
-                                      "warn and run normally (dev, CI); off: never try",
+                                      "enforce: mlockall + SCHED_FIFO or refuse to start (robot); warn: SCHED_FIFO "
+                                      "if permitted, else a warning; no mlockall (dev, CI); off: never try",
                                       {"enforce", "warn", "off"});
   p.realtime = rt == "enforce" ? RealtimeMode::kEnforce : rt == "warn" ? RealtimeMode::kWarn : RealtimeMode::kOff;
   p.socket_path = r.get_string("socket", p.socket_path, "command socket path (--socket overrides)");
