@@ -871,7 +871,7 @@ struct Daemon::Impl : public ServerBackend {
       ctx.world->set_t0(ctx.world_t0);
     }
     memory_lock_error = lock_memory(settings.daemon.realtime);
-    memory_locked = memory_lock_error.empty() && settings.daemon.realtime != config::RealtimeMode::kOff;
+    memory_locked = memory_lock_error.empty() && settings.daemon.realtime == config::RealtimeMode::kEnforce;
     if (!memory_lock_error.empty()) spdlog::warn("realtime: {}; continuing without", memory_lock_error);
     for (auto& d : slots) {
       try {

@@ -75,8 +75,8 @@ struct LoopStats {
   }
 };
 
-/// Locks memory when the mode asks for it. Returns an empty string on success or the
-/// reason it failed (kWarn/kOff), throws std::runtime_error on failure under kEnforce.
+/// mlockall(MCL_CURRENT | MCL_FUTURE) under kEnforce only, throwing std::runtime_error
+/// if it is refused; kWarn and kOff do not lock memory. Returns "".
 std::string lock_memory(config::RealtimeMode mode);
 
 /// Applies name, policy/priority and CPU affinity to the calling thread. Returns "" or
