@@ -12,6 +12,7 @@
 #include "drivers/hokuyo/hokuyo_laser.hpp"
 #include "drivers/replay/rosbag.hpp"
 #include "tools/scip-emu/bag_source.hpp"
+#include "tools/scip-emu/sim_source.hpp"
 
 using namespace att;
 using namespace std::chrono_literals;
@@ -75,4 +76,23 @@ TEST(HokuyoReplayChain, RecordedScansSurviveTheWireAndGiveTheSameLegs) {
   EXPECT_EQ(legs_chain, legs_direct);
   EXPECT_GT(legs_chain, 30u);      // positive_7 has people in every scan
   EXPECT_GT(tracker.size(), 0u);   // and the tracker made hypotheses of them
+}
+
+TEST(HokuyoSimChain, TheSimulatedScannerStreamsThroughTheRealDriver) {
+  auto source = tools::sim_scan_source(std::string(ATT_SOURCE_ROOT) + "/config/scenarios/demo.yaml", 0);
+  drivers::hokuyo::EmulatorServer server(
+      [source] { return std::make_unique<drivers::hokuyo::ScipEmulator>(drivers::hokuyo::emulator_model("utm30lx"), source); });
+  server.start_tcp();
+  drivers::hokuyo::HokuyoLaser laser(drivers::hokuyo::HokuyoParams{},
+                                     drivers::hokuyo::make_tcp_stream("127.0.0.1", server.port()));
+  laser.configure();
+  laser.start();
+  hal::LaserScan s;
+  int ok = 0;
+  for (int i = 0; i < 40 && ok < 10; ++i) ok += laser.read(s, 500ms) == hal::ReadStatus::kOk;
+  ASSERT_EQ(ok, 10);
+  ASSERT_EQ(s.ranges_m.size(), 1081u);
+  std::size_t finite = 0;
+  for (float r : s.ranges_m) finite += std::isfinite(r) && r > 0.1f && r < 30.f;
+  EXPECT_GT(finite, 900u);  // the demo room's walls are all around the robot
 }

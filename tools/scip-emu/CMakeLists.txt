@@ -1,4 +1,4 @@
-att_library(att_scip_emu_sources SOURCES bag_source.cpp DEPS att_hokuyo att_replay)
+att_library(att_scip_emu_sources SOURCES bag_source.cpp sim_source.cpp DEPS att_hokuyo att_replay att_sim)
 add_executable(attention-scip-emu main.cpp)
 target_link_libraries(attention-scip-emu PRIVATE att_scip_emu_sources)
 att_warnings(attention-scip-emu)

@@ -12,6 +12,7 @@
 
 #include "drivers/hokuyo/emulator_server.hpp"
 #include "tools/scip-emu/bag_source.hpp"
+#include "tools/scip-emu/sim_source.hpp"
 
 using namespace att::drivers::hokuyo;
 
@@ -46,8 +47,9 @@ ScanSource synthetic(const SensorParams& p) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"attention-scip-emu: a SCIP 2.0 laser scanner emulator (TCP on loopback, or a pty)"};
-  std::string listen = "127.0.0.1:10940", pty, model = "utm30lx", faults, bag, topic = "/scan";
+  CLI::App app{"attention-scip-emu: a SCIP 2.0 laser scanner emulator (TCP on loopback, or a pty) serving synthetic, simulated (--scenario) or recorded (--bag) scans"};
+  std::string listen = "127.0.0.1:10940", pty, model = "utm30lx", faults, bag, topic = "/scan", scenario;
+  int laser = 0;
   double seconds = 0;
   app.add_option("--tcp", listen, "listen on ADDRESS:PORT (port 0 = any free port)");
   app.add_option("--pty", pty, "serve on a pseudo-terminal instead; create a symlink to it at this path");
@@ -56,12 +58,19 @@ int main(int argc, char** argv) {
                  "fault injection: garble=P,checksum=P,truncate=P,status=P,stall-after=N,drop-after=N,seed=N");
   app.add_option("--bag", bag, "serve the LaserScans of this ROS 1 bag (looping) instead of synthetic scans");
   app.add_option("--topic", topic, "the bag's LaserScan topic");
+  app.add_option("--scenario", scenario, "serve the simulator's laser in this scenario (config/scenarios/*.yaml)");
+  app.add_option("--laser", laser, "with --scenario: 0 = low laser (legs), 1 = high laser (torsos)")->check(CLI::Range(0, 1));
   app.add_option("--seconds", seconds, "stop after this many seconds (0 = until SIGINT/SIGTERM)");
   CLI11_PARSE(app, argc, argv);
   try {
     EmulatorModel m = emulator_model(model);
     const EmulatorFaults f = parse_faults(faults);
     ScanSource source = synthetic(m.params);
+    if (!scenario.empty()) {
+      if (model != "utm30lx") throw std::invalid_argument("--scenario renders a UTM-30LX (270 deg, 0.25 deg)");
+      source = att::tools::sim_scan_source(scenario, laser);
+      std::fprintf(stderr, "attention-scip-emu: simulated laser %d of %s\n", laser, scenario.c_str());
+    }
     if (!bag.empty()) {
       auto scans = att::tools::load_bag_scans(bag, topic);
       m = scans->model;
