@@ -55,6 +55,7 @@ devices:
   joints:
     driver: canopen              # CiA 402 drives of torso yaw, neck pan, neck tilt
     interface: can0
+    rt_priority: 80              # SCHED_FIFO master cycle: the 100 Hz SYNC needs it for < 1 ms p99 jitter
 
 # Pointing targets in the odometry frame (replaced live with `attentionctl targets set`).
 targets: []

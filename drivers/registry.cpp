@@ -325,7 +325,8 @@ void register_builtin_drivers(Registry& reg) {
   });
   reg.add<hal::JointBus>("canopen", [](DriverContext& ctx, const std::string&, config::Reader& r) {
     const std::string iface = r.get_string("interface", "can0", "SocketCAN interface of the head drives");
-    return drivers::canopen::make_canopen_joint_bus(r, ctx.geometry, drivers::canopen::make_socketcan(iface));
+    return drivers::canopen::make_canopen_joint_bus(r, ctx.geometry,
+                                                    [iface] { return drivers::canopen::make_socketcan(iface); });
   });
 #endif
 }

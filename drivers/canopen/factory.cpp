@@ -20,6 +20,12 @@ std::unique_ptr<hal::JointBus> make_canopen_joint_bus(config::Reader& params, co
   return std::make_unique<CanopenMaster>(read_params(params, geometry), std::move(transport));
 }
 
+std::unique_ptr<hal::JointBus> make_canopen_joint_bus(config::Reader& params, const hal::RobotGeometry& geometry,
+                                                      const std::function<std::shared_ptr<CanTransport>()>& open) {
+  auto p = read_params(params, geometry);
+  return std::make_unique<CanopenMaster>(std::move(p), open());
+}
+
 std::unique_ptr<hal::JointBus> make_canopen_joint_bus(config::Reader& params, std::shared_ptr<CanTransport> transport) {
   return make_canopen_joint_bus(params, hal::RobotGeometry(), std::move(transport));
 }

@@ -17,6 +17,8 @@
 #include <memory>
 #include <string>
 
+#include <functional>
+
 #include "config/src/reader.hpp"
 #include "drivers/canopen/cia402_sim_drive.hpp"
 #include "drivers/canopen/inproc_bus.hpp"
@@ -30,6 +32,10 @@ namespace att::drivers::canopen {
 /// Real drives on a transport (SocketCAN, or any other CanTransport).
 std::unique_ptr<hal::JointBus> make_canopen_joint_bus(config::Reader& params, const hal::RobotGeometry& geometry,
                                                       std::shared_ptr<CanTransport> transport);
+/// As above, but the transport is opened only after the parameters are read and
+/// validated, so a config error is reported as such even where the bus is absent.
+std::unique_ptr<hal::JointBus> make_canopen_joint_bus(config::Reader& params, const hal::RobotGeometry& geometry,
+                                                      const std::function<std::shared_ptr<CanTransport>()>& open);
 /// As above with the default robot geometry's limits.
 std::unique_ptr<hal::JointBus> make_canopen_joint_bus(config::Reader& params, std::shared_ptr<CanTransport> transport);
 
