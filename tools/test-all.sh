@@ -25,6 +25,7 @@ if [[ "${ATT_SKIP_SANITIZERS:-0}" != 1 ]]; then
   cmake --preset asan >/dev/null
   cmake --build --preset asan -j"$jobs"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    LSAN_OPTIONS=suppressions="$root/tools/lsan.supp" \
     ctest --preset asan -j"$jobs" -LE 'heavy|eval' --timeout 900
 
   echo "== tsan preset (threaded queue code) ==" >&2
