@@ -41,6 +41,19 @@ int read_n(HokuyoLaser& l, int n, att::hal::LaserScan& s, std::chrono::seconds b
   }
   return ok;
 }
+
+// An emulated sensor with the given faults on loopback TCP and the driver connected,
+// configured and streaming from it.
+struct Rig {
+  explicit Rig(EmulatorFaults f) : server(factory(f)) {
+    server.start_tcp();
+    laser = std::make_unique<HokuyoLaser>(fast_params(), make_tcp_stream("127.0.0.1", server.port()));
+    laser->configure();
+    laser->start();
+  }
+  EmulatorServer server;
+  std::unique_ptr<HokuyoLaser> laser;
+};
 }  // namespace
 
 TEST(HokuyoLaser, HandshakesAndStreamsOverTcp) {
@@ -73,11 +86,8 @@ TEST(HokuyoLaser, SkipsCorruptScansAndCountsThem) {
   f.garble_probability = 0.3;
   f.checksum_probability = 0.2;
   f.truncate_probability = 0.1;
-  EmulatorServer server(factory(f));
-  server.start_tcp();
-  HokuyoLaser laser(fast_params(), make_tcp_stream("127.0.0.1", server.port()));
-  laser.configure();
-  laser.start();
+  Rig rig(f);
+  HokuyoLaser& laser = *rig.laser;
   att::hal::LaserScan s;
   ASSERT_EQ(read_n(laser, 20, s, 10s), 20);
   EXPECT_GT(laser.counters().errors, 0u);
@@ -87,11 +97,9 @@ TEST(HokuyoLaser, SkipsCorruptScansAndCountsThem) {
 TEST(HokuyoLaser, ReconnectsAfterTheConnectionDrops) {
   EmulatorFaults f;
   f.drop_after_scans = 8;
-  EmulatorServer server(factory(f));
-  server.start_tcp();
-  HokuyoLaser laser(fast_params(), make_tcp_stream("127.0.0.1", server.port()));
-  laser.configure();
-  laser.start();
+  Rig rig(f);
+  HokuyoLaser& laser = *rig.laser;
+  EmulatorServer& server = rig.server;
   att::hal::LaserScan s;
   ASSERT_EQ(read_n(laser, 20, s, 10s), 20);  // needs at least two reconnects
   EXPECT_GE(laser.counters().reconnects, 2u);
@@ -101,11 +109,9 @@ TEST(HokuyoLaser, ReconnectsAfterTheConnectionDrops) {
 TEST(HokuyoLaser, RestartsASensorThatStopsStreaming) {
   EmulatorFaults f;
   f.stall_after_scans = 5;
-  EmulatorServer server(factory(f));
-  server.start_tcp();
-  HokuyoLaser laser(fast_params(), make_tcp_stream("127.0.0.1", server.port()));
-  laser.configure();
-  laser.start();
+  Rig rig(f);
+  HokuyoLaser& laser = *rig.laser;
+  EmulatorServer& server = rig.server;
   att::hal::LaserScan s;
   ASSERT_EQ(read_n(laser, 5, s), 5);
   // the 6th scan never comes on this connection: restart, then reconnect (fresh emulator)
@@ -117,11 +123,8 @@ TEST(HokuyoLaser, RestartsASensorThatStopsStreaming) {
 TEST(HokuyoLaser, StatusErrorsDegradeAndRecover) {
   EmulatorFaults f;
   f.status_error_probability = 0.2;
-  EmulatorServer server(factory(f));
-  server.start_tcp();
-  HokuyoLaser laser(fast_params(), make_tcp_stream("127.0.0.1", server.port()));
-  laser.configure();
-  laser.start();
+  Rig rig(f);
+  HokuyoLaser& laser = *rig.laser;
   att::hal::LaserScan s;
   ASSERT_EQ(read_n(laser, 15, s, 10s), 15);
   EXPECT_GT(laser.counters().errors, 0u);
