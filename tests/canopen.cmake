@@ -5,6 +5,12 @@
 if(NOT ATT_CANOPEN_CORE_SOURCES)
   message(FATAL_ERROR "tests/canopen.cmake: drivers/canopen did not define ATT_CANOPEN_CORE_SOURCES")
 endif()
+# A static binary cannot carry the sanitizer runtimes (gcc refuses -static with
+# -fsanitize=address): sanitizer builds leave this test to the plain ci build.
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  message(STATUS "canopen_qemu_vcan: not built with sanitizers (static guest binary); see the ci preset")
+  return()
+endif()
 add_executable(canopen_vm_test
   ${ATT_SOURCE_ROOT}/tests/qemu/canopen_vm_test.cpp
   ${ATT_CANOPEN_CORE_SOURCES}
