@@ -6,4 +6,4 @@ att_test(core_pointing_test
   SOURCES types_test.cpp body_test.cpp hmm_test.cpp pointing_pipeline_test.cpp
   DEPS att_core_pointing
   LABELS pointing
-  TIMEOUT 120)
+  TIMEOUT 900)  # ~5 s in the ci build; over 120 s under ASan+UBSan at -O1
