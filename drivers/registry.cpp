@@ -7,6 +7,7 @@
 #ifdef ATT_HAVE_SIM
 #include "drivers/sim/devices.hpp"
 #include "drivers/sim/world.hpp"
+#include "hal/geometry.hpp"
 #endif
 #ifdef ATT_HAVE_CANOPEN
 #include "drivers/canopen/factory.hpp"
@@ -136,14 +137,6 @@ class FakeLaser : public FakeDevice<hal::LaserScanner> {
   }
 };
 
-void fake_intrinsics(hal::Intrinsics& k, int w, int h, double hfov_deg) {
-  k.width = w;
-  k.height = h;
-  k.fx = k.fy = (w / 2.0) / std::tan(hfov_deg * M_PI / 360.0);
-  k.cx = (w - 1) / 2.0;
-  k.cy = (h - 1) / 2.0;
-}
-
 class FakeTof : public FakeDevice<hal::TofCamera> {
  public:
   FakeTof(config::Reader& r, const std::string& role) { c_.read_params(r, 30, role); }
@@ -152,7 +145,7 @@ class FakeTof : public FakeDevice<hal::TofCamera> {
     const auto st = c_.wait(timeout, t);
     if (st != hal::ReadStatus::kOk) return st;
     c_.header(out.header, t);
-    fake_intrinsics(out.intrinsics, 176, 144, 43.6);
+    out.intrinsics = hal::intrinsics_from_fov(176, 144, 43.6);
     out.depth_m.assign(176 * 144, 3.0f);  // a wall at 3 m
     out.amplitude.assign(176 * 144, 0.3f);
     out.amplitude_max = 1.f;
@@ -168,7 +161,7 @@ class FakeColour : public FakeDevice<hal::ColourCamera> {
     const auto st = c_.wait(timeout, t);
     if (st != hal::ReadStatus::kOk) return st;
     c_.header(out.header, t);
-    fake_intrinsics(out.intrinsics, 640, 480, 60.0);
+    out.intrinsics = hal::intrinsics_from_fov(640, 480, 60.0);
     out.bgr.assign(640 * 480 * 3, 128);
     return st;
   }

@@ -1,8 +1,21 @@
 #include "hal/geometry.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace att::hal {
+
+Intrinsics intrinsics_from_fov(int width, int height, double hfov_deg, double vfov_deg) {
+  constexpr double kHalfDegToRad = M_PI / 360.0;
+  Intrinsics k;
+  k.width = width;
+  k.height = height;
+  k.fx = 0.5 * width / std::tan(hfov_deg * kHalfDegToRad);
+  k.fy = vfov_deg > 0 ? 0.5 * height / std::tan(vfov_deg * kHalfDegToRad) : k.fx;
+  k.cx = 0.5 * (width - 1);
+  k.cy = 0.5 * (height - 1);
+  return k;
+}
 
 Eigen::Isometry3d Mount::transform() const {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();

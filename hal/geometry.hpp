@@ -72,4 +72,8 @@ class JointHistory {
   std::size_t size_ = 0;
 };
 
+/// Pinhole intrinsics of an ideal camera (principal point at the image centre, no
+/// distortion) from its field of view. vfov_deg <= 0 means square pixels (fy = fx).
+Intrinsics intrinsics_from_fov(int width, int height, double hfov_deg, double vfov_deg = 0.0);
+
 }  // namespace att::hal

@@ -14,13 +14,7 @@ namespace {
 
 const std::string kObjects = std::string(ATT_SOURCE_ROOT) + "/config/objects";
 
-hal::Intrinsics colour_intrinsics() {
-  hal::Intrinsics k;
-  k.width = 640, k.height = 480;
-  k.fx = k.fy = 320.0 / std::tan(30.0 * M_PI / 180);
-  k.cx = 319.5, k.cy = 239.5;
-  return k;
-}
+hal::Intrinsics colour_intrinsics() { return hal::intrinsics_from_fov(640, 480, 60.0); }
 
 // Colour image from the same viewpoint as the ToF camera (identity extrinsics): the
 // texture is warped onto the projection of the object's front face.

@@ -7,6 +7,7 @@
 #include <random>
 #include <vector>
 
+#include "hal/geometry.hpp"
 #include "hal/types.hpp"
 
 namespace att::core::showing::synthetic {
@@ -28,13 +29,7 @@ inline Eigen::Isometry3d camera_pose(double height_m) {
 }
 
 /// SR4000-like intrinsics, 176 x 144, 43.6 x 34.6 deg.
-inline hal::Intrinsics tof_intrinsics() {
-  hal::Intrinsics k;
-  k.width = 176, k.height = 144;
-  k.fx = 88.0 / std::tan(43.6 / 2 * M_PI / 180), k.fy = 72.0 / std::tan(34.6 / 2 * M_PI / 180);
-  k.cx = 87.5, k.cy = 71.5;
-  return k;
-}
+inline hal::Intrinsics tof_intrinsics() { return hal::intrinsics_from_fov(176, 144, 43.6, 34.6); }
 
 /// Ray-casts the boxes (nearest hit); floor_y_m > 0 adds the floor plane y = floor_y_m
 /// (optical frame of a horizontal camera). Depth noise: sd_m * z^2 (seeded).

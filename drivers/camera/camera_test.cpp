@@ -10,6 +10,7 @@
 #include "drivers/camera/pcd_frame.hpp"
 #include "drivers/camera/replay_camera.hpp"
 #include "drivers/camera/v4l2_colour.hpp"
+#include "hal/geometry.hpp"
 
 using namespace att::drivers::camera;
 using namespace std::chrono_literals;
@@ -144,7 +145,7 @@ TEST(V4l2Colour, AMissingDeviceFailsClearlyAndRetriesWithBackoff) {
 }
 
 TEST(V4l2Colour, IntrinsicsFromFieldOfView) {
-  const auto k = intrinsics_from_hfov(640, 480, 60.0);
+  const auto k = att::hal::intrinsics_from_fov(640, 480, 60.0);
   EXPECT_NEAR(k.fx, 320.0 / std::tan(M_PI / 6), 1e-9);
   EXPECT_NEAR(k.cx, 319.5, 1e-12);
 }

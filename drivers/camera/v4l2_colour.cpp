@@ -1,4 +1,5 @@
 #include "drivers/camera/v4l2_colour.hpp"
+#include "hal/geometry.hpp"
 
 #include <cmath>
 #include <opencv2/core.hpp>
@@ -8,18 +9,9 @@
 
 namespace att::drivers::camera {
 
-hal::Intrinsics intrinsics_from_hfov(int width, int height, double hfov_deg) {
-  hal::Intrinsics k;
-  k.width = width;
-  k.height = height;
-  k.fx = k.fy = (width / 2.0) / std::tan(hfov_deg * M_PI / 360.0);
-  k.cx = (width - 1) / 2.0;
-  k.cy = (height - 1) / 2.0;
-  return k;
-}
 
 V4l2ColourCamera::V4l2ColourCamera(V4l2Params p) : p_(std::move(p)), cap_(std::make_unique<cv::VideoCapture>()) {
-  intrinsics_ = intrinsics_from_hfov(p_.width, p_.height, p_.hfov_deg);
+  intrinsics_ = hal::intrinsics_from_fov(p_.width, p_.height, p_.hfov_deg);
   if (p_.fx > 0) {
     intrinsics_.fx = p_.fx;
     intrinsics_.fy = p_.fy > 0 ? p_.fy : p_.fx;

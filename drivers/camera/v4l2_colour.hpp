@@ -54,7 +54,4 @@ class V4l2ColourCamera final : public hal::ColourCamera {
   hal::Intrinsics intrinsics_;
 };
 
-/// Intrinsics of an ideal pinhole with the given horizontal field of view.
-hal::Intrinsics intrinsics_from_hfov(int width, int height, double hfov_deg);
-
 }  // namespace att::drivers::camera

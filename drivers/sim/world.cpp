@@ -10,6 +10,7 @@
 #include "drivers/sim/people.hpp"
 #include "drivers/sim/rng.hpp"
 #include "drivers/sim/textures.hpp"
+#include "hal/geometry.hpp"
 
 #if ATT_SIM_HAVE_RENDER_TOF || ATT_SIM_HAVE_RENDER_COLOUR
 #include "drivers/sim/render.hpp"
@@ -75,24 +76,11 @@ TofProfile tof_profile_modern() {
 }
 
 hal::Intrinsics tof_intrinsics(const TofProfile& p) {
-  hal::Intrinsics k;
-  k.width = p.width;
-  k.height = p.height;
-  k.fx = 0.5 * p.width / std::tan(0.5 * p.hfov_deg * kDeg);
-  k.fy = 0.5 * p.height / std::tan(0.5 * p.vfov_deg * kDeg);
-  k.cx = 0.5 * (p.width - 1);
-  k.cy = 0.5 * (p.height - 1);
-  return k;
+  return hal::intrinsics_from_fov(p.width, p.height, p.hfov_deg, p.vfov_deg);
 }
 
 hal::Intrinsics colour_intrinsics(const ColourProfile& p) {
-  hal::Intrinsics k;
-  k.width = p.width;
-  k.height = p.height;
-  k.fx = k.fy = 0.5 * p.width / std::tan(0.5 * p.hfov_deg * kDeg);
-  k.cx = 0.5 * (p.width - 1);
-  k.cy = 0.5 * (p.height - 1);
-  return k;
+  return hal::intrinsics_from_fov(p.width, p.height, p.hfov_deg);
 }
 
 struct World::Impl {
