@@ -77,7 +77,7 @@ bool HokuyoLaser::command(const std::string& cmd, ScipReply& reply, std::string&
         return true;
       }
     }
-    replies_.clear();
+    parser_.recycle(replies_);
     next_reply_ = 0;
     const auto left = std::chrono::duration_cast<milliseconds>(deadline - Clock::now());
     const long n = stream_->read_some(buf, sizeof buf, std::max(left, milliseconds(1)));
@@ -271,7 +271,7 @@ hal::ReadStatus HokuyoLaser::read(hal::LaserScan& out, hal::Duration timeout) {
       ++samples_;
       return hal::ReadStatus::kOk;
     }
-    replies_.clear();
+    parser_.recycle(replies_);  // their line buffers are reused: no allocation per scan
     next_reply_ = 0;
     const hal::Time now = Clock::now();
     if (ms_between(last_scan_rx_, now) > p_.stall_timeout_s * 1000.0) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 namespace att::drivers::hokuyo {
 
@@ -47,27 +48,39 @@ ScipReplyParser::ScipReplyParser(std::size_t max_line_bytes, std::size_t max_lin
 
 void ScipReplyParser::reset() {
   line_.clear();
-  current_.lines.clear();
+  drop_current();
   overflow_ = false;
   resync_ = false;
 }
 
 void ScipReplyParser::feed(std::string_view bytes, std::vector<ScipReply>& out) {
-  for (char c : bytes) {
-    if (c == '\r') continue;  // CRLF is accepted
-    if (c != '\n') {
-      if (line_.size() >= max_line_bytes_) {
-        overflow_ = true;  // garbage: drop until the line ends
-      } else {
+  // Whole runs up to the next LF are appended at once (memchr), not byte by byte.
+  while (!bytes.empty()) {
+    const void* lf = std::memchr(bytes.data(), '\n', bytes.size());
+    const std::size_t run = lf ? static_cast<std::size_t>(static_cast<const char*>(lf) - bytes.data()) : bytes.size();
+    const std::string_view part = bytes.substr(0, run);
+    if (overflow_) {
+      // garbage: dropped until the line ends
+    } else if (part.find('\r') == std::string_view::npos) {
+      if (line_.size() + part.size() > max_line_bytes_) overflow_ = true;
+      else line_.append(part);
+    } else {
+      for (char c : part) {
+        if (c == '\r') continue;  // CRLF is accepted
+        if (line_.size() >= max_line_bytes_) {
+          overflow_ = true;  // garbage: drop until the line ends
+          break;
+        }
         line_.push_back(c);
       }
-      continue;
     }
+    bytes.remove_prefix(lf ? run + 1 : run);
+    if (!lf) break;
     if (overflow_) {
       ++dropped_lines_;
       overflow_ = false;
       line_.clear();
-      current_.lines.clear();  // the reply it belonged to is lost; resync at the blank line
+      drop_current();  // the reply it belonged to is lost; resync at the blank line
       resync_ = true;
       continue;
     }
@@ -77,17 +90,49 @@ void ScipReplyParser::feed(std::string_view bytes, std::vector<ScipReply>& out) 
       continue;
     }
     if (line_.empty()) {
-      if (!current_.lines.empty()) out.push_back(std::move(current_));
-      current_.lines.clear();
+      if (!current_.lines.empty()) {
+        out.emplace_back();
+        out.back().lines.swap(current_.lines);
+        if (!spare_vecs_.empty()) {
+          current_.lines.swap(spare_vecs_.back());
+          spare_vecs_.pop_back();
+        }
+      }
       continue;
     }
     if (current_.lines.size() >= max_lines_) {
       ++dropped_lines_;
-      current_.lines.clear();
+      drop_current();
     }
-    current_.lines.push_back(line_);
+    if (spare_lines_.empty()) {
+      current_.lines.push_back(line_);
+    } else {
+      current_.lines.push_back(std::move(spare_lines_.back()));
+      spare_lines_.pop_back();
+      current_.lines.back().assign(line_);
+    }
     line_.clear();
   }
+}
+
+void ScipReplyParser::drop_current() {
+  for (auto& l : current_.lines) {
+    l.clear();
+    spare_lines_.push_back(std::move(l));
+  }
+  current_.lines.clear();
+}
+
+void ScipReplyParser::recycle(std::vector<ScipReply>& spent) {
+  for (auto& r : spent) {
+    for (auto& l : r.lines) {
+      l.clear();
+      spare_lines_.push_back(std::move(l));
+    }
+    r.lines.clear();
+    spare_vecs_.push_back(std::move(r.lines));
+  }
+  spent.clear();
 }
 
 const char* to_string(ScipError e) {

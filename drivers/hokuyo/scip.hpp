@@ -42,18 +42,28 @@ struct ScipReply {
 /// Accumulates bytes from the device into complete replies. Never throws; a line longer
 /// than max_line_bytes (garbage) is dropped and counted, and the parser resynchronises at
 /// the next empty line.
+///
+/// Allocation: a driver that hands its spent replies back with recycle() (instead of
+/// clearing the vector) gets their line buffers reused, so the steady state of a scan
+/// stream allocates nothing.
 class ScipReplyParser {
  public:
   explicit ScipReplyParser(std::size_t max_line_bytes = 256, std::size_t max_lines = 256);
   /// Feed bytes; completed replies are appended to out.
   void feed(std::string_view bytes, std::vector<ScipReply>& out);
+  /// Takes back the line buffers of spent replies and clears the vector.
+  void recycle(std::vector<ScipReply>& spent);
   void reset();
   std::uint64_t dropped_lines() const { return dropped_lines_; }
 
  private:
+  void drop_current();  ///< current_'s lines go back to the pool
+
   std::size_t max_line_bytes_, max_lines_;
   std::string line_;
   ScipReply current_;
+  std::vector<std::string> spare_lines_;            ///< cleared, with capacity
+  std::vector<std::vector<std::string>> spare_vecs_;  ///< empty, with capacity
   bool overflow_ = false;
   bool resync_ = false;  ///< dropping lines until the next blank line
   std::uint64_t dropped_lines_ = 0;

@@ -42,6 +42,26 @@ TEST(Scip, ParserDropsAnOverlongGarbageLineAndResyncs) {
   EXPECT_EQ(p.dropped_lines(), 1u);
 }
 
+TEST(Scip, RecycledRepliesComeBackWholeAndUnmixed) {
+  // Replies handed back with recycle() lend their buffers to the next ones: what comes
+  // out must be exactly what came in, with no line left over from the earlier reply.
+  ScipReplyParser p;
+  std::vector<ScipReply> out;
+  p.feed("MD0000\n99b\nlong line one of the first reply\nanother\n\n", out);
+  ASSERT_EQ(out.size(), 1u);
+  ASSERT_EQ(out[0].lines.size(), 4u);
+  p.recycle(out);
+  EXPECT_TRUE(out.empty());
+  p.feed("BM\n00P\n\nQT\n00P\n\n", out);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].lines, (std::vector<std::string>{"BM", "00P"}));
+  EXPECT_EQ(out[1].lines, (std::vector<std::string>{"QT", "00P"}));
+  p.recycle(out);
+  p.feed("VV\n00P\nMODL:x;y\n\n", out);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].lines, (std::vector<std::string>{"VV", "00P", "MODL:x;y"}));
+}
+
 TEST(Scip, ScanRequestRoundTrip) {
   const std::string c = scan_command('E', 0, 1080, 1, 0, 0, true);
   EXPECT_EQ(c, "ME0000108001000");

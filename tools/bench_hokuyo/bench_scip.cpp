@@ -24,7 +24,7 @@ static void BM_DecodeMeScan1081(benchmark::State& st) {
   replies.reserve(4);
   ScipScan scan;
   for (auto _ : st) {
-    replies.clear();
+    parser.recycle(replies);  // as the driver does: line buffers reused
     parser.feed(bytes, replies);
     if (replies.size() != 1 || decode_scan(replies[0], scan) != ScipError::kNone) st.SkipWithError("decode failed");
     benchmark::DoNotOptimize(scan.ranges_mm.data());
