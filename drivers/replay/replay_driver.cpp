@@ -186,6 +186,33 @@ class BagTopicReplay {
   std::atomic<std::uint64_t> samples_{0}, errors_{0};
 };
 
+namespace {
+
+// The next message of the topic as a hal sample; a message that does not deserialize is
+// counted, logged through the health reason and skipped (the replay goes on).
+template <class RosMsg, class Sample>
+hal::ReadStatus read_next(BagTopicReplay& impl, Sample& out, hal::Duration timeout) {
+  thread_local std::vector<std::uint8_t> bytes;
+  thread_local RosMsg msg;
+  for (;;) {
+    hal::Time stamp;
+    const hal::ReadStatus s = impl.next(bytes, stamp, timeout);
+    if (s != hal::ReadStatus::kOk) return s;
+    try {
+      deserialize(bytes.data(), bytes.size(), msg);
+    } catch (const MessageError& e) {
+      impl.count_error(impl.where() + " " + impl.topic() + ": " + e.what());
+      continue;
+    }
+    to_hal(msg, out);
+    out.header.stamp = stamp;
+    impl.count_sample();
+    return s;
+  }
+}
+
+}  // namespace
+
 // ---------------------------------------------------------------- laser ----
 
 ReplayLaserScanner::ReplayLaserScanner(ReplayOptions o)
@@ -198,23 +225,7 @@ hal::Health ReplayLaserScanner::health() const { return impl_->health(); }
 hal::DriverCounters ReplayLaserScanner::counters() const { return impl_->counters(); }
 
 hal::ReadStatus ReplayLaserScanner::read(hal::LaserScan& out, hal::Duration timeout) {
-  thread_local std::vector<std::uint8_t> bytes;
-  thread_local RosLaserScan msg;
-  for (;;) {
-    hal::Time stamp;
-    const hal::ReadStatus s = impl_->next(bytes, stamp, timeout);
-    if (s != hal::ReadStatus::kOk) return s;
-    try {
-      deserialize(bytes.data(), bytes.size(), msg);
-    } catch (const MessageError& e) {
-      impl_->count_error(impl_->where() + " " + impl_->topic() + ": " + e.what());
-      continue;  // skip the bad message, keep replaying
-    }
-    to_hal(msg, out);
-    out.header.stamp = stamp;
-    impl_->count_sample();
-    return s;
-  }
+  return read_next<RosLaserScan>(*impl_, out, timeout);
 }
 
 // ---------------------------------------------------------------- odometry ----
@@ -229,23 +240,7 @@ hal::Health ReplayOdometry::health() const { return impl_->health(); }
 hal::DriverCounters ReplayOdometry::counters() const { return impl_->counters(); }
 
 hal::ReadStatus ReplayOdometry::read(hal::Odometry& out, hal::Duration timeout) {
-  thread_local std::vector<std::uint8_t> bytes;
-  RosOdometry msg;
-  for (;;) {
-    hal::Time stamp;
-    const hal::ReadStatus s = impl_->next(bytes, stamp, timeout);
-    if (s != hal::ReadStatus::kOk) return s;
-    try {
-      deserialize(bytes.data(), bytes.size(), msg);
-    } catch (const MessageError& e) {
-      impl_->count_error(impl_->where() + " " + impl_->topic() + ": " + e.what());
-      continue;
-    }
-    to_hal(msg, out);
-    out.header.stamp = stamp;
-    impl_->count_sample();
-    return s;
-  }
+  return read_next<RosOdometry>(*impl_, out, timeout);
 }
 
 std::unique_ptr<hal::LaserScanner> make_replay_laser_scanner(config::Reader& r) {
