@@ -124,50 +124,46 @@ std::optional<Emergency> parse_emcy(const CanFrame& f) {
 
 // ---------------------------------------------------------------------- SDO ----
 
-CanFrame make_sdo_download(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t value,
-                           std::uint8_t size) {
-  CanFrame f = frame(kCobSdoRx + node, 8);
-  if (size < 1 || size > 4) size = 4;
-  f.data[0] = static_cast<std::uint8_t>(0x23 | ((4 - size) << 2));  // 2F/2B/27/23
+namespace {
+// An SDO frame with its command specifier and multiplexer (index, subindex) filled in.
+CanFrame sdo_frame(std::uint32_t cob, std::uint8_t command, std::uint16_t index, std::uint8_t sub) {
+  CanFrame f = frame(cob, 8);
+  f.data[0] = command;
   put_le16(&f.data[1], index);
   f.data[3] = sub;
+  return f;
+}
+}  // namespace
+
+CanFrame make_sdo_download(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+                           std::uint8_t size) {
+  if (size < 1 || size > 4) size = 4;
+  const auto command = static_cast<std::uint8_t>(0x23 | ((4 - size) << 2));  // 2F/2B/27/23
+  CanFrame f = sdo_frame(kCobSdoRx + node, command, index, sub);
   put_le32(&f.data[4], mask_bytes(value, size));
   return f;
 }
 
 CanFrame make_sdo_upload_request(std::uint8_t node, std::uint16_t index, std::uint8_t sub) {
-  CanFrame f = frame(kCobSdoRx + node, 8);
-  f.data[0] = 0x40;
-  put_le16(&f.data[1], index);
-  f.data[3] = sub;
-  return f;
+  return sdo_frame(kCobSdoRx + node, 0x40, index, sub);
 }
 
 CanFrame make_sdo_download_response(std::uint8_t node, std::uint16_t index, std::uint8_t sub) {
-  CanFrame f = frame(kCobSdoTx + node, 8);
-  f.data[0] = 0x60;
-  put_le16(&f.data[1], index);
-  f.data[3] = sub;
-  return f;
+  return sdo_frame(kCobSdoTx + node, 0x60, index, sub);
 }
 
 CanFrame make_sdo_upload_response(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t value,
                                   std::uint8_t size) {
-  CanFrame f = frame(kCobSdoTx + node, 8);
   if (size < 1 || size > 4) size = 4;
-  f.data[0] = static_cast<std::uint8_t>(0x43 | ((4 - size) << 2));  // 4F/4B/47/43
-  put_le16(&f.data[1], index);
-  f.data[3] = sub;
+  const auto command = static_cast<std::uint8_t>(0x43 | ((4 - size) << 2));  // 4F/4B/47/43
+  CanFrame f = sdo_frame(kCobSdoTx + node, command, index, sub);
   put_le32(&f.data[4], mask_bytes(value, size));
   return f;
 }
 
 CanFrame make_sdo_abort(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t code,
                         bool to_server) {
-  CanFrame f = frame((to_server ? kCobSdoRx : kCobSdoTx) + node, 8);
-  f.data[0] = 0x80;
-  put_le16(&f.data[1], index);
-  f.data[3] = sub;
+  CanFrame f = sdo_frame((to_server ? kCobSdoRx : kCobSdoTx) + node, 0x80, index, sub);
   put_le32(&f.data[4], code);
   return f;
 }
