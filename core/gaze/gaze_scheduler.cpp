@@ -73,6 +73,13 @@ void GazeScheduler::set_gesture_focus(const std::vector<Eigen::Vector3d>& pts, h
   gesture_until_ = until;
 }
 
+void GazeScheduler::attend_gesture(const Eigen::Vector3d& head, const Eigen::Vector3d& hand, hal::Time until) {
+  gesture_n_ = 2;
+  gesture_pts_[0] = head;
+  gesture_pts_[1] = hand;
+  gesture_until_ = until;
+}
+
 void GazeScheduler::clear_gesture_focus() { gesture_n_ = 0; }
 
 Eigen::Vector2d GazeScheduler::angles(const Eigen::Vector3d& p) const {
@@ -96,6 +103,47 @@ std::array<double, hal::kJointCount> GazeScheduler::from_angles(double yaw, doub
 std::array<double, hal::kJointCount> GazeScheduler::aim(const Eigen::Vector3d& p_base) const {
   const Eigen::Vector2d a = angles(p_base);
   return from_angles(a.x(), a.y());
+}
+
+std::array<double, hal::kJointCount> GazeScheduler::aim_gesture() const {
+  const double hx = std::max(0.0, 0.5 * p_.tof_hfov_rad - p_.fov_margin_rad);
+  const double hy = std::max(0.0, 0.5 * p_.tof_vfov_rad - p_.fov_margin_rad);
+  // Where the view centre goes, given the points' angles (a0 first): the middle of both,
+  // or, if they do not fit, such that the first point stays just inside.
+  auto centre = [&](const Eigen::Vector2d& a0, const Eigen::Vector2d* a1) {
+    if (!a1) return a0;
+    Eigen::Vector2d c = 0.5 * (a0 + *a1);
+    const double dx = wrap(a1->x() - a0.x()), dy = a1->y() - a0.y();
+    if (std::abs(dx) > 2 * hx) c.x() = a0.x() + std::copysign(hx, dx);
+    if (std::abs(dy) > 2 * hy) c.y() = a0.y() + std::copysign(hy, dy);
+    return c;
+  };
+  // First guess from the neck (joint angles ~ view angles).
+  const Eigen::Vector2d g0 = angles(gesture_pts_[0]);
+  const Eigen::Vector2d g1 = angles(gesture_pts_[1]);
+  const Eigen::Vector2d c0 = centre(g0, gesture_n_ == 2 ? &g1 : nullptr);
+  double yaw = c0.x(), tilt = c0.y();
+  std::array<double, hal::kJointCount> q = from_angles(yaw, tilt);
+  // Refine through the ToF camera's real pose (it sits in front of the tilt axis): the
+  // points' angles in the optical frame (x right, y down) should be centred.
+  for (int it = 0; it < 4; ++it) {
+    const Eigen::Isometry3d tof_T_base = g_.base_to_tof_optical(q).inverse();
+    Eigen::Vector2d a[2];
+    bool in_front = true;
+    for (int i = 0; i < gesture_n_; ++i) {
+      const Eigen::Vector3d o = tof_T_base * gesture_pts_[static_cast<std::size_t>(i)];
+      if (o.z() < 0.05) in_front = false;
+      // as view angles: yaw to the left, tilt down
+      a[i] = Eigen::Vector2d(-std::atan2(o.x(), o.z()), std::atan2(o.y(), o.z()));
+    }
+    if (!in_front) break;
+    const Eigen::Vector2d off = centre(a[0], gesture_n_ == 2 ? &a[1] : nullptr);
+    if (off.norm() < 1e-4) break;
+    yaw = wrap(q[0] + q[1] + off.x());
+    tilt = q[2] + off.y();
+    q = from_angles(yaw, tilt);
+  }
+  return q;
 }
 
 hal::JointCommand GazeScheduler::command(hal::Time t, const std::array<double, hal::kJointCount>& q) const {
@@ -140,19 +188,9 @@ GazeDecision GazeScheduler::update(hal::Time t, const people::Tracks& tracks,
   // 2. gesture focus: keep the points inside the ToF field of view
   if (gesture_n_ > 0 && t >= gesture_until_) gesture_n_ = 0;
   if (gesture_n_ > 0) {
-    Eigen::Vector2d a0 = angles(gesture_pts_[0]);
-    Eigen::Vector2d c = a0;
-    if (gesture_n_ == 2) {
-      const Eigen::Vector2d a1 = angles(gesture_pts_[1]);
-      c = 0.5 * (a0 + a1);
-      const double hx = 0.5 * p_.tof_hfov_rad - p_.fov_margin_rad, hy = 0.5 * p_.tof_vfov_rad - p_.fov_margin_rad;
-      // if both do not fit, centre such that the first point stays just inside
-      if (std::abs(wrap(a1.x() - a0.x())) > 2 * hx) c.x() = a0.x() + std::copysign(hx, wrap(a1.x() - a0.x()));
-      if (std::abs(a1.y() - a0.y()) > 2 * hy) c.y() = a0.y() + std::copysign(hy, a1.y() - a0.y());
-    }
     d.mode = GazeDecision::Mode::kGesture;
     d.aim_base_m = gesture_pts_[0];
-    d.command = command(t, from_angles(c.x(), c.y()));
+    d.command = command(t, aim_gesture());
     return d;
   }
 

@@ -103,7 +103,18 @@ class GazeScheduler {
   /// Gesture mode: keep these (1 or 2, base frame; more are ignored) points in the ToF
   /// field of view until `until`. The first point wins if both cannot fit.
   void set_gesture_focus(const std::vector<Eigen::Vector3d>& points_base_m, hal::Time until);
+  /// Gesture mode for one person (paper III-C for gestures): aim the ToF camera so that
+  /// the head (face) and the hand / shown object (base frame) are both inside its field
+  /// of view (minus fov_margin_rad), computed through the real camera pose
+  /// (RobotGeometry::base_to_tof_optical), within the joint limits, until `until`. If
+  /// both cannot fit, the head stays inside. Same as set_gesture_focus({head, hand}).
+  void attend_gesture(const Eigen::Vector3d& head_base_m, const Eigen::Vector3d& hand_base_m, hal::Time until);
   void clear_gesture_focus();
+  bool gesture_focus_active(hal::Time t) const { return gesture_n_ > 0 && t < gesture_until_; }
+
+  /// Replaces the parameters (live reload from the owning thread, between updates).
+  /// The current selection and overrides are kept.
+  void set_params(const GazeParams& p) { p_ = p; }
 
   /// Joint targets (clamped) that aim the camera at a base-frame point from q_now.
   std::array<double, hal::kJointCount> aim(const Eigen::Vector3d& p_base) const;
@@ -115,6 +126,8 @@ class GazeScheduler {
   /// (yaw, pitch-down) of a base point seen from the head.
   Eigen::Vector2d angles(const Eigen::Vector3d& p_base) const;
   std::array<double, hal::kJointCount> from_angles(double yaw, double tilt) const;
+  /// Joint targets for the gesture focus points (see attend_gesture).
+  std::array<double, hal::kJointCount> aim_gesture() const;
 
   GazeParams p_;
   hal::RobotGeometry g_;

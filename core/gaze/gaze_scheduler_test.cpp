@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 using namespace att;
 using namespace att::core::gaze;
@@ -198,6 +199,87 @@ TEST(GazeScheduler, GestureModeKeepsFaceAndHandInToFView) {
   EXPECT_EQ(g.update(at(1), {track(1, 1.5, 0.3)}, kZero, kI).mode, GazeDecision::Mode::kLookAtPerson);
   // after expiry: back to the schedule
   EXPECT_EQ(g.update(at(4), {track(1, 1.5, 0.3)}, kZero, kI).mode, GazeDecision::Mode::kScheduled);
+}
+
+namespace {
+/// Angles (right, down) of a base point in the ToF image at joints q; nullopt if behind.
+std::optional<Eigen::Vector2d> tof_angles(const hal::RobotGeometry& geo, const std::array<double, 3>& q,
+                                          const Eigen::Vector3d& p_base) {
+  const Eigen::Vector3d o = geo.base_to_tof_optical(q).inverse() * p_base;
+  if (o.z() <= 0) return std::nullopt;
+  return Eigen::Vector2d(std::atan2(o.x(), o.z()), std::atan2(o.y(), o.z()));
+}
+}  // namespace
+
+TEST(GazeScheduler, AttendGestureKeepsHeadAndHandInsideTheRealToFImage) {
+  // A person close to the robot, off to the left, pointing low to her right: the span is
+  // large enough that aiming from the neck instead of the camera leaves a point outside
+  // the margin; the command is checked through the real camera pose.
+  GazeParams p;
+  hal::RobotGeometry geo;
+  GazeScheduler g(p, geo);
+  const Eigen::Vector3d head(0.9, 0.35, 1.62), hand(0.7, -0.05, 1.35);
+  g.attend_gesture(head, hand, at(2));
+  EXPECT_TRUE(g.gesture_focus_active(at(1)));
+  const auto d = g.update(at(0), {track(1, 0.9, 0.35)}, kZero, kI);
+  ASSERT_EQ(d.mode, GazeDecision::Mode::kGesture);
+  const double hx = 0.5 * p.tof_hfov_rad - p.fov_margin_rad, hy = 0.5 * p.tof_vfov_rad - p.fov_margin_rad;
+  for (const Eigen::Vector3d& pt : {head, hand}) {
+    const auto a = tof_angles(geo, d.command.target_rad, pt);
+    ASSERT_TRUE(a);
+    EXPECT_LE(std::abs(a->x()), hx + 1e-3) << pt.transpose();
+    EXPECT_LE(std::abs(a->y()), hy + 1e-3) << pt.transpose();
+  }
+  // both fit: they are centred (equal and opposite vertical angles)
+  const auto ah = tof_angles(geo, d.command.target_rad, head), ad = tof_angles(geo, d.command.target_rad, hand);
+  EXPECT_NEAR(ah->y() + ad->y(), 0.0, 0.003);
+  EXPECT_NEAR(ah->x() + ad->x(), 0.0, 0.003);
+  for (std::size_t j = 0; j < 3; ++j) {
+    EXPECT_GE(d.command.target_rad[j], geo.limits[j].min_rad);
+    EXPECT_LE(d.command.target_rad[j], geo.limits[j].max_rad);
+  }
+  EXPECT_FALSE(g.gesture_focus_active(at(2)));
+  EXPECT_EQ(g.update(at(3), {track(1, 0.9, 0.35)}, kZero, kI).mode, GazeDecision::Mode::kScheduled);
+}
+
+TEST(GazeScheduler, AttendGestureKeepsTheHeadWhenBothCannotFit) {
+  GazeParams p;
+  hal::RobotGeometry geo;
+  GazeScheduler g(p, geo);
+  // hand far below the face at arm's length: more than the vertical field of view apart
+  const Eigen::Vector3d head(0.9, 0.0, 1.85), hand(0.6, 0.0, 0.55);
+  g.attend_gesture(head, hand, at(2));
+  const auto d = g.update(at(0), {}, kZero, kI);
+  const double hy = 0.5 * p.tof_vfov_rad - p.fov_margin_rad;
+  const auto ah = tof_angles(geo, d.command.target_rad, head);
+  ASSERT_TRUE(ah);
+  EXPECT_LE(std::abs(ah->y()), hy + 1e-3);
+  EXPECT_LE(std::abs(ah->x()), 1e-3);
+  const auto ad = tof_angles(geo, d.command.target_rad, hand);
+  ASSERT_TRUE(ad);
+  EXPECT_GT(ad->y(), hy);  // the hand is the one left out (below)
+  // far to the side and low: the command saturates within the joint limits
+  g.attend_gesture({-0.2, 1.5, 1.6}, {0.2, 0.4, 0.2}, at(5));
+  const auto s = g.update(at(1), {}, kZero, kI);
+  for (std::size_t j = 0; j < 3; ++j) {
+    EXPECT_GE(s.command.target_rad[j], geo.limits[j].min_rad);
+    EXPECT_LE(s.command.target_rad[j], geo.limits[j].max_rad);
+  }
+}
+
+TEST(GazeScheduler, SetParamsChangesTheWeights) {
+  const Track near_comm = track(1, 1.0, 0.0), far_side = track(2, 3.0, 2.5);
+  GazeScheduler g({}, hal::RobotGeometry{});
+  EXPECT_EQ(*g.update(at(0), {near_comm, far_side}, kZero, kI).target, 1u);
+  // live change: the angle criterion off, the communication region moved to track 2
+  GazeParams p;
+  p.w_angle = 0;
+  p.comm_center_x_m = 3.0;
+  p.comm_center_y_m = 2.5;
+  GazeScheduler h({}, hal::RobotGeometry{});
+  h.set_params(p);
+  EXPECT_DOUBLE_EQ(h.params().w_angle, 0);
+  EXPECT_EQ(*h.update(at(0), {near_comm, far_side}, kZero, kI).target, 2u);
 }
 
 TEST(GazeScheduler, IdleWithoutTracks) {
