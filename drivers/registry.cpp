@@ -97,7 +97,9 @@ struct FakeCommon {
   }
 };
 
-template <class Base>
+/// The read() every fake shares: wait for the next sample time (or the injected fault),
+/// stamp the header, count; the concrete fake writes only its payload (fill()).
+template <class Base, class Sample>
 class FakeDevice : public Base {
  public:
   void start() override { c_.start(); }
@@ -105,19 +107,27 @@ class FakeDevice : public Base {
   hal::Health health() const override { return c_.health.get(); }
   hal::DriverCounters counters() const override { return {c_.samples.load(), c_.errors.load(), 0}; }
   std::string driver_name() const override { return "fake"; }
-
- protected:
-  FakeCommon c_;
-};
-
-class FakeLaser : public FakeDevice<hal::LaserScanner> {
- public:
-  FakeLaser(config::Reader& r, const std::string& role) { c_.read_params(r, 40, role); }
-  hal::ReadStatus read(hal::LaserScan& out, hal::Duration timeout) override {
+  hal::ReadStatus read(Sample& out, hal::Duration timeout) final {
     hal::Time t;
     const auto st = c_.wait(timeout, t);
     if (st != hal::ReadStatus::kOk) return st;
     c_.header(out.header, t);
+    fill(out, t);
+    return st;
+  }
+
+ protected:
+  /// The payload of one sample taken at t (the header is already filled).
+  virtual void fill(Sample& out, hal::Time t) = 0;
+  FakeCommon c_;
+};
+
+class FakeLaser final : public FakeDevice<hal::LaserScanner, hal::LaserScan> {
+ public:
+  FakeLaser(config::Reader& r, const std::string& role) { c_.read_params(r, 40, role); }
+
+ protected:
+  void fill(hal::LaserScan& out, hal::Time) override {
     constexpr int kBeams = 1081;  // UTM-30LX: 270 deg at 0.25 deg
     out.angle_min_rad = static_cast<float>(-135.0 * M_PI / 180.0);
     out.angle_increment_rad = static_cast<float>(0.25 * M_PI / 180.0);
@@ -133,65 +143,54 @@ class FakeLaser : public FakeDevice<hal::LaserScanner> {
       out.ranges_m[static_cast<std::size_t>(i)] = static_cast<float>(std::min(rx, ry));
     }
     out.intensities.clear();
-    return st;
   }
 };
 
-class FakeTof : public FakeDevice<hal::TofCamera> {
+class FakeTof final : public FakeDevice<hal::TofCamera, hal::TofFrame> {
  public:
   FakeTof(config::Reader& r, const std::string& role) { c_.read_params(r, 30, role); }
-  hal::ReadStatus read(hal::TofFrame& out, hal::Duration timeout) override {
-    hal::Time t;
-    const auto st = c_.wait(timeout, t);
-    if (st != hal::ReadStatus::kOk) return st;
-    c_.header(out.header, t);
+
+ protected:
+  void fill(hal::TofFrame& out, hal::Time) override {
     out.intrinsics = hal::intrinsics_from_fov(176, 144, 43.6);
     out.depth_m.assign(176 * 144, 3.0f);  // a wall at 3 m
     out.amplitude.assign(176 * 144, 0.3f);
     out.amplitude_max = 1.f;
-    return st;
   }
 };
 
-class FakeColour : public FakeDevice<hal::ColourCamera> {
+class FakeColour final : public FakeDevice<hal::ColourCamera, hal::ColourImage> {
  public:
   FakeColour(config::Reader& r, const std::string& role) { c_.read_params(r, 30, role); }
-  hal::ReadStatus read(hal::ColourImage& out, hal::Duration timeout) override {
-    hal::Time t;
-    const auto st = c_.wait(timeout, t);
-    if (st != hal::ReadStatus::kOk) return st;
-    c_.header(out.header, t);
+
+ protected:
+  void fill(hal::ColourImage& out, hal::Time) override {
     out.intrinsics = hal::intrinsics_from_fov(640, 480, 60.0);
     out.bgr.assign(640 * 480 * 3, 128);
-    return st;
   }
 };
 
-class FakeOdometry : public FakeDevice<hal::OdometrySource> {
+class FakeOdometry final : public FakeDevice<hal::OdometrySource, hal::Odometry> {
  public:
   FakeOdometry(config::Reader& r, const std::string& role) { c_.read_params(r, 50, role); }
-  hal::ReadStatus read(hal::Odometry& out, hal::Duration timeout) override {
-    hal::Time t;
-    const auto st = c_.wait(timeout, t);
-    if (st != hal::ReadStatus::kOk) return st;
-    c_.header(out.header, t);
+
+ protected:
+  void fill(hal::Odometry& out, hal::Time) override {
     out.x_m = out.y_m = out.yaw_rad = 0;
     out.vx_m_s = out.vy_m_s = out.wz_rad_s = 0;
-    return st;
   }
 };
 
 /// Joints that follow commands with the configured velocity limits (no dynamics).
-class FakeJoints : public FakeDevice<hal::JointBus> {
+class FakeJoints final : public FakeDevice<hal::JointBus, hal::JointStates> {
  public:
   FakeJoints(config::Reader& r, const std::string& role, const hal::RobotGeometry& g) : limits_(g.limits) {
     c_.read_params(r, 100, role);
   }
   void command(const hal::JointCommand& cmd) override { cmd_ = cmd; }
-  hal::ReadStatus read(hal::JointStates& out, hal::Duration timeout) override {
-    hal::Time t;
-    const auto st = c_.wait(timeout, t);
-    if (st != hal::ReadStatus::kOk) return st;
+
+ protected:
+  void fill(hal::JointStates& out, hal::Time t) override {
     const double dt = last_ == hal::Time{} ? 0.0 : hal::to_seconds(t - last_);
     last_ = t;
     for (std::size_t j = 0; j < hal::kJointCount; ++j) {
@@ -210,8 +209,6 @@ class FakeJoints : public FakeDevice<hal::JointBus> {
       out.velocity_rad_s[j] = v;
       out.valid[j] = true;
     }
-    c_.header(out.header, t);
-    return st;
   }
 
  private:
