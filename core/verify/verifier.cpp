@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
 #include <stdexcept>
+#include <unordered_map>
 
 namespace att::core::verify {
 
@@ -75,6 +76,24 @@ std::optional<cv::Rect> project_patch(const Eigen::Vector2d& track, const Eigen:
   return cv::Rect(x0, y0, x1 - x0, y1 - y0);
 }
 
+std::optional<cv::Rect> face_band(const Eigen::Vector2d& track, double face_height_m,
+                                  const Eigen::Isometry3d& base_T_optical, const hal::Intrinsics& K,
+                                  const VerifierParams& p) {
+  // Largest box searched, in metres. Check 1 accepts a face whose centre lies within
+  // face_box_multiple/2 box widths of the track, so no face outside this band can pass.
+  const double box_m = std::max(p.face_search_ratio_max, p.face_ratio_max) * p.head_width_m;
+  const double half_w = std::min(0.5 * p.patch_width_m, (0.5 * p.face_box_multiple + 0.5) * box_m);
+  double z0 = p.face_z_min_m, z1 = p.face_z_max_m;
+  if (face_height_m > 0) {
+    z0 = std::max(z0, face_height_m - p.face_z_known_tol_m);
+    z1 = std::min(z1, face_height_m + p.face_z_known_tol_m);
+    if (z1 <= z0) z0 = z1 = std::clamp(face_height_m, p.face_z_min_m, p.face_z_max_m);
+  }
+  z0 -= 0.5 * box_m;
+  z1 += 0.5 * box_m;
+  return project_patch(track, base_T_optical, K, 2.0 * half_w, z0, z1 - z0);
+}
+
 struct Verifier::Impl {
   cv::CascadeClassifier frontal, profile, upper;
   cv::HOGDescriptor hog;
@@ -86,6 +105,20 @@ struct Verifier::Impl {
     Verification::Cue cue;
   };
   std::vector<Face> faces;
+  struct Memory {
+    hal::Time verified{};      // last frame in which this Verifier verified the track
+    hal::Time searched{};      // last frame in which it was searched
+    bool ever_verified = false;
+    bool ever_searched = false;
+  };
+  std::unordered_map<std::uint32_t, Memory> memory, next_memory;
+  struct Candidate {
+    const people::Track* track;
+    int rank;                  // 0 never verified, 1 verified before
+    hal::Time searched;
+    bool ever_searched;
+  };
+  std::vector<Candidate> candidates;
 };
 
 Verifier::Verifier(VerifierParams params) : impl_(std::make_unique<Impl>()), p_(std::move(params)) {
@@ -132,27 +165,33 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
   const cv::Mat bgr(K.height, K.width, CV_8UC3, const_cast<std::uint8_t*>(image.bgr.data()));
   const Camera cam{base_T_optical, base_T_optical.inverse(), K, base_T_optical.translation()};
   m.faces.clear();
+  const hal::Time stamp = image.header.stamp;
 
-  // Detect faces in a grey region (offset into the image), upsampling small faces.
-  auto detect_faces = [&](const cv::Rect& r, double min_px, double max_px) {
+  // Detect faces in a grey region r (image pixels) with box widths in [min_px, max_px]
+  // (max_px <= 0: whole-frame search, any size from the cascade's window up). The region
+  // is rescaled so that min_px becomes the cascade's native window: small faces are
+  // upsampled (up to max_upsample), large ones downsampled, so the cascade runs only the
+  // few pyramid levels between min and max. Returns the number of faces added.
+  auto detect_faces = [&](const cv::Rect& r, double min_px, double max_px, double profile_max_px, double step) {
+    const std::size_t before = m.faces.size();
     cv::cvtColor(bgr(r), m.roi_grey, cv::COLOR_BGR2GRAY);
     cv::equalizeHist(m.roi_grey, m.roi_grey);
-    // Scale the region so that the smallest acceptable face is just the cascade's window:
-    // upsample small faces (far tracks), downsample large ones (the finest pyramid level
-    // dominates the cascade's cost).
-    double s = std::min(p_.max_upsample, p_.min_cascade_face_px / std::max(1.0, min_px));
-    if (max_px <= 0) s = 1.0;  // whole-frame search: as is
+    const double window = std::max<double>(m.frontal.getOriginalWindowSize().width, p_.patch_face_px);
+    double s = 1.0;
+    if (max_px > 0) s = std::min(p_.max_upsample, window / std::max(1.0, min_px));
     const cv::Mat* g = &m.roi_grey;
-    if (std::abs(s - 1.0) > 0.05) {
+    if (std::abs(s - 1.0) > 0.02) {
       cv::resize(m.roi_grey, m.scaled, cv::Size(), s, s, s > 1.0 ? cv::INTER_LINEAR : cv::INTER_AREA);
       g = &m.scaled;
     } else {
       s = 1.0;
     }
-    const int mn = std::max(1, static_cast<int>(min_px * s));
+    const int mn = std::max(1, static_cast<int>(std::floor(min_px * s)));
     const cv::Size min_size(mn, mn);
-    const cv::Size max_size = max_px > 0 ? cv::Size(static_cast<int>(max_px * s) + 1, static_cast<int>(max_px * s) + 1)
-                                         : cv::Size();
+    auto size_of = [&](double px) {
+      return px > 0 ? cv::Size(static_cast<int>(px * s) + 1, static_cast<int>(px * s) + 1) : cv::Size();
+    };
+    const cv::Size max_size = size_of(max_px), profile_max_size = size_of(profile_max_px);
     auto add = [&](const cv::Rect& f, Verification::Cue cue, bool mirrored) {
       cv::Rect2d d(f.x, f.y, f.width, f.height);
       if (mirrored) d.x = g->cols - f.x - f.width;
@@ -166,17 +205,22 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
       m.faces.push_back({box, cue});
     };
     m.found.clear();
-    m.frontal.detectMultiScale(*g, m.found, p_.scale_factor, p_.min_neighbors, 0, min_size, max_size);
+    ++stats_.cascade_passes;
+    stats_.search_pixels += static_cast<long>(g->total());
+    m.frontal.detectMultiScale(*g, m.found, step, p_.min_neighbors, 0, min_size, max_size);
     for (const auto& f : m.found) add(f, Verification::Cue::kFrontalFace, false);
     if (m.has_profile && !(p_.profile_only_without_frontal && !m.found.empty())) {
       m.found.clear();
-      m.profile.detectMultiScale(*g, m.found, p_.scale_factor, p_.min_neighbors, 0, min_size, max_size);
+      stats_.cascade_passes += 2;
+      stats_.search_pixels += 2 * static_cast<long>(g->total());
+      m.profile.detectMultiScale(*g, m.found, step, p_.min_neighbors, 0, min_size, profile_max_size);
       for (const auto& f : m.found) add(f, Verification::Cue::kProfileFace, false);
       cv::flip(*g, m.flipped, 1);
       m.found.clear();
-      m.profile.detectMultiScale(m.flipped, m.found, p_.scale_factor, p_.min_neighbors, 0, min_size, max_size);
+      m.profile.detectMultiScale(m.flipped, m.found, step, p_.min_neighbors, 0, min_size, profile_max_size);
       for (const auto& f : m.found) add(f, Verification::Cue::kProfileFace, true);
     }
+    return m.faces.size() - before;
   };
 
   auto usable = [&](const people::Track& t) {
@@ -190,21 +234,58 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
     return d;
   };
 
+  // ---- which tracks are searched this frame ----
+  // Memory is kept for the tracks of this frame only (ids of dropped tracks are forgotten).
+  m.next_memory.clear();
+  m.candidates.clear();
+  const bool patches = p_.face_search == "patches";
+  for (const auto& t : tracks) {
+    Impl::Memory mem;
+    if (auto it = m.memory.find(t.id); it != m.memory.end()) mem = it->second;
+    m.next_memory[t.id] = mem;
+    if (!usable(t)) continue;
+    if (p_.reverify_interval_s > 0 && mem.ever_verified && stamp >= mem.verified &&
+        std::chrono::duration<double>(stamp - mem.verified).count() < p_.reverify_interval_s) {
+      ++stats_.skipped_recent;
+      continue;
+    }
+    m.candidates.push_back({&t, mem.ever_verified ? 1 : 0, mem.searched, mem.ever_searched});
+  }
+  // Never searched first (never verified before verified), then least recently searched
+  // (round robin; verified tracks wait reverify_interval_s between searches anyway, so
+  // unverified ones get nearly all the searches without starving the verified ones).
+  std::stable_sort(m.candidates.begin(), m.candidates.end(), [](const Impl::Candidate& a, const Impl::Candidate& b) {
+    if (a.ever_searched != b.ever_searched) return !a.ever_searched;
+    if (a.searched != b.searched) return a.searched < b.searched;
+    return a.rank < b.rank;
+  });
+  if (p_.max_tracks_per_frame > 0 && static_cast<int>(m.candidates.size()) > p_.max_tracks_per_frame) {
+    stats_.deferred = static_cast<int>(m.candidates.size()) - p_.max_tracks_per_frame;
+    m.candidates.resize(static_cast<std::size_t>(p_.max_tracks_per_frame));
+  }
+  for (const auto& c : m.candidates) {
+    auto& mem = m.next_memory[c.track->id];
+    mem.searched = stamp;
+    mem.ever_searched = true;
+  }
+
   // ---- faces ----
-  if (p_.face_search == "frame") {
-    detect_faces(cv::Rect(0, 0, K.width, K.height), p_.min_cascade_face_px, 0);
+  if (!patches) {
+    detect_faces(cv::Rect(0, 0, K.width, K.height), p_.min_cascade_face_px, 0, 0, p_.scale_factor);
   } else {
-    for (const auto& t : tracks) {
-      if (!usable(t)) continue;
-      const auto patch = project_patch(t.position_base_m, base_T_optical, K, p_.patch_width_m, p_.patch_bottom_m,
-                                       p_.patch_height_m);
-      if (!patch) continue;
+    for (const auto& c : m.candidates) {
+      const people::Track& t = *c.track;
+      const auto band = face_band(t.position_base_m, t.face_height_m, base_T_optical, K, p_);
+      if (!band) continue;
       ++stats_.regions;
-      const double d = depth_of(t, p_.patch_bottom_m + 0.5 * p_.patch_height_m);
+      const double zc = t.face_height_m > 0 ? t.face_height_m : 0.5 * (p_.face_z_min_m + p_.face_z_max_m);
+      const double d = depth_of(t, zc);
       if (d <= 0) continue;
       const double head_px = K.fx * p_.head_width_m / d;
-      // search a little beyond the accepted ratios: box sizes jitter between pyramid levels
-      detect_faces(*patch, 0.8 * head_px * p_.face_ratio_min, 1.25 * head_px * p_.face_ratio_max);
+      // profile boxes come out larger than frontal ones (a profile head is deeper than
+      // wide): the profile passes search up to the check-2 bound
+      detect_faces(*band, head_px * p_.face_search_ratio_min, head_px * p_.face_search_ratio_max,
+                   head_px * std::max(p_.face_search_ratio_max, p_.face_ratio_max), p_.patch_scale_factor);
     }
   }
   stats_.faces = static_cast<int>(m.faces.size());
@@ -258,23 +339,22 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
     if (!dup) out.push_back({best->id, f.cue, f.box, face_z, ratio});
   }
 
-  // ---- upper bodies, only on the track's patch ----
-  if (!m.has_upper && !m.use_hog) return;
-  for (const auto& t : tracks) {
-    if (!usable(t)) continue;
+  // Upper body on the track's patch; true if verified.
+  auto detect_upper_body = [&](const people::Track& t) {
     const double bottom = m.use_hog ? 0.0 : p_.patch_bottom_m;
     const double height = m.use_hog ? p_.patch_bottom_m + p_.patch_height_m : p_.patch_height_m;
     const auto patch = project_patch(t.position_base_m, base_T_optical, K, p_.patch_width_m, bottom, height);
-    if (!patch) continue;
+    if (!patch) return false;
     Eigen::Vector2d uv;
     double depth = 0;
     if (!cam.project(Eigen::Vector3d(t.position_base_m.x(), t.position_base_m.y(), p_.patch_bottom_m + 0.5 * p_.patch_height_m),
                      uv, depth))
-      continue;
+      return false;
     const double expected_px = K.fx * p_.upper_body_width_m / depth;
     cv::cvtColor(bgr(*patch), m.roi_grey, cv::COLOR_BGR2GRAY);
     m.found.clear();
     double s = 1.0;
+    ++stats_.cascade_passes;
     if (m.use_hog) {
       // the default people model sees a ~96 px tall person in a 64x128 window
       const double person_px = K.fy * (p_.patch_bottom_m + p_.patch_height_m) / depth;
@@ -284,6 +364,7 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
         cv::copyMakeBorder(m.scaled, m.scaled, 0, std::max(0, 128 - m.scaled.rows), 0, std::max(0, 64 - m.scaled.cols),
                            cv::BORDER_REPLICATE);
       }
+      stats_.search_pixels += static_cast<long>(m.scaled.total());
       std::vector<double> weights;
       m.hog.detectMultiScale(m.scaled, m.found, weights, p_.hog_hit_threshold, cv::Size(8, 8), cv::Size(), 1.1, 2.0);
     } else {
@@ -295,6 +376,7 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
         cv::resize(m.roi_grey, m.scaled, cv::Size(), s, s, cv::INTER_LINEAR);
         g = &m.scaled;
       }
+      stats_.search_pixels += static_cast<long>(g->total());
       const int mn = std::max(22, static_cast<int>(min_px * s));
       const int mx = static_cast<int>(expected_px * p_.upper_body_ratio_max * s) + 1;
       m.upper.detectMultiScale(*g, m.found, p_.scale_factor, p_.min_neighbors, 0, cv::Size(mn, mn * 18 / 22),
@@ -309,9 +391,28 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
       if (!m.use_hog && (ratio < p_.upper_body_ratio_min || ratio > p_.upper_body_ratio_max)) continue;
       ++stats_.upper_bodies;
       out.push_back({t.id, Verification::Cue::kUpperBody, box, 0.0, ratio});
-      break;
+      return true;
+    }
+    return false;
+  };
+
+  // ---- upper bodies, only on the patches of searched tracks no face verified ----
+  if (m.has_upper || m.use_hog) {
+    for (const auto& c : m.candidates) {
+      const people::Track& t = *c.track;
+      bool done = false;
+      for (const auto& o : out) done = done || o.track_id == t.id;
+      if (done) continue;
+      detect_upper_body(t);
     }
   }
+
+  for (const auto& o : out) {
+    auto& mem = m.next_memory[o.track_id];
+    mem.verified = stamp;
+    mem.ever_verified = true;
+  }
+  std::swap(m.memory, m.next_memory);
 }
 
 }  // namespace att::core::verify

@@ -19,9 +19,18 @@
 // fits the paper's 1 m patch); "hog" runs cv::HOGDescriptor's default people detector
 // (full body, 64x128) on the patch extended down to the floor. See docs/tracking.md.
 //
-// Faces are searched on the same per-track patches by default (face_search:
-// "patches"), with the cascade's size window derived from the expected head size; the
+// Faces are searched per track by default (face_search: "patches"): only in the head
+// band of the track's patch (face centres between face_z_min_m and face_z_max_m, or
+// around the track's known face height; no wider than check 1 can accept), rescaled so
+// that the smallest face worth finding is the cascade's native window, with the
+// cascade's min/max size from the expected head size at the track's range (a few
+// pyramid levels). Profile passes run only where the frontal pass found nothing. The
 // whole frame can be searched instead ("frame"), which is what the benchmark compares.
+//
+// Bounded cost per frame: a track this Verifier verified less than reverify_interval_s
+// ago (image stamps) is not searched, and at most max_tracks_per_frame tracks are
+// searched per frame, never-verified ones first, then the least recently searched.
+// The upper-body detector runs only on searched tracks that no face verified.
 //
 // Frames: base_T_optical maps colour-camera optical-frame points (z forward, x right,
 // y down) into the base frame. Tracks: position_base_m must be for the image's stamp.
@@ -49,7 +58,7 @@ struct VerifierParams {
   std::string face_search = "patches";       ///< "patches" (per-track regions) or "frame"
   double scale_factor = 1.1;                 ///< cascade pyramid step
   int min_neighbors = 3;                     ///< cascade grouping
-  int min_cascade_face_px = 24;              ///< the frontal cascade's window; regions are scaled to it
+  int min_cascade_face_px = 24;              ///< smallest face of the whole-frame search
   double max_upsample = 3.0;                 ///< regions with smaller expected faces are upsampled up to this
   bool profile_only_without_frontal = true;  ///< skip the profile cascades in a region with a frontal face
   // --- paper III-B scale checks (the paper gives no numbers; ours are documented) ---
@@ -68,6 +77,16 @@ struct VerifierParams {
   double hog_hit_threshold = 0.0;            ///< HOG SVM margin
   double min_range_m = 0.5;                  ///< tracks nearer / farther are not examined
   double max_range_m = 6.0;
+  // --- cost bounds of the patch search (issue 4: < 5 ms per 640x480 frame) ---
+  double face_search_ratio_min = 0.7;        ///< cascade size window: box width / expected head width
+  double face_search_ratio_max = 1.45;       ///< (within the check-2 bounds; 6 levels at 1.15)
+  double patch_scale_factor = 1.15;          ///< cascade pyramid step on the head bands
+  double patch_face_px = 28;                 ///< head bands are rescaled so the smallest searched face has this width
+  double face_z_min_m = 1.0;                 ///< face centre heights searched (face height unknown)
+  double face_z_max_m = 1.85;
+  double face_z_known_tol_m = 0.2;           ///< +- around the track's known face_height_m
+  double reverify_interval_s = 1.0;          ///< tracks verified this recently are skipped; 0 = never
+  int max_tracks_per_frame = 1;              ///< tracks searched per frame; 0 = all
 };
 
 struct Verification {
@@ -87,11 +106,21 @@ struct VerifierStats {
   int faces_rejected_position = 0;  ///< check 1 failed
   int faces_rejected_scale = 0;     ///< check 2 failed
   int upper_bodies = 0;
+  int skipped_recent = 0;        ///< tracks not searched: verified within reverify_interval_s
+  int deferred = 0;              ///< tracks not searched: over max_tracks_per_frame
+  int cascade_passes = 0;        ///< detectMultiScale calls (faces and upper bodies)
+  long search_pixels = 0;        ///< pixels of the (rescaled) images given to the detectors
 };
 
 /// Where a track projects: the paper's rectangle (patch_width_m wide, orthogonal to the
 /// line of sight, z from bottom to bottom+height) as an image rectangle clipped to the
 /// image; nullopt if behind the camera, out of range or outside the image.
+/// The image rectangle in which patch search looks for the face of a track at
+/// track_base_m (clipped; nullopt as project_patch). face_height_m > 0: around it.
+std::optional<cv::Rect> face_band(const Eigen::Vector2d& track_base_m, double face_height_m,
+                                  const Eigen::Isometry3d& base_T_optical, const hal::Intrinsics& K,
+                                  const VerifierParams& p);
+
 std::optional<cv::Rect> project_patch(const Eigen::Vector2d& track_base_m, const Eigen::Isometry3d& base_T_optical,
                                       const hal::Intrinsics& K, double width_m, double bottom_m, double height_m);
 

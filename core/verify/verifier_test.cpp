@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
@@ -194,10 +196,168 @@ TEST(Verifier, ProfileFaceBothWays) {
 }
 
 TEST(Verifier, NothingInAnEmptyScene) {
-  Verifier v;
   hal::ColourImage img;
   img.intrinsics = intrinsics();
   img.bgr.assign(640 * 480 * 3, 120);
-  EXPECT_TRUE(v.process(img, camera_pose(), {track(1, 2, 0), track(2, 3, 1)}).empty());
-  EXPECT_EQ(v.last_stats().regions, 2);
+  const Tracks tracks{track(1, 2, 0), track(2, 3, 1)};
+  {
+    VerifierParams p;
+    p.max_tracks_per_frame = 0;  // all
+    Verifier v(p);
+    EXPECT_TRUE(v.process(img, camera_pose(), tracks).empty());
+    EXPECT_EQ(v.last_stats().regions, 2);
+  }
+  // default: one track per frame, taking turns
+  Verifier v;
+  ASSERT_EQ(v.params().max_tracks_per_frame, 1);
+  for (int frame = 0; frame < 4; ++frame) {
+    img.header.stamp += std::chrono::milliseconds(33);
+    EXPECT_TRUE(v.process(img, camera_pose(), tracks).empty());
+    EXPECT_EQ(v.last_stats().regions, 1);
+    EXPECT_EQ(v.last_stats().deferred, 1);
+  }
+}
+
+TEST(Verifier, FaceBandIsTheHeadPartOfThePatchAndNarrowsWithAKnownFaceHeight) {
+  const auto K = intrinsics();
+  VerifierParams p;
+  const auto patch = core::verify::project_patch({2.5, 0.2}, camera_pose(), K, p.patch_width_m, p.patch_bottom_m,
+                                                 p.patch_height_m);
+  const auto band = core::verify::face_band({2.5, 0.2}, 0.0, camera_pose(), K, p);
+  const auto known = core::verify::face_band({2.5, 0.2}, 1.6, camera_pose(), K, p);
+  ASSERT_TRUE(patch && band && known);
+  EXPECT_LT(band->width, patch->width);  // no wider than check 1 can accept
+  EXPECT_LT(known->height, 0.75 * band->height);
+  EXPECT_LE(band->area(), patch->area());
+  // faces at sitting (1.1 m) and standing (1.75 m) heights lie inside the band
+  for (double z : {1.1, 1.75}) {
+    const Eigen::Vector2d uv = project({2.5, 0.2, z});
+    EXPECT_TRUE(band->contains(cv::Point(static_cast<int>(uv.x()), static_cast<int>(uv.y())))) << z;
+  }
+  // and a face a whole face width beside the track is still inside (check 1 could accept it)
+  const Eigen::Vector2d side = project({2.5, 0.2 + 0.16, 1.6});
+  EXPECT_TRUE(known->contains(cv::Point(static_cast<int>(side.x()), static_cast<int>(side.y()))));
+}
+
+TEST_P(VerifierFaces, PatchSearchRejectsFacesAtScalesImpossibleForTheRange) {
+  // A face 2.2x and 0.4x the size a standard head has at the track's range, on the
+  // track's line of sight: neither may verify it, in either search mode.
+  const Eigen::Vector3d face(2.0, 0.3, 1.55);
+  const double depth = 2.0 - camera_pose().translation().x();
+  for (const double factor : {2.2, 0.4}) {
+    const auto img =
+        composite(GetParam(), "haarcascade_frontalface_default.xml", false, factor * head_px(depth), project(face));
+    for (const std::string search : {"patches", "frame"}) {
+      VerifierParams p;
+      p.face_search = search;
+      p.upper_body_detector = "none";
+      p.max_upsample = 1.0;  // the 0.4x face is ~14 px: no whole-frame upsampling either
+      Verifier v(p);
+      EXPECT_TRUE(v.process(img, camera_pose(), {track(4, 2.05, 0.3)}).empty()) << search << " x" << factor;
+    }
+  }
+  // the big face is found by the whole-frame search and rejected by check 2 (not vacuous)
+  const auto big = composite(GetParam(), "haarcascade_frontalface_default.xml", false, 2.2 * head_px(depth), project(face));
+  VerifierParams p;
+  p.face_search = "frame";
+  p.upper_body_detector = "none";
+  Verifier v(p);
+  EXPECT_TRUE(v.process(big, camera_pose(), {track(4, 2.05, 0.3)}).empty());
+  EXPECT_GE(v.last_stats().faces_rejected_scale, 1);
+  // and the right size is verified by the patch search
+  const auto right = composite(GetParam(), "haarcascade_frontalface_default.xml", false, head_px(depth), project(face));
+  Verifier patches;
+  EXPECT_EQ(count(patches.process(right, camera_pose(), {track(4, 2.05, 0.3)}), 4, Verification::Cue::kFrontalFace), 1);
+}
+
+TEST(Verifier, RecentlyVerifiedTrackIsSkippedUntilTheIntervalIsOver) {
+  const double depth = 2.0 - camera_pose().translation().x();
+  auto img = composite("astronaut.png", "haarcascade_frontalface_default.xml", false, head_px(depth),
+                       project({2.0, 0.3, 1.55}));
+  const Tracks tracks{track(7, 2.05, 0.3)};
+  VerifierParams p;
+  p.upper_body_detector = "none";
+  ASSERT_DOUBLE_EQ(p.reverify_interval_s, 1.0);
+  Verifier v(p);
+  const hal::Time t0 = img.header.stamp;
+  EXPECT_EQ(v.process(img, camera_pose(), tracks).size(), 1u);
+  img.header.stamp = t0 + std::chrono::milliseconds(500);
+  EXPECT_TRUE(v.process(img, camera_pose(), tracks).empty());
+  EXPECT_EQ(v.last_stats().skipped_recent, 1);
+  EXPECT_EQ(v.last_stats().regions, 0);
+  EXPECT_EQ(v.last_stats().cascade_passes, 0);
+  img.header.stamp = t0 + std::chrono::milliseconds(1100);
+  EXPECT_EQ(v.process(img, camera_pose(), tracks).size(), 1u);  // due again
+  // a new track with another id is not skipped
+  img.header.stamp = t0 + std::chrono::milliseconds(1200);
+  EXPECT_EQ(v.process(img, camera_pose(), {track(8, 2.05, 0.3)}).size(), 1u);
+  // interval 0: every frame
+  p.reverify_interval_s = 0;
+  Verifier every(p);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(every.process(img, camera_pose(), tracks).size(), 1u);
+}
+
+TEST(Verifier, VerifiedTrackWaitsWhileUnverifiedOnesAreSearchedButIsNotStarved) {
+  const double depth = 2.0 - camera_pose().translation().x();
+  auto img = composite("astronaut.png", "haarcascade_frontalface_default.xml", false, head_px(depth),
+                       project({2.0, 0.3, 1.55}));
+  const Tracks tracks{track(1, 2.05, 0.3), track(2, 2.5, -0.9), track(3, 3.0, 1.2)};  // 2, 3: no face
+  VerifierParams p;
+  p.upper_body_detector = "none";
+  Verifier v(p);
+  const hal::Time t0 = img.header.stamp;
+  int searches_of_1 = 0, verifications_of_1 = 0;
+  for (int frame = 0; frame < 60; ++frame) {  // 2 s at 30 Hz
+    img.header.stamp = t0 + std::chrono::milliseconds(33 * frame);
+    const auto out = v.process(img, camera_pose(), tracks);
+    EXPECT_LE(v.last_stats().regions, 1);
+    for (const auto& o : out) {
+      EXPECT_EQ(o.track_id, 1u);  // the empty tracks never verify
+      ++verifications_of_1;
+    }
+    searches_of_1 += v.last_stats().skipped_recent == 0 && v.last_stats().deferred < 2;
+  }
+  // track 1 verified at 0 s and again after each 1 s interval: 2 or 3 times in 2 s,
+  // the other 57+ frames went to the unverified tracks
+  EXPECT_GE(verifications_of_1, 2);
+  EXPECT_LE(verifications_of_1, 3);
+}
+
+TEST(Verifier, CostPerFrameIsBoundedByTheTrackCap) {
+  // 8 tracks at 1-4 m: the number of regions, cascade passes and searched pixels per
+  // frame is bounded by max_tracks_per_frame, not by the number of tracks.
+  hal::ColourImage img;
+  img.intrinsics = intrinsics();
+  cv::Mat frame(480, 640, CV_8UC3);
+  cv::randn(frame, cv::Scalar(110, 120, 125), cv::Scalar(25, 25, 25));
+  img.bgr.assign(frame.data, frame.data + frame.total() * 3);
+  Tracks tracks;
+  for (int i = 0; i < 8; ++i) tracks.push_back(track(20 + i, 1.2 + 0.4 * i, (i % 2 ? 0.4 : -0.4) * (1 + 0.2 * i)));
+  long unbounded_pixels = 0;
+  {
+    VerifierParams p;
+    p.max_tracks_per_frame = 0;
+    p.upper_body_detector = "none";
+    Verifier v(p);
+    v.process(img, camera_pose(), tracks);
+    EXPECT_EQ(v.last_stats().regions, 8);
+    unbounded_pixels = v.last_stats().search_pixels;
+  }
+  VerifierParams p;
+  p.max_tracks_per_frame = 2;
+  p.upper_body_detector = "none";
+  Verifier v(p);
+  for (int f = 0; f < 8; ++f) {
+    img.header.stamp += std::chrono::milliseconds(33);
+    EXPECT_TRUE(v.process(img, camera_pose(), tracks).empty());
+    const auto& s = v.last_stats();
+    EXPECT_EQ(s.regions, 2);
+    EXPECT_EQ(s.deferred, 6);
+    EXPECT_LE(s.cascade_passes, 2 * 3);  // frontal + profile + mirrored profile per track
+    EXPECT_LT(s.search_pixels, unbounded_pixels / 2);
+    // each band is rescaled so the smallest searched face is ~the cascade's window:
+    // whatever the range, a pass sees far fewer pixels than a whole-frame pass
+    ASSERT_GT(s.cascade_passes, 0);
+    EXPECT_LT(s.search_pixels / s.cascade_passes, 640 * 480 / 4);
+  }
 }

@@ -228,36 +228,87 @@ const VerifyScene& verify_scene() {
   return s;
 }
 
-void run_verifier(benchmark::State& state, verify::VerifierParams p) {
-  verify::Verifier v(p);
-  const auto& s = verify_scene();
-  std::vector<verify::Verification> out;
-  for (auto _ : state) {
-    v.process(s.image, s.pose, s.tracks, out);
-    benchmark::DoNotOptimize(out.data());
-  }
-  int faces = 0, bodies = 0;
-  for (const auto& x : out) (x.cue == verify::Verification::Cue::kUpperBody ? bodies : faces)++;
-  state.counters["face_verifications"] = faces;
-  state.counters["upper_body_verifications"] = bodies;
+const std::string kHaar = "/usr/share/opencv4/haarcascades/";
+const std::string kLbp = "/usr/share/opencv4/lbpcascades/";
+
+// cascade: 0 = Haar frontal + Haar profile (default), 1 = LBP frontal + Haar profile,
+// 2 = LBP frontal + LBP profile
+void use_cascades(verify::VerifierParams& p, int cascade) {
+  if (cascade >= 1) p.frontal_cascade = kLbp + "lbpcascade_frontalface.xml";
+  if (cascade >= 2) p.profile_cascade = kLbp + "lbpcascade_profileface.xml";
+}
+const char* cascade_label(int cascade) {
+  return cascade == 0 ? "haar+haar_profile" : cascade == 1 ? "lbp+haar_profile" : "lbp+lbp_profile";
 }
 
+// Each iteration is one frame, 33 ms after the previous one (so reverify_interval_s and
+// max_tracks_per_frame act as in the daemon); tracks: the scene's, or only track `only`.
+void run_verifier(benchmark::State& state, verify::VerifierParams p, int only = -1) {
+  verify::Verifier v(p);
+  const auto& s = verify_scene();
+  hal::ColourImage image = s.image;
+  people::Tracks tracks = s.tracks;
+  if (only >= 0) tracks = {s.tracks.at(static_cast<std::size_t>(only))};
+  std::vector<verify::Verification> out;
+  double faces = 0, bodies = 0, searched = 0, frames = 0;
+  for (auto _ : state) {
+    image.header.stamp += std::chrono::milliseconds(33);
+    v.process(image, s.pose, tracks, out);
+    benchmark::DoNotOptimize(out.data());
+    for (const auto& x : out) (x.cue == verify::Verification::Cue::kUpperBody ? bodies : faces) += 1;
+    searched += v.last_stats().regions;
+    frames += 1;
+  }
+  state.counters["face_verifications_per_frame"] = faces / std::max(1.0, frames);
+  state.counters["upper_body_verifications_per_frame"] = bodies / std::max(1.0, frames);
+  state.counters["tracks_searched_per_frame"] = searched / std::max(1.0, frames);
+}
+
+// Every track searched in every frame (no skipping, no cap): the cost the bounds avoid.
+// Arg: upper body 0 none, 1 haar, 2 hog.
 void BM_VerifyPatches(benchmark::State& state) {
   verify::VerifierParams p;
   p.upper_body_detector = state.range(0) == 0 ? "none" : state.range(0) == 1 ? "haar" : "hog";
+  p.reverify_interval_s = 0;
+  p.max_tracks_per_frame = 0;
   run_verifier(state, p);
-  state.SetLabel(p.upper_body_detector);
+  state.SetLabel(p.upper_body_detector + ", all 3 tracks every frame");
 }
 BENCHMARK(BM_VerifyPatches)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
-// The comparison: face cascades (frontal + profile + mirrored profile) over the whole frame.
+// The daemon's case: default params (reverify_interval_s, max_tracks_per_frame), a
+// stream of frames of the scene. Arg: cascades (see use_cascades).
+void BM_VerifyBounded(benchmark::State& state) {
+  verify::VerifierParams p;
+  use_cascades(p, static_cast<int>(state.range(0)));
+  run_verifier(state, p);
+  state.SetLabel(cascade_label(static_cast<int>(state.range(0))));
+}
+BENCHMARK(BM_VerifyBounded)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// One track searched per frame, never skipped: the unit of the bounded cost.
+// Args: track (0 astronaut at 2 m, 1 Grace Hopper at 2.6 m, 2 no face at 3.8 m), cascades.
+void BM_VerifyOneTrack(benchmark::State& state) {
+  verify::VerifierParams p;
+  use_cascades(p, static_cast<int>(state.range(1)));
+  p.reverify_interval_s = 0;
+  p.upper_body_detector = "none";
+  run_verifier(state, p, static_cast<int>(state.range(0)));
+  state.SetLabel(cascade_label(static_cast<int>(state.range(1))));
+}
+BENCHMARK(BM_VerifyOneTrack)->ArgsProduct({{0, 1, 2}, {0, 1}})->Unit(benchmark::kMillisecond);
+
+// The comparison: face cascades (frontal + profile + mirrored profile when no frontal
+// face) over the whole frame. Arg: cascades.
 void BM_VerifyFacesWholeFrame(benchmark::State& state) {
   verify::VerifierParams p;
+  use_cascades(p, static_cast<int>(state.range(0)));
   p.face_search = "frame";
   p.upper_body_detector = "none";
   run_verifier(state, p);
+  state.SetLabel(cascade_label(static_cast<int>(state.range(0))));
 }
-BENCHMARK(BM_VerifyFacesWholeFrame)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VerifyFacesWholeFrame)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // Upper-body cascade over the whole frame (what the patch avoids).
 void BM_UpperBodyCascadeWholeFrame(benchmark::State& state) {
@@ -278,7 +329,8 @@ BENCHMARK(BM_UpperBodyCascadeWholeFrame)->Unit(benchmark::kMillisecond);
 }  // namespace
 
 int main(int argc, char** argv) {
-  cv::setNumThreads(1);  // one core, as in the daemon's verification thread
+  cv::setNumThreads(1);  // one OpenCV thread: figures are the cost on one core
+  benchmark::AddCustomContext("opencv_threads", std::to_string(cv::getNumThreads()));
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
