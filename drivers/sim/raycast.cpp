@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace att::sim {
 namespace {
@@ -683,16 +686,83 @@ float ImageCaster::floor_depth(float x, float y) const {
 
 namespace {
 
+// ---- per-row spans -------------------------------------------------------------------
+// Every per-pixel test below is exact as before; the spans only skip pixels of a row
+// that provably fail it. A constraint c + g x <= 0 (or a quadratic disc(x) >= 0) is
+// solved in double from the same float coefficients the pixel test uses, with a slack
+// larger than the float test's rounding error plus one pixel, so no pixel that could
+// pass the float test is skipped (the images are bit for bit those of the full scan).
+
+// Clips [lo, hi] by c + g x <= 0 (err: bound of the float evaluation error of c + g x).
+inline void clip_linear(double c, double g, double err, double& lo, double& hi) {
+  if (g > 0.0) {
+    hi = std::min(hi, (-c + err) / g + 1.0);
+  } else if (g < 0.0) {
+    lo = std::max(lo, (-c + err) / g - 1.0);
+  } else if (g == 0.0 && c > err) {
+    hi = lo - 1.0;  // empty
+  }
+}
+
+// Clips [lo, hi] to where A x^2 + B x + C >= -err, if that set is an interval (A < 0).
+inline void clip_quadratic(double A, double B, double C, double err, double& lo, double& hi) {
+  if (!(A < 0.0)) return;
+  const double Ce = C + err;
+  const double D = B * B - 4.0 * A * Ce;
+  if (D < 0.0) {
+    hi = lo - 1.0;
+    return;
+  }
+  const double sq = std::sqrt(D);
+  const double r1 = (-B + sq) / (2.0 * A), r2 = (-B - sq) / (2.0 * A);  // r1 <= r2 (A < 0)
+  lo = std::max(lo, std::min(r1, r2) - 1.0);
+  hi = std::min(hi, std::max(r1, r2) + 1.0);
+}
+
+// Row span of a 2-D or 3-D "ray meets a round quadric" test disc = (o.d)^2 - |d|^2 c >= 0
+// (c = |o|^2 - r^2 > 0: origin outside), d = drow + x ex over the first `dims`
+// components. Clips [lo, hi] (pixel x) to where disc can be >= 0 in float.
+inline void clip_round(const Eigen::Vector3f& o, const Eigen::Vector3f& drow, const Eigen::Vector3f& ex, int dims,
+                       double c, double& lo, double& hi) {
+  if (!(c > 0.0)) return;
+  double b0 = 0, b1 = 0, a0 = 0, a1 = 0, a2 = 0, oo = 0;
+  for (int k = 0; k < dims; ++k) {
+    const double ok = o[k], dk = drow[k], ek = ex[k];
+    b0 += ok * dk;
+    b1 += ok * ek;
+    a0 += dk * dk;
+    a1 += dk * ek;
+    a2 += ek * ek;
+    oo += ok * ok;
+  }
+  const double A = b1 * b1 - c * a2, B = 2.0 * (b0 * b1 - c * a1), C = b0 * b0 - c * a0;
+  // |d|^2 is largest at an end of the span; the float disc's error is below
+  // ~1e-6 |d|^2 (|o|^2 + c) (cancellation near the silhouette); 1e-4 is ample.
+  const double amax = std::max(a0 + 2.0 * a1 * lo + a2 * lo * lo, a0 + 2.0 * a1 * hi + a2 * hi * hi);
+  clip_quadratic(A, B, C, 1e-4 * amax * (oo + c) + 1e-30, lo, hi);
+}
+
+inline bool to_int_span(double lo, double hi, int xa, int xb, int& a, int& b) {
+  if (!(lo <= hi)) return false;
+  a = lo <= xa ? xa : static_cast<int>(std::max<double>(xa, std::floor(lo)));
+  b = hi >= xb ? xb : static_cast<int>(std::min<double>(xb, std::ceil(hi)));
+  return a <= b;
+}
+
 // Pixel loop of one primitive over a rectangle of one tile, with the intersection
-// routine inlined per kind.
-template <class HitFn>
+// routine inlined per kind; span(drow, lo, hi) narrows each row.
+template <class SpanFn, class HitFn>
 inline void scan_rect(const ImageCaster::Prim& p, std::uint32_t idx, int xa, int xb, int ya, int yb, int width,
-                      float* depth, std::uint32_t* slot, HitFn&& fn) {
+                      float* depth, std::uint32_t* slot, SpanFn&& span, HitFn&& fn) {
   for (int y = ya; y <= yb; ++y) {
     const Eigen::Vector3f drow = p.base + static_cast<float>(y) * p.ey;
+    double lo = xa, hi = xb;
+    span(drow, lo, hi);
+    int sa, sb;
+    if (!to_int_span(lo, hi, xa, xb, sa, sb)) continue;
     float* drow_depth = depth + static_cast<std::size_t>(y) * width;
     std::uint32_t* drow_slot = slot + static_cast<std::size_t>(y) * width;
-    for (int x = xa; x <= xb; ++x) {
+    for (int x = sa; x <= sb; ++x) {
       const Eigen::Vector3f d = drow + static_cast<float>(x) * p.ex;
       float t;
       int part = 0;
@@ -709,6 +779,8 @@ inline void scan_rect(const ImageCaster::Prim& p, std::uint32_t idx, int xa, int
 // P_l are linear in the pixel coordinates (d is). The ray hits the face iff D < 0,
 // |P_j| <= h_j |d_i| and |P_l| <= h_l |d_i|, at t = (s h_i - o_i) / d_i. Equivalent to
 // hit_box_outside, with three multiply-adds per pixel and no division on misses.
+// Per row, the five linear conditions (D < 0, +-P_j + h_j D <= 0, +-P_l + h_l D <= 0)
+// give the span of x that can hit the face (clip_linear).
 inline void scan_box_faces(const ImageCaster::Prim& p, std::uint32_t idx, int xa, int xb, int ya, int yb, int width,
                            float* depth, std::uint32_t* slot) {
   for (int k = 0; k < p.n_faces; ++k) {
@@ -725,12 +797,29 @@ inline void scan_box_faces(const ImageCaster::Prim& p, std::uint32_t idx, int xa
     const float pl0 = p.o[l] * di0 + num * p.base[l], plx = p.o[l] * dix + num * p.ex[l],
                 ply = p.o[l] * diy + num * p.ey[l];
     const std::uint32_t code = (idx << 3) | static_cast<std::uint32_t>(f);
+    const double xm = std::max(std::abs(xa), std::abs(xb));
     for (int y = ya; y <= yb; ++y) {
       const float fy = static_cast<float>(y);
       const float di_r = di0 + fy * diy, pj_r = pj0 + fy * pjy, pl_r = pl0 + fy * ply;
+      // span
+      double lo = xa, hi = xb;
+      {
+        const double sd = s, dr = di_r, dx = dix;
+        const double mi = std::abs(dr) + xm * std::abs(dx);  // |d_i| bound over the row
+        const double mj = std::abs(double(pj_r)) + xm * std::abs(double(pjx));
+        const double ml = std::abs(double(pl_r)) + xm * std::abs(double(plx));
+        const double ej = 1e-5 * (mj + hj * mi) + 1e-30, el = 1e-5 * (ml + hl * mi) + 1e-30;
+        clip_linear(sd * dr, sd * dx, 1e-5 * mi, lo, hi);
+        clip_linear(double(pj_r) + hj * sd * dr, double(pjx) + hj * sd * dx, ej, lo, hi);
+        clip_linear(-double(pj_r) + hj * sd * dr, -double(pjx) + hj * sd * dx, ej, lo, hi);
+        clip_linear(double(pl_r) + hl * sd * dr, double(plx) + hl * sd * dx, el, lo, hi);
+        clip_linear(-double(pl_r) + hl * sd * dr, -double(plx) + hl * sd * dx, el, lo, hi);
+      }
+      int sa, sb;
+      if (!to_int_span(lo, hi, xa, xb, sa, sb)) continue;
       float* drow = depth + static_cast<std::size_t>(y) * width;
       std::uint32_t* srow = slot + static_cast<std::size_t>(y) * width;
-      for (int x = xa; x <= xb; ++x) {
+      for (int x = sa; x <= sb; ++x) {
         const float fx = static_cast<float>(x);
         const float di = di_r + fx * dix;
         if (s * di >= 0.f) continue;
@@ -748,19 +837,62 @@ inline void scan_box_faces(const ImageCaster::Prim& p, std::uint32_t idx, int xa
 
 }  // namespace
 
+void ImageCaster::fill_floor(float* depth, std::uint32_t* slot) const {
+  const int W = K_.width, H = K_.height;
+  const float inf = std::numeric_limits<float>::infinity();
+  const float negcz = -cam_w_.z();
+  for (int y = 0; y < H; ++y) {
+    float* drow = depth + static_cast<std::size_t>(y) * W;
+    std::uint32_t* srow = slot + static_cast<std::size_t>(y) * W;
+    const float fy = static_cast<float>(y);
+    const float yterm = fy * floor_ey_;
+    // dz = (base + x ex) + y ey is linear in x: a row whose ends both look clearly
+    // upwards (beyond rounding) has no floor pixel.
+    const float dz0 = floor_base_ + yterm, dz1 = (floor_base_ + static_cast<float>(W - 1) * floor_ex_) + yterm;
+    const float tol = 1e-5f * (std::abs(floor_base_) + std::abs(static_cast<float>(W) * floor_ex_) + std::abs(yterm));
+    if (!floor_ || (dz0 > tol && dz1 > tol)) {
+      std::fill(drow, drow + W, inf);
+      std::fill(srow, srow + W, kNoHit);
+      continue;
+    }
+    int x = 0;
+#if defined(__SSE2__)
+    {
+      const __m128 vb = _mm_set1_ps(floor_base_), vex = _mm_set1_ps(floor_ex_), vy = _mm_set1_ps(yterm);
+      const __m128 vnegcz = _mm_set1_ps(negcz), vnear = _mm_set1_ps(kNearM), vinf = _mm_set1_ps(inf);
+      const __m128 vzero = _mm_setzero_ps(), vfour = _mm_set1_ps(4.f);
+      const __m128i vfloor = _mm_set1_epi32(static_cast<int>(kFloorSlot)), vnohit = _mm_set1_epi32(static_cast<int>(kNoHit));
+      __m128 vx = _mm_setr_ps(0.f, 1.f, 2.f, 3.f);
+      for (; x + 4 <= W; x += 4) {
+        const __m128 dz = _mm_add_ps(_mm_add_ps(vb, _mm_mul_ps(vx, vex)), vy);
+        const __m128 t = _mm_div_ps(vnegcz, dz);
+        const __m128 ok = _mm_and_ps(_mm_cmplt_ps(dz, vzero), _mm_cmpge_ps(t, vnear));
+        _mm_storeu_ps(drow + x, _mm_or_ps(_mm_and_ps(ok, t), _mm_andnot_ps(ok, vinf)));
+        const __m128i oki = _mm_castps_si128(ok);
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(srow + x),
+                         _mm_or_si128(_mm_and_si128(oki, vfloor), _mm_andnot_si128(oki, vnohit)));
+        vx = _mm_add_ps(vx, vfour);
+      }
+    }
+#endif
+    for (; x < W; ++x) {
+      const float dz = (floor_base_ + static_cast<float>(x) * floor_ex_) + yterm;
+      const float t = negcz / dz;
+      const bool ok = dz < 0.f && t >= kNearM;
+      drow[x] = ok ? t : inf;
+      srow[x] = ok ? kFloorSlot : kNoHit;
+    }
+  }
+}
+
 void ImageCaster::cast_image(std::vector<float>& depth, std::vector<std::uint32_t>& slot) const {
   const int W = K_.width, H = K_.height;
   const std::size_t n = static_cast<std::size_t>(W) * H;
   depth.resize(n);
   slot.resize(n);
-  for (int y = 0; y < H; ++y) {
-    for (int x = 0; x < W; ++x) {
-      const std::size_t i = static_cast<std::size_t>(y) * W + x;
-      depth[i] = floor_depth(static_cast<float>(x), static_cast<float>(y));
-      slot[i] = depth[i] < std::numeric_limits<float>::infinity() ? kFloorSlot : kNoHit;
-    }
-  }
+  fill_floor(depth.data(), slot.data());
   const float near = kNearM;
+  auto no_span = [](const Eigen::Vector3f&, double&, double&) {};
   for (int ty = 0; ty < tiles_y_; ++ty) {
     for (int tx = 0; tx < tiles_x_; ++tx) {
       const std::size_t tile = static_cast<std::size_t>(ty) * tiles_x_ + tx;
@@ -780,7 +912,7 @@ void ImageCaster::cast_image(std::vector<float>& depth, std::vector<std::uint32_
               scan_box_faces(p, k, xa, xb, ya, yb, W, depth.data(), slot.data());
               break;
             }
-            scan_rect(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(),
+            scan_rect(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(), no_span,
                       [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
                         return hit_box<float>(o, d, h, near, tmax, t, part);
                       });
@@ -789,18 +921,25 @@ void ImageCaster::cast_image(std::vector<float>& depth, std::vector<std::uint32_
           case PrimitiveKind::kCylinder: {
             const float r = p.radius, hl = p.half.z();
             const bool cap = p.capsule;
-            scan_rect(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(),
-                      [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
-                        return hit_cylinder<float>(o, d, r, hl, cap, near, tmax, t, part);
-                      });
+            // The infinite cylinder's 2-D test rejects caps and capsule spheres too.
+            const double c2 = double(o.x()) * o.x() + double(o.y()) * o.y() - double(r) * r;
+            scan_rect(
+                p, k, xa, xb, ya, yb, W, depth.data(), slot.data(),
+                [&](const Eigen::Vector3f& drow, double& lo, double& hi) { clip_round(o, drow, p.ex, 2, c2, lo, hi); },
+                [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
+                  return hit_cylinder<float>(o, d, r, hl, cap, near, tmax, t, part);
+                });
             break;
           }
           case PrimitiveKind::kEllipsoid: {
-            scan_rect(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(),
-                      [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
-                        part = 0;
-                        return hit_sphere<float>(o, d, 0.f, 1.f, near, tmax, t);
-                      });
+            const double c3 = double(o.x()) * o.x() + double(o.y()) * o.y() + double(o.z()) * o.z() - 1.0;
+            scan_rect(
+                p, k, xa, xb, ya, yb, W, depth.data(), slot.data(),
+                [&](const Eigen::Vector3f& drow, double& lo, double& hi) { clip_round(o, drow, p.ex, 3, c3, lo, hi); },
+                [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
+                  part = 0;
+                  return hit_sphere<float>(o, d, 0.f, 1.f, near, tmax, t);
+                });
             break;
           }
           default: break;

@@ -228,6 +228,7 @@ class ImageCaster {
 
  private:
   float floor_depth(float x, float y) const;
+  void fill_floor(float* depth, std::uint32_t* slot) const;  ///< floor depth/slot of every pixel
   std::uint32_t cast_prim(const Prim& p, std::uint32_t idx, float x, float y, float t_max, float& t) const;
 
   hal::Intrinsics K_;

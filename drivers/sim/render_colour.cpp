@@ -10,6 +10,9 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "drivers/sim/raycast.hpp"
 #include "drivers/sim/render.hpp"
@@ -45,8 +48,15 @@ const std::array<std::int8_t, kTableSize>& noise_table() {
   return table;
 }
 
+struct FlatColour {
+  bool flat = false;  ///< colour below is the pixel's (untextured, constant normal)
+  std::int16_t b = 0, g = 0, r = 0;
+};
+
 struct ColourScratch {
   ImageCaster caster;
+  std::vector<FlatColour> flat;   // per slot, see render_colour
+  std::vector<std::int16_t> row;  // rounded colour of one row, 3 per pixel
   std::vector<float> t;
   std::vector<std::uint32_t> slot;
   double noise_sd = -1;                        // noise_sd the scaled table was built for
@@ -58,7 +68,25 @@ ColourScratch& scratch() {
   return s;
 }
 
-inline std::uint8_t to_u8(int v) { return static_cast<std::uint8_t>(std::clamp(v, 0, 255)); }
+inline std::int16_t to_i16(int v) { return static_cast<std::int16_t>(std::clamp(v, -32768, 32767)); }
+
+// out[k] = clamp(c[k] + n[k], 0, 255) (16-bit saturating sum, then clamped to 8 bit).
+inline void add_noise_u8(const std::int16_t* c, const std::int16_t* n, std::size_t len, std::uint8_t* out) {
+  std::size_t k = 0;
+#if defined(__SSE2__)
+  for (; k + 16 <= len; k += 16) {
+    const __m128i a0 = _mm_adds_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(c + k)),
+                                      _mm_loadu_si128(reinterpret_cast<const __m128i*>(n + k)));
+    const __m128i a1 = _mm_adds_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(c + k + 8)),
+                                      _mm_loadu_si128(reinterpret_cast<const __m128i*>(n + k + 8)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + k), _mm_packus_epi16(a0, a1));
+  }
+#endif
+  for (; k < len; ++k) {
+    const int v = std::clamp(static_cast<int>(c[k]) + static_cast<int>(n[k]), -32768, 32767);
+    out[k] = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
+  }
+}
 
 }  // namespace
 
@@ -96,35 +124,51 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
   const std::int16_t* noise = s.noise.data();
   const std::uint64_t seed = mix(noise_seed ^ 0xC01000ull);
 
-  // Untextured surfaces with a constant normal (floor, box faces) are shaded once per run
-  // of equal slots.
-  std::uint32_t cached_slot = ImageCaster::kNoHit;
-  float cb = 0, cg = 0, cr = 0;
+  // Untextured surfaces with a constant normal (floor, box faces) have one colour per
+  // slot: a table (primitive << 3 | part, then floor and no-hit) built once per frame
+  // holds their rounded colour; every other pixel is shaded on its own.
+  const std::size_t n_prim_slots = caster.primitive_count() * 8;
+  s.flat.assign(n_prim_slots + 2, FlatColour{});
+  auto lut_index = [n_prim_slots](std::uint32_t sl) -> std::size_t {
+    return sl < ImageCaster::kFloorSlot ? sl : n_prim_slots + (sl - ImageCaster::kFloorSlot);
+  };
+  s.flat[n_prim_slots + 1] = FlatColour{true, 0, 0, 0};  // no hit: black (round(0) = 0)
+  auto shade_flat = [&](std::uint32_t sl) {
+    const Material* m = caster.material(sl);
+    const Eigen::Vector3f nrm = caster.normal_world(sl, 0.f, 0.f, 0.f);
+    const float shade = ambient + diffuse * std::max(0.f, nrm.dot(to_light));
+    const float cb = m->colour.b * shade, cg = m->colour.g * shade, cr = m->colour.r * shade;
+    return FlatColour{true, to_i16(static_cast<int>(cb + 0.5f)), to_i16(static_cast<int>(cg + 0.5f)),
+                      to_i16(static_cast<int>(cr + 0.5f))};
+  };
+  s.flat[n_prim_slots] = shade_flat(ImageCaster::kFloorSlot);
+  for (std::size_t k = 0; k < caster.primitive_count(); ++k) {
+    const std::uint32_t sl0 = static_cast<std::uint32_t>(k) << 3;
+    if (caster.kind_of(sl0) != PrimitiveKind::kBox || caster.textured(sl0)) continue;
+    for (std::uint32_t part = 0; part < 6; ++part) s.flat[sl0 | part] = shade_flat(sl0 | part);
+  }
+  const FlatColour* flat = s.flat.data();
+  s.row.resize(3 * static_cast<std::size_t>(W));
+  std::int16_t* row = s.row.data();
 
   for (int y = 0; y < H; ++y) {
     const std::size_t row_off = static_cast<std::size_t>(mix(seed + static_cast<std::uint64_t>(y)));
-    std::uint8_t* px = out.bgr.data() + static_cast<std::size_t>(y) * W * 3;
+    std::uint8_t* px_row = out.bgr.data() + static_cast<std::size_t>(y) * W * 3;
     const std::uint32_t* srow = s.slot.data() + static_cast<std::size_t>(y) * W;
     const float* trow = s.t.data() + static_cast<std::size_t>(y) * W;
-    for (int x = 0; x < W; ++x, px += 3) {
+    std::int16_t* pr3 = row;
+    for (int x = 0; x < W; ++x, pr3 += 3) {
       const std::uint32_t sl = srow[x];
+      const FlatColour& fc = flat[lut_index(sl)];
+      if (fc.flat) {
+        pr3[0] = fc.b;
+        pr3[1] = fc.g;
+        pr3[2] = fc.r;
+        continue;
+      }
       float b = 0, g = 0, r = 0;
-      if (sl != ImageCaster::kNoHit) {
-        const bool flat = sl == ImageCaster::kFloorSlot || caster.kind_of(sl) == PrimitiveKind::kBox;
-        if (flat && !caster.textured(sl)) {
-          if (sl != cached_slot) {
-            const Material* m = caster.material(sl);
-            const Eigen::Vector3f nrm = caster.normal_world(sl, 0.f, 0.f, 0.f);
-            const float shade = ambient + diffuse * std::max(0.f, nrm.dot(to_light));
-            cb = m->colour.b * shade;
-            cg = m->colour.g * shade;
-            cr = m->colour.r * shade;
-            cached_slot = sl;
-          }
-          b = cb;
-          g = cg;
-          r = cr;
-        } else {
+      {
+        {
           const float fx = static_cast<float>(x), fy = static_cast<float>(y);
           const float t = trow[x];
           float ndl;
@@ -167,10 +211,18 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
           r *= shade;
         }
       }
-      const std::size_t k = row_off + 3 * static_cast<std::size_t>(x);
-      px[0] = to_u8(static_cast<int>(b + 0.5f) + noise[k & (kTableSize - 1)]);
-      px[1] = to_u8(static_cast<int>(g + 0.5f) + noise[(k + 1) & (kTableSize - 1)]);
-      px[2] = to_u8(static_cast<int>(r + 0.5f) + noise[(k + 2) & (kTableSize - 1)]);
+      pr3[0] = to_i16(static_cast<int>(b + 0.5f));
+      pr3[1] = to_i16(static_cast<int>(g + 0.5f));
+      pr3[2] = to_i16(static_cast<int>(r + 0.5f));
+    }
+    // Noise: the row reads 3 W consecutive table entries from row_off (mod table size).
+    const std::size_t n3 = 3 * static_cast<std::size_t>(W);
+    std::size_t i = 0;
+    while (i < n3) {
+      const std::size_t start = (row_off + i) & (kTableSize - 1);
+      const std::size_t len = std::min(n3 - i, kTableSize - start);
+      add_noise_u8(row + i, noise + start, len, px_row + i);
+      i += len;
     }
   }
 }
