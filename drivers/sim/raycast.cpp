@@ -1,5 +1,7 @@
 #include "drivers/sim/raycast.hpp"
 
+#include "hal/geometry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #if defined(__SSE2__)
@@ -550,22 +552,29 @@ SurfaceSample sample_surface(const Hit& hit, double footprint_m) {
 
 // ------------------------------------------------------------------- image caster ----
 
+hal::Intrinsics camera_intrinsics(int width, int height, double hfov_deg, double vfov_deg) {
+  return hal::intrinsics_from_fov(std::max(1, width), std::max(1, height), hfov_deg, vfov_deg);
+}
+
 void ImageCaster::prepare(const Scene& scene, const Eigen::Isometry3d& world_T_optical, const hal::Intrinsics& K) {
   texture_cache_new_frame();
   K_ = K;
+  rays_ = PixelRays(K);
   scene_ = &scene;
   world_T_optical_ = world_T_optical;
   const Eigen::Matrix3d Rwo = world_T_optical.rotation();
   const Eigen::Vector3d cam = world_T_optical.translation();
   R_wo_ = Rwo.cast<float>();
   cam_w_ = cam.cast<float>();
-  const double ifx = 1.0 / K.fx, ify = 1.0 / K.fy;
-
   // Floor: world dz of the direction (x', y', 1) is linear in the pixel coordinates.
   floor_ = scene.has_floor && cam.z() > 0.0;
-  floor_ex_ = static_cast<float>(Rwo(2, 0) * ifx);
-  floor_ey_ = static_cast<float>(Rwo(2, 1) * ify);
-  floor_base_ = static_cast<float>(Rwo(2, 2) - Rwo(2, 0) * K.cx * ifx - Rwo(2, 1) * K.cy * ify);
+  {
+    Eigen::Vector3d base, ex, ey;
+    rays_.affine_map(Rwo, base, ex, ey);
+    floor_ex_ = static_cast<float>(ex.z());
+    floor_ey_ = static_cast<float>(ey.z());
+    floor_base_ = static_cast<float>(base.z());
+  }
 
   prims_.clear();
   const Eigen::Matrix3d Row = Rwo.transpose();
@@ -643,9 +652,11 @@ void ImageCaster::prepare(const Scene& scene, const Eigen::Isometry3d& world_T_o
       if (p.n_faces == 0) p.n_faces = -1;  // camera inside: slab test
     }
     const Eigen::Matrix3d Lo = Minv * Rwo;  // optical direction -> local direction
-    p.ex = (Lo.col(0) * ifx).cast<float>();
-    p.ey = (Lo.col(1) * ify).cast<float>();
-    p.base = (Lo.col(2) - Lo.col(0) * (K.cx * ifx) - Lo.col(1) * (K.cy * ify)).cast<float>();
+    Eigen::Vector3d base, ex, ey;
+    rays_.affine_map(Lo, base, ex, ey);
+    p.ex = ex.cast<float>();
+    p.ey = ey.cast<float>();
+    p.base = base.cast<float>();
     prims_.push_back(p);
   };
   for (std::size_t i = 0; i < scene.boxes.size(); ++i) add(frame_of(scene.boxes[i]), static_cast<int>(i));
@@ -997,7 +1008,7 @@ std::uint32_t ImageCaster::cast_slot(std::uint32_t slot, float x, float y, float
 }
 
 Eigen::Vector3f ImageCaster::direction_world(float x, float y) const {
-  const Eigen::Vector3f d(static_cast<float>((x - K_.cx) / K_.fx), static_cast<float>((y - K_.cy) / K_.fy), 1.f);
+  const Eigen::Vector3f d = rays_.direction(x, y).cast<float>();
   return R_wo_ * d;
 }
 

@@ -27,6 +27,7 @@
 //
 // Thread safety: everything is re-entrant; an ImageCaster is used by one thread.
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -105,6 +106,46 @@ SurfaceSample sample_surface(const Hit& hit, double footprint_m = 0.0);
 /// again on its next use (a texture freed and another allocated at the same address is
 /// detected). ImageCaster::prepare() calls it.
 void texture_cache_new_frame();
+
+/// The camera ray model of both image renderers (ToF and colour), in one place: pinhole
+/// K, no distortion, pixel centres at integer coordinates. The ray through image point
+/// (x, y) has the optical-frame direction (x', y', 1), x' = (x - cx) / fx,
+/// y' = (y - cy) / fy, so its parameter is the optical depth z and its range is
+/// z * |(x', y', 1)|. The same direction as an affine map of the pixel coordinates
+/// (what ImageCaster expresses in every primitive's frame, once per frame):
+/// (x', y', 1) = base + x ex + y ey, ex = (1/fx, 0, 0), ey = (0, 1/fy, 0),
+/// base = (-cx/fx, -cy/fy, 1).
+struct PixelRays {
+  hal::Intrinsics K;
+  double inv_fx = 1.0, inv_fy = 1.0;
+
+  PixelRays() = default;
+  explicit PixelRays(const hal::Intrinsics& k) : K(k), inv_fx(1.0 / k.fx), inv_fy(1.0 / k.fy) {}
+  /// Optical-frame direction (x', y', 1) of the ray through (x, y).
+  Eigen::Vector3d direction(double x, double y) const { return {(x - K.cx) / K.fx, (y - K.cy) / K.fy, 1.0}; }
+  /// |direction(x, y)|: range = depth * length.
+  double length(double x, double y) const {
+    const double xp = (x - K.cx) / K.fx, yp = (y - K.cy) / K.fy;
+    return std::sqrt(xp * xp + yp * yp + 1.0);
+  }
+  /// length() in float (sub-pixel rays of the ToF's edge pixels).
+  float length_f(float x, float y) const {
+    const float xp = (x - static_cast<float>(K.cx)) / static_cast<float>(K.fx);
+    const float yp = (y - static_cast<float>(K.cy)) / static_cast<float>(K.fy);
+    return std::sqrt(xp * xp + yp * yp + 1.f);
+  }
+  /// The affine map expressed in another frame: A maps optical-frame vectors there;
+  /// A * direction(x, y) = base + x ex + y ey.
+  void affine_map(const Eigen::Matrix3d& A, Eigen::Vector3d& base, Eigen::Vector3d& ex, Eigen::Vector3d& ey) const {
+    ex = A.col(0) * inv_fx;
+    ey = A.col(1) * inv_fy;
+    base = A.col(2) - A.col(0) * (K.cx * inv_fx) - A.col(1) * (K.cy * inv_fy);
+  }
+};
+
+/// Intrinsics of the renderers' ideal camera from its image size and fields of view
+/// (hal::intrinsics_from_fov; vfov_deg <= 0: square pixels; sizes below 1 count as 1).
+hal::Intrinsics camera_intrinsics(int width, int height, double hfov_deg, double vfov_deg = 0.0);
 
 /// The renderers' accelerated caster for one camera and one scene (see file comment).
 /// prepare() once per frame, then query. Keeps its buffers between frames (reuse one
@@ -194,6 +235,8 @@ class ImageCaster {
     return slot >= kFloorSlot ? slot : slot >> 3;
   }
 
+  /// The camera ray model of the prepared frame.
+  const PixelRays& rays() const { return rays_; }
   int width() const { return K_.width; }
   int height() const { return K_.height; }
   std::size_t primitive_count() const { return prims_.size(); }
@@ -232,6 +275,7 @@ class ImageCaster {
   std::uint32_t cast_prim(const Prim& p, std::uint32_t idx, float x, float y, float t_max, float& t) const;
 
   hal::Intrinsics K_;
+  PixelRays rays_;
   const Scene* scene_ = nullptr;
   Eigen::Isometry3d world_T_optical_ = Eigen::Isometry3d::Identity();
   Eigen::Matrix3f R_wo_ = Eigen::Matrix3f::Identity();  ///< optical -> world rotation

@@ -261,5 +261,86 @@ TEST(Raycast, ImageCasterMatchesReference) {
     }
 }
 
+
+TEST(PixelRays, OneRayModelForBothRenderers) {
+  const hal::Intrinsics K = camera_intrinsics(176, 144, 43.6, 34.6);  // SR4000
+  EXPECT_NEAR(K.fx, 220.1, 0.1);
+  EXPECT_NEAR(K.fy, 231.2, 0.1);
+  EXPECT_DOUBLE_EQ(K.cx, 87.5);
+  const hal::Intrinsics C = camera_intrinsics(640, 480, 60.0);  // colour: square pixels
+  EXPECT_DOUBLE_EQ(C.fx, C.fy);
+  EXPECT_EQ(camera_intrinsics(0, -3, 60.0).width, 1);
+  const PixelRays r(K);
+  EXPECT_EQ(r.direction(K.cx, K.cy), Eigen::Vector3d(0, 0, 1));
+  const Eigen::Matrix3d A = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  Eigen::Vector3d base, ex, ey;
+  r.affine_map(A, base, ex, ey);
+  for (double x : {-0.5, 0.0, 40.25, 175.5})
+    for (double y : {-0.5, 10.0, 143.5}) {
+      EXPECT_LT((base + x * ex + y * ey - A * r.direction(x, y)).norm(), 1e-12);
+      EXPECT_NEAR(r.length(x, y), r.direction(x, y).norm(), 1e-12);
+      EXPECT_NEAR(r.length_f(static_cast<float>(x), static_cast<float>(y)), r.length(x, y), 1e-6);
+    }
+}
+
+// The image pass skips, per row, the pixels that provably miss a primitive (spans).
+// Against single rays through the tile lists (no spans) on random scenes with many
+// slanted, grazing and partly visible primitives, no primitive may lose pixels.
+TEST(ImageCaster, RowSpansLoseNoPixels) {
+  std::uint64_t st = 12345;
+  auto rnd = [&](double a, double b) {
+    st = st * 6364136223846793005ull + 1442695040888963407ull;
+    return a + (b - a) * static_cast<double>(st >> 11) * 0x1.0p-53;
+  };
+  auto rot = [&]() {
+    return Eigen::AngleAxisd(rnd(-3.2, 3.2), Eigen::Vector3d(rnd(-1, 1), rnd(-1, 1), rnd(-1, 1)).normalized());
+  };
+  hal::Intrinsics K = camera_intrinsics(200, 150, 70.0);
+  int mismatch = 0, total = 0;
+  for (int scene_no = 0; scene_no < 6; ++scene_no) {
+    Scene s;
+    s.has_floor = true;
+    for (int i = 0; i < 12; ++i) {
+      Box b;
+      b.pose = Eigen::Isometry3d(Eigen::Translation3d(rnd(0.5, 6), rnd(-3, 3), rnd(0, 2.5))) * rot();
+      b.half_extents_m = Eigen::Vector3d(rnd(0.01, 1.5), rnd(0.01, 1.5), rnd(0.01, 1.0));
+      s.boxes.push_back(b);
+      Cylinder c;
+      c.a_m = Eigen::Vector3d(rnd(0.3, 6), rnd(-3, 3), rnd(0, 2.5));
+      c.b_m = c.a_m + Eigen::Vector3d(rnd(-1, 1), rnd(-1, 1), rnd(-1, 1));
+      c.radius_m = rnd(0.005, 0.3);
+      c.capped_spheres = (i & 1) != 0;
+      s.cylinders.push_back(c);
+      Ellipsoid e;
+      e.pose = Eigen::Isometry3d(Eigen::Translation3d(rnd(0.3, 6), rnd(-3, 3), rnd(0, 2.5))) * rot();
+      e.radii_m = Eigen::Vector3d(rnd(0.02, 0.6), rnd(0.02, 0.6), rnd(0.02, 0.6));
+      s.ellipsoids.push_back(e);
+    }
+    Eigen::Matrix3d body_R_optical;
+    body_R_optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translate(Eigen::Vector3d(0, 0, 1.2));
+    T.rotate(Eigen::AngleAxisd(rnd(-0.4, 0.4), Eigen::Vector3d::UnitZ()));
+    T.rotate(Eigen::AngleAxisd(rnd(-0.3, 0.5), Eigen::Vector3d::UnitY()));
+    T.rotate(body_R_optical);
+    ImageCaster caster;
+    caster.prepare(s, T, K);
+    std::vector<float> depth;
+    std::vector<std::uint32_t> slot;
+    caster.cast_image(depth, slot);
+    for (int v = 0; v < K.height; ++v)
+      for (int u = 0; u < K.width; ++u) {
+        float t;
+        const std::uint32_t sl = caster.cast(static_cast<float>(u), static_cast<float>(v), t);
+        const std::size_t i = static_cast<std::size_t>(v) * K.width + u;
+        ++total;
+        // a pixel the single ray sees clearly nearer than the image pass: lost by a span
+        if (ImageCaster::primitive_of(sl) != ImageCaster::primitive_of(slot[i]) && t < depth[i] - 1e-4f * t) ++mismatch;
+      }
+  }
+  EXPECT_GT(total, 100000);
+  EXPECT_LE(mismatch, total / 5000) << mismatch << " of " << total;  // float-rounding ties only
+}
+
 }  // namespace
 }  // namespace att::sim

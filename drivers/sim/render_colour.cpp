@@ -92,15 +92,8 @@ inline void add_noise_u8(const std::int16_t* c, const std::int16_t* n, std::size
 
 void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical, const ColourProfile& p,
                    std::uint64_t noise_seed, hal::ColourImage& out) {
-  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-  const int W = std::max(1, p.width), H = std::max(1, p.height);
-  hal::Intrinsics K;
-  K.width = W;
-  K.height = H;
-  K.fx = 0.5 * W / std::tan(0.5 * p.hfov_deg * kDegToRad);
-  K.fy = K.fx;
-  K.cx = 0.5 * (W - 1);
-  K.cy = 0.5 * (H - 1);
+  const hal::Intrinsics K = camera_intrinsics(p.width, p.height, p.hfov_deg);
+  const int W = K.width, H = K.height;
   out.intrinsics = K;
   const std::size_t n = static_cast<std::size_t>(W) * H;
   out.bgr.resize(3 * n);

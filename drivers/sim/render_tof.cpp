@@ -84,15 +84,8 @@ TofScratch& scratch() {
 
 void render_tof(const Scene& scene, const Eigen::Isometry3d& world_T_optical, const TofProfile& p,
                 std::uint64_t noise_seed, hal::TofFrame& out) {
-  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-  const int W = std::max(1, p.width), H = std::max(1, p.height);
-  hal::Intrinsics K;
-  K.width = W;
-  K.height = H;
-  K.fx = 0.5 * W / std::tan(0.5 * p.hfov_deg * kDegToRad);
-  K.fy = 0.5 * H / std::tan(0.5 * p.vfov_deg * kDegToRad);
-  K.cx = 0.5 * (W - 1);
-  K.cy = 0.5 * (H - 1);
+  const hal::Intrinsics K = camera_intrinsics(p.width, p.height, p.hfov_deg, p.vfov_deg);
+  const int W = K.width, H = K.height;
   out.intrinsics = K;
   out.amplitude_max = kAmplitudeAt1m;
   const std::size_t n = static_cast<std::size_t>(W) * H;
@@ -100,17 +93,16 @@ void render_tof(const Scene& scene, const Eigen::Isometry3d& world_T_optical, co
   out.amplitude.resize(n);
 
   TofScratch& s = scratch();
+  ImageCaster& caster = s.caster;
+  caster.prepare(scene, world_T_optical, K);
+  const PixelRays& rays = caster.rays();
   if (s.inv_norm.size() != n || s.K.fx != K.fx || s.K.fy != K.fy || s.K.width != W || s.K.height != H) {
     s.inv_norm.resize(n);
     for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) {
-        const double xp = (x - K.cx) / K.fx, yp = (y - K.cy) / K.fy;
-        s.inv_norm[static_cast<std::size_t>(y) * W + x] = static_cast<float>(1.0 / std::sqrt(xp * xp + yp * yp + 1.0));
-      }
+      for (int x = 0; x < W; ++x)
+        s.inv_norm[static_cast<std::size_t>(y) * W + x] = static_cast<float>(1.0 / rays.length(x, y));
     s.K = K;
   }
-  ImageCaster& caster = s.caster;
-  caster.prepare(scene, world_T_optical, K);
   caster.cast_image(s.t, s.slot);
 
   const float inf = std::numeric_limits<float>::infinity();
@@ -125,11 +117,7 @@ void render_tof(const Scene& scene, const Eigen::Isometry3d& world_T_optical, co
     if (caster.textured(slot)) nir = sample_surface(caster.hit(slot, x, y, t), t * footprint_per_m).nir;
     return kAmplitudeAt1m * m->reflectivity * nir * cosi / (r * r);
   };
-  auto range_of = [&](float x, float y, float t) {
-    const float xp = (x - static_cast<float>(K.cx)) / static_cast<float>(K.fx);
-    const float yp = (y - static_cast<float>(K.cy)) / static_cast<float>(K.fy);
-    return t * std::sqrt(xp * xp + yp * yp + 1.f);
-  };
+  auto range_of = [&](float x, float y, float t) { return t * rays.length_f(x, y); };
 
   const auto& table = normal_table();
   const float range_max = static_cast<float>(p.unambiguous_range_m);
