@@ -9,6 +9,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include "core/people/track.hpp"
@@ -85,7 +86,22 @@ struct LiveParams {
   std::atomic<int> stale_after_ms{500};
   std::atomic<int> fault_log_interval_ms{5000};
   std::atomic<bool> print_events{false};
+  std::atomic<double> pointing_max_target_m{1.0};  ///< gesture thread: target matching
+  std::atomic<double> verify_rate_hz{0.0};         ///< vision thread: verifier runs per second
 };
+
+/// What the gesture thread is attending to, for the gaze (issue 6: keep the face and
+/// the hand / shown object in the ToF camera's view while a gesture is going on).
+struct GestureFocus {
+  bool active = false;
+  std::uint32_t person = 0;
+  Eigen::Vector3d head_odom_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d hand_odom_m = Eigen::Vector3d::Zero();  ///< pointing hand or shown object
+  hal::Time until{};
+};
+// Focus is kept this long after the last frame that saw the gesture (brief losses of the
+// arm or the object must not swing the head away).
+constexpr auto kGestureFocusHold = std::chrono::milliseconds(1000);
 
 }  // namespace
 
@@ -131,9 +147,14 @@ struct Daemon::Impl : public ServerBackend {
   core::tracking::PersonTracker tracker;
   std::optional<core::gaze::GazeScheduler> gaze;
   std::unique_ptr<core::pointing::PointingPipeline> pointing;
-  std::unique_ptr<core::showing::ShowingPipeline> showing;
+  std::unique_ptr<core::showing::ShowingPipeline> showing;  // the gesture thread's once running
+  bool showing_enabled = false;  // set before the threads start (read by set / SIGHUP)
   std::unique_ptr<core::verify::Verifier> verifier;
   LatestBox<std::uint32_t> viewed_for_tracker{0};
+  // live parameters for the algorithm threads (writers serialised by settings_mutex)
+  LatestBox<core::gaze::GazeParams> gaze_params_box;
+  LatestBox<GestureFocus> focus_for_gaze;
+  Mailbox<std::unique_ptr<core::showing::ShowingPipeline>> showing_for_gesture;
 
   // server-side state
   std::vector<Target> targets;  // server thread's copy
@@ -150,7 +171,11 @@ struct Daemon::Impl : public ServerBackend {
   std::unique_ptr<CommandServer> server;
   Notifier notifier;
   LiveParams live;
+  struct StageStats {
+    std::atomic<std::uint64_t> verifier_runs{0}, showing_swaps{0}, focus_frames{0}, gaze_gesture_steps{0};
+  } stage_stats;
   std::mutex settings_mutex;  // settings.doc for get/set/reload (server + main thread)
+  std::set<std::string> pending_restart;  // changed in the file by SIGHUP, not applied
   bool memory_locked = false;
   std::string memory_lock_error;
   bool started = false;
@@ -305,6 +330,7 @@ struct Daemon::Impl : public ServerBackend {
     } else {
       try {
         showing = std::make_unique<core::showing::ShowingPipeline>(settings.showing.params, db);
+        showing_enabled = true;
       } catch (const std::exception& e) {
         spdlog::warn("showing: {}; showing gestures off", e.what());
       }
@@ -321,7 +347,35 @@ struct Daemon::Impl : public ServerBackend {
     live.stale_after_ms = s.daemon.stale_after_ms;
     live.fault_log_interval_ms = s.daemon.fault_log_interval_ms;
     live.print_events = s.daemon.print_events;
+    live.pointing_max_target_m = s.pointing.target.max_distance_m;
+    live.verify_rate_hz = s.verify_rate_hz;
+    gaze_params_box.write(s.gaze);
     if (spdlog::get("attentiond")) spdlog::set_level(spdlog::level::from_str(s.daemon.log_level));
+  }
+
+  /// Applies the live parameters of `fresh` (validated) whose keys changed, and keeps
+  /// them as the running settings. Caller holds settings_mutex. Returns false (and
+  /// changes nothing) if the showing stage could not be rebuilt.
+  void apply_changed(const Settings& fresh, const std::vector<std::string>& changed) {
+    bool showing_changed = false;
+    for (const auto& k : changed) showing_changed = showing_changed || (is_live_key(k) && k.rfind("showing.", 0) == 0);
+    if (showing_changed && showing_enabled) {
+      // built here (server / main thread: loads the object database), swapped in by the
+      // gesture thread between frames; the stage's tracking state starts afresh
+      const std::string db = find_data(settings.showing.database_path);
+      auto next = std::make_unique<core::showing::ShowingPipeline>(fresh.showing.params, db);
+      showing_for_gesture.post(std::move(next));
+    }
+    apply_live(fresh);
+    settings.daemon.look_at_duration_s = fresh.daemon.look_at_duration_s;
+    settings.daemon.log_level = fresh.daemon.log_level;
+    settings.daemon.print_events = fresh.daemon.print_events;
+    settings.daemon.stale_after_ms = fresh.daemon.stale_after_ms;
+    settings.daemon.fault_log_interval_ms = fresh.daemon.fault_log_interval_ms;
+    settings.gaze = fresh.gaze;
+    settings.pointing.target.max_distance_m = fresh.pointing.target.max_distance_m;
+    if (showing_changed) settings.showing.params = fresh.showing.params;
+    settings.verify_rate_hz = fresh.verify_rate_hz;
   }
 
   // ------------------------------------------------------------- threads ----
@@ -647,9 +701,11 @@ struct Daemon::Impl : public ServerBackend {
 
   void gaze_loop(LoopStats& ls) {
     PeriodicTimer timer(std::chrono::milliseconds(settings.daemon.gaze_period_ms));
+    bool focus_on = false;
     while (!stop_flag.load(std::memory_order_relaxed)) {
       const hal::Time now = hal::Clock::now();
       ls.beat(now);
+      if (gaze_params_box.update()) gaze->set_params(gaze_params_box.read());
       LookAt la;
       while (look_at_ring->pop(la)) {
         const hal::Time until = now + hal::from_seconds(la.duration_s);
@@ -660,8 +716,20 @@ struct Daemon::Impl : public ServerBackend {
       const people_tracks& tracks = tracks_for_gaze->latest();
       const hal::Odometry& odom = odom_for_gaze.latest();
       const hal::JointStates& js = joints_for_gaze.latest();
+      // gesture focus (odom points, re-expressed in base every step: the robot may move)
+      const GestureFocus& f = focus_for_gaze.latest();
+      if (f.active && now < f.until) {
+        const Eigen::Isometry3d base_T_odom = hal::odom_to_base(odom).inverse();
+        gaze->attend_gesture(base_T_odom * f.head_odom_m, base_T_odom * f.hand_odom_m, f.until);
+        focus_on = true;
+      } else if (focus_on) {
+        gaze->clear_gesture_focus();
+        focus_on = false;
+      }
       const core::gaze::GazeDecision d = gaze->update(now, tracks, js.position_rad, hal::odom_to_base(odom));
       if (d.viewed) viewed_for_tracker.write(*d.viewed);
+      if (d.mode == core::gaze::GazeDecision::Mode::kGesture)
+        stage_stats.gaze_gesture_steps.fetch_add(1, std::memory_order_relaxed);
       hal::JointCommand& cmd = gaze_command.write_buffer();
       cmd = d.command;
       cmd.header.stamp = now;
@@ -695,15 +763,29 @@ struct Daemon::Impl : public ServerBackend {
 
   void gesture_loop(LoopStats& ls) {
     std::vector<Target> tg = targets;
-    if (pointing) pointing->set_targets(pointing_targets(tg));
+    std::vector<core::pointing::Target> ptg = pointing_targets(tg);
+    if (pointing) pointing->set_targets(ptg);
     hal::ColourImage colour_latest;
     colour_latest.bgr.reserve(static_cast<std::size_t>(settings.daemon.queues.max_image_pixels) * 3);
     bool have_colour = false;
+    std::unique_ptr<core::showing::ShowingPipeline> next_showing;
+    GestureFocus focus;
+    hal::Time last_debug{};
+    const bool use_eye_hand = settings.pointing.target.use_eye_hand;          // not live
+    const double default_head_height_m = settings.gaze.default_head_height_m;  // read once
     while (!stop_flag.load(std::memory_order_relaxed)) {
       gesture_bell.wait(std::chrono::milliseconds(50));
       const hal::Time t0 = hal::Clock::now();
       ls.beat(t0);
-      if (targets_for_gesture.take(tg) && pointing) pointing->set_targets(pointing_targets(tg));
+      if (targets_for_gesture.take(tg)) {
+        ptg = pointing_targets(tg);
+        if (pointing) pointing->set_targets(ptg);
+      }
+      // live parameters: a rebuilt showing stage (between frames; the old one is freed here)
+      if (showing_for_gesture.take(next_showing) && next_showing) {
+        showing = std::move(next_showing);
+        stage_stats.showing_swaps.fetch_add(1, std::memory_order_relaxed);
+      }
       if (q_colour_gesture) {
         if (hal::ColourImage* c = q_colour_gesture->pop()) {
           colour_latest = *c;  // copy-assign into reserved buffers
@@ -717,6 +799,10 @@ struct Daemon::Impl : public ServerBackend {
       if (f && !someone_near) {
         q_tof->release();
         f = nullptr;
+        if (focus.active) {
+          focus.active = false;
+          focus_for_gaze.write(focus);
+        }
       }
       if (f) {
         const auto q = head_at(f->header.stamp);
@@ -724,25 +810,45 @@ struct Daemon::Impl : public ServerBackend {
         const Eigen::Isometry3d base_T_tof = settings.geometry.base_to_tof_optical(q);
         const Eigen::Isometry3d odom_T_tof = odom_T_base * base_T_tof;
         const people_tracks& tracks = tracks_for_gesture->latest();
+        std::optional<Eigen::Vector3d> head_odom;
+        bool pointing_arm = false;
+        Eigen::Vector3d hand_odom = Eigen::Vector3d::Zero();
         if (pointing) {
-          if (auto g = pointing->process(*f, odom_T_tof)) {
+          auto g = pointing->process(*f, odom_T_tof);
+          const core::pointing::FrameResult& fr = pointing->last();
+          if (fr.head.valid && !fr.head.stale) head_odom = fr.odom_T_optical * fr.head.centroid.cast<double>();
+          if (fr.arm_ok && fr.observation.features.valid) {
+            pointing_arm = true;
+            hand_odom = fr.observation.hand_m;
+            head_odom = fr.observation.head_m;
+          }
+          if (g) {
             Event e;
             e.kind = EventKind::kPointing;
             e.stamp = g->stamp;
             e.person_id = nearest_track(tracks, g->head_m);
-            const auto& m = g->target;
-            e.name.set(m.name);
+            // matched here with the live max. distance (pointing.target.max_distance_m)
+            const auto& ray = use_eye_hand ? g->eye_hand : g->elbow_hand;
+            const core::pointing::TargetMatch m =
+                core::pointing::match_target(ray, ptg, live.pointing_max_target_m.load(std::memory_order_relaxed));
+            e.name.set(m.found() ? m.name : std::string("none"));
             for (const auto& t : tg) {
               if (t.name == m.name) e.x_m = t.position_m.x(), e.y_m = t.position_m.y(), e.z_m = t.position_m.z();
             }
             e.distance_m = m.distance_m;
             e.angle_rad = m.angle_rad;
-            e.score = 1;
+            e.score = m.found() ? 1 : 0;
             for (int i = 0; i < 3; ++i) {
               e.ray_origin[i] = g->eye_hand.origin_m[i];
               e.ray_dir[i] = g->eye_hand.direction[i];
             }
             gesture_events->push(e);
+          }
+          if (spdlog::should_log(spdlog::level::debug) && t0 - last_debug > std::chrono::milliseconds(500)) {
+            last_debug = t0;
+            spdlog::debug("gesture: pointing head {} (face {}, tracked {}) body {} arm {} phase {} | showing {}",
+                          fr.head.valid, fr.head.from_face, fr.head.frames_tracked, fr.body_ok, fr.arm_ok,
+                          static_cast<int>(fr.phase), showing && showing->gesture_in_progress());
           }
         }
         if (showing) {
@@ -761,6 +867,29 @@ struct Daemon::Impl : public ServerBackend {
             gesture_events->push(e);
           }
         }
+        // the gaze keeps the face and the hand / object in the ToF view during a gesture
+        const bool showing_now = showing && showing->gesture_in_progress() && !showing->gaze_points().empty();
+        if (pointing_arm || showing_now) {
+          focus.active = true;
+          focus.hand_odom_m = pointing_arm ? hand_odom : showing->gaze_points().back();
+          if (!head_odom) {
+            // no head from the ToF: the nearest track's face (height from verification)
+            const std::uint32_t id = nearest_track(tracks, focus.hand_odom_m);
+            for (const auto& t : tracks) {
+              if (t.id == id)
+                head_odom = Eigen::Vector3d(t.position_odom_m.x(), t.position_odom_m.y(),
+                                            t.face_height_m > 0 ? t.face_height_m : default_head_height_m);
+            }
+          }
+          focus.head_odom_m = head_odom ? *head_odom : focus.hand_odom_m;
+          focus.person = nearest_track(tracks, focus.head_odom_m);
+          focus.until = f->header.stamp + kGestureFocusHold;
+          focus_for_gaze.write(focus);
+          stage_stats.focus_frames.fetch_add(1, std::memory_order_relaxed);
+        } else if (focus.active && f->header.stamp > focus.until) {
+          focus.active = false;
+          focus_for_gaze.write(focus);
+        }
         q_tof->release();
       }
       ls.loop_done(hal::Clock::now() - t0);
@@ -769,6 +898,7 @@ struct Daemon::Impl : public ServerBackend {
 
   void vision_loop(LoopStats& ls) {
     std::vector<core::verify::Verification> found;
+    hal::Time last_run{};
     while (!stop_flag.load(std::memory_order_relaxed)) {
       vision_bell.wait(std::chrono::milliseconds(100));
       const hal::Time t0 = hal::Clock::now();
@@ -776,7 +906,11 @@ struct Daemon::Impl : public ServerBackend {
       if (q_colour_vision) {
         if (hal::ColourImage* img = q_colour_vision->pop()) {
           const people_tracks& tracks = tracks_for_vision->latest();
-          if (verifier && !tracks.empty()) {
+          const double rate = live.verify_rate_hz.load(std::memory_order_relaxed);
+          const bool due = rate <= 0 || t0 - last_run >= hal::from_seconds(1.0 / rate);
+          if (verifier && !tracks.empty() && due) {
+            last_run = t0;
+            stage_stats.verifier_runs.fetch_add(1, std::memory_order_relaxed);
             const auto q = head_at(img->header.stamp);
             verifier->process(*img, settings.geometry.base_to_colour_optical(q), tracks, found);
             for (const auto& v : found) verification_ring->push({v.track_id, img->header.stamp, v.face_height_m});
@@ -928,6 +1062,9 @@ struct Daemon::Impl : public ServerBackend {
     spdlog::info("stopped");
   }
 
+  /// SIGHUP: re-reads the config file, applies the live parameters that changed and
+  /// logs which changed and which of those need a restart (they stay at their running
+  /// value; `get` marks them pending_restart).
   void reload() {
     try {
       Settings fresh = load_settings(config_file);
@@ -935,11 +1072,15 @@ struct Daemon::Impl : public ServerBackend {
       if (!opt.log_level.empty()) fresh.daemon.log_level = opt.log_level;
       if (opt.print_events >= 0) fresh.daemon.print_events = opt.print_events != 0;
       else if (opt.fake) fresh.daemon.print_events = true;
-      apply_live(fresh);
+      const std::vector<std::string> changed = changed_keys(settings.doc, fresh.doc);
+      std::vector<std::string> applied, restart;
+      for (const auto& k : changed) (is_live_key(k) ? applied : restart).push_back(k);
+      apply_changed(fresh, changed);
       settings.doc = fresh.doc;
-      settings.daemon.look_at_duration_s = fresh.daemon.look_at_duration_s;
-      settings.daemon.log_level = fresh.daemon.log_level;
-      spdlog::info("reload: {} re-read; live parameters applied (others need a restart)", config_file);
+      for (const auto& k : applied) pending_restart.erase(k);
+      for (const auto& k : restart) pending_restart.insert(k);
+      spdlog::info("reload: {} re-read; {} changed; applied: [{}]; need a restart: [{}]", config_file, changed.size(),
+                   fmt::join(applied, ", "), fmt::join(restart, ", "));
     } catch (const std::exception& e) {
       spdlog::error("reload: {}; keeping the running parameters", e.what());
     }
@@ -1048,6 +1189,11 @@ struct Daemon::Impl : public ServerBackend {
                                                                               : "off"},
           {"memory_locked", memory_locked}}},
         {"persons", tracks_for_server->read().size()},
+        {"stages",
+         {{"verifier_runs", stage_stats.verifier_runs.load()},
+          {"showing_rebuilds", stage_stats.showing_swaps.load()},
+          {"gesture_focus_frames", stage_stats.focus_frames.load()},
+          {"gaze_gesture_steps", stage_stats.gaze_gesture_steps.load()}}},
         {"drivers", drivers},
         {"queues", queues},
         {"threads", th},
@@ -1194,16 +1340,32 @@ struct Daemon::Impl : public ServerBackend {
     throw ApiError("not_found", "no key '" + key + "'");
   }
 
+  /// get: one key, or (no key) every scalar key of the schema with its value, unit and
+  /// whether it is live; "live" repeats the live ones as a map {key: value}.
   json op_get(const json& req) {
     std::lock_guard<std::mutex> l(settings_mutex);
     if (!req.contains("key")) {
-      json all = json::object();
-      for (const auto& k : live_prefixes()) all[k] = value_of(k);
-      return {{"live", all}};
+      config::SchemaLog log;
+      read_settings(settings.doc, settings.file, &log);
+      const auto flat = flatten(settings.doc);
+      json keys = json::array(), live_map = json::object();
+      for (const auto& k : log.keys()) {
+        if (k.type == "map" || k.key.find('[') != std::string::npos || k.key.rfind("devices", 0) == 0) continue;
+        auto it = flat.find(k.key);
+        const json v = it != flat.end() ? scalar_json(it->second) : scalar_json(k.default_text);
+        const bool lv = is_live_key(k.key);
+        json e = {{"key", k.key}, {"value", v}, {"live", lv}, {"unit", k.unit}};
+        if (pending_restart.count(k.key)) e["pending_restart"] = true;
+        keys.push_back(std::move(e));
+        if (lv) live_map[k.key] = v;
+      }
+      return {{"live", live_map}, {"keys", keys}};
     }
     if (!req["key"].is_string()) throw ApiError("bad_args", "key must be a string");
     const std::string key = req["key"].get<std::string>();
-    return {{"key", key}, {"value", value_of(key)}, {"live", is_live_key(key)}};
+    json r = {{"key", key}, {"value", value_of(key)}, {"live", is_live_key(key)}};
+    if (pending_restart.count(key)) r["pending_restart"] = true;
+    return r;
   }
 
   json op_set(const json& req) {
@@ -1241,7 +1403,12 @@ struct Daemon::Impl : public ServerBackend {
       throw ApiError("bad_args", e.what());
     }
     if (!opt.log_level.empty() && key != "daemon.log_level") s.daemon.log_level = settings.daemon.log_level;
-    apply_live(s);
+    if (key != "daemon.print_events") s.daemon.print_events = settings.daemon.print_events;  // --fake / --print-events
+    try {
+      apply_changed(s, {key});
+    } catch (const std::exception& e) {
+      throw ApiError("failed", std::string("cannot apply ") + key + ": " + e.what());
+    }
     settings.doc = doc;
     spdlog::info("set {} = {}", key, v.dump());
     return {{"key", key}, {"value", v}};

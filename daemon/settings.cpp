@@ -1,5 +1,7 @@
 #include "daemon/settings.hpp"
 
+#include <algorithm>
+
 namespace att::daemon {
 
 namespace {
@@ -64,6 +66,9 @@ Settings read_settings(const YAML::Node& doc, const std::string& file, config::S
   {
     auto r = root.child("verify", "face and upper-body verification of tracks (paper III-B)");
     config::read(r, s.verify);
+    // the daemon's own key in this section: how often the vision thread runs the verifier
+    s.verify_rate_hz = r.get_double("rate_hz", 0.0, 0.0, 100.0, "Hz",
+                                    "verifier runs per second on the colour stream (0 = every frame); live");
     r.finish();
   }
   {
@@ -92,9 +97,57 @@ Settings load_settings(const std::string& file, config::SchemaLog* log) {
 }
 
 const std::vector<std::string>& live_prefixes() {
-  static const std::vector<std::string> p{"daemon.look_at_duration_s", "daemon.log_level", "daemon.fault_log_interval_ms",
-                                          "daemon.stale_after_ms", "daemon.print_events"};
+  // Everything here is picked up by its owning thread between frames (a LatestBox or an
+  // atomic; the showing stage is rebuilt off the real-time path and swapped in).
+  static const std::vector<std::string> p{
+      "daemon.look_at_duration_s", "daemon.log_level", "daemon.fault_log_interval_ms", "daemon.stale_after_ms",
+      "daemon.print_events",
+      "gaze.weights", "gaze.target_verifications", "gaze.discount_views", "gaze.comm_center_x_m",
+      "gaze.comm_center_y_m", "gaze.comm_radius_m", "gaze.comm_falloff_m", "gaze.max_range_m", "gaze.dwell_s",
+      "gaze.default_head_height_m", "gaze.torso_share", "gaze.fov_margin_rad", "gaze.velocity_scale",
+      "pointing.target.max_distance_m",
+      "showing.track", "showing.recognise", "showing.segment",
+      "verify.rate_hz"};
   return p;
+}
+
+namespace {
+void flatten_into(const YAML::Node& n, const std::string& prefix, std::map<std::string, std::string>& out) {
+  if (n.IsMap()) {
+    for (const auto& kv : n) {
+      const std::string k = kv.first.Scalar();
+      flatten_into(kv.second, prefix.empty() ? k : prefix + "." + k, out);
+    }
+  } else if (n.IsScalar()) {
+    out[prefix] = n.Scalar();
+  } else if (n.IsSequence()) {
+    YAML::Emitter e;
+    e << YAML::Flow << n;
+    out[prefix] = e.c_str();
+  } else {
+    out[prefix] = "";
+  }
+}
+}  // namespace
+
+std::map<std::string, std::string> flatten(const YAML::Node& doc) {
+  std::map<std::string, std::string> out;
+  if (doc && doc.IsMap()) flatten_into(doc, "", out);
+  return out;
+}
+
+std::vector<std::string> changed_keys(const YAML::Node& before, const YAML::Node& after) {
+  const auto a = flatten(before), b = flatten(after);
+  std::vector<std::string> out;
+  for (const auto& [k, v] : a) {
+    auto it = b.find(k);
+    if (it == b.end() || it->second != v) out.push_back(k);
+  }
+  for (const auto& [k, v] : b) {
+    if (!a.count(k)) out.push_back(k);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 bool is_live_key(const std::string& key) {

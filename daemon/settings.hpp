@@ -4,6 +4,7 @@
 // Driver sections (`devices:`) are read by the driver factories when the daemon builds
 // its devices; read_settings only keeps their node.
 #include <Eigen/Core>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,7 @@ struct Settings {
   core::tracking::TrackerParams tracker;  ///< `tracking:`
   core::gaze::GazeParams gaze;            ///< `gaze:`
   core::verify::VerifierParams verify;    ///< `verify:`
+  double verify_rate_hz = 0;              ///< `verify.rate_hz`: verifier runs per second (0 = every colour frame)
   core::pointing::PointingParams pointing;  ///< `pointing:`
   std::string pointing_model;             ///< `models.pointing_hmm` ("" = built-in)
   config::ShowingConfig showing;          ///< `showing:` (+ object database)
@@ -54,8 +56,15 @@ Settings read_settings(const YAML::Node& doc, const std::string& file, config::S
 /// load_yaml_file + read_settings.
 Settings load_settings(const std::string& file, config::SchemaLog* log = nullptr);
 
-/// Dotted keys that `set` may change while running (and SIGHUP applies).
+/// Dotted keys that `set` may change while running (and SIGHUP applies): a key is live
+/// if it equals one of live_prefixes() or lies below one (`gaze.weights.angle`).
 bool is_live_key(const std::string& key);
 const std::vector<std::string>& live_prefixes();
+
+/// Every scalar leaf of a YAML document as dotted key -> text (sequences and maps that
+/// are not sections, e.g. `targets`, as their YAML dump under their own key).
+std::map<std::string, std::string> flatten(const YAML::Node& doc);
+/// Keys whose value differs between two documents (added, removed or changed).
+std::vector<std::string> changed_keys(const YAML::Node& before, const YAML::Node& after);
 
 }  // namespace att::daemon

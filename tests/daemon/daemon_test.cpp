@@ -1,6 +1,7 @@
 // Integration tests: the real attentiond binary on fake hardware, over its socket.
 #include <gtest/gtest.h>
 
+#include <map>
 #include <set>
 
 #include "tests/daemon/harness.hpp"
@@ -212,6 +213,62 @@ TEST(Daemon, LiveParametersGetAndSet) {
   EXPECT_DOUBLE_EQ(la["result"]["duration_s"].get<double>(), 2.5);
 }
 
+TEST(Daemon, AlgorithmParametersAreLiveAndValidatedWithTheConfigSchema) {
+  Running r;
+  att::ctl::Client c(r.sock);
+  // the gaze weights, the pointing target distance, the showing hold time and unknown
+  // threshold, the verifier's rate: set, read back, marked live
+  const std::vector<std::pair<std::string, double>> live{{"gaze.weights.angle", 2.0},
+                                                         {"gaze.weights.unviewed", 0.5},
+                                                         {"pointing.target.max_distance_m", 0.5},
+                                                         {"showing.track.hold_time_s", 1.0},
+                                                         {"showing.recognise.accept_score", 0.5},
+                                                         {"verify.rate_hz", 2.0}};
+  for (const auto& [k, v] : live) {
+    const json s = c.request("set", {{"key", k}, {"value", v}});
+    ASSERT_TRUE(s["ok"].get<bool>()) << k << ": " << s.dump();
+    const json g = c.request("get", {{"key", k}});
+    ASSERT_TRUE(g["ok"].get<bool>()) << g.dump();
+    EXPECT_DOUBLE_EQ(g["result"]["value"].get<double>(), v) << k;
+    EXPECT_TRUE(g["result"]["live"].get<bool>()) << k;
+  }
+  // range errors name the key, the value stays
+  json s = c.request("set", {{"key", "gaze.weights.angle"}, {"value", 500}});
+  EXPECT_EQ(s["error"]["code"], "bad_args");
+  EXPECT_NE(s["error"]["message"].get<std::string>().find("gaze.weights.angle"), std::string::npos) << s.dump();
+  EXPECT_NE(s["error"]["message"].get<std::string>().find("out of range"), std::string::npos) << s.dump();
+  EXPECT_DOUBLE_EQ(c.request("get", {{"key", "gaze.weights.angle"}})["result"]["value"].get<double>(), 2.0);
+  s = c.request("set", {{"key", "showing.track.hold_time_s"}, {"value", "soon"}});
+  EXPECT_EQ(s["error"]["code"], "bad_args") << s.dump();
+  // camera properties and models need a restart
+  s = c.request("set", {{"key", "gaze.tof_hfov_rad"}, {"value", 0.8}});
+  EXPECT_EQ(s["error"]["code"], "not_live");
+  s = c.request("set", {{"key", "showing.database"}, {"value", "x.yml.gz"}});
+  EXPECT_EQ(s["error"]["code"], "not_live");
+  // get without a key: every key with its value and whether it is live
+  const json all = c.request("get");
+  ASSERT_TRUE(all["ok"].get<bool>()) << all.dump();
+  std::map<std::string, json> by_key;
+  for (const auto& e : all["result"]["keys"]) by_key[e["key"].get<std::string>()] = e;
+  ASSERT_TRUE(by_key.count("gaze.weights.angle"));
+  EXPECT_TRUE(by_key["gaze.weights.angle"]["live"].get<bool>());
+  EXPECT_DOUBLE_EQ(by_key["gaze.weights.angle"]["value"].get<double>(), 2.0);
+  ASSERT_TRUE(by_key.count("gaze.tof_hfov_rad"));
+  EXPECT_FALSE(by_key["gaze.tof_hfov_rad"]["live"].get<bool>());
+  ASSERT_TRUE(by_key.count("daemon.socket"));
+  EXPECT_FALSE(by_key["daemon.socket"]["live"].get<bool>());
+  EXPECT_DOUBLE_EQ(all["result"]["live"]["verify.rate_hz"].get<double>(), 2.0);
+  // the showing stage was rebuilt off the real-time path and swapped in by the gesture
+  // thread (twice: hold time, accept score)
+  double swaps = 0;
+  for (int i = 0; i < 40 && swaps < 2; ++i) {
+    std::this_thread::sleep_for(50ms);
+    swaps = c.request("status")["result"]["stages"]["showing_rebuilds"].get<double>();
+  }
+  EXPECT_GE(swaps, 1);
+  EXPECT_TRUE(c.request("ping")["ok"].get<bool>());
+}
+
 TEST(Daemon, LookAtMovesTheHead) {
   Running r;
   att::ctl::Client c(r.sock);
@@ -295,6 +352,38 @@ TEST(Daemon, SighupReloadsLiveParameters) {
   std::this_thread::sleep_for(300ms);
   EXPECT_TRUE(c.request("ping")["ok"].get<bool>());
   EXPECT_NE(d.err().find("keeping the running parameters"), std::string::npos) << d.err();
+}
+
+TEST(Daemon, SighupAppliesLiveAlgorithmParametersAndNamesThoseNeedingARestart) {
+  TempDir dir;
+  const std::string sock = (dir.path / "a.sock").string();
+  const std::string cfg =
+      dir.file("attentiond.yaml", fake_config() + "gaze:\n  weights: {angle: 1.0}\nshowing:\n  track: {hold_time_s: 0.5}\n");
+  Daemon d({"--config", cfg, "--socket", sock, "--log-level", "info"}, dir);
+  ASSERT_TRUE(d.wait_socket(sock)) << d.err();
+  att::ctl::Client c(sock);
+  EXPECT_DOUBLE_EQ(c.request("get", {{"key", "gaze.weights.angle"}})["result"]["value"].get<double>(), 1.0);
+  std::ofstream(cfg) << fake_config() +
+                            "gaze:\n  weights: {angle: 3.0}\n  tof_hfov_rad: 0.8\n"
+                            "showing:\n  track: {hold_time_s: 0.8}\n";
+  d.signal(SIGHUP);
+  double v = 0;
+  for (int i = 0; i < 60 && v != 3.0; ++i) {
+    std::this_thread::sleep_for(50ms);
+    v = c.request("get", {{"key", "gaze.weights.angle"}})["result"]["value"].get<double>();
+  }
+  EXPECT_DOUBLE_EQ(v, 3.0);
+  EXPECT_DOUBLE_EQ(c.request("get", {{"key", "showing.track.hold_time_s"}})["result"]["value"].get<double>(), 0.8);
+  const json h = c.request("get", {{"key", "gaze.tof_hfov_rad"}});
+  EXPECT_FALSE(h["result"]["live"].get<bool>());
+  EXPECT_TRUE(h["result"].value("pending_restart", false)) << h.dump();
+  std::string err;
+  for (int i = 0; i < 40 && err.find("need a restart") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(50ms);
+    err = d.err();
+  }
+  EXPECT_NE(err.find("applied: [gaze.weights.angle, showing.track.hold_time_s]"), std::string::npos) << err;
+  EXPECT_NE(err.find("need a restart: [gaze.tof_hfov_rad]"), std::string::npos) << err;
 }
 
 struct BadConfig {
