@@ -5,7 +5,7 @@
 # Format: docs/sim.md.
 name: demo
 seed: 1
-duration_s: 25
+duration_s: 30   # Alice vanishes at ~23.4 s; her verified track coasts 3 s before "lost"
 light: {direction: [-0.3, 0.2, -1.0], ambient: 0.45, diffuse: 0.55}
 room:
   floor: {colour_rgb: [130, 110, 90], reflectivity: 0.3}
