@@ -116,6 +116,7 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
   edge_.assign(n, 0);  // 0 unknown, 1 jump edge, 2 fine (lazy: only pixels the growth touches)
   queue_.resize(n);
   comp_.resize(n);
+  parent_.resize(n);
   if (w == 0 || h == 0 || head.z() <= 0.f) return;
 
   // Body frame axes in the optical frame: up, horizontal forward (camera z projected),
@@ -170,6 +171,7 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
   queue_[qt++] = seed;
   out.label[static_cast<std::size_t>(seed)] = kLabelBody;
   out.cost_m[static_cast<std::size_t>(seed)] = std::sqrt(best);
+  parent_[static_cast<std::size_t>(seed)] = -1;
   while (qh < qt) {
     const int i = queue_[qh++];
     const int u = i % w, v = i / w;
@@ -188,6 +190,7 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
       if (d2 > step2 || !in_bounds(q) || edge_at(uu, vv)) continue;
       out.label[js] = kLabelBody;
       out.cost_m[js] = ci + std::sqrt(d2);
+      parent_[js] = i;
       queue_[qt++] = j;
     }
   }
@@ -294,11 +297,14 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
   const float front_margin = static_cast<float>(p_.torso_front_margin_m);
   const float head_ex2 = static_cast<float>(p_.head_exclusion_m * p_.head_exclusion_m);
   const float ab_min = static_cast<float>(p_.abdomen_min_below_head_m);
+  const float head_front = static_cast<float>(p_.head_front_margin_m);
 
   for (int k = 0; k < body_n; ++k) {
     const std::size_t i = static_cast<std::size_t>(queue_[k]);
     const Eigen::Vector3f d = c.points[i] - head;
-    if (d.squaredNorm() < head_ex2) {
+    // Head: near the head centroid, unless clearly in front of the face (a hand or
+    // forearm crossing in front of it).
+    if (d.squaredNorm() < head_ex2 && dep_all[k] > -head_front) {
       out.label[i] = kLabelHead;
       continue;
     }
@@ -391,12 +397,35 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
       }
       out.label[i] = static_cast<std::uint8_t>(arm_label);
     }
+    // Anatomical elbow (BodyParams::elbow_from_hand_height_ratio): walk the region-growing
+    // path back from the hand's maximum-cost pixel towards the head; the elbow is the first
+    // path point at the forearm's length (from the body height) from the hand centroid.
+    // The path may leave the arm segment (upper arm inside the torso's projection).
+    const Eigen::Vector3f hand_c = hs / static_cast<float>(std::max(hn, 1));
+    bool elbow_on_path = false;
+    Eigen::Vector3f elbow_path = Eigen::Vector3f::Zero();
+    if (p_.elbow_from_hand_height_ratio > 0 && body_height_m_ > 0) {
+      const float lf = static_cast<float>(p_.elbow_from_hand_height_ratio) * body_height_m_;
+      int tip = -1;
+      for (int m = 0; m < cn && tip < 0; ++m)
+        if (out.cost_m[static_cast<std::size_t>(cq[m])] >= cmax) tip = cq[m];
+      for (int q = tip, guard = 0; q >= 0 && guard < body_n; q = parent_[static_cast<std::size_t>(q)], ++guard) {
+        const Eigen::Vector3f& pq = c.points[static_cast<std::size_t>(q)];
+        if ((pq - hand_c).norm() >= lf) {
+          elbow_path = pq;
+          elbow_on_path = true;
+          break;
+        }
+      }
+    }
     Arm a;
     a.points = cn;
     a.max_cost_m = cmax;
     a.min_cost_m = cmin;
     a.hand = hs / static_cast<float>(std::max(hn, 1));
-    a.elbow = en > 0 ? Eigen::Vector3f(es / static_cast<float>(en)) : Eigen::Vector3f(0.5f * (a.hand + shoulder));
+    a.elbow = elbow_on_path ? elbow_path
+              : en > 0      ? Eigen::Vector3f(es / static_cast<float>(en))
+                            : Eigen::Vector3f(0.5f * (a.hand + shoulder));
     a.shoulder = shoulder;
     const Eigen::Vector3f arm = a.hand - a.shoulder;
     const float al = arm.norm();

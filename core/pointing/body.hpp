@@ -96,9 +96,14 @@ class BodySegmenter {
   /// Returns out.ok = false if no valid pixel near the head.
   void segment(const Cloud& c, const hal::Intrinsics& intr, const Eigen::Vector3f& head,
                const Eigen::Vector3f& up, BodyResult& out);
+  /// Body height (floor to head top) of the person segmented next, for the anatomical
+  /// elbow (BodyParams::elbow_from_hand_height_ratio); <= 0 = unknown (median-cost elbow).
+  void set_body_height(float h_m) { body_height_m_ = h_m; }
 
  private:
   BodyParams p_;
+  float body_height_m_ = 0;
+  std::vector<int> parent_;  ///< region-growing parent of each body pixel (-1 = seed)
   std::vector<std::uint8_t> edge_;
   std::vector<int> queue_;
   std::vector<int> comp_;

@@ -23,6 +23,10 @@ struct HeadParams {
   int max_lost_frames = 3;          ///< frames without a head cluster before face detection runs again
   double min_range_m = 0.5;
   double max_range_m = 4.5;
+  /// Not in the paper: the centroid of the visible head surface lies about half a head
+  /// radius in front of the head's centre (towards the camera). The ray origin (and r) use
+  /// the centroid moved by this much along the viewing ray; 0 = the paper's centroid.
+  double centre_depth_offset_m = 0.05;
 };
 
 struct BodyParams {
@@ -46,11 +50,19 @@ struct BodyParams {
   double abdomen_margin_m = 0.04;             ///< added to the measured half width before excluding
   double torso_front_margin_m = 0.10;         ///< points farther than this in front of the torso surface are arm points
   double head_exclusion_m = 0.15;             ///< points this close to the head are not arm points
+  /// ...unless they are this much nearer to the camera than the head centroid (a hand or
+  /// forearm in front of the face; not in the paper).
+  double head_front_margin_m = 0.07;
   int min_arm_points = 15;
   // Hand and elbow (V-3).
   double hand_cost_band_m = 0.04;   ///< hand = centroid of points within this of the maximum cost
   double elbow_band_m = 0.03;       ///< elbow = centroid of points within this of the median cost
   double min_arm_length_m = 0.25;   ///< geodesic cost span of a usable arm (shoulder to tip)
+  /// Elbow from the anatomy (not the paper's median cost, which fails when the upper arm
+  /// is hidden in the torso's projection): the point on the region-growing path back from
+  /// the hand at this fraction of the body height from the hand (forearm + half the hand,
+  /// Drillis & Contini: 0.146 H + 0.054 H). 0 = the paper's median-cost elbow.
+  double elbow_from_hand_height_ratio = 0.20;
 };
 
 struct PhaseParams {

@@ -15,6 +15,7 @@ CascadePaths default_cascades() {
 namespace {
 PhaseHmm load_model(const std::string& path) { return path.empty() ? PhaseHmm::default_model() : PhaseHmm::load(path); }
 Eigen::Vector3d d3(const Eigen::Vector3f& v) { return v.cast<double>(); }
+constexpr double kHeadCentreToTopM = 0.12;  // head centre to the top of the head (adult average)
 }  // namespace
 
 PointingPipeline::PointingPipeline(PointingParams params, const std::string& model_path, const CascadePaths& cascades)
@@ -56,6 +57,10 @@ std::optional<PointingGesture> PointingPipeline::process(const hal::TofFrame& fr
 
   const double t = hal::to_seconds(frame.header.stamp);
   if (last_.head.valid && !last_.head.stale) {
+    // Body height for the anatomical elbow: head centroid height above the odom floor
+    // plus the head's upper half.
+    const double head_z = (odom_T_optical * d3(last_.head.centroid)).z();
+    seg_.set_body_height(head_z > 0.5 ? static_cast<float>(head_z + kHeadCentreToTopM) : 0.f);
     seg_.segment(cloud_, frame.intrinsics, last_.head.centroid, up, body_);
     last_.body_ok = body_.ok;
     if (body_.ok && body_.pointing_arm >= 0) {
@@ -71,7 +76,7 @@ std::optional<PointingGesture> PointingPipeline::process(const hal::TofFrame& fr
   Features& f = last_.features;
   if (last_.arm_ok) {
     const Eigen::Vector3d hand = odom_T_optical * d3(last_.arm.hand);
-    const Eigen::Vector3d head = odom_T_optical * d3(last_.head.centroid);
+    const Eigen::Vector3d head = odom_T_optical * d3(head_centre_optical());
     const Eigen::Vector3d elbow = odom_T_optical * d3(last_.arm.elbow);
     f.valid = true;
     f.r_m = (hand - head).norm();
@@ -100,7 +105,7 @@ std::optional<PointingGesture> PointingPipeline::process(const hal::TofFrame& fr
   o.seq = frame.header.seq;
   o.features = f;
   if (f.valid) {
-    o.head_m = odom_T_optical * d3(last_.head.centroid);
+    o.head_m = odom_T_optical * d3(head_centre_optical());
     o.hand_m = odom_T_optical * d3(last_.arm.hand);
     o.elbow_m = odom_T_optical * d3(last_.arm.elbow);
     o.shoulder_m = odom_T_optical * d3(last_.arm.shoulder);
@@ -109,6 +114,13 @@ std::optional<PointingGesture> PointingPipeline::process(const hal::TofFrame& fr
   last_.phase = det_.phase();
   last_.phase_posterior = det_.posterior();
   return g;
+}
+
+Eigen::Vector3f PointingPipeline::head_centre_optical() const {
+  const Eigen::Vector3f& c = last_.head.centroid;
+  const float n = c.norm();
+  if (n < 1e-3f) return c;
+  return c * (1.f + static_cast<float>(p_.head.centre_depth_offset_m) / n);
 }
 
 // ------------------------------------------------------------------ debug view ----

@@ -110,6 +110,8 @@ class PointingPipeline {
 
  private:
   void update_features(const hal::TofFrame& frame, const Eigen::Isometry3d& odom_T_optical);
+  /// The head centroid moved to the head's centre (HeadParams::centre_depth_offset_m).
+  Eigen::Vector3f head_centre_optical() const;
 
   PointingParams p_;
   GestureDetector det_;

@@ -156,7 +156,7 @@ namespace {
 class Visitor : public sim::LockstepVisitor {
  public:
   Visitor(const sim::World& w, sim::Lockstep& ls, cp::PointingPipeline& pp, PersonRun& run, int who,
-          const std::function<void(const cp::PointingPipeline&, int)>& dbg)
+          const std::function<void(const cp::PointingPipeline&, int, const FrameRecord&)>& dbg)
       : w_(w), ls_(ls), pp_(pp), run_(run), who_(who), dbg_(dbg) {
     const hal::Time t0 = w.stamp_at(0);
     odom_T_world_ = hal::odom_to_base(w.odometry(t0, 0)) * w.base_pose(t0).inverse();
@@ -197,6 +197,8 @@ class Visitor : public sim::LockstepVisitor {
       r.elbow = odom_T_world_ * p.elbow_m;
       r.hand = odom_T_world_ * p.hand_m;
       r.head_truth = odom_T_world_ * p.head_m;
+      r.fingertip = odom_T_world_ * p.fingertip_m;
+      r.shoulder = odom_T_world_ * p.shoulder_m;
       for (std::size_t k = 0; k < run_.targets.size(); ++k)
         if (!p.pointed_target.empty() && run_.targets[k].name == p.pointed_target) r.truth_target = static_cast<int>(k);
       break;
@@ -205,7 +207,7 @@ class Visitor : public sim::LockstepVisitor {
     if (prev_active_ && r.truth == sim::GesturePhase::kNone) ++finished_;
     prev_active_ = r.truth != sim::GesturePhase::kNone;
     run_.frames.push_back(r);
-    if (dbg_) dbg_(pp_, static_cast<int>(run_.frames.size()) - 1);
+    if (dbg_) dbg_(pp_, static_cast<int>(run_.frames.size()) - 1, run_.frames.back());
     if (finished_ >= points_ && r.truth == sim::GesturePhase::kNone) ++tail_;
   }
   bool keep_running(hal::Time) override { return tail_ < 20; }
@@ -217,7 +219,7 @@ class Visitor : public sim::LockstepVisitor {
   cp::PointingPipeline& pp_;
   PersonRun& run_;
   int who_;
-  const std::function<void(const cp::PointingPipeline&, int)>& dbg_;
+  const std::function<void(const cp::PointingPipeline&, int, const FrameRecord&)>& dbg_;
   Eigen::Isometry3d odom_T_world_;
   bool commanded_ = false, prev_active_ = false;
   int points_ = 0, finished_ = 0, tail_ = 0;
@@ -253,7 +255,7 @@ void index_gestures(PersonRun& run) {
 }  // namespace
 
 PersonRun run_scenario(const sim::Scenario& sc, const ExperimentOptions& o, const cp::PointingParams& params,
-                       int person_index, const std::function<void(const cp::PointingPipeline&, int)>& debug_frame) {
+                       int person_index, const DebugFrameFn& debug_frame) {
   sim::World world(sc, hal::RobotGeometry{}, sensors_for(o.tof));
   sim::LockstepOptions lo;
   lo.laser_low = lo.laser_high = lo.colour = lo.odometry = lo.joints = false;
@@ -289,8 +291,8 @@ std::vector<PersonRun> run_experiment(const ExperimentOptions& o, const cp::Poin
   const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t k = 0; k < scs.size(); ++k) {
     const int idx = o.scenario_file.empty() ? o.first_person + static_cast<int>(k) : static_cast<int>(k);
-    std::function<void(const cp::PointingPipeline&, int)> dbg;
-    if (debug) dbg = [&](const cp::PointingPipeline& pp, int f) { debug(pp, idx, f); };
+    DebugFrameFn dbg;
+    if (debug) dbg = [&](const cp::PointingPipeline& pp, int f, const FrameRecord&) { debug(pp, idx, f); };
     runs.push_back(run_scenario(scs[k], o, params, idx, dbg));
     if (o.verbose) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -336,6 +338,11 @@ void mean_sd(const std::vector<double>& v, double& m, double& sd) {
   for (double x : v) sd += (x - m) * (x - m);
   sd = v.size() > 1 ? std::sqrt(sd / static_cast<double>(v.size() - 1)) : 0;
 }
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * kRad2Deg;
 }
@@ -343,7 +350,7 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 AccuracyResult accuracy(const std::vector<PersonRun>& runs, const cp::PointingParams& params, const cp::PhaseHmm& model) {
   AccuracyResult res;
-  std::vector<double> ed[2], et[2], perc[2];
+  std::vector<double> ed[2], et[2], perc[2], st_e[6], st_a[3];
   int hit[2] = {0, 0};
   long frames = 0, head_frames = 0;
   for (const auto& run : runs) {
@@ -382,6 +389,15 @@ AccuracyResult accuracy(const std::vector<PersonRun>& runs, const cp::PointingPa
       }
       perc[0].push_back(angle_deg(d->g.eye_hand.direction, fr.hand - fr.eye));
       perc[1].push_back(angle_deg(d->g.elbow_hand.direction, fr.hand - fr.elbow));
+      st_e[0].push_back((d->g.head_m - fr.eye).norm());
+      st_e[1].push_back((d->g.head_m - fr.head_truth).norm());
+      st_e[2].push_back((d->g.hand_m - fr.hand).norm());
+      st_e[3].push_back((d->g.hand_m - fr.fingertip).norm());
+      st_e[4].push_back((d->g.elbow_m - fr.elbow).norm());
+      st_e[5].push_back((d->g.shoulder_m - fr.shoulder).norm());
+      st_a[0].push_back(angle_deg(fr.hand - d->g.head_m, fr.hand - fr.eye));
+      st_a[1].push_back(angle_deg(d->g.hand_m - fr.eye, fr.hand - fr.eye));
+      st_a[2].push_back(angle_deg(fr.hand - d->g.elbow_m, fr.hand - fr.elbow));
       res.per_gesture.push_back(pg);
     }
   }
@@ -392,6 +408,24 @@ AccuracyResult accuracy(const std::vector<PersonRun>& runs, const cp::PointingPa
     double sd = 0;
     mean_sd(perc[k], st[k]->perception_deg, sd);
     st[k]->target_rate = res.gestures > 0 ? static_cast<double>(hit[k]) / res.gestures : 0;
+  }
+  StageError* se[6] = {&res.stages.head_vs_eye,    &res.stages.head_vs_head_centre, &res.stages.hand_vs_hand,
+                        &res.stages.hand_vs_fingertip, &res.stages.elbow_vs_elbow,   &res.stages.shoulder_vs_shoulder};
+  for (int k = 0; k < 6; ++k) {
+    double sd = 0;
+    mean_sd(st_e[k], se[k]->mean_m, sd);
+    se[k]->median_m = median(st_e[k]);
+    int wrong = 0;
+    for (double x : st_e[k]) wrong += x > 0.15 ? 1 : 0;
+    se[k]->wrong_rate = st_e[k].empty() ? 0 : static_cast<double>(wrong) / static_cast<double>(st_e[k].size());
+  }
+  {
+    double sd = 0;
+    mean_sd(st_a[0], res.stages.eye_hand_deg_head_only, sd);
+    mean_sd(st_a[1], res.stages.eye_hand_deg_hand_only, sd);
+    mean_sd(st_a[2], res.stages.elbow_hand_deg_elbow_only, sd);
+    st[0]->perception_median_deg = median(perc[0]);
+    st[1]->perception_median_deg = median(perc[1]);
   }
   res.face_frames_rate = frames > 0 ? static_cast<double>(head_frames) / static_cast<double>(frames) : 0;
   return res;

@@ -43,6 +43,7 @@ struct FrameRecord {
   int truth_target = -1;  ///< index into PersonRun::targets during a point action
   Eigen::Vector3d eye = Eigen::Vector3d::Zero(), elbow = Eigen::Vector3d::Zero(), hand = Eigen::Vector3d::Zero();
   Eigen::Vector3d head_truth = Eigen::Vector3d::Zero();
+  Eigen::Vector3d fingertip = Eigen::Vector3d::Zero(), shoulder = Eigen::Vector3d::Zero();
 };
 
 /// One labelled gesture of the ground truth: frame indices [begin, end) of the whole
@@ -67,10 +68,12 @@ struct PersonRun {
 sim::Scenario make_scenario(const ExperimentOptions& o, int i);
 sim::SensorProfiles sensors_for(const std::string& tof);
 
+/// Called after every frame with the pipeline, the frame index and the frame's record.
+using DebugFrameFn = std::function<void(const cp::PointingPipeline&, int, const FrameRecord&)>;
 /// Simulates one scenario through the pipeline. `debug_frame`, if set, is called with
 /// the pipeline after every frame (debug PNGs).
 PersonRun run_scenario(const sim::Scenario& sc, const ExperimentOptions& o, const cp::PointingParams& params,
-                       int person_index, const std::function<void(const cp::PointingPipeline&, int)>& debug_frame = {});
+                       int person_index, const DebugFrameFn& debug_frame = {});
 
 /// All persons of the experiment (or of --scenario FILE: one run per person in it).
 std::vector<PersonRun> run_experiment(const ExperimentOptions& o, const cp::PointingParams& params,
@@ -92,9 +95,24 @@ std::vector<Detection> replay(const PersonRun& run, const cp::PointingParams& pa
 struct RayStats {
   double e_d_mean_m = 0, e_d_sd_m = 0, e_theta_mean_deg = 0, e_theta_sd_deg = 0, target_rate = 0;
   double perception_deg = 0;  ///< mean angle estimated ray vs the body's true line
+  double perception_median_deg = 0;
+};
+/// Where the perception error comes from: per stage, the estimated point (averaged over
+/// the gesture's hold run, as reported) against the simulated body's truth, in metres,
+/// over the matched gestures. Mean and median; `wrong_*` = share of gestures whose error
+/// exceeds 15 cm (a wrong segment rather than noise).
+struct StageError {
+  double mean_m = 0, median_m = 0, wrong_rate = 0;
+};
+struct StageErrors {
+  StageError head_vs_eye, head_vs_head_centre, hand_vs_hand, hand_vs_fingertip, elbow_vs_elbow, shoulder_vs_shoulder;
+  /// Angle (deg) of the eye-hand ray when only one stage is estimated and the others
+  /// are the truth: isolates each stage's share of the eye-hand perception error.
+  double eye_hand_deg_head_only = 0, eye_hand_deg_hand_only = 0, elbow_hand_deg_elbow_only = 0;
 };
 struct AccuracyResult {
   RayStats eye_hand, elbow_hand;
+  StageErrors stages;
   int gestures = 0;        ///< matched gestures (the statistics' N)
   int truth_gestures = 0;  ///< point actions in the ground truth
   int missed = 0;

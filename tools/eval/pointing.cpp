@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "core/pointing/pointing_pipeline.hpp"
 #include "tools/bench_pointing/experiment.hpp"
@@ -133,9 +134,25 @@ int pointing(int argc, char** argv) {
     print_ray("elbow_hand", r.elbow_hand, false);
     std::printf("\"perception\": {\"eye_hand_deg\": %.3f, \"elbow_hand_deg\": %.3f}, \"gestures\": %d, "
                 "\"truth_gestures\": %d, \"missed\": %d, \"head_frames_rate\": %.4f, \"pipeline_ms_mean\": %.3f, "
-                "\"face_detector_runs\": %ld, \"frames\": %zu, \"tof\": \"%s\"}\n",
+                "\"face_detector_runs\": %ld, \"frames\": %zu, \"tof\": \"%s\", ",
                 r.eye_hand.perception_deg, r.elbow_hand.perception_deg, r.gestures, r.truth_gestures, r.missed,
                 r.face_frames_rate, ms, face_runs, frames, a.exp.tof.c_str());
+    const pe::StageErrors& st = r.stages;
+    auto stage = [](const char* name, const pe::StageError& e, bool last) {
+      std::printf("\"%s\": {\"mean_m\": %.4f, \"median_m\": %.4f, \"wrong_rate\": %.4f}%s", name, e.mean_m, e.median_m,
+                  e.wrong_rate, last ? "" : ", ");
+    };
+    std::printf("\"stages\": {");
+    stage("head_vs_eye", st.head_vs_eye, false);
+    stage("head_vs_head_centre", st.head_vs_head_centre, false);
+    stage("hand_vs_hand", st.hand_vs_hand, false);
+    stage("hand_vs_fingertip", st.hand_vs_fingertip, false);
+    stage("elbow_vs_elbow", st.elbow_vs_elbow, false);
+    stage("shoulder_vs_shoulder", st.shoulder_vs_shoulder, false);
+    std::printf("\"eye_hand_deg_head_only\": %.3f, \"eye_hand_deg_hand_only\": %.3f, \"elbow_hand_deg_elbow_only\": %.3f, "
+                "\"eye_hand_median_deg\": %.3f, \"elbow_hand_median_deg\": %.3f}, \"persons\": %zu}\n",
+                st.eye_hand_deg_head_only, st.eye_hand_deg_hand_only, st.elbow_hand_deg_elbow_only,
+                r.eye_hand.perception_median_deg, r.elbow_hand.perception_median_deg, runs.size());
   } else {
     std::printf("pointing accuracy (%s ToF, %zu persons): %d of %d gestures detected (%d missed)\n", a.exp.tof.c_str(),
                 runs.size(), r.gestures, r.truth_gestures, r.missed);
@@ -149,6 +166,18 @@ int pointing(int argc, char** argv) {
     std::printf("paper Table I: eye-hand 0.43 m (0.19) / 10.1 deg (4.38); elbow-hand 0.53 m (0.28) / 12.58 deg (6.91)\n");
     std::printf("head valid in %.1f%% of frames; face detector ran %ld times; pipeline %.2f ms/frame\n",
                 100 * r.face_frames_rate, face_runs, ms);
+    const pe::StageErrors& st = r.stages;
+    std::printf("perception per stage (gesture-averaged estimate vs simulated body; mean / median / share > 15 cm):\n");
+    const std::pair<const char*, const pe::StageError*> rows[] = {
+        {"head - true eye", &st.head_vs_eye},       {"head - true head centre", &st.head_vs_head_centre},
+        {"hand - true hand", &st.hand_vs_hand},     {"hand - true fingertip", &st.hand_vs_fingertip},
+        {"elbow - true elbow", &st.elbow_vs_elbow}, {"shoulder - true shoulder", &st.shoulder_vs_shoulder}};
+    for (const auto& [n, e] : rows)
+      std::printf("  %-26s %6.3f m %6.3f m %5.1f%%\n", n, e->mean_m, e->median_m, 100 * e->wrong_rate);
+    std::printf("  eye-hand angle with only the head estimated %.2f deg, only the hand %.2f deg; elbow-hand with only the "
+                "elbow %.2f deg; median perception eye-hand %.2f, elbow-hand %.2f deg\n",
+                st.eye_hand_deg_head_only, st.eye_hand_deg_hand_only, st.elbow_hand_deg_elbow_only,
+                r.eye_hand.perception_median_deg, r.elbow_hand.perception_median_deg);
   }
   return 0;
 }
