@@ -15,7 +15,7 @@ void read(Reader& r, core::verify::VerifierParams& p) {
   p.scale_factor = r.get_double("scale_factor", p.scale_factor, 1.01, 2.0, "", "cascade pyramid step");
   p.min_neighbors = r.get_int("min_neighbors", p.min_neighbors, 0, 50, "", "cascade detection grouping");
   p.min_cascade_face_px = r.get_int("min_cascade_face_px", p.min_cascade_face_px, 8, 200, "px",
-                                    "smallest face the cascade finds; smaller expected faces are upsampled");
+                                    "smallest face of the whole-frame search (face_search: frame)");
   p.max_upsample = r.get_double("max_upsample", p.max_upsample, 1.0, 8.0, "", "largest region upsampling factor");
   p.profile_only_without_frontal = r.get_bool("profile_only_without_frontal", p.profile_only_without_frontal,
                                               "skip the profile cascades in a region where a frontal face was found");
@@ -44,6 +44,27 @@ void read(Reader& r, core::verify::VerifierParams& p) {
   p.hog_hit_threshold = r.get_double("hog_hit_threshold", p.hog_hit_threshold, -5.0, 5.0, "", "HOG SVM margin");
   p.min_range_m = r.get_double("min_range_m", p.min_range_m, 0.0, 20.0, "m", "tracks nearer are not examined");
   p.max_range_m = r.get_double("max_range_m", p.max_range_m, 0.1, 50.0, "m", "tracks farther are not examined");
+  p.face_search_ratio_min = r.get_double("face_search_ratio_min", p.face_search_ratio_min, 0.05, 10.0, "",
+                                         "patch search: smallest face box searched / projected head width");
+  p.face_search_ratio_max = r.get_double("face_search_ratio_max", p.face_search_ratio_max, 0.05, 10.0, "",
+                                         "patch search: largest frontal face box searched / projected head width");
+  if (p.face_search_ratio_max < p.face_search_ratio_min)
+    r.fail("face_search_ratio_max", "must be >= face_search_ratio_min");
+  p.patch_scale_factor = r.get_double("patch_scale_factor", p.patch_scale_factor, 1.01, 2.0, "",
+                                      "cascade pyramid step on the head bands (patch search)");
+  p.patch_face_px = r.get_double("patch_face_px", p.patch_face_px, 8.0, 200.0, "px",
+                                 "head bands are rescaled so that the smallest searched face has this width");
+  p.face_z_min_m = r.get_double("face_z_min_m", p.face_z_min_m, 0.0, 3.0, "m",
+                                "lowest face centre searched when the track's face height is unknown");
+  p.face_z_max_m = r.get_double("face_z_max_m", p.face_z_max_m, 0.0, 3.0, "m",
+                                "highest face centre searched when the track's face height is unknown");
+  if (p.face_z_max_m < p.face_z_min_m) r.fail("face_z_max_m", "must be >= face_z_min_m");
+  p.face_z_known_tol_m = r.get_double("face_z_known_tol_m", p.face_z_known_tol_m, 0.01, 2.0, "m",
+                                      "band searched around a track's known face height (+-)");
+  p.reverify_interval_s = r.get_double("reverify_interval_s", p.reverify_interval_s, 0.0, 60.0, "s",
+                                       "tracks verified this recently (image stamps) are not searched; 0 = always");
+  p.max_tracks_per_frame = r.get_int("max_tracks_per_frame", p.max_tracks_per_frame, 0, 1000, "",
+                                     "tracks searched per frame (never searched first, then least recently); 0 = all");
 }
 
 }  // namespace att::config

@@ -79,9 +79,9 @@ struct VerifierParams {
   double max_range_m = 6.0;
   // --- cost bounds of the patch search (issue 4: < 5 ms per 640x480 frame) ---
   double face_search_ratio_min = 0.7;        ///< cascade size window: box width / expected head width
-  double face_search_ratio_max = 1.45;       ///< (within the check-2 bounds; 6 levels at 1.15)
-  double patch_scale_factor = 1.15;          ///< cascade pyramid step on the head bands
-  double patch_face_px = 28;                 ///< head bands are rescaled so the smallest searched face has this width
+  double face_search_ratio_max = 1.45;       ///< (within the check-2 bounds; 8 levels at 1.1)
+  double patch_scale_factor = 1.1;          ///< cascade pyramid step on the head bands
+  double patch_face_px = 32;                 ///< head bands are rescaled so the smallest searched face has this width
   double face_z_min_m = 1.0;                 ///< face centre heights searched (face height unknown)
   double face_z_max_m = 1.85;
   double face_z_known_tol_m = 0.2;           ///< +- around the track's known face_height_m

@@ -355,9 +355,13 @@ TEST(Verifier, CostPerFrameIsBoundedByTheTrackCap) {
     EXPECT_EQ(s.deferred, 6);
     EXPECT_LE(s.cascade_passes, 2 * 3);  // frontal + profile + mirrored profile per track
     EXPECT_LT(s.search_pixels, unbounded_pixels / 2);
-    // each band is rescaled so the smallest searched face is ~the cascade's window:
-    // whatever the range, a pass sees far fewer pixels than a whole-frame pass
+    // each band is rescaled so the smallest searched face is patch_face_px wide: whatever
+    // the range, a pass sees at most the band's size in metres at that resolution
+    const double px_per_m = p.patch_face_px / (p.face_search_ratio_min * p.head_width_m);
+    const double box_m = std::max(p.face_search_ratio_max, p.face_ratio_max) * p.head_width_m;
+    const double band_m2 = 2 * (0.5 * p.face_box_multiple + 0.5) * box_m * (p.face_z_max_m - p.face_z_min_m + box_m);
     ASSERT_GT(s.cascade_passes, 0);
-    EXPECT_LT(s.search_pixels / s.cascade_passes, 640 * 480 / 4);
+    EXPECT_LT(s.search_pixels / s.cascade_passes, 1.15 * band_m2 * px_per_m * px_per_m);
+    EXPECT_LT(s.search_pixels / s.cascade_passes, 640 * 480 / 3);
   }
 }
