@@ -122,14 +122,21 @@ __attribute__((always_inline)) inline bool hit_cylinder(const V3<T>& o, const V3
     if (disc < T(0)) return false;
     {
       const T s = std::sqrt(disc);
-      const T cand[2] = {(-b - s) / a, (-b + s) / a};
-      for (T tc : cand) {
+      for (int k = 0; k < 2; ++k) {
+        const T tc = k == 0 ? (-b - s) / a : (-b + s) / a;  // the exit only if needed
         if (tc >= t_min && tc <= best) {
           const T z = o.z() + tc * d.z();
           if (z >= -hl && z <= hl) {
             best = tc;
             part = kCylSide;
             any = true;
+            // Origin outside the infinite cylinder and the ray enters it within the
+            // side: that is where it enters the (convex) capsule, so the end spheres
+            // cannot be nearer.
+            if (capsule && k == 0 && c > T(0)) {
+              t = best;
+              return true;
+            }
             break;
           }
         }
@@ -262,7 +269,9 @@ bool hit_local(const Frame& f, const V3<T>& o, const V3<T>& d, T t_min, T t_max,
 }
 
 // Fill the geometric part of a Hit from the local point p (canonical frame).
-void finish(const Frame& f, const Eigen::Vector3d& p, int part, double t, Hit& hit) {
+// face_uv = false: for an ellipsoid with a face photo, u and v (longitude, colatitude)
+// are left at 0 (sample_surface maps the photo from hit.local and never reads them).
+void finish(const Frame& f, const Eigen::Vector3d& p, int part, double t, Hit& hit, bool face_uv = true) {
   hit.t = t;
   hit.kind = f.kind;
   hit.part = part;
@@ -312,8 +321,10 @@ void finish(const Frame& f, const Eigen::Vector3d& p, int part, double t, Hit& h
     case PrimitiveKind::kEllipsoid: {
       hit.local = p.cwiseProduct(f.half);
       hit.u_span_m = 2 * kPi * std::max(f.half.x(), f.half.y());
-      hit.u = std::atan2(p.y(), p.x()) / (2 * kPi) + 0.5;
-      hit.v = std::acos(std::clamp(p.z() / std::max(p.norm(), 1e-12), -1.0, 1.0)) / kPi;
+      if (face_uv || f.ellipsoid == nullptr || f.ellipsoid->face_texture == nullptr) {
+        hit.u = std::atan2(p.y(), p.x()) / (2 * kPi) + 0.5;
+        hit.v = std::acos(std::clamp(p.z() / std::max(p.norm(), 1e-12), -1.0, 1.0)) / kPi;
+      }
       const Eigen::Vector3d g = p.cwiseQuotient(f.half);
       hit.normal = (f.R * g).normalized();
       break;
@@ -412,8 +423,9 @@ bool sample_texture(const Texture& tex, double u, double v, float& b, float& g, 
     return false;
   const double x = std::clamp(u, 0.0, 1.0) * tex.width - 0.5;
   const double y = std::clamp(v, 0.0, 1.0) * tex.height - 0.5;
-  const int x0 = std::clamp(static_cast<int>(std::floor(x)), 0, tex.width - 1);
-  const int y0 = std::clamp(static_cast<int>(std::floor(y)), 0, tex.height - 1);
+  // x, y >= -0.5, so floor() is -1 below 0 and truncation above (no libm call)
+  const int x0 = std::clamp(x < 0.0 ? -1 : static_cast<int>(x), 0, tex.width - 1);
+  const int y0 = std::clamp(y < 0.0 ? -1 : static_cast<int>(y), 0, tex.height - 1);
   const int x1 = std::min(x0 + 1, tex.width - 1);
   const int y1 = std::min(y0 + 1, tex.height - 1);
   const float fx = static_cast<float>(std::clamp(x - x0, 0.0, 1.0));
@@ -455,6 +467,7 @@ std::uint64_t signature_of(const Texture& t) {
 struct MipCache {
   std::vector<MipEntry> entries;
   std::uint64_t epoch = 1;  // bumped per frame: signatures are re-checked once per frame
+  std::size_t last = static_cast<std::size_t>(-1);  // index of the entry returned last
 };
 MipCache& mip_cache() {
   thread_local MipCache c;
@@ -464,8 +477,14 @@ MipCache& mip_cache() {
 const MipEntry& mips_of(const Texture& t) {
   MipCache& mc = mip_cache();
   std::vector<MipEntry>& cache = mc.entries;
+  // Consecutive pixels mostly sample one texture: try the entry found last first.
+  if (mc.last < cache.size()) {
+    const MipEntry& e = cache[mc.last];
+    if (e.data == t.bgr.data() && e.width == t.width && e.height == t.height && e.epoch == mc.epoch) return e;
+  }
   for (MipEntry& e : cache) {
     if (e.data != t.bgr.data() || e.width != t.width || e.height != t.height) continue;
+    mc.last = static_cast<std::size_t>(&e - cache.data());
     if (e.epoch == mc.epoch) return e;
     if (e.signature == signature_of(t)) {
       e.epoch = mc.epoch;
@@ -501,6 +520,7 @@ const MipEntry& mips_of(const Texture& t) {
     src = &e.levels.back();
   }
   cache.push_back(std::move(e));
+  mc.last = cache.size() - 1;
   return cache.back();
 }
 
@@ -512,7 +532,10 @@ bool sample_texture_filtered(const Texture& tex, double u, double v, double texe
                              float& r) {
   if (!(texels_per_pixel >= 2.0)) return sample_texture(tex, u, v, b, g, r);
   const MipEntry& e = mips_of(tex);
-  const int level = std::min(static_cast<int>(e.levels.size()), static_cast<int>(std::floor(std::log2(texels_per_pixel))));
+  // floor(log2(tpp)) from the binary exponent (tpp >= 2): frexp gives tpp = m 2^k, m in [0.5, 1)
+  int k = 0;
+  if (texels_per_pixel < 1e300) std::frexp(texels_per_pixel, &k); else k = 1 << 20;
+  const int level = std::min(static_cast<int>(e.levels.size()), k - 1);
   if (level <= 0) return sample_texture(tex, u, v, b, g, r);
   return sample_texture(e.levels[static_cast<std::size_t>(level - 1)], u, v, b, g, r);
 }
@@ -1049,13 +1072,12 @@ const Material* ImageCaster::material(std::uint32_t slot) const {
   return prims_[slot >> 3].material;
 }
 
-Hit ImageCaster::hit(std::uint32_t slot, float x, float y, float depth) const {
+Hit ImageCaster::hit(std::uint32_t slot, float x, float y, float depth, bool face_uv) const {
   Hit h;
   if (slot == kNoHit) return h;
-  const Eigen::Vector3d dir = direction_world(x, y).cast<double>();
-  const Eigen::Vector3d cam = world_T_optical_.translation();
   if (slot == kFloorSlot) {
-    Ray r{cam, dir};
+    const Eigen::Vector3d dir = direction_world(x, y).cast<double>();
+    Ray r{world_T_optical_.translation(), dir};
     intersect_floor(scene_->floor_material, r, 0.0, std::numeric_limits<double>::infinity(), h);
     return h;
   }
@@ -1071,7 +1093,7 @@ Hit ImageCaster::hit(std::uint32_t slot, float x, float y, float depth) const {
   f.material = p.material;
   f.ellipsoid = p.ellipsoid;
   const Eigen::Vector3d q = (p.o + depth * (p.base + x * p.ex + y * p.ey)).cast<double>();
-  finish(f, q, static_cast<int>(slot & 7u), depth, h);
+  finish(f, q, static_cast<int>(slot & 7u), depth, h, face_uv);
   h.index = p.index;
   return h;
 }

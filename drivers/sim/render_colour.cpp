@@ -57,6 +57,7 @@ struct ColourScratch {
   ImageCaster caster;
   std::vector<FlatColour> flat;   // per slot, see render_colour
   std::vector<std::int16_t> row;  // rounded colour of one row, 3 per pixel
+  std::vector<Eigen::Vector3f> light_local;  // light direction in each primitive's frame
   std::vector<float> t;
   std::vector<std::uint32_t> slot;
   double noise_sd = -1;                        // noise_sd the scaled table was built for
@@ -135,8 +136,10 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
                       to_i16(static_cast<int>(cr + 0.5f))};
   };
   s.flat[n_prim_slots] = shade_flat(ImageCaster::kFloorSlot);
+  s.light_local.resize(caster.primitive_count());
   for (std::size_t k = 0; k < caster.primitive_count(); ++k) {
     const std::uint32_t sl0 = static_cast<std::uint32_t>(k) << 3;
+    s.light_local[k] = caster.prim(sl0).rotation_f.transpose() * to_light;  // per primitive, not per pixel
     if (caster.kind_of(sl0) != PrimitiveKind::kBox || caster.textured(sl0)) continue;
     for (std::uint32_t part = 0; part < 6; ++part) s.flat[sl0 | part] = shade_flat(sl0 | part);
   }
@@ -166,7 +169,7 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
           const float t = trow[x];
           float ndl;
           if (caster.textured(sl)) {
-            const Hit h = caster.hit(sl, fx, fy, t);
+            const Hit h = caster.hit(sl, fx, fy, t, false);
             const SurfaceSample ss = sample_surface(h, t * inv_f);
             b = ss.b;
             g = ss.g;
@@ -180,7 +183,7 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
             g = m->colour.g;
             r = m->colour.r;
             const Eigen::Vector3f q = pr.o + t * (pr.base + fx * pr.ex + fy * pr.ey);
-            const Eigen::Vector3f l_local = pr.rotation_f.transpose() * to_light;
+            const Eigen::Vector3f& l_local = s.light_local[sl >> 3];
             Eigen::Vector3f gr;
             const int part = static_cast<int>(sl & 7u);
             if (pr.kind == PrimitiveKind::kEllipsoid) {
