@@ -831,7 +831,7 @@ struct Daemon::Impl : public ServerBackend {
             const auto& ray = use_eye_hand ? g->eye_hand : g->elbow_hand;
             const core::pointing::TargetMatch m =
                 core::pointing::match_target(ray, ptg, live.pointing_max_target_m.load(std::memory_order_relaxed));
-            e.name.set(m.found() ? m.name : std::string("none"));
+            e.name.set(m.name);  // "" = no target near the ray (target: null)
             for (const auto& t : tg) {
               if (t.name == m.name) e.x_m = t.position_m.x(), e.y_m = t.position_m.y(), e.z_m = t.position_m.z();
             }
