@@ -35,7 +35,7 @@ void usage(FILE* f) {
                "  targets                      list pointing targets\n"
                "  targets set NAME X Y Z [NAME X Y Z ...]   replace the target list (odom frame, m)\n"
                "  targets clear\n"
-               "  get [KEY]                    a parameter's value (no KEY: every live parameter)\n"
+               "  get [KEY]                    a parameter's value (no KEY: every key, live ones marked)\n"
                "  set KEY VALUE                change a live parameter (e.g. daemon.look_at_duration_s 3)\n"
                "  ping                         check the daemon answers\n"
                "  raw JSON                     send one request object as it is, print the response\n"
@@ -299,10 +299,17 @@ int main(int argc, char** argv) {
         std::printf("%-16s (%s, %s, %s) m\n", t.value("name", "").c_str(), fmt_num(t["position_m"][0]).c_str(),
                     fmt_num(t["position_m"][1]).c_str(), fmt_num(t["position_m"][2]).c_str());
       }
+    } else if (cmd == "get" && r.contains("keys") && r["keys"].is_array()) {
+      for (const auto& e : r["keys"]) {
+        std::printf("%s = %s%s%s\n", e.value("key", "").c_str(), e["value"].dump().c_str(),
+                    e.value("live", false) ? "  (live)" : "", e.value("pending_restart", false) ? "  (restart pending)" : "");
+      }
     } else if (cmd == "get" && r.contains("live") && r["live"].is_object()) {
       for (auto& [k, v] : r["live"].items()) std::printf("%s = %s\n", k.c_str(), v.dump().c_str());
     } else if (cmd == "get" || cmd == "set") {
-      std::printf("%s = %s\n", r.value("key", "").c_str(), r["value"].dump().c_str());
+      std::printf("%s = %s%s%s\n", r.value("key", "").c_str(), r["value"].dump().c_str(),
+                  cmd == "get" && r.value("live", false) ? "  (live)" : "",
+                  r.value("pending_restart", false) ? "  (restart pending)" : "");
     } else {
       std::printf("%s\n", r.dump(2).c_str());
     }
