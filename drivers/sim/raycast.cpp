@@ -687,21 +687,21 @@ void ImageCaster::prepare(const Scene& scene, const Eigen::Isometry3d& world_T_o
   for (std::size_t i = 0; i < scene.ellipsoids.size(); ++i) add(frame_of(scene.ellipsoids[i]), static_cast<int>(i));
 
   // Per-tile candidate lists (CSR).
-  tiles_x_ = (K.width + kTile - 1) / kTile;
-  tiles_y_ = (K.height + kTile - 1) / kTile;
+  tiles_x_ = (K.width + kTileW - 1) / kTileW;
+  tiles_y_ = (K.height + kTileH - 1) / kTileH;
   const std::size_t n_tiles = static_cast<std::size_t>(tiles_x_) * tiles_y_;
   tile_start_.assign(n_tiles + 1, 0);
   for (const Prim& p : prims_)
-    for (int ty = p.y0 / kTile; ty <= p.y1 / kTile; ++ty)
-      for (int tx = p.x0 / kTile; tx <= p.x1 / kTile; ++tx) ++tile_start_[static_cast<std::size_t>(ty) * tiles_x_ + tx + 1];
+    for (int ty = p.y0 / kTileH; ty <= p.y1 / kTileH; ++ty)
+      for (int tx = p.x0 / kTileW; tx <= p.x1 / kTileW; ++tx) ++tile_start_[static_cast<std::size_t>(ty) * tiles_x_ + tx + 1];
   for (std::size_t i = 0; i < n_tiles; ++i) tile_start_[i + 1] += tile_start_[i];
   tile_prims_.resize(tile_start_[n_tiles]);
   std::vector<std::uint32_t>& fill = fill_;  // NOLINT
   fill.assign(tile_start_.begin(), tile_start_.end() - 1);
   for (std::uint32_t k = 0; k < prims_.size(); ++k) {
     const Prim& p = prims_[k];
-    for (int ty = p.y0 / kTile; ty <= p.y1 / kTile; ++ty)
-      for (int tx = p.x0 / kTile; tx <= p.x1 / kTile; ++tx) tile_prims_[fill[static_cast<std::size_t>(ty) * tiles_x_ + tx]++] = k;
+    for (int ty = p.y0 / kTileH; ty <= p.y1 / kTileH; ++ty)
+      for (int tx = p.x0 / kTileW; tx <= p.x1 / kTileW; ++tx) tile_prims_[fill[static_cast<std::size_t>(ty) * tiles_x_ + tx]++] = k;
   }
 }
 
@@ -748,7 +748,8 @@ inline void clip_quadratic(double A, double B, double C, double err, double& lo,
     return;
   }
   const double sq = std::sqrt(D);
-  const double r1 = (-B + sq) / (2.0 * A), r2 = (-B - sq) / (2.0 * A);  // r1 <= r2 (A < 0)
+  const double inv = 0.5 / A;  // the +-1 px margins cover its rounding
+  const double r1 = (-B + sq) * inv, r2 = (-B - sq) * inv;
   lo = std::max(lo, std::min(r1, r2) - 1.0);
   hi = std::min(hi, std::max(r1, r2) + 1.0);
 }
@@ -930,8 +931,8 @@ void ImageCaster::cast_image(std::vector<float>& depth, std::vector<std::uint32_
   for (int ty = 0; ty < tiles_y_; ++ty) {
     for (int tx = 0; tx < tiles_x_; ++tx) {
       const std::size_t tile = static_cast<std::size_t>(ty) * tiles_x_ + tx;
-      const int tx0 = tx * kTile, ty0 = ty * kTile;
-      const int tx1 = std::min(W - 1, tx0 + kTile - 1), ty1 = std::min(H - 1, ty0 + kTile - 1);
+      const int tx0 = tx * kTileW, ty0 = ty * kTileH;
+      const int tx1 = std::min(W - 1, tx0 + kTileW - 1), ty1 = std::min(H - 1, ty0 + kTileH - 1);
       for (std::uint32_t c = tile_start_[tile]; c < tile_start_[tile + 1]; ++c) {
         const std::uint32_t k = tile_prims_[c];
         const Prim& p = prims_[k];
@@ -1007,7 +1008,7 @@ std::uint32_t ImageCaster::cast(float x, float y, float& depth) const {
   std::uint32_t best = depth < std::numeric_limits<float>::infinity() ? kFloorSlot : kNoHit;
   const int px = std::clamp(static_cast<int>(std::lround(x)), 0, K_.width - 1);
   const int py = std::clamp(static_cast<int>(std::lround(y)), 0, K_.height - 1);
-  const std::size_t tile = static_cast<std::size_t>(py / kTile) * tiles_x_ + px / kTile;
+  const std::size_t tile = static_cast<std::size_t>(py / kTileH) * tiles_x_ + px / kTileW;
   for (std::uint32_t c = tile_start_[tile]; c < tile_start_[tile + 1]; ++c) {
     const std::uint32_t k = tile_prims_[c];
     float t;
