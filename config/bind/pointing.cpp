@@ -24,6 +24,7 @@ void read(Reader& r, core::pointing::PointingParams& p) {
     q.max_lost_frames = h.get_int("max_lost_frames", q.max_lost_frames, 0, 100, "frames", "frames the last head is kept when neither tracked nor detected");
     q.min_range_m = h.get_double("min_range_m", q.min_range_m, 0.1, 10, "m", "nearest head considered");
     q.max_range_m = h.get_double("max_range_m", q.max_range_m, 0.1, 10, "m", "farthest head considered");
+    q.centre_depth_offset_m = h.get_double("centre_depth_offset_m", q.centre_depth_offset_m, 0.0, 0.2, "m", "ray origin = head centroid moved this far along the viewing ray (visible surface -> head centre; 0 = paper)");
     if (q.face_width_min_m >= q.face_width_max_m) h.fail("face_width_min_m", "must be below face_width_max_m");
     if (q.min_range_m >= q.max_range_m) h.fail("min_range_m", "must be below max_range_m");
     h.finish();
@@ -47,6 +48,8 @@ void read(Reader& r, core::pointing::PointingParams& p) {
     q.abdomen_margin_m = b.get_double("abdomen_margin_m", q.abdomen_margin_m, 0.0, 0.3, "m", "added to the abdomen radius before excluding points");
     q.torso_front_margin_m = b.get_double("torso_front_margin_m", q.torso_front_margin_m, 0.0, 0.5, "m", "points farther than this in front of the torso surface are arm points");
     q.head_exclusion_m = b.get_double("head_exclusion_m", q.head_exclusion_m, 0.0, 0.5, "m", "points this close to the head are not arm points");
+    q.head_front_margin_m = b.get_double("head_front_margin_m", q.head_front_margin_m, 0.0, 0.5, "m", "points near the head but this much nearer to the camera than it are arm points (hand in front of the face)");
+    q.elbow_from_hand_height_ratio = b.get_double("elbow_from_hand_height_ratio", q.elbow_from_hand_height_ratio, 0.0, 0.5, "", "elbow on the growth path at this fraction of the body height from the hand (0 = paper's median-cost elbow)");
     q.min_arm_points = b.get_int("min_arm_points", q.min_arm_points, 1, 100000, "", "smallest arm segment");
     q.hand_cost_band_m = b.get_double("hand_cost_band_m", q.hand_cost_band_m, 0.001, 0.5, "m", "hand = centroid of the points within this of the maximum geodesic cost");
     q.elbow_band_m = b.get_double("elbow_band_m", q.elbow_band_m, 0.001, 0.5, "m", "elbow = centroid of the points within this of the median cost");

@@ -10,6 +10,9 @@ namespace att::core::pointing {
 namespace {
 constexpr int kDu[8] = {-1, 0, 1, -1, 1, -1, 0, 1};
 constexpr int kDv[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
+// 5x5 neighbourhood: the 8-neighbours first, then the ring at distance 2.
+constexpr int k5Du[24] = {-1, 0, 1, -1, 1, -1, 0, 1, -2, -1, 0, 1, 2, -2, 2, -2, 2, -2, 2, -2, -1, 0, 1, 2};
+constexpr int k5Dv[24] = {-1, -1, -1, 0, 0, 1, 1, 1, -2, -2, -2, -2, -2, -1, -1, 0, 0, 1, 1, 2, 2, 2, 2, 2};
 constexpr float kFallbackAbdomenDiameterM = 0.30f;
 constexpr int kMinSlabPoints = 8;
 constexpr std::size_t kMaxArms = 8;
@@ -340,13 +343,17 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
       const Eigen::Vector3f& p = c.points[static_cast<std::size_t>(i)];
       const float st = nm.at(step_base, p.z());
       const float step2 = st * st;
-      for (int kk = 0; kk < 8; ++kk) {
-        const int uu = u + kDu[kk], vv = v + kDv[kk];
+      // 5x5 neighbourhood (step threshold doubled at pixel distance 2): a thin arm's
+      // silhouette loses pixels to the jump-edge filter and the torso/head labels, and a
+      // one-pixel gap must not split it into pieces too short to count as an arm.
+      for (int kk = 0; kk < 24; ++kk) {
+        const int uu = u + k5Du[kk], vv = v + k5Dv[kk];
         if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
         const int j = vv * w + uu;
         const std::size_t js = static_cast<std::size_t>(j);
         if (out.label[js] != kLabelArm0 || comp_[js] >= 0) continue;
-        if ((c.points[js] - p).squaredNorm() > step2 || t0 >= cap) continue;
+        const float lim2 = kk < 8 ? step2 : 4.f * step2;
+        if ((c.points[js] - p).squaredNorm() > lim2 || t0 >= cap) continue;
         comp_[js] = ncomp;
         cq[t0++] = j;
       }

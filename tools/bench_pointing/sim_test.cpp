@@ -84,10 +84,12 @@ TEST(PointingSim, DISABLED_DumpStageErrors) {
   const cp::PointingParams params;
   int written = 0;
   run_scenario(sc, o, params, person, [&](const cp::PointingPipeline& pp, int f, const FrameRecord& r) {
+    if (std::getenv("STOP_AT") && f > std::atoi(std::getenv("STOP_AT"))) std::exit(0);
+    if (std::getenv("ONLY") && f != std::atoi(std::getenv("ONLY"))) return;
     if (r.truth != sim::GesturePhase::kHold) return;
     const auto& ob = r.obs;
     if (!ob.features.valid) {
-      std::printf("%5d target %d NO ARM arms=%zu body=%d\n", f, r.truth_target, pp.body().arms.size(), pp.body().body_points);
+      std::printf("%5d target %d NO ARM arms=%zu body=%d head=%d stale=%d bodyok=%d\n", f, r.truth_target, pp.body().arms.size(), pp.body().body_points, pp.last().head.valid, pp.last().head.stale, pp.last().body_ok);
       if (written < 60 && f % 10 == 0) {
         pp.write_debug_png("/tmp/pdbg/p" + std::to_string(person) + "_noarm_" + std::to_string(f) + ".png");
         ++written;
