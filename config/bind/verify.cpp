@@ -61,6 +61,9 @@ void read(Reader& r, core::verify::VerifierParams& p) {
   if (p.face_z_max_m < p.face_z_min_m) r.fail("face_z_max_m", "must be >= face_z_min_m");
   p.face_z_known_tol_m = r.get_double("face_z_known_tol_m", p.face_z_known_tol_m, 0.01, 2.0, "m",
                                       "band searched around a track's known face height (+-)");
+  p.face_z_margin_m = r.get_double("face_z_margin_m", p.face_z_margin_m, 0.0, 2.0, "m",
+                                   "faces whose height at the matched track lies this far outside face_z_min_m.."
+                                   "face_z_max_m are rejected");
   p.reverify_interval_s = r.get_double("reverify_interval_s", p.reverify_interval_s, 0.0, 60.0, "s",
                                        "tracks verified this recently (image stamps) are not searched; 0 = always");
   p.max_tracks_per_frame = r.get_int("max_tracks_per_frame", p.max_tracks_per_frame, 0, 1000, "",

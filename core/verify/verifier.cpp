@@ -321,6 +321,12 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
       ++stats_.faces_unmatched;
       continue;
     }
+    // a face at a height no sitting or standing person's face has, at the matched track's
+    // range (e.g. a false detection on a body, matched to a wall track behind it)
+    if (face_z < p_.face_z_min_m - p_.face_z_margin_m || face_z > p_.face_z_max_m + p_.face_z_margin_m) {
+      ++stats_.faces_rejected_height;
+      continue;
+    }
     // check 1: track projection horizontally within a multiple of the face box
     if (std::abs(uv.x() - fu) > 0.5 * p_.face_box_multiple * f.box.width) {
       ++stats_.faces_rejected_position;

@@ -54,7 +54,7 @@ struct VerifierParams {
   std::string frontal_cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml";
   std::string profile_cascade = "/usr/share/opencv4/haarcascades/haarcascade_profileface.xml";  ///< "" = off
   std::string upper_body_cascade = "/usr/share/opencv4/haarcascades/haarcascade_upperbody.xml";
-  std::string upper_body_detector = "haar";  ///< "haar", "hog" or "none"
+  std::string upper_body_detector = "none";  ///< "haar", "hog" or "none" (default: see docs/eval/verify.md)
   std::string face_search = "patches";       ///< "patches" (per-track regions) or "frame"
   double scale_factor = 1.1;                 ///< cascade pyramid step
   int min_neighbors = 3;                     ///< cascade grouping
@@ -85,6 +85,8 @@ struct VerifierParams {
   double face_z_min_m = 1.0;                 ///< face centre heights searched (face height unknown)
   double face_z_max_m = 1.85;
   double face_z_known_tol_m = 0.2;           ///< +- around the track's known face_height_m
+  double face_z_margin_m = 0.15;             ///< faces whose height at the matched track is outside
+                                             ///< [face_z_min_m, face_z_max_m] +- this are rejected
   double reverify_interval_s = 1.0;          ///< tracks verified this recently are skipped; 0 = never
   int max_tracks_per_frame = 1;              ///< tracks searched per frame; 0 = all
 };
@@ -105,6 +107,7 @@ struct VerifierStats {
   int faces_unmatched = 0;       ///< no track near the line of sight
   int faces_rejected_position = 0;  ///< check 1 failed
   int faces_rejected_scale = 0;     ///< check 2 failed
+  int faces_rejected_height = 0;    ///< face height at the matched track implausible
   int upper_bodies = 0;
   int skipped_recent = 0;        ///< tracks not searched: verified within reverify_interval_s
   int deferred = 0;              ///< tracks not searched: over max_tracks_per_frame

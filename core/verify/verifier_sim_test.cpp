@@ -165,7 +165,7 @@ TEST(VerifierSim, DISABLED_Figures) {
     std::string frontal, search, upper;
   };
   const std::string haar = VerifierParams{}.frontal_cascade, lbp = kLbp + "lbpcascade_frontalface.xml";
-  const std::vector<Cfg> cfgs = {{"haar patches", haar, "patches", "none"},
+  std::vector<Cfg> cfgs = {{"haar patches", haar, "patches", "none"},
                                  {"lbp patches", lbp, "patches", "none"},
                                  {"haar frame", haar, "frame", "none"},
                                  {"lbp frame", lbp, "frame", "none"},
@@ -178,9 +178,15 @@ TEST(VerifierSim, DISABLED_Figures) {
         frames.push_back(render({{d, y, facing_yaw(d, y), face}, {d + 0.7, y > 0 ? -0.6 : 0.6, 0.0, "astronaut"}},
                                 frames.size() + 1));
   if (const char* dump = std::getenv("ATT_VERIFY_DUMP")) {
-    const auto& im = frames.at(2).image;
-    cv::Mat m(im.intrinsics.height, im.intrinsics.width, CV_8UC3, const_cast<std::uint8_t*>(im.bgr.data()));
-    cv::imwrite(dump, m);
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      const auto& im = frames[i].image;
+      cv::Mat m(im.intrinsics.height, im.intrinsics.width, CV_8UC3, const_cast<std::uint8_t*>(im.bgr.data()));
+      cv::imwrite(std::string(dump) + "/frame" + std::to_string(i) + ".png", m);
+    }
+  }
+  if (const char* only = std::getenv("ATT_VERIFY_ONLY")) {  // debugging aid: one configuration
+    const std::string o = only;
+    std::erase_if(cfgs, [&](const Cfg& c) { return std::string(c.name).find(o) == std::string::npos; });
   }
   for (const auto& c : cfgs) {
     VerifierParams p = all_tracks();
@@ -200,9 +206,16 @@ TEST(VerifierSim, DISABLED_Figures) {
         if (x.cue == Verification::Cue::kUpperBody) {
           upper += x.track_id == 1 || x.track_id == 2;
           upper_wrong += x.track_id >= 100;
-        } else {
-          wrong += x.track_id != 1;
+        } else if (x.track_id != 1) {
+          ++wrong;
+          std::printf("WRONG %s: frame %zu track %u cue %s box %d,%d %dx%d ratio %.2f\n", c.name,
+                      static_cast<std::size_t>(&f - frames.data()), x.track_id, core::verify::to_string(x.cue), x.box.x,
+                      x.box.y, x.box.width, x.box.height, x.scale_ratio);
         }
+        if (x.cue == Verification::Cue::kUpperBody && x.track_id >= 100)
+          std::printf("WRONG %s: frame %zu track %u upper body box %d,%d %dx%d\n", c.name,
+                      static_cast<std::size_t>(&f - frames.data()), x.track_id, x.box.x, x.box.y, x.box.width,
+                      x.box.height);
       }
     }
     std::sort(ms.begin(), ms.end());
