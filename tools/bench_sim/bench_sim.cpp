@@ -1,6 +1,9 @@
 // Simulator benchmarks. The counter x_realtime = simulated seconds per CPU second of one
 // core (issue 3 asks for >= 5 with two lasers at 40 Hz, ToF and colour at 30 Hz and three
-// people: BM_LockstepFull).
+// people: BM_LockstepFull). Everything runs in the benchmark's one thread (the lockstep
+// simulator and the renderers start no threads) and the rate is taken over CPU time, so
+// it measures one core; pin it to one for stable figures on a shared machine:
+//   taskset -c 1 build/<dir>/tools/bench_sim/bench_sim --benchmark_filter=Lockstep
 #include <benchmark/benchmark.h>
 
 #include "drivers/sim/laser.hpp"
