@@ -854,7 +854,41 @@ inline void scan_box_faces(const ImageCaster::Prim& p, std::uint32_t idx, int xa
       if (!to_int_span(lo, hi, xa, xb, sa, sb)) continue;
       float* drow = depth + static_cast<std::size_t>(y) * width;
       std::uint32_t* srow = slot + static_cast<std::size_t>(y) * width;
-      for (int x = sa; x <= sb; ++x) {
+      int x = sa;
+#if defined(__SSE2__)
+      {
+        // 4 pixels per step, the same float operations as the scalar loop below.
+        const __m128 vs = _mm_set1_ps(s), vdi_r = _mm_set1_ps(di_r), vdix = _mm_set1_ps(dix);
+        const __m128 vpj_r = _mm_set1_ps(pj_r), vpjx = _mm_set1_ps(pjx), vpl_r = _mm_set1_ps(pl_r),
+                     vplx = _mm_set1_ps(plx);
+        const __m128 vhj = _mm_set1_ps(hj), vhl = _mm_set1_ps(hl), vnum = _mm_set1_ps(num);
+        const __m128 vnear = _mm_set1_ps(ImageCaster::kNearM), vzero = _mm_setzero_ps();
+        const __m128 vabs = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
+        const __m128i vcode = _mm_set1_epi32(static_cast<int>(code));
+        __m128 vx = _mm_setr_ps(static_cast<float>(x), static_cast<float>(x + 1), static_cast<float>(x + 2),
+                                static_cast<float>(x + 3));
+        const __m128 vfour = _mm_set1_ps(4.f);
+        for (; x + 3 <= sb; x += 4, vx = _mm_add_ps(vx, vfour)) {
+          const __m128 di = _mm_add_ps(vdi_r, _mm_mul_ps(vx, vdix));
+          __m128 ok = _mm_cmplt_ps(_mm_mul_ps(vs, di), vzero);
+          const __m128 adi = _mm_and_ps(di, vabs);
+          const __m128 aj = _mm_and_ps(_mm_add_ps(vpj_r, _mm_mul_ps(vx, vpjx)), vabs);
+          const __m128 al = _mm_and_ps(_mm_add_ps(vpl_r, _mm_mul_ps(vx, vplx)), vabs);
+          ok = _mm_and_ps(ok, _mm_cmpngt_ps(aj, _mm_mul_ps(vhj, adi)));
+          ok = _mm_and_ps(ok, _mm_cmpngt_ps(al, _mm_mul_ps(vhl, adi)));
+          if (_mm_movemask_ps(ok) == 0) continue;
+          const __m128 t = _mm_div_ps(vnum, di);
+          const __m128 dold = _mm_loadu_ps(drow + x);
+          ok = _mm_and_ps(ok, _mm_and_ps(_mm_cmpge_ps(t, vnear), _mm_cmplt_ps(t, dold)));
+          _mm_storeu_ps(drow + x, _mm_or_ps(_mm_and_ps(ok, t), _mm_andnot_ps(ok, dold)));
+          const __m128i oki = _mm_castps_si128(ok);
+          const __m128i sold = _mm_loadu_si128(reinterpret_cast<const __m128i*>(srow + x));
+          _mm_storeu_si128(reinterpret_cast<__m128i*>(srow + x),
+                           _mm_or_si128(_mm_and_si128(oki, vcode), _mm_andnot_si128(oki, sold)));
+        }
+      }
+#endif
+      for (; x <= sb; ++x) {
         const float fx = static_cast<float>(x);
         const float di = di_r + fx * dix;
         if (s * di >= 0.f) continue;
