@@ -2,7 +2,10 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/ml.hpp>
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
 
 namespace att::core::people {
@@ -85,7 +88,7 @@ void extract_leg_candidates(const LegDetectorParams& p, const hal::LaserScan& sc
   out.clear();
   thread_local ScanPoints pts;
   thread_local std::vector<Segment> segs;
-  scan_to_points(scan, pts, p.max_range_m);
+  scan_to_reference_points(scan, pts, p.max_range_m);
   segment_points(pts, p.segment_jump_m, segs);
   for (std::size_t i = 0; i < segs.size(); ++i) {
     const Segment s = segs[i];
@@ -112,20 +115,26 @@ void LegDetector::score(const std::vector<LegCandidate>& c, std::vector<double>&
 }
 
 Detections LegDetector::detect(const hal::LaserScan& scan) const {
-  thread_local std::vector<LegCandidate> cands;
-  thread_local std::vector<double> scores;
-  extract_leg_candidates(params_, scan, cands);
-  score(cands, scores);
+  // extract_leg_candidates + score + threshold in one pass, without the candidate copies.
+  thread_local ScanPoints pts;
+  thread_local std::vector<Segment> segs;
+  scan_to_reference_points(scan, pts, params_.max_range_m);
+  segment_points(pts, params_.segment_jump_m, segs);
   Detections out;
   const Eigen::Matrix2d cov = Eigen::Matrix2d::Identity() * (params_.position_sigma_m * params_.position_sigma_m);
-  for (std::size_t i = 0; i < cands.size(); ++i) {
-    if (scores[i] < params_.confidence_threshold) continue;
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const Segment s = segs[i];
+    if (static_cast<int>(s.size()) < params_.min_points) continue;
+    if ((pts.xy[s.end - 1] - pts.xy[s.begin]).norm() > params_.max_width_m) continue;
+    const SegmentDescription desc = describe_segment(pts, segs, i);
+    const double score = model_->vote(desc.features);
+    if (score < params_.confidence_threshold) continue;
     Detection d;
     d.kind = Detection::Kind::kLeg;
-    d.position_m = cands[i].centroid_m;
+    d.position_m = desc.centroid_m;
     d.covariance_m2 = cov;
-    d.confidence = scores[i];
-    d.width_m = cands[i].width_m;
+    d.confidence = score;
+    d.width_m = desc.width_m;
     out.push_back(d);
   }
   return out;

@@ -42,6 +42,33 @@ TEST(LegDetectorData, ShippedModelOnHeldOutPositive7) {
   EXPECT_GE(precision_recall_curve(scored, 0.15).average_precision, kMinAp015);
 }
 
+// detect() has its own single-pass loop; on every real scan (768 beams, people and
+// clutter) it must report exactly what extract_leg_candidates + score + threshold
+// report, same positions and confidences.
+TEST(LegDetectorData, DetectEqualsScoredCandidates) {
+  const LegDetector det({}, kModel);
+  std::vector<hal::LaserScan> scans = drivers::replay::load_scans(kData + "negative_2.bag");
+  for (auto& f : drivers::replay::load_annotated_scans(kData + "positive_7_extracted.bag")) scans.push_back(f.scan);
+  std::vector<LegCandidate> c;
+  std::vector<double> sc;
+  std::size_t total = 0;
+  for (const auto& s : scans) {
+    extract_leg_candidates(det.params(), s, c);
+    det.score(c, sc);
+    std::vector<std::pair<Eigen::Vector2d, double>> expect;
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if (sc[i] >= det.params().confidence_threshold) expect.emplace_back(c[i].centroid_m, sc[i]);
+    const Detections d = det.detect(s);
+    ASSERT_EQ(d.size(), expect.size());
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      EXPECT_EQ(d[i].position_m, expect[i].first);
+      EXPECT_EQ(d[i].confidence, expect[i].second);
+    }
+    total += d.size();
+  }
+  EXPECT_GT(total, 250u);
+}
+
 TEST(LegDetectorData, FewFalseDetectionsWithoutPeople) {
   const LegDetector det({}, kModel);
   const auto scans = drivers::replay::load_scans(kData + "negative_2.bag", {"/rear_scan"});

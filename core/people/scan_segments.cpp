@@ -29,6 +29,43 @@ void scan_to_points(const hal::LaserScan& scan, ScanPoints& out, double max_rang
   }
 }
 
+void scan_to_reference_points(const hal::LaserScan& scan, ScanPoints& out, double max_range_m, double same_surface_m) {
+  const double inc = scan.angle_increment_rad;
+  const std::size_t n = scan.ranges_m.size();
+  if (is_reference_resolution(inc) || n < 2 || !(std::abs(inc) > 0.0)) {
+    scan_to_points(scan, out, max_range_m);
+    return;
+  }
+  out.clear();
+  const double ref = inc > 0 ? kReferenceIncrement_rad : -kReferenceIncrement_rad;
+  const double span = static_cast<double>(n - 1) * inc;
+  const auto m = static_cast<std::size_t>(std::floor(span / ref + 1e-9)) + 1;
+  out.xy.reserve(m);
+  out.range_m.reserve(m);
+  out.beam.reserve(m);
+  auto ok = [&](std::size_t i) {
+    return scan.valid(i) && !(max_range_m > 0.0 && scan.ranges_m[i] > max_range_m);
+  };
+  const double a0 = scan.angle_min_rad, cd = std::cos(ref), sd = std::sin(ref);
+  double c = std::cos(a0), s = std::sin(a0);
+  for (std::size_t j = 0; j < m; ++j, std::tie(c, s) = std::make_pair(c * cd - s * sd, s * cd + c * sd)) {
+    const double u = static_cast<double>(j) * ref / inc;
+    const auto i = std::min(static_cast<std::size_t>(u), n - 1);
+    const double w = u - static_cast<double>(i);
+    double r;
+    if (i + 1 < n && ok(i) && ok(i + 1) && std::abs(scan.ranges_m[i] - scan.ranges_m[i + 1]) <= same_surface_m) {
+      r = (1.0 - w) * scan.ranges_m[i] + w * scan.ranges_m[i + 1];
+    } else {
+      const std::size_t k = (w < 0.5 || i + 1 >= n) ? i : i + 1;
+      if (!ok(k)) continue;
+      r = scan.ranges_m[k];
+    }
+    out.xy.emplace_back(r * c, r * s);
+    out.range_m.push_back(static_cast<float>(r));
+    out.beam.push_back(static_cast<std::uint32_t>(j));
+  }
+}
+
 void segment_points(const ScanPoints& pts, double jump_m, std::vector<Segment>& out) {
   out.clear();
   const auto n = static_cast<std::uint32_t>(pts.size());
@@ -119,6 +156,22 @@ double median_of(std::vector<double>& v) {
 }
 
 }  // namespace
+
+LegFeatures cheap_leg_features(const ScanPoints& pts, const std::vector<Segment>& segs, std::size_t idx) {
+  LegFeatures f;
+  f.fill(0.f);
+  const Segment s = segs[idx];
+  const std::size_t n = s.size();
+  f[kFeatPointCount] = static_cast<float>(n);
+  if (n == 0) return f;
+  const Eigen::Vector2d* p = pts.xy.data() + s.begin;
+  const double cap = kFeatureCap_m;
+  f[kFeatJumpPrev] = static_cast<float>(idx > 0 ? std::min(cap, (pts.xy[s.begin - 1] - p[0]).norm()) : cap);
+  f[kFeatJumpNext] =
+      static_cast<float>(idx + 1 < segs.size() ? std::min(cap, (pts.xy[s.end] - p[n - 1]).norm()) : cap);
+  f[kFeatWidth] = static_cast<float>((p[n - 1] - p[0]).norm());
+  return f;
+}
 
 SegmentDescription describe_segment(const ScanPoints& pts, const std::vector<Segment>& segs, std::size_t idx) {
   SegmentDescription d;

@@ -10,6 +10,7 @@
 // to the caller.
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -38,9 +39,31 @@ struct Segment {
   std::uint32_t size() const { return end - begin; }
 };
 
+/// Angular resolution the leg features are computed at: the scanner of the annotated
+/// training data (leg_tracker's bags: 768 beams over 270 deg, 0.352 deg). Point counts,
+/// point spacing and the noise-to-spacing ratio behind the curvature features all depend
+/// on the resolution, so scans of other scanners are resampled to it first
+/// (scan_to_reference_points), and one model serves every scanner.
+inline constexpr double kReferenceIncrement_rad = 4.71238898038469 / 767.0;
+/// True if a scan's increment is within 1 % of the reference (no resampling needed).
+inline bool is_reference_resolution(double increment_rad) {
+  const double s = std::abs(increment_rad) / kReferenceIncrement_rad;
+  return std::abs(s - 1.0) < 1e-2;
+}
+
 /// Fills `out` with the valid beams of `scan` (range within [range_min, range_max],
 /// finite) and, if max_range_m > 0, closer than max_range_m.
 void scan_to_points(const hal::LaserScan& scan, ScanPoints& out, double max_range_m = 0.0);
+
+/// Like scan_to_points, but if the scan's angular increment is not the reference one
+/// (kReferenceIncrement_rad), the scan is first resampled to the reference angles over
+/// the same field of view: the range at a reference angle is interpolated linearly
+/// between the two beams either side when both are valid and within same_surface_m of
+/// each other, else taken from the nearer beam (dropped if that one is invalid). Reference
+/// scans go through scan_to_points unchanged (bit for bit the same points). `beam` then
+/// holds reference-grid indices.
+void scan_to_reference_points(const hal::LaserScan& scan, ScanPoints& out, double max_range_m = 0.0,
+                              double same_surface_m = 0.05);
 
 /// Splits the points at Euclidean jumps > jump_m between consecutive points. Every point
 /// belongs to exactly one segment; segments keep scan order.
@@ -101,5 +124,9 @@ struct SegmentDescription {
 
 /// Describes segment `idx` of `segs` (the neighbours give the jump features).
 SegmentDescription describe_segment(const ScanPoints& pts, const std::vector<Segment>& segs, std::size_t idx);
+
+/// Only the O(1) features of segment idx -- point count, width, jump to the previous and
+/// next segment -- bit for bit as describe_segment computes them; the others are 0.
+LegFeatures cheap_leg_features(const ScanPoints& pts, const std::vector<Segment>& segs, std::size_t idx);
 
 }  // namespace att::core::people

@@ -1,7 +1,8 @@
 #pragma once
 // Ray-cast synthetic laser scans for tests and benchmarks: circles (legs, poles),
 // axis-aligned ellipses (torsos, rotated by yaw) and line segments (walls, boxes).
-// Header-only, deterministic (noise from a seeded std::mt19937).
+// Header-only, deterministic (noise from a seeded std::mt19937). render_utm30 adds the
+// simulator's UTM-30LX error model (range-dependent noise, mixed edge returns).
 #include <Eigen/Core>
 #include <cmath>
 #include <limits>
@@ -88,10 +89,37 @@ inline hal::LaserScan render(const World& w, int beams, double angle_min, double
   return s;
 }
 
-/// Hokuyo UTM-30LX-like geometry: 1081 beams over 270 deg.
+/// Hokuyo UTM-30LX: 1081 beams over 270 deg, with the simulator's error model
+/// (drivers/sim/laser.hpp): noise_m is the datasheet sd, reached at 10 m, closer the
+/// noise is noise_m * min(1, 0.15 + 0.085 r/m) (3.2 mm at 2 m for 1 cm); and at depth
+/// edges (range steps of 0.05-2 m between neighbouring beams) the far-side beam returns
+/// a mixed range between the two surfaces in half of the cases. noise_m = 0: ideal.
 inline hal::LaserScan render_utm30(const World& w, double noise_m = 0.01, unsigned seed = 1) {
   constexpr double kPi = 3.14159265358979323846;
-  return render(w, 1081, -0.75 * kPi, 1.5 * kPi / 1080.0, noise_m, seed, 30.0);
+  hal::LaserScan s = render(w, 1081, -0.75 * kPi, 1.5 * kPi / 1080.0, 0.0, seed, 30.0);
+  if (!(noise_m > 0)) return s;
+  const std::size_t n = s.ranges_m.size();
+  std::vector<double> truth(s.ranges_m.begin(), s.ranges_m.end()), r(n);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double z = gauss(rng);
+    r[i] = std::isfinite(truth[i]) ? truth[i] + z * noise_m * std::min(1.0, 0.15 + 0.085 * truth[i]) : truth[i];
+  }
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const double u = uni(rng), v = uni(rng);
+    const double a = truth[i], b = truth[i + 1];
+    if (!std::isfinite(a) || !std::isfinite(b)) continue;
+    const double step = std::abs(a - b);
+    if (step < 0.05 || step > 2.0 || u >= 0.5) continue;
+    const std::size_t far = a > b ? i : i + 1;
+    if (far == i && i > 0 && std::abs(truth[i - 1] - a) > 0.05) continue;
+    r[far] = std::min(a, b) + v * step + (r[far] - truth[far]);
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    s.ranges_m[i] = r[i] <= 30.0 && r[i] >= s.range_min_m ? static_cast<float>(r[i]) : std::numeric_limits<float>::infinity();
+  return s;
 }
 
 }  // namespace att::core::people::synth

@@ -13,6 +13,9 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kEps = 1e-9;
+constexpr double kMixMinStep_m = 0.05;   // edges smaller than this blend into the surface noise
+constexpr double kMixMaxStep_m = 2.0;    // echoes farther apart than this are separate pulses
+constexpr double kMixProbability = 0.5;  // share of edges with a mixed return on the far side
 
 struct Hit {
   double t = kInf;
@@ -297,11 +300,41 @@ void render_laser_scan(const Scene& scene, const Eigen::Isometry3d& world_T_lase
     }
   }
 
+  // Range noise: N(0, sd(r)) with sd(r) = noise_sd_m * min(1, 0.15 + 0.085 r / m)
+  // (range_noise_sd): the profile's noise_sd_m is the datasheet repeatability (UTM-30LX:
+  // sigma < 10 mm up to 10 m), reached at 10 m; at close range the real scanner is
+  // quieter -- the annotated real legs at ~2.5 m fit a circle to 4.3 mm RMS, trouser
+  // shape included, so the noise there is <= 4 mm (docs/people.md).
   Rng rng(noise_seed);
+  thread_local std::vector<double> range;
+  range.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const double noise = rng.normal() * p.noise_sd_m;  // drawn for every beam: beam i's noise depends on i only
+    const double z = rng.normal();  // drawn for every beam: beam i's noise depends on i only
     const Hit& h = best[i];
-    const double r = h.t + noise;
+    range[i] = std::isfinite(h.t) ? h.t + z * range_noise_sd(p, h.t) : kInf;
+  }
+  // Mixed ("veiling") returns at depth edges: a beam whose footprint straddles a near
+  // edge and the background behind it returns a blend of both echoes. For each pair of
+  // neighbouring beams more than kMixMinStep_m apart in range (and less than
+  // kMixMaxStep_m, beyond which the echoes separate and the sensor reports the first),
+  // the far beam is, with probability kMixProbability, replaced by a range drawn
+  // uniformly between the two surfaces. From a second seeded stream, so the noise draws
+  // above do not depend on where edges are.
+  Rng mix(noise_seed ^ 0x6d697865645f7265ull);
+  for (std::size_t i = 0; i + 1 < n && p.noise_sd_m > 0; ++i) {  // an ideal (noise-free) laser has none
+    const double u = mix.uniform(), w = mix.uniform();  // drawn for every pair
+    const double a = best[i].t, b = best[i + 1].t;
+    if (!std::isfinite(a) || !std::isfinite(b)) continue;
+    const double step = std::abs(a - b);
+    if (step < kMixMinStep_m || step > kMixMaxStep_m || u >= kMixProbability) continue;
+    const std::size_t far = a > b ? i : i + 1;
+    const double near_t = std::min(a, b);
+    if (far == i && i > 0 && std::abs(best[i - 1].t - a) > kMixMinStep_m) continue;  // isolated beam: leave it
+    range[far] = near_t + w * step + (range[far] - best[far].t);  // keep that beam's noise
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Hit& h = best[i];
+    const double r = range[i];
     if (!std::isfinite(h.t) || h.t > p.range_max_m || r < p.range_min_m) {
       out.ranges_m[i] = std::numeric_limits<float>::infinity();
       out.intensities[i] = 0.f;
@@ -311,6 +344,10 @@ void render_laser_scan(const Scene& scene, const Eigen::Isometry3d& world_T_lase
     out.intensities[i] =
         static_cast<float>(8000.0 * refl[i] * (0.2 + 0.8 * h.cos_incidence) / std::max(1.0, std::sqrt(h.t)));
   }
+}
+
+double range_noise_sd(const LaserProfile& p, double range_m) {
+  return p.noise_sd_m * std::min(1.0, 0.15 + 0.085 * std::max(0.0, range_m));
 }
 
 }  // namespace att::sim

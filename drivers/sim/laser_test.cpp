@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace att::sim {
 namespace {
@@ -71,23 +73,85 @@ TEST(SimLaser, WallSeenFromARotatedAndShiftedLaser) {
   EXPECT_NEAR(scan.ranges_m[right], 2.0, 1e-4);
 }
 
-TEST(SimLaser, NoiseHasTheConfiguredSpread) {
-  LaserProfile p;  // 1 cm
+// Spread of the range error on a flat wall seen from `dist` (beams within 55 deg).
+double wall_noise_sd(const LaserProfile& p, double dist, double* mean_out = nullptr) {
   hal::LaserScan scan;
-  render_laser_scan(wall_scene(3.0, 5.0), laser_at(0, 0, 0.24), p, 42, scan);
+  render_laser_scan(wall_scene(dist, 50.0), laser_at(0, 0, 0.24), p, 42, scan);
   double sum = 0, sum2 = 0;
   int n = 0;
   for (std::size_t i = 0; i < scan.ranges_m.size(); ++i) {
     const double a = scan.angle(i);
     if (std::abs(a) > 55 * kPi / 180) continue;
-    const double e = scan.ranges_m[i] - 3.0 / std::cos(a);
+    const double r = dist / std::cos(a);
+    const double e = (scan.ranges_m[i] - r) / range_noise_sd(p, r);  // normalised error
     sum += e;
     sum2 += e * e;
     ++n;
   }
-  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
-  EXPECT_NEAR(mean, 0.0, 0.002);
-  EXPECT_NEAR(sd, 0.01, 0.0015);
+  const double mean = sum / n;
+  if (mean_out) *mean_out = mean;
+  return std::sqrt(sum2 / n - mean * mean);
+}
+
+TEST(SimLaser, NoiseHasTheConfiguredSpread) {
+  LaserProfile p;  // 1 cm (datasheet), reached at 10 m
+  double mean = 0;
+  EXPECT_NEAR(wall_noise_sd(p, 3.0, &mean), 1.0, 0.1);  // normalised: N(0, 1)
+  EXPECT_NEAR(mean, 0.0, 0.1);
+  EXPECT_NEAR(range_noise_sd(p, 10.0), 0.01, 1e-12);
+  EXPECT_NEAR(range_noise_sd(p, 20.0), 0.01, 1e-12);
+  EXPECT_NEAR(range_noise_sd(p, 2.0), 0.0032, 1e-12);
+  // A real UTM-30LX is quieter close up: at 2 m the error is well under the datasheet's 1 cm.
+  hal::LaserScan scan;
+  render_laser_scan(wall_scene(2.0, 5.0), laser_at(0, 0, 0.24), p, 42, scan);
+  double s2 = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < scan.ranges_m.size(); ++i) {
+    const double a = scan.angle(i);
+    if (std::abs(a) > 20 * kPi / 180) continue;
+    s2 += std::pow(scan.ranges_m[i] - 2.0 / std::cos(a), 2);
+    ++n;
+  }
+  EXPECT_LT(std::sqrt(s2 / n), 0.0045);
+  EXPECT_GT(std::sqrt(s2 / n), 0.0025);
+}
+
+TEST(SimLaser, MixedReturnsBetweenANearEdgeAndTheBackground) {
+  // A pole 1.5 m in front of a wall 3 m away: beams just past the pole's silhouette return
+  // ranges between the two surfaces in about half of the edges; a flat wall has none.
+  LaserProfile p;
+  p.noise_sd_m = 0.002;
+  Scene s = wall_scene(3.0, 5.0);
+  Cylinder pole;
+  pole.a_m = Eigen::Vector3d(1.5, 0, 0);
+  pole.b_m = Eigen::Vector3d(1.5, 0, 1);
+  pole.radius_m = 0.05;
+  s.cylinders.push_back(pole);
+  int mixed = 0, edges = 0, wall_mixed = 0;
+  hal::LaserScan scan;
+  for (std::uint64_t seed = 0; seed < 40; ++seed) {
+    render_laser_scan(s, laser_at(0, 0, 0.24), p, seed, scan);
+    for (std::size_t i = 0; i < scan.ranges_m.size(); ++i) {
+      const double a = scan.angle(i);
+      const double r = scan.ranges_m[i];
+      if (std::abs(a) < 0.2) {
+        if (r > 1.5 && r < 2.95) ++mixed;
+      } else if (std::abs(a) < 55 * kPi / 180 && std::abs(r - 3.0 / std::cos(a)) > 0.02) {
+        ++wall_mixed;
+      }
+    }
+    edges += 2;
+  }
+  EXPECT_GT(mixed, edges / 4);
+  EXPECT_LT(mixed, 3 * edges / 4);
+  EXPECT_EQ(wall_mixed, 0);
+  // The ideal laser (noise 0) has no mixed returns.
+  p.noise_sd_m = 0;
+  render_laser_scan(s, laser_at(0, 0, 0.24), p, 1, scan);
+  for (std::size_t i = 0; i < scan.ranges_m.size(); ++i)
+    if (std::abs(scan.angle(i)) < 0.2) {
+      EXPECT_FALSE(scan.ranges_m[i] > 1.5f && scan.ranges_m[i] < 2.95f) << i;
+    }
 }
 
 TEST(SimLaser, CylinderGivesTheRightArc) {

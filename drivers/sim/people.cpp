@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "drivers/sim/rng.hpp"
 
@@ -94,7 +95,15 @@ BodyDims body_dims(const PersonSpec& p) {
   d.shank = d.knee_z - d.ankle_z;
   d.hip_half_width = 0.052 * H * std::sqrt(g);
   d.thigh_radius = std::clamp(0.075 * g * k, 0.06, 0.10);
-  d.shank_radius = std::clamp(0.056 * g * k, 0.05, 0.07);  // 0.10-0.14 m cross-sections at 24 cm
+  // The shank capsule is the trouser leg, not the bare shank: real trouser legs seen by a
+  // laser at 24 cm are 0.12-0.17 m across (leg_tracker's annotated legs: median segment
+  // width 0.139 m, fitted radius 0.095 m; docs/people.md). Radius 0.066-0.082 m, scaled
+  // with build and (weakly) height, with a per-person "cut" of the trousers of
+  // +-0.006 m drawn from the person's name (deterministic, independent of the seed).
+  std::uint32_t h = 2166136261u;  // FNV-1a
+  for (const char c : p.name) h = (h ^ static_cast<unsigned char>(c)) * 16777619u;
+  const double fit = (static_cast<double>(h % 1001u) / 1000.0 - 0.5) * 0.012;
+  d.shank_radius = std::clamp(0.074 * g * std::sqrt(k) + fit, 0.06, 0.085);
   d.foot_length = 0.152 * H;
   // Pelvis/abdomen: sized so the 0.8 m scan plane cuts ~0.35-0.45 x 0.2-0.3 m for
   // heights 1.50-1.95 m (with the thighs); its centre sits a little below the hip joints.

@@ -54,7 +54,7 @@ struct BodyDims {
   double hip_z = 0.93, knee_z = 0.5, ankle_z = 0.07;
   double thigh = 0.43, shank = 0.43;
   double hip_half_width = 0.09;
-  double thigh_radius = 0.075, shank_radius = 0.055, foot_length = 0.26;
+  double thigh_radius = 0.075, shank_radius = 0.074, foot_length = 0.26;  ///< shank = trouser leg
   double pelvis_z = 0.88, pelvis_rx = 0.12, pelvis_ry = 0.16, pelvis_rz = 0.2;
   double chest_z = 1.25, chest_rx = 0.12, chest_ry = 0.19, chest_rz = 0.26;
   double shoulder_z = 1.43, shoulder_half_width = 0.18;

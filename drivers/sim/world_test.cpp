@@ -77,9 +77,11 @@ TEST(SimWorld, LegsSwingWhileWalking) {
   const Scenario sc = from_yaml("legs.yaml", kScript);
   RobotTrajectory robot(sc.robot_start, sc.robot_motion);
   PersonModel pm(sc, 0, robot);
+  // Trouser legs: real ones at 24 cm are 0.12-0.17 m across (leg_tracker data, median
+  // segment width 0.139 m; docs/people.md).
   const double r = pm.dims().shank_radius;
-  EXPECT_GE(2 * r, 0.10);
-  EXPECT_LE(2 * r, 0.14);
+  EXPECT_GE(2 * r, 0.12);
+  EXPECT_LE(2 * r, 0.17);
   // Cross-sections of the two shanks with the plane z = 0.24 m.
   auto cut = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
     const double u = (0.24 - a.z()) / (b.z() - a.z());
@@ -118,8 +120,8 @@ TEST(SimWorld, LowLaserSeesTwoLegsHighLaserOneTorso) {
     if (c.size() == 2) {
       ++two;
       for (const auto& cl : c) {
-        EXPECT_GT(width_of(scan, cl), 0.06);
-        EXPECT_LT(width_of(scan, cl), 0.16);
+        EXPECT_GT(width_of(scan, cl), 0.08);
+        EXPECT_LT(width_of(scan, cl), 0.19);
       }
     }
     centres.push_back(scan.ranges_m[c.front().first]);

@@ -6,8 +6,11 @@
 //     separately, within 0.3 m (one-to-one, greedy by distance);
 //   - false detections per scan on the negative bag.
 // Text or JSON (--json) on stdout; progress on stderr.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -18,6 +21,9 @@
 #include "core/people/leg_evaluation.hpp"
 #include "drivers/replay/annotated_scans.hpp"
 #include "drivers/replay/rosbag.hpp"
+#include "drivers/sim/people.hpp"
+#include "drivers/sim/world.hpp"
+#include "hal/geometry.hpp"
 #include "tools/common/cli.hpp"
 #include "tools/eval/commands.hpp"
 
@@ -28,7 +34,9 @@ namespace {
 void usage(FILE* f) {
   std::fprintf(f,
                "usage: attention-eval legs [--json] [--data DIR] [--model FILE] [--params YAML] [--threshold T]\n"
-               "                           [--validation-bag NAME] [--negative-bag NAME]\n\n"
+               "                           [--validation-bag NAME] [--negative-bag NAME]\n"
+               "       attention-eval legs --scenario S [--json] [--model FILE] [--params YAML] [--threshold T]\n"
+               "                           [--seconds N] [--every K] [--features-csv FILE]\n\n"
                "Precision, recall and average precision of the leg detector on the held-out annotated\n"
                "scans (match within 0.15 m and within 0.3 m), and false detections per scan on a bag\n"
                "without people.\n\n"
@@ -38,7 +46,14 @@ void usage(FILE* f) {
                "  --params YAML          a YAML map of leg detector parameters (keys of people.legs)\n"
                "  --threshold T          vote fraction for a detection (default: the parameter's, 0.3)\n"
                "  --validation-bag NAME  annotated bag in DIR (default positive_7_extracted.bag)\n"
-               "  --negative-bag NAME    bag without people in DIR (default negative_2.bag; all LaserScan topics)\n",
+               "  --negative-bag NAME    bag without people in DIR (default negative_2.bag; all LaserScan topics)\n"
+               "  --features-csv FILE    also write the features of every candidate segment (CSV, with label)\n\n"
+               "With --scenario (a YAML file or a name in config/scenarios/), the same detector on the\n"
+               "simulator's low laser against the simulator's leg ground truth instead: recall over visible\n"
+               "legs (the shank's cut with the scan plane, >= 3 beams on it), precision over all detections,\n"
+               "match within 0.15 m / 0.3 m; per-person recall (>= 1 leg of a visible person found).\n"
+               "  --seconds N            simulated seconds (default: the scenario's duration)\n"
+               "  --every K              score every K-th scan of the 40 Hz laser (default 4)\n",
                ATT_LEGS_DATA_DIR, ATT_LEGS_MODEL);
 }
 
@@ -48,13 +63,184 @@ struct Match {
   double candidate_recall = 0;  ///< recall if every segment were a detection (upper bound)
 };
 
+const char* kFeatureNames[core::people::kLegFeatureCount] = {
+    "points", "std_centroid", "mean_dev_median", "jump_prev", "jump_next", "width", "linearity",
+    "circularity", "radius", "boundary_length", "boundary_regularity", "mean_curvature", "mean_angular_diff",
+    "range"};
+
+void write_features_header(std::ofstream& f) {
+  f << "source,label";
+  for (const char* n : kFeatureNames) f << ',' << n;
+  f << '\n';
+}
+void write_features(std::ofstream& f, const char* source, int label, const core::people::LegFeatures& x) {
+  f << source << ',' << label;
+  for (float v : x) f << ',' << v;
+  f << '\n';
+}
+
+std::string find_scenario(const std::string& s) {
+  for (const std::string& p : {s, "config/scenarios/" + s + ".yaml", std::string(ATT_LEGS_SCENARIOS) + "/" + s + ".yaml"}) {
+    std::ifstream f(p);
+    if (f) return p;
+  }
+  throw std::runtime_error("scenario '" + s + "' not found (a file, or a name in config/scenarios/)");
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+/// The real-data leg model on simulated low-laser scans, scored against the simulator's
+/// own leg geometry (every shank's cut with the scan plane).
+int scenario_mode(const std::string& scenario, const core::people::LegDetector& det, double seconds, int every,
+                  const std::string& features_csv, bool json) {
+  const std::string path = find_scenario(scenario);
+  const sim::Scenario sc = sim::load_scenario(path);
+  const hal::RobotGeometry geo;
+  const sim::World world(sc, geo, sim::SensorProfiles{});
+  const sim::RobotTrajectory robot(sc.robot_start, sc.robot_motion);
+  std::vector<sim::PersonModel> people;
+  for (std::size_t i = 0; i < sc.people.size(); ++i) people.emplace_back(sc, static_cast<int>(i), robot);
+  const auto& p = det.params();
+  const double duration = seconds > 0 ? seconds : sc.duration_s;
+  const double rate = world.sensors().laser_low.rate_hz;
+  const auto n_scans = static_cast<std::size_t>(std::floor(duration * rate));
+  std::ofstream fcsv;
+  if (!features_csv.empty()) {
+    fcsv.open(features_csv);
+    if (!fcsv) throw std::runtime_error("cannot write '" + features_csv + "'");
+    write_features_header(fcsv);
+  }
+  std::vector<core::people::ScoredFrame> scored;
+  std::vector<core::people::LegCandidate> cands;
+  hal::LaserScan scan;
+  long visible_legs = 0, person_scans = 0, persons_found = 0, hidden_legs = 0;
+  std::vector<std::vector<double>> leg_features(core::people::kLegFeatureCount);
+  tools::Progress prog("scoring " + sc.name, n_scans);
+  for (std::size_t k = 0; k < n_scans; k += static_cast<std::size_t>(std::max(1, every))) {
+    const double s = static_cast<double>(k) / rate;
+    const hal::Time t = world.stamp_at(s);
+    world.render_laser(t, 0, k, scan);
+    const Eigen::Isometry3d world_T_laser = world.base_pose(t) * geo.laser_low.transform();
+    const Eigen::Isometry3d laser_T_world = world_T_laser.inverse();
+    const double h = world_T_laser.translation().z();
+    // Scan points in the laser frame (for visibility).
+    std::vector<Eigen::Vector2d> pts;
+    for (std::size_t i = 0; i < scan.ranges_m.size(); ++i)
+      if (scan.valid(i)) {
+        const double a = scan.angle(i);
+        pts.emplace_back(scan.ranges_m[i] * std::cos(a), scan.ranges_m[i] * std::sin(a));
+      }
+    core::people::ScoredFrame f;
+    std::vector<Eigen::Vector2d> all_legs;
+    for (const auto& pm : people) {
+      const sim::BodyPose b = pm.pose(s);
+      if (!b.present) continue;
+      bool person_visible = false;
+      for (int leg = 0; leg < 2; ++leg) {
+        const Eigen::Vector3d& a = b.knee[static_cast<std::size_t>(leg)];
+        const Eigen::Vector3d& c = b.ankle[static_cast<std::size_t>(leg)];
+        if ((a.z() - h) * (c.z() - h) > 0) continue;
+        const double u = (h - a.z()) / (c.z() - a.z());
+        const Eigen::Vector2d cut = (laser_T_world * Eigen::Vector3d(a + u * (c - a))).head<2>();
+        all_legs.push_back(cut);
+        int hits = 0;
+        const double r2 = std::pow(pm.dims().shank_radius + 0.03, 2);
+        for (const auto& q : pts) hits += (q - cut).squaredNorm() < r2 ? 1 : 0;
+        if (hits >= 3) {
+          f.annotations_m.push_back(cut);
+          person_visible = true;
+          ++visible_legs;
+        } else {
+          ++hidden_legs;
+        }
+      }
+      if (person_visible) ++person_scans;
+    }
+    core::people::extract_leg_candidates(p, scan, cands);
+    for (const auto& c : cands) f.candidates_m.push_back(c.centroid_m);
+    det.score(cands, f.scores);
+    for (std::size_t i = 0; i < cands.size(); ++i) {
+      double dmin = 1e9;
+      for (const auto& l : f.annotations_m) dmin = std::min(dmin, (cands[i].centroid_m - l).norm());
+      int label = dmin < 0.15 ? 1 : 0;
+      for (const auto& l : all_legs) label = label == 0 && (cands[i].centroid_m - l).norm() < 0.3 ? -1 : label;
+      if (fcsv) write_features(fcsv, "sim", label, cands[i].features);
+      if (label == 1)
+        for (int j = 0; j < core::people::kLegFeatureCount; ++j)
+          leg_features[static_cast<std::size_t>(j)].push_back(cands[i].features[static_cast<std::size_t>(j)]);
+    }
+    // Persons with at least one leg detected (within 0.15 m of one of their legs).
+    for (const auto& pm : people) {
+      const sim::BodyPose b = pm.pose(s);
+      if (!b.present) continue;
+      bool vis = false, found = false;
+      for (int leg = 0; leg < 2; ++leg) {
+        const Eigen::Vector3d& a = b.knee[static_cast<std::size_t>(leg)];
+        const Eigen::Vector3d& c = b.ankle[static_cast<std::size_t>(leg)];
+        if ((a.z() - h) * (c.z() - h) > 0) continue;
+        const double u = (h - a.z()) / (c.z() - a.z());
+        const Eigen::Vector2d cut = (laser_T_world * Eigen::Vector3d(a + u * (c - a))).head<2>();
+        for (const auto& l : f.annotations_m) vis = vis || (l - cut).norm() < 1e-9;
+        for (std::size_t i = 0; i < cands.size(); ++i)
+          found = found || (f.scores[i] >= p.confidence_threshold && (cands[i].centroid_m - cut).norm() < 0.15);
+      }
+      if (vis && found) ++persons_found;
+    }
+    scored.push_back(std::move(f));
+    prog.update(k + 1);
+  }
+  prog.done();
+  std::map<std::string, Match> res;
+  for (double d : {0.15, 0.3}) {
+    Match m;
+    m.at = core::people::evaluate_at(scored, p.confidence_threshold, d);
+    m.ap = core::people::precision_recall_curve(scored, d).average_precision;
+    m.candidate_recall = core::people::evaluate_at(scored, -1.0, d).recall;
+    res[d < 0.2 ? "match_0.15m" : "match_0.3m"] = m;
+  }
+  const double person_recall = person_scans ? static_cast<double>(persons_found) / static_cast<double>(person_scans) : 0;
+  if (json) {
+    std::printf("{");
+    for (const auto& [k, m] : res)
+      std::printf("\"%s\": {\"precision\": %.4f, \"recall\": %.4f, \"ap\": %.4f, \"tp\": %ld, \"fp\": %ld, \"fn\": %ld, "
+                  "\"candidate_recall\": %.4f}, ",
+                  k.c_str(), m.at.precision, m.at.recall, m.ap, m.at.tp, m.at.fp, m.at.fn, m.candidate_recall);
+    std::printf("\"person_recall\": %.4f, \"scenario\": \"%s\", \"scans\": %zu, \"visible_legs\": %ld, "
+                "\"hidden_legs\": %ld, \"visible_person_scans\": %ld, \"threshold\": %.3f, \"leg_feature_medians\": {",
+                person_recall, sc.name.c_str(), scored.size(), visible_legs, hidden_legs, person_scans,
+                p.confidence_threshold);
+    for (int j = 0; j < core::people::kLegFeatureCount; ++j)
+      std::printf("%s\"%s\": %.4f", j ? ", " : "", kFeatureNames[j], median(leg_features[static_cast<std::size_t>(j)]));
+    std::printf("}}\n");
+  } else {
+    std::printf("leg detector on scenario %s (%zu scans, %ld visible legs, %ld hidden), threshold %.2f\n",
+                sc.name.c_str(), scored.size(), visible_legs, hidden_legs, p.confidence_threshold);
+    for (const auto& [k, m] : res)
+      std::printf("  %-12s precision %.3f  recall %.3f  AP %.3f  (tp %ld, fp %ld, fn %ld; segment recall %.3f)\n",
+                  k.c_str(), m.at.precision, m.at.recall, m.ap, m.at.tp, m.at.fp, m.at.fn, m.candidate_recall);
+    std::printf("  persons with >= 1 leg found: %.3f of %ld visible (scan, person) pairs\n", person_recall, person_scans);
+    std::printf("  median features of simulated leg segments:");
+    for (int j = 0; j < core::people::kLegFeatureCount; ++j)
+      std::printf(" %s=%.4g", kFeatureNames[j], median(leg_features[static_cast<std::size_t>(j)]));
+    std::printf("\n");
+  }
+  return 0;
+}
+
 }  // namespace
 
 int legs(int argc, char** argv) {
   std::string data = ATT_LEGS_DATA_DIR, model = ATT_LEGS_MODEL, params_file;
   std::string val_bag = "positive_7_extracted.bag", neg_bag = "negative_2.bag";
+  std::string scenario, features_csv;
   bool json = false;
-  double threshold = -1;
+  double threshold = -1, seconds = 0;
+  int every = 4;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto val = [&]() -> std::string {
@@ -78,6 +264,14 @@ int legs(int argc, char** argv) {
       val_bag = val();
     } else if (a == "--negative-bag") {
       neg_bag = val();
+    } else if (a == "--scenario") {
+      scenario = val();
+    } else if (a == "--seconds") {
+      seconds = std::stod(val());
+    } else if (a == "--every") {
+      every = std::stoi(val());
+    } else if (a == "--features-csv") {
+      features_csv = val();
     } else {
       std::fprintf(stderr, "attention-eval legs: error: unknown option '%s' (try --help)\n", a.c_str());
       return 2;
@@ -91,6 +285,13 @@ int legs(int argc, char** argv) {
   }
   if (threshold >= 0) p.confidence_threshold = threshold;
   const core::people::LegDetector det(p, model);
+  if (!scenario.empty()) return scenario_mode(scenario, det, seconds, every, features_csv, json);
+  std::ofstream fcsv;
+  if (!features_csv.empty()) {
+    fcsv.open(features_csv);
+    if (!fcsv) throw std::runtime_error("cannot write '" + features_csv + "'");
+    write_features_header(fcsv);
+  }
 
   // Held-out annotated scans: score every candidate once, then sweep thresholds.
   const auto frames = drivers::replay::load_annotated_scans(data + "/" + val_bag);
@@ -105,6 +306,10 @@ int legs(int argc, char** argv) {
     for (const auto& c : cands) f.candidates_m.push_back(c.centroid_m);
     det.score(cands, f.scores);
     f.annotations_m = frames[k].annotations_m;
+    if (fcsv) {
+      const auto labels = core::people::label_points(f.candidates_m, f.annotations_m, 0.15, 0.3);
+      for (std::size_t i = 0; i < cands.size(); ++i) write_features(fcsv, "real", labels[i], cands[i].features);
+    }
     annotations += static_cast<long>(f.annotations_m.size());
     const auto t0 = std::chrono::steady_clock::now();
     (void)det.detect(frames[k].scan);
