@@ -38,9 +38,13 @@ void read(Reader& r, core::showing::TrackParams& p) {
   p.lost_after_s = r.get_double("lost_after_s", p.lost_after_s, 0.0, 10.0, "s",
                                 "candidate track dropped after this long without a cluster");
   p.max_hold_speed_m_s = r.get_double("max_hold_speed_m_s", p.max_hold_speed_m_s, 0.0, 5.0, "m/s",
-                                      "held still: filtered speed below this");
+                                      "held still: least-squares velocity over the hold window below this");
   p.hold_time_s = r.get_double("hold_time_s", p.hold_time_s, 0.0, 10.0, "s",
-                               "held still this long before a showing gesture is reported");
+                               "held still this long (window length) before a showing gesture is reported");
+  p.hold_radius_m = r.get_double("hold_radius_m", p.hold_radius_m, 0.0, 1.0, "m",
+                                 "held still: hold_fraction of the window's centres within this of their median");
+  p.hold_fraction = r.get_double("hold_fraction", p.hold_fraction, 0.0, 1.0, "1",
+                                 "held still: fraction of the window's centres within hold_radius_m");
   p.rearm_distance_m = r.get_double("rearm_distance_m", p.rearm_distance_m, 0.0, 5.0, "m",
                                     "after a report, the object must move this far before the next");
 }
@@ -65,6 +69,10 @@ void read(Reader& r, core::showing::RecogniseParams& p) {
                                      "feature score = inliers / (inliers + this)");
   p.max_query_features = r.get_int("max_query_features", p.max_query_features, 10, 10000, "",
                                    "SIFT features extracted from the object's region");
+  p.min_view_area_ratio = r.get_double("min_view_area_ratio", p.min_view_area_ratio, 0.0, 100.0, "",
+                                       "plausible homography: reference outline area / region mask area, minimum");
+  p.max_view_area_ratio = r.get_double("max_view_area_ratio", p.max_view_area_ratio, 0.0, 100.0, "",
+                                       "plausible homography: reference outline area / region mask area, maximum");
   p.max_feature_candidates = r.get_int("max_feature_candidates", p.max_feature_candidates, 1, 1000, "",
                                        "objects (best by histogram) whose features are matched");
   p.attempts = r.get_int("attempts", p.attempts, 1, 100, "", "colour frames tried before reporting unknown");

@@ -1,6 +1,8 @@
 #include "core/showing/hold_tracker.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <vector>
 
 namespace att::core::showing {
 
@@ -8,6 +10,36 @@ namespace {
 // Filtered velocity needs a few updates before it means anything.
 constexpr int kMinUpdatesForSpeed = 4;
 }  // namespace
+
+bool HoldTracker::window_still() const {
+  const std::size_t n = window_.size();
+  if (n < 6) return false;
+  const double span = window_.back().first - window_.front().first;
+  if (span < 0.95 * p_.hold_time_s) return false;
+  // Least-squares velocity (per axis).
+  double tm = 0;
+  Eigen::Vector3d zm = Eigen::Vector3d::Zero();
+  for (const auto& [t, z] : window_) tm += t, zm += z;
+  tm /= static_cast<double>(n), zm /= static_cast<double>(n);
+  double stt = 0;
+  Eigen::Vector3d stz = Eigen::Vector3d::Zero();
+  for (const auto& [t, z] : window_) stt += (t - tm) * (t - tm), stz += (t - tm) * (z - zm);
+  if (stt <= 0 || (stz / stt).norm() >= p_.max_hold_speed_m_s) return false;
+  // Most centres near the per-axis median.
+  Eigen::Vector3d med;
+  std::vector<double> v(n);
+  for (int k = 0; k < 3; ++k) {
+    for (std::size_t i = 0; i < n; ++i) v[i] = window_[i].second[k];
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(n / 2), v.end());
+    med[k] = v[n / 2];
+  }
+  // The window must start still: its first samples already at the held position.
+  const Eigen::Vector3d head = (window_[0].second + window_[1].second + window_[2].second) / 3.0;
+  if ((head - med).norm() > 0.5 * p_.hold_radius_m) return false;
+  std::size_t near = 0;
+  for (const auto& [t, z] : window_) near += (z - med).norm() <= p_.hold_radius_m;
+  return static_cast<double>(near) >= p_.hold_fraction * static_cast<double>(n);
+}
 
 void HoldTracker::predict(double dt) {
   if (dt <= 0) return;
@@ -44,6 +76,9 @@ HoldTracker::Event HoldTracker::update(hal::Time t, const std::optional<Eigen::V
       P_ = (Eigen::Matrix<double, 6, 6>::Identity() - K * H) * P_;
       last_seen_ = t;
       ++updates_;
+      const double ts = hal::to_seconds(t - start_);
+      window_.emplace_back(ts, *z);
+      while (!window_.empty() && window_.front().first < ts - p_.hold_time_s - 1e-6) window_.pop_front();
     }
   }
   if (!active_) {
@@ -58,16 +93,18 @@ HoldTracker::Event HoldTracker::update(hal::Time t, const std::optional<Eigen::V
     still_since_.reset();
     fired_ = false;
     updates_ = 1;
+    window_.clear();
+    window_.emplace_back(0.0, *z);
     return Event::kNone;
   }
-  const bool still = updates_ >= kMinUpdatesForSpeed && speed() < p_.max_hold_speed_m_s;
+  const bool still = updates_ >= kMinUpdatesForSpeed && window_still();
   if (!still) {
     still_since_.reset();
   } else if (!still_since_) {
-    still_since_ = t;
+    still_since_ = start_ + hal::from_seconds(window_.front().first);  // the still window's start
   }
   if (fired_ && (x_.head<3>() - fired_at_).norm() > p_.rearm_distance_m) fired_ = false;
-  if (still_since_ && !fired_ && hal::to_seconds(t - *still_since_) >= p_.hold_time_s) {
+  if (still_since_ && !fired_) {
     fired_ = true;
     fired_at_ = x_.head<3>();
     return Event::kHoldStarted;

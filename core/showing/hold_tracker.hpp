@@ -1,10 +1,13 @@
 #pragma once
 // Tracks the shown-object candidate over frames (constant-velocity Kalman filter in the
 // odom frame, nearest-neighbour association with a gate, as in paper III-A for persons)
-// and detects the hold: the candidate's filtered speed stays below max_hold_speed_m_s
-// for hold_time_s. Pure: time comes from the caller's sample stamps.
+// and detects the hold: over a window of hold_time_s of associated measurements, the
+// least-squares velocity is below max_hold_speed_m_s and most centres lie within
+// hold_radius_m of their median (robust to single-frame jumps of the cluster centre). Pure: time comes from the caller's sample stamps.
 #include <Eigen/Core>
+#include <deque>
 #include <optional>
+#include <utility>
 
 #include "core/showing/params.hpp"
 #include "hal/time.hpp"
@@ -37,6 +40,8 @@ class HoldTracker {
 
  private:
   void predict(double dt);
+  bool window_still() const;
+  std::deque<std::pair<double, Eigen::Vector3d>> window_;  // (seconds, measured centre)
   TrackParams p_;
   bool active_ = false;
   Eigen::Matrix<double, 6, 1> x_ = Eigen::Matrix<double, 6, 1>::Zero();

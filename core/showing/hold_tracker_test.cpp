@@ -54,8 +54,36 @@ TEST(ShowingHold, MoveThenHoldFiresAfterTheStop) {
       fired_frame = k;
   }
   ASSERT_GT(fired_frame, 0);
-  EXPECT_GE(fired_frame * kDt, 1.0 + p.hold_time_s);
+  // The window must be (almost) free of the motion: not before ~0.6 of the hold time after the stop.
+  EXPECT_GE(fired_frame * kDt, 1.0 + 0.6 * p.hold_time_s);
   EXPECT_LE(fired_frame * kDt, 1.0 + p.hold_time_s + 0.5);
+}
+
+// The simulator's small objects: the cluster centre jumps by ~3.6 cm in a third of the
+// frames (the forearm joins the front layer). The Kalman speed spikes above the hold
+// speed on every jump; the windowed hold must still fire.
+TEST(ShowingHold, CentreJumpsDoNotBreakTheHold) {
+  TrackParams p;
+  HoldTracker h(p);
+  std::mt19937 rng(3);
+  std::bernoulli_distribution flip(0.3);
+  std::normal_distribution<double> N(0, 0.002);
+  int fired_frame = -1;
+  for (int k = 0; k < 90; ++k) {
+    Eigen::Vector3d z(0.80 + N(rng), 0.0 + N(rng), 1.19 + N(rng));
+    if (flip(rng)) z += Eigen::Vector3d(-0.03, 0.016, 0.011);
+    if (h.update(at(k), z) == HoldTracker::Event::kHoldStarted && fired_frame < 0) fired_frame = k;
+  }
+  ASSERT_GT(fired_frame, 0);
+  EXPECT_LE(fired_frame * kDt, p.hold_time_s + 0.5);
+  EXPECT_TRUE(h.holding());
+}
+
+// A slow drift faster than the hold speed is no hold, even though every step is small.
+TEST(ShowingHold, SlowDriftIsNoHold) {
+  HoldTracker h;
+  for (int k = 0; k < 90; ++k)
+    EXPECT_EQ(h.update(at(k), Eigen::Vector3d(1.0, 0.2 * k * kDt, 1.2)), HoldTracker::Event::kNone) << k;
 }
 
 TEST(ShowingHold, LostTrackRearmsAndGateRejectsJumps) {

@@ -39,8 +39,15 @@ struct TrackParams {
   double accel_sd_m_s2 = 3.0;           ///< process noise (white acceleration)
   double measurement_sd_m = 0.015;      ///< cluster centre noise
   double lost_after_s = 0.5;            ///< track dropped without an associated cluster
-  double max_hold_speed_m_s = 0.10;     ///< "held still": filtered speed below this
-  double hold_time_s = 0.5;             ///< ... for this long before the gesture is reported
+  /// "Held still": over the last hold_time_s of measurements, the least-squares velocity
+  /// is below max_hold_speed_m_s and hold_fraction of the measured centres lie within
+  /// hold_radius_m of their median. (A window, not the Kalman filter's speed: the
+  /// cluster centre of a small object jumps by 3-4 cm when the forearm joins or leaves
+  /// the front layer from one frame to the next; that must not end the hold.)
+  double max_hold_speed_m_s = 0.10;
+  double hold_time_s = 0.5;             ///< window length; the gesture is reported when it is still
+  double hold_radius_m = 0.04;
+  double hold_fraction = 0.8;
   double rearm_distance_m = 0.25;       ///< after an event, a new one needs this much motion
 };
 
@@ -51,14 +58,18 @@ struct RecogniseParams {
   int saturation_bins = 32;
   double roi_margin_m = 0.01;           ///< projected cluster hull is grown by this
   double ratio_test = 0.8;              ///< Lowe's ratio test
-  double ransac_reprojection_px = 3.0;  ///< homography RANSAC threshold (query pixels)
-  int min_inliers = 6;                  ///< homography inliers needed to accept a match
+  double ransac_reprojection_px = 3.0;  ///< affine RANSAC threshold (query pixels)
+  int min_inliers = 5;                  ///< geometric (affine) inliers needed to accept a match
   double inlier_margin = 1.5;           ///< best inliers >= this * second-best inliers
   double min_histogram_similarity = 0.15;  ///< 1 - Bhattacharyya distance, to accept
-  double accept_score = 0.30;           ///< combined score needed to accept
+  double accept_score = 0.25;           ///< combined score needed to accept
   double histogram_weight = 0.4;        ///< score = w * hist + (1 - w) * feature score
   double inlier_saturation = 12.0;      ///< feature score = inliers / (inliers + this)
   int max_query_features = 250;
+  /// Plausible view: the reference outline mapped by the homography covers this range
+  /// of the region's mask area (a box face held up: ~0.3-1; random fits: slivers or huge).
+  double min_view_area_ratio = 0.08;
+  double max_view_area_ratio = 3.0;
   int max_feature_candidates = 6;       ///< objects (best by histogram) whose features are matched
   int attempts = 4;                     ///< colour frames tried before "unknown" is final
 };

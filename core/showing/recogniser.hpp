@@ -25,21 +25,33 @@ namespace att::core::showing {
 struct ObjectModel {
   std::string name;
   cv::Mat histogram;              ///< CV_32F hue_bins x saturation_bins, sums to 1
-  std::vector<cv::Point2f> points;  ///< keypoint positions in reference-image pixels
+  std::vector<cv::Point2f> points;  ///< keypoint positions in their view's pixels
+  std::vector<int> view;          ///< view index of each keypoint
   cv::Mat descriptors;            ///< CV_32F N x 128 (stored as CV_8U)
+  std::vector<cv::Size> view_sizes;  ///< size of each view (reference image or cylinder view)
   int image_width = 0, image_height = 0;  ///< first reference image
   int images = 0;
+  bool cylinder = false;
 };
+
+/// Views of a cylinder's label (the texture wraps the full circumference, u increasing
+/// counter-clockwise seen from above, as drivers/sim maps it): the visible half seen
+/// from `n` directions, foreshortened (view width = texture width / pi) and shaded.
+std::vector<cv::Mat> cylinder_views(const cv::Mat& texture_bgr, int n);
 
 class ObjectDatabase {
  public:
   /// Adds an object from its reference images (BGR). Several images of one object
-  /// (views, faces) are merged.
-  void add(const std::string& name, const std::vector<cv::Mat>& images_bgr, const RecogniseParams& p);
-  /// Builds from DIR/<name>/*.png|jpg or DIR/<name>.png|jpg; names in `exclude` are skipped.
+  /// (views, faces) are kept as separate views (one homography per view). cylinder:
+  /// each image is a label wrapped around a cylinder; cylinder_views() of it are stored.
+  void add(const std::string& name, const std::vector<cv::Mat>& images_bgr, const RecogniseParams& p,
+           bool cylinder = false);
+  /// Builds from DIR/<name>/*.png|jpg or DIR/<name>.png|jpg; names in `exclude` are skipped,
+  /// names in `cylinders` are cylinder labels. Deterministic (sorted file order).
   /// Throws std::runtime_error if DIR has no images.
   static ObjectDatabase from_folder(const std::string& dir, const RecogniseParams& p,
-                                    const std::vector<std::string>& exclude = {});
+                                    const std::vector<std::string>& exclude = {},
+                                    const std::vector<std::string>& cylinders = {});
   /// Throws std::runtime_error (with the path) on failure.
   void save(const std::string& path) const;
   static ObjectDatabase load(const std::string& path);
@@ -63,6 +75,7 @@ struct Candidate {
   double histogram_similarity = 0;
   int inliers = 0;
   int matches = 0;
+  int view = -1;  ///< view with the most inliers
 };
 
 struct Recognition {

@@ -124,6 +124,8 @@ std::optional<ShowingGesture> ShowingPipeline::process(const hal::TofFrame& tof,
     const cv::Mat img(colour->intrinsics.height, colour->intrinsics.width, CV_8UC3,
                       const_cast<std::uint8_t*>(colour->bgr.data()));
     const Recognition r = rec_.recognise(img(roi), mask);
+    last_attempt_ = r;
+    ++recognitions_run_;
     g.had_colour = true;
     g.best_guess = r.best_guess;
     g.score = r.score;

@@ -100,6 +100,9 @@ class ShowingPipeline {
   const std::optional<Cluster>& last_candidate() const { return last_candidate_; }
   /// The last recognition result (of the last gesture).
   const std::optional<Recognition>& last_recognition() const { return last_recognition_; }
+  /// The recogniser's result on the last colour frame it ran on, and how many times it ran.
+  const std::optional<Recognition>& last_attempt() const { return last_attempt_; }
+  int recognitions_run() const { return recognitions_run_; }
   /// Clears tracking state (e.g. when the attended person changes).
   void reset();
 
@@ -116,6 +119,8 @@ class ShowingPipeline {
   std::vector<Eigen::Vector3d> gaze_points_;
   std::optional<Cluster> last_candidate_;
   std::optional<Recognition> last_recognition_;
+  std::optional<Recognition> last_attempt_;
+  int recognitions_run_ = 0;
   // Pending recognition of the current hold.
   int attempts_ = 0;
   bool pending_ = false;

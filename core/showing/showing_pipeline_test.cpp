@@ -89,7 +89,8 @@ TEST(ShowingPipeline, RaisedAndHeldObjectIsReportedOnceWithNamePositionAndSize) 
   EXPECT_EQ(r.first->object, "cornflakes");
   EXPECT_TRUE(r.first->known);
   EXPECT_GE(r.first->held_s, p.track.hold_time_s);
-  EXPECT_GT(r.first_t, 1.0 + p.track.hold_time_s - 0.05);  // not before the hold time
+  // Not (much) before the hold time: the still window may begin in the last 2 cm of the raise.
+  EXPECT_GT(r.first_t, 1.0 + 0.7 * p.track.hold_time_s);
   EXPECT_NEAR(r.first->position_odom_m.x(), 0.97, 0.05);
   EXPECT_NEAR(r.first->position_odom_m.z(), 1.4 - 0.15, 0.05);
   EXPECT_NEAR(r.first->size_m[0], 0.28, 0.04);

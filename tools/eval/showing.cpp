@@ -122,7 +122,14 @@ class Visitor : public sim::LockstepVisitor {
     double start_s = 0, end_s = 0;
     std::optional<cs::ShowingGesture> event;
     double event_s = 0;
+    // Diagnosis (--trace): per-frame counts during the show action.
+    int frames = 0, with_candidate = 0, holding = 0;
+    std::map<std::string, int> reject;  // why the cluster at the object was not the candidate
+    double max_held_s = 0, min_speed = 1e9;
+    std::string recognitions;           // each recogniser attempt
+    Eigen::Vector3d truth_m = Eigen::Vector3d::Zero();
   };
+  bool trace = false;
   std::vector<Gesture> gestures;
   int spurious = 0;
 
@@ -145,8 +152,18 @@ class Visitor : public sim::LockstepVisitor {
       // ground-truth gesture windows
       if (!p.shown_object.empty()) {
         if (gestures.empty() || gestures.back().end_s < s - 0.2 || gestures.back().object != p.shown_object)
-          gestures.push_back({p.shown_object, s, s, std::nullopt, 0});
+        {
+          Gesture ng;
+          ng.object = p.shown_object;
+          ng.start_s = ng.end_s = s;
+          gestures.push_back(ng);
+        }
         gestures.back().end_s = s;
+        if (p.phase == sim::GesturePhase::kHold) gestures.back().truth_m = p.shown_object_m;
+        truth_ = p.shown_object_m;
+        in_show_ = true;
+      } else {
+        in_show_ = false;
       }
     }
     const hal::ColourImage* colour = nullptr;
@@ -155,7 +172,9 @@ class Visitor : public sim::LockstepVisitor {
       colour_.header = f.header;
       colour = &colour_;
     }
+    const int runs_before = pipe_.recognitions_run();
     const auto ev = pipe_.process(f, colour, odom_T_base * base_T_tof, tof_T_colour, head);
+    if (trace && in_show_ && !gestures.empty()) diagnose(gestures.back(), odom_T_base * base_T_tof, head, pipe_.recognitions_run() > runs_before, s);
     if (!ev) return;
     // Attribute to the current or the just-finished show action.
     Gesture* gg = nullptr;
@@ -173,7 +192,58 @@ class Visitor : public sim::LockstepVisitor {
     }
   }
 
+  void diagnose(Gesture& g, const Eigen::Isometry3d& odom_T_tof, const std::optional<Eigen::Vector3d>& head,
+                bool recognised_now, double s) {
+    ++g.frames;
+    const auto& seg = pipe_.segmenter();
+    if (pipe_.last_candidate() && (pipe_.last_candidate()->centroid_odom - truth_).norm() < 0.2) ++g.with_candidate;
+    if (pipe_.tracker().holding()) ++g.holding;
+    g.max_held_s = std::max(g.max_held_s, pipe_.tracker().held_s());
+    if (pipe_.tracker().tracking()) g.min_speed = std::min(g.min_speed, pipe_.tracker().speed());
+    // The cluster nearest the true object centre and why it was not taken.
+    double best = 1e9;
+    std::size_t bi = 0;
+    for (std::size_t i = 0; i < seg.clusters().size(); ++i) {
+      const double d = (seg.clusters()[i].centroid_odom - truth_).norm();
+      if (d < best) best = d, bi = i;
+    }
+    std::string why;
+    if (best > 0.2) {
+      why = "no_cluster_near";
+    } else {
+      const auto r = seg.why_rejected(bi, odom_T_tof, head);
+      const auto& c = seg.clusters()[bi];
+      char buf[96];
+      static const char* names[] = {"ok", "size", "distance", "height", "not_in_front", "few_pixels"};
+      std::snprintf(buf, sizeof buf, "%s", names[static_cast<int>(r)]);
+      why = buf;
+      if (r == cs::Reject::kSize) {
+        std::snprintf(buf, sizeof buf, "size(%.2f)", c.box.extents_m[0]);
+        why = buf;
+      }
+    }
+    ++g.reject[why];
+    if (std::getenv("ATT_SHOWING_TRACE_FRAMES")) {
+      const auto& c = pipe_.last_candidate();
+      std::fprintf(stderr, "frame %s t%.2f why=%s cand=%s n=%zu ext=%.2f,%.2f,%.2f c=%.3f,%.3f,%.3f trk=%d v=%.3f held=%.2f\n",
+                   g.object.c_str(), s - g.start_s, why.c_str(), c ? "y" : "n", c ? c->points.size() : 0,
+                   c ? c->box.extents_m[0] : 0, c ? c->box.extents_m[1] : 0, c ? c->box.extents_m[2] : 0,
+                   c ? c->centroid_odom.x() : 0, c ? c->centroid_odom.y() : 0, c ? c->centroid_odom.z() : 0,
+                   pipe_.tracker().tracking(), pipe_.tracker().speed(), pipe_.tracker().held_s());
+    }
+    if (recognised_now && pipe_.last_attempt()) {
+      const auto& r = *pipe_.last_attempt();
+      char buf[160];
+      std::snprintf(buf, sizeof buf, " [t%.2f %s/%s s%.2f in%d h%.2f q%d 2nd:%s/%d]", s - g.start_s, r.name.c_str(),
+                    r.best_guess.c_str(), r.score, r.inliers, r.histogram_similarity, r.query_features,
+                    r.ranking.size() > 1 ? r.ranking[1].name.c_str() : "-", r.ranking.size() > 1 ? r.ranking[1].inliers : 0);
+      g.recognitions += buf;
+    }
+  }
+
  private:
+  Eigen::Vector3d truth_ = Eigen::Vector3d::Zero();
+  bool in_show_ = false;
   const sim::World& w_;
   sim::Lockstep& ls_;
   cs::ShowingPipeline& pipe_;
@@ -190,6 +260,7 @@ struct Options {
   std::string only;
   std::string debug_dir;
   bool quick = false;
+  bool trace = false;
 };
 
 sim::PersonSpec make_person(int k, std::mt19937_64& rng, double distance, const std::vector<std::string>& shown) {
@@ -229,7 +300,10 @@ Tally run(const RunSpec& spec, const Options& opt, const std::vector<ObjectInfo>
   for (const auto& o : objects)
     if (std::find(spec.database.begin(), spec.database.end(), o.name) == spec.database.end()) exclude.push_back(o.name);
   cs::ShowingParams params;
-  const cs::ObjectDatabase db = cs::ObjectDatabase::from_folder(opt.objects_dir, params.recognise, exclude);
+  std::vector<std::string> cylinders;
+  for (const auto& o : objects)
+    if (o.shape == sim::ObjectSpec::Shape::kCylinder) cylinders.push_back(o.name);
+  const cs::ObjectDatabase db = cs::ObjectDatabase::from_folder(opt.objects_dir, params.recognise, exclude, cylinders);
   Tally tally;
   std::mt19937_64 rng(opt.seed * 1000003ULL + std::hash<std::string>{}(spec.name));
   std::uniform_real_distribution<double> U(0, 1);
@@ -272,7 +346,17 @@ Tally run(const RunSpec& spec, const Options& opt, const std::vector<ObjectInfo>
     ls.head().command(cmd);
     cs::ShowingPipeline pipe(params, db);
     Visitor v(world, ls, pipe, sc.seed, opt.debug_dir);
+    v.trace = opt.trace;
     ls.run(v);
+    if (opt.trace)
+      for (const auto& g : v.gestures) {
+        std::string rj;
+        for (const auto& [k, n] : g.reject) rj += " " + k + ":" + std::to_string(n);
+        std::fprintf(stderr, "trace %s p%d %s: event=%s@%.2f frames=%d cand=%d holding=%d max_held=%.2f min_speed=%.3f |%s |%s\n",
+                     spec.name.c_str(), k, g.object.c_str(), g.event ? g.event->object.c_str() : "-",
+                     g.event ? g.event_s - g.start_s : 0.0, g.frames, g.with_candidate, g.holding, g.max_held_s,
+                     g.min_speed, rj.c_str(), g.recognitions.c_str());
+      }
     tally.spurious += v.spurious;
     for (const auto& g : v.gestures) {
       ++tally.trials;
@@ -311,7 +395,8 @@ void usage() {
       "  --run NAME       only this run (paper, db15, similar_colour, not_in_database, dim_light,\n"
       "                   bright_side_light, far)\n"
       "  --objects DIR    object textures and objects.yaml (default config/objects)\n"
-      "  --debug-png DIR  write the pipeline's debug view at every event\n");
+      "  --debug-png DIR  write the pipeline's debug view at every event\n"
+      "  --trace          per trial diagnosis on stderr (candidate, reject reasons, hold, recognitions)\n");
 }
 
 }  // namespace
@@ -323,6 +408,8 @@ int showing(int argc, char** argv) {
     if (a == "--help" || a == "-h") {
       usage();
       return 0;
+    } else if (a == "--trace") {
+      opt.trace = true;
     } else if (a == "--json") {
       opt.json = true;
     } else if (a == "--seed" && i + 1 < argc) {
