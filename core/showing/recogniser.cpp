@@ -24,7 +24,7 @@ constexpr int kFeaturesPerScale = 200;
 // most kMaxQuerySide (the cost of SIFT grows with the area; the reference features are
 // extracted at 0.3-0.7 of the reference size, i.e. ~60-250 px, so nothing is lost).
 constexpr int kMinQuerySide = 128;
-constexpr int kMaxQuerySide = 160;
+constexpr int kMaxQuerySide = 120;
 // Views per cylinder label (45 deg apart: the query is at most 22.5 deg off a view).
 constexpr int kCylinderViews = 8;
 
@@ -349,7 +349,7 @@ Recognition Recogniser::recognise(const cv::Mat& roi, const cv::Mat& mask_in) co
         // camera and small in the image; with a few matches a homography fits wrong
         // matches too easily and is ill-conditioned for the right ones.
         std::vector<unsigned char> inl;
-        const cv::Mat A = cv::estimateAffine2D(ref, q, inl, cv::RANSAC, p_.ransac_reprojection_px, 2000, 0.995, 10);
+        const cv::Mat A = cv::estimateAffine2D(ref, q, inl, cv::RANSAC, p_.ransac_reprojection_px, 500, 0.995, 10);
         if (A.empty() || cv::determinant(A(cv::Rect(0, 0, 2, 2))) <= 1e-6) continue;  // flips or collapses
         // A plausible view: the reference outline maps to a region whose area is comparable
         // with the object region's (random fits of a few wrong matches map it to slivers or

@@ -55,7 +55,8 @@ void BM_Recognition(benchmark::State& st) {
   st.counters["database_objects"] = static_cast<double>(database().objects().size());
   st.counters["recognised_fraction"] = static_cast<double>(known) / static_cast<double>(st.iterations());
 }
-BENCHMARK(BM_Recognition)->Arg(40)->Arg(60)->Arg(100)->Unit(benchmark::kMillisecond);
+// 40 px: a 0.1 m box at 1.4 m; 100: a cereal box at 1 m; 160-240: a cereal box held at 0.6-0.8 m.
+BENCHMARK(BM_Recognition)->Arg(40)->Arg(60)->Arg(100)->Arg(160)->Arg(240)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
