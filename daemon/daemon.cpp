@@ -44,9 +44,20 @@ constexpr auto kPairWindow = std::chrono::milliseconds(15);  // scans closer tha
 constexpr std::size_t kMaxTracks = 64;
 constexpr double kDefaultLookHeight_m = 1.6;
 // ToF frames are processed only while a track is this close (the robot approaches its
-// partner before gestures, paper Sec. I; the ToF range is 5 m): the idle daemon must not
-// run face detection on empty rooms.
+// partner before gestures, paper Sec. I; the ToF range is 5 m) and is a person or likely
+// one: verified, or a candidate that has lived kGestureMinAge and is still detected in a
+// quarter of the scans. The idle daemon must not run face detection on empty rooms, nor
+// on the short-lived candidates a chair back or a door frame sometimes starts (they die
+// within tracking.max_coast_candidate_s = 1 s).
 constexpr double kGestureRange_m = 4.0;
+constexpr hal::Duration kGestureMinAge = std::chrono::seconds(1);
+constexpr double kGestureMinDetectionRate = 0.25;
+
+bool worth_gestures(const core::people::Track& t) {
+  if (t.position_base_m.norm() >= kGestureRange_m) return false;
+  if (t.state == core::people::TrackState::kVerified) return true;
+  return t.stamp - t.first_seen >= kGestureMinAge && t.detection_rate >= kGestureMinDetectionRate;
+}
 
 double round3(double v) { return std::round(v * 1000.0) / 1000.0; }
 std::int64_t ns(hal::Time t) { return t.time_since_epoch().count(); }
@@ -795,7 +806,7 @@ struct Daemon::Impl : public ServerBackend {
       }
       hal::TofFrame* f = q_tof ? q_tof->pop() : nullptr;
       bool someone_near = false;
-      for (const auto& t : tracks_for_gesture->latest()) someone_near = someone_near || t.position_base_m.norm() < kGestureRange_m;
+      for (const auto& t : tracks_for_gesture->latest()) someone_near = someone_near || worth_gestures(t);
       if (f && !someone_near) {
         q_tof->release();
         f = nullptr;

@@ -1,5 +1,7 @@
 # Default demo (README): Alice enters through the door, walks up to the robot, turns to
-# it, points at the sideboard behind the robot, shows a cornflakes box and leaves; Bob passes by behind her.
+# it, points at the top of the shelf behind her to her left, shows a cornflakes box and
+# leaves; Bob passes by behind her. (Targets straight behind the robot, which she would
+# point at along the camera's axis, are not found yet: docs/eval/pointing.md.)
 # Units: metres, seconds, radians (degrees in comments only). World frame: x, y on the
 # floor, z up; the robot starts at the origin looking along +x.
 # Format: docs/sim.md.
@@ -52,7 +54,7 @@ people:
       - walk: {to_m: [[5.0, 2.45], [2.0, 0.3]], speed_m_s: 1.0}
       - turn_to_robot: {duration_s: 1.0}
       - stand: {duration_s: 2.0}
-      - point: {target: sideboard}
+      - point: {target: shelf_top}
       - stand: {duration_s: 1.0}
       - show: {object: cornflakes, duration_s: 5.0}
       - stand: {duration_s: 1.0}
