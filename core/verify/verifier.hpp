@@ -115,15 +115,15 @@ struct VerifierStats {
   long search_pixels = 0;        ///< pixels of the (rescaled) images given to the detectors
 };
 
-/// Where a track projects: the paper's rectangle (patch_width_m wide, orthogonal to the
-/// line of sight, z from bottom to bottom+height) as an image rectangle clipped to the
-/// image; nullopt if behind the camera, out of range or outside the image.
 /// The image rectangle in which patch search looks for the face of a track at
 /// track_base_m (clipped; nullopt as project_patch). face_height_m > 0: around it.
 std::optional<cv::Rect> face_band(const Eigen::Vector2d& track_base_m, double face_height_m,
                                   const Eigen::Isometry3d& base_T_optical, const hal::Intrinsics& K,
                                   const VerifierParams& p);
 
+/// Where a track projects: the paper's rectangle (patch_width_m wide, orthogonal to the
+/// line of sight, z from bottom to bottom+height) as an image rectangle clipped to the
+/// image; nullopt if behind the camera, out of range or outside the image.
 std::optional<cv::Rect> project_patch(const Eigen::Vector2d& track_base_m, const Eigen::Isometry3d& base_T_optical,
                                       const hal::Intrinsics& K, double width_m, double bottom_m, double height_m);
 
