@@ -1,5 +1,6 @@
 #include "daemon/daemon.hpp"
 
+#include <opencv2/core/utility.hpp>
 #include <spdlog/spdlog.h>
 
 #include <cmath>
@@ -346,6 +347,10 @@ struct Daemon::Impl : public ServerBackend {
         spdlog::warn("showing: {}; showing gestures off", e.what());
       }
     }
+    // OpenCV's own worker pool would run the cascades and feature extraction of the vision
+    // and gesture threads on every core, beside the real-time threads and outside the
+    // thread table: the daemon's algorithms run on the thread that calls them.
+    cv::setNumThreads(1);
     try {
       verifier = std::make_unique<core::verify::Verifier>(settings.verify);
     } catch (const std::exception& e) {

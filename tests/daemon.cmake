@@ -15,6 +15,11 @@ if(TARGET attentiond)
     target_compile_definitions(daemon_configs_test PRIVATE ATT_HAVE_SIM_WORLD=1)
   endif()
 
+  add_test(NAME config_doc_current
+    COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:attentiond> -DDOC=${ATT_SOURCE_ROOT}/docs/config.md
+            -DFAKE_CONFIG=${ATT_SOURCE_ROOT}/config/attentiond-fake.yaml -P ${CMAKE_CURRENT_LIST_DIR}/daemon/config_doc_check.cmake)
+  set_tests_properties(config_doc_current PROPERTIES LABELS "daemon;docs" TIMEOUT 60)
+
   find_program(SYSTEMD_ANALYZE systemd-analyze)
   if(SYSTEMD_ANALYZE)
     add_test(NAME systemd_verify
