@@ -53,6 +53,8 @@ constexpr double kDefaultLookHeight_m = 1.6;
 constexpr double kGestureRange_m = 4.0;
 constexpr hal::Duration kGestureMinAge = std::chrono::seconds(1);
 constexpr double kGestureMinDetectionRate = 0.25;
+// The verifier searches only tracks a laser detected this recently (vision_loop).
+constexpr hal::Duration kVerifyDetectedWithin = std::chrono::milliseconds(250);
 
 bool worth_gestures(const core::people::Track& t) {
   if (t.position_base_m.norm() >= kGestureRange_m) return false;
@@ -914,6 +916,7 @@ struct Daemon::Impl : public ServerBackend {
 
   void vision_loop(LoopStats& ls) {
     std::vector<core::verify::Verification> found;
+    people_tracks seen;  // the tracks the lasers still see (reused buffer)
     hal::Time last_run{};
     while (!stop_flag.load(std::memory_order_relaxed)) {
       vision_bell.wait(std::chrono::milliseconds(100));
@@ -921,14 +924,20 @@ struct Daemon::Impl : public ServerBackend {
       ls.beat(t0);
       if (q_colour_vision) {
         if (hal::ColourImage* img = q_colour_vision->pop()) {
-          const people_tracks& tracks = tracks_for_vision->latest();
+          // Only tracks a laser detected within kVerifyDetectedWithin are searched: a
+          // coasting track (a person occluded, or a candidate a chair back started and
+          // that dies within max_coast_candidate_s) has no one to verify where it is.
+          seen.clear();
+          for (const auto& t : tracks_for_vision->latest()) {
+            if (t.stamp - t.last_detected <= kVerifyDetectedWithin) seen.push_back(t);
+          }
           const double rate = live.verify_rate_hz.load(std::memory_order_relaxed);
           const bool due = rate <= 0 || t0 - last_run >= hal::from_seconds(1.0 / rate);
-          if (verifier && !tracks.empty() && due) {
+          if (verifier && !seen.empty() && due) {
             last_run = t0;
             stage_stats.verifier_runs.fetch_add(1, std::memory_order_relaxed);
             const auto q = head_at(img->header.stamp);
-            verifier->process(*img, settings.geometry.base_to_colour_optical(q), tracks, found);
+            verifier->process(*img, settings.geometry.base_to_colour_optical(q), seen, found);
             for (const auto& v : found) verification_ring->push({v.track_id, img->header.stamp, v.face_height_m});
           }
           q_colour_vision->release();
