@@ -871,8 +871,10 @@ struct Daemon::Impl : public ServerBackend {
         }
         if (showing) {
           const Eigen::Isometry3d tof_T_colour = base_T_tof.inverse() * settings.geometry.base_to_colour_optical(q);
+          // the head the pointing stage found: the held object must be in front of it
+          // (without it the face itself passes for a head-sized shown object)
           if (auto g = showing->process(*f, have_colour ? &colour_latest : nullptr, odom_T_tof, tof_T_colour,
-                                        std::nullopt)) {
+                                        head_odom)) {
             Event e;
             e.kind = EventKind::kShowing;
             e.stamp = g->stamp;
