@@ -113,10 +113,8 @@ void read_room(Reader& room, Scene& s) {
     const double h = w.get_double("height_m", 2.5, 0.05, 10, "m", "wall height");
     const double th = w.get_double("thickness_m", 0.1, 0.01, 2, "m", "wall thickness (centred on the line)");
     const Material m = read_material(w, {200, 200, 190}, 0.7f, "wall");
-    const Eigen::Vector2d d = b - a;
-    if (d.norm() < 1e-3) w.fail("to_m", "wall has zero length");
-    const Eigen::Vector2d c = 0.5 * (a + b);
-    add_box(s, planar_pose(c.x(), c.y(), h / 2, std::atan2(d.y(), d.x())), {d.norm(), th, h}, m);
+    if ((b - a).norm() < 1e-3) w.fail("to_m", "wall has zero length");
+    add_wall(s, a, b, h, th, m);
   });
   for_each_map(room, "boxes", "furniture and other boxes", [&](Reader& b, std::size_t) {
     b.get_string("name", "", "label for humans (not used by the simulator)");
@@ -349,6 +347,12 @@ Scenario load_scenario(const std::string& path) {
   });
   r.finish();
   return sc;
+}
+
+void add_wall(Scene& s, const Eigen::Vector2d& a, const Eigen::Vector2d& b, double height_m, double thickness_m,
+              const Material& m) {
+  const Eigen::Vector2d d = b - a, c = 0.5 * (a + b);
+  add_box(s, planar_pose(c.x(), c.y(), height_m / 2, std::atan2(d.y(), d.x())), {d.norm(), thickness_m, height_m}, m);
 }
 
 }  // namespace att::sim

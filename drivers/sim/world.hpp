@@ -89,6 +89,11 @@ struct Scenario {
 /// Loads config/scenarios/*.yaml. Throws config::ConfigError (file:line:key).
 Scenario load_scenario(const std::string& path);
 
+/// A wall as the scenario files write one: a vertical slab from floor point a to b
+/// (world), height_m tall, thickness_m thick (centred on the line), added to s.boxes.
+void add_wall(Scene& s, const Eigen::Vector2d& a, const Eigen::Vector2d& b, double height_m, double thickness_m,
+              const Material& m);
+
 // ------------------------------------------------------------ ground truth ----
 
 enum class GesturePhase { kNone, kPreparation, kHold, kRetraction };

@@ -63,6 +63,20 @@ struct Match {
   double candidate_recall = 0;  ///< recall if every segment were a detection (upper bound)
 };
 
+/// Precision / recall at the threshold, AP and the candidates' recall at both match
+/// distances of the issue (0.15 m and 0.3 m), keyed as the JSON output names them.
+std::map<std::string, Match> match_table(const std::vector<core::people::ScoredFrame>& scored, double threshold) {
+  std::map<std::string, Match> res;
+  for (double d : {0.15, 0.3}) {
+    Match m;
+    m.at = core::people::evaluate_at(scored, threshold, d);
+    m.ap = core::people::precision_recall_curve(scored, d).average_precision;
+    m.candidate_recall = core::people::evaluate_at(scored, -1.0, d).recall;
+    res[d < 0.2 ? "match_0.15m" : "match_0.3m"] = m;
+  }
+  return res;
+}
+
 const char* kFeatureNames[core::people::kLegFeatureCount] = {
     "points", "std_centroid", "mean_dev_median", "jump_prev", "jump_next", "width", "linearity",
     "circularity", "radius", "boundary_length", "boundary_regularity", "mean_curvature", "mean_angular_diff",
@@ -195,14 +209,7 @@ int scenario_mode(const std::string& scenario, const core::people::LegDetector& 
     prog.update(k + 1);
   }
   prog.done();
-  std::map<std::string, Match> res;
-  for (double d : {0.15, 0.3}) {
-    Match m;
-    m.at = core::people::evaluate_at(scored, p.confidence_threshold, d);
-    m.ap = core::people::precision_recall_curve(scored, d).average_precision;
-    m.candidate_recall = core::people::evaluate_at(scored, -1.0, d).recall;
-    res[d < 0.2 ? "match_0.15m" : "match_0.3m"] = m;
-  }
+  const std::map<std::string, Match> res = match_table(scored, p.confidence_threshold);
   const double person_recall = person_scans ? static_cast<double>(persons_found) / static_cast<double>(person_scans) : 0;
   if (json) {
     std::printf("{");
@@ -317,14 +324,7 @@ int legs(int argc, char** argv) {
     prog.update(k + 1);
   }
   prog.done();
-  std::map<std::string, Match> res;
-  for (double d : {0.15, 0.3}) {
-    Match m;
-    m.at = core::people::evaluate_at(scored, p.confidence_threshold, d);
-    m.ap = core::people::precision_recall_curve(scored, d).average_precision;
-    m.candidate_recall = core::people::evaluate_at(scored, -1.0, d).recall;
-    res[d < 0.2 ? "match_0.15m" : "match_0.3m"] = m;
-  }
+  const std::map<std::string, Match> res = match_table(scored, p.confidence_threshold);
 
   // No people at all: every detection is false.
   std::map<std::string, std::pair<long, long>> per_topic;  // topic -> (scans, detections)

@@ -437,16 +437,10 @@ int showing(int argc, char** argv) {
 
   // Room: a plain room (4 walls) as in config/scenarios/showing.yaml, built in code.
   sim::Scenario base;
-  auto wall = [&](Eigen::Vector2d a, Eigen::Vector2d b) {
-    sim::Box w;
-    const Eigen::Vector2d m = 0.5 * (a + b), d = b - a;
-    w.pose.translation() = Eigen::Vector3d(m.x(), m.y(), 1.25);
-    w.pose.linear() = Eigen::AngleAxisd(std::atan2(d.y(), d.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    w.half_extents_m = Eigen::Vector3d(0.5 * d.norm(), 0.05, 1.25);
-    w.material.colour = {170, 180, 190};
-    w.material.reflectivity = 0.6f;
-    base.room.boxes.push_back(w);
-  };
+  sim::Material wall_material;
+  wall_material.colour = {170, 180, 190};
+  wall_material.reflectivity = 0.6f;
+  auto wall = [&](Eigen::Vector2d a, Eigen::Vector2d b) { sim::add_wall(base.room, a, b, 2.5, 0.1, wall_material); };
   wall({-1.5, -2.5}, {4, -2.5});
   wall({4, -2.5}, {4, 2.5});
   wall({4, 2.5}, {-1.5, 2.5});
