@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -101,6 +102,17 @@ std::string find_scenario(const std::string& s) {
   throw std::runtime_error("scenario '" + s + "' not found (a file, or a name in config/scenarios/)");
 }
 
+/// Where the scan plane at height h cuts a leg's shank (knee-ankle segment), in the laser
+/// frame; nullopt if the shank does not cross that height.
+std::optional<Eigen::Vector2d> shank_cut(const sim::BodyPose& b, int leg, double h,
+                                         const Eigen::Isometry3d& laser_T_world) {
+  const Eigen::Vector3d& a = b.knee[static_cast<std::size_t>(leg)];
+  const Eigen::Vector3d& c = b.ankle[static_cast<std::size_t>(leg)];
+  if ((a.z() - h) * (c.z() - h) > 0) return std::nullopt;
+  const double u = (h - a.z()) / (c.z() - a.z());
+  return (laser_T_world * Eigen::Vector3d(a + u * (c - a))).head<2>();
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
@@ -156,11 +168,9 @@ int scenario_mode(const std::string& scenario, const core::people::LegDetector& 
       if (!b.present) continue;
       bool person_visible = false;
       for (int leg = 0; leg < 2; ++leg) {
-        const Eigen::Vector3d& a = b.knee[static_cast<std::size_t>(leg)];
-        const Eigen::Vector3d& c = b.ankle[static_cast<std::size_t>(leg)];
-        if ((a.z() - h) * (c.z() - h) > 0) continue;
-        const double u = (h - a.z()) / (c.z() - a.z());
-        const Eigen::Vector2d cut = (laser_T_world * Eigen::Vector3d(a + u * (c - a))).head<2>();
+        const auto at = shank_cut(b, leg, h, laser_T_world);
+        if (!at) continue;
+        const Eigen::Vector2d cut = *at;
         all_legs.push_back(cut);
         int hits = 0;
         const double r2 = std::pow(pm.dims().shank_radius + 0.03, 2);
@@ -194,11 +204,9 @@ int scenario_mode(const std::string& scenario, const core::people::LegDetector& 
       if (!b.present) continue;
       bool vis = false, found = false;
       for (int leg = 0; leg < 2; ++leg) {
-        const Eigen::Vector3d& a = b.knee[static_cast<std::size_t>(leg)];
-        const Eigen::Vector3d& c = b.ankle[static_cast<std::size_t>(leg)];
-        if ((a.z() - h) * (c.z() - h) > 0) continue;
-        const double u = (h - a.z()) / (c.z() - a.z());
-        const Eigen::Vector2d cut = (laser_T_world * Eigen::Vector3d(a + u * (c - a))).head<2>();
+        const auto at = shank_cut(b, leg, h, laser_T_world);
+        if (!at) continue;
+        const Eigen::Vector2d cut = *at;
         for (const auto& l : f.annotations_m) vis = vis || (l - cut).norm() < 1e-9;
         for (std::size_t i = 0; i < cands.size(); ++i)
           found = found || (f.scores[i] >= p.confidence_threshold && (cands[i].centroid_m - cut).norm() < 0.15);
