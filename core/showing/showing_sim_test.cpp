@@ -12,6 +12,7 @@
 
 #include "core/showing/showing_pipeline.hpp"
 #include "drivers/sim/lockstep.hpp"
+#include "drivers/sim/rooms.hpp"
 #include "drivers/sim/world.hpp"
 #include "hal/geometry.hpp"
 
@@ -75,17 +76,7 @@ class Visitor : public sim::LockstepVisitor {
 };
 
 sim::Scenario scenario(const std::vector<std::string>& shown) {
-  sim::Scenario sc;
-  sc.name = "showing_sim_test";
-  sc.seed = 5;
-  sim::Material wall_material;
-  wall_material.colour = {170, 180, 190};
-  wall_material.reflectivity = 0.6f;
-  auto wall = [&](Eigen::Vector2d a, Eigen::Vector2d b) { sim::add_wall(sc.room, a, b, 2.5, 0.1, wall_material); };
-  wall({-1.5, -2.5}, {4, -2.5});
-  wall({4, -2.5}, {4, 2.5});
-  wall({4, 2.5}, {-1.5, 2.5});
-  wall({-1.5, 2.5}, {-1.5, -2.5});
+  sim::Scenario sc = sim::plain_room("showing_sim_test", 5);
   // Sizes as config/objects/objects.yaml.
   auto object = [&](const std::string& name, Eigen::Vector3d size) {
     sim::ObjectSpec o;
@@ -103,21 +94,8 @@ sim::Scenario scenario(const std::vector<std::string>& shown) {
   p.shirt = {60, 140, 40};
   p.start_m = Eigen::Vector2d(1.1, 0.05);
   p.start_yaw_rad = M_PI;
-  sim::Action stand;
-  stand.kind = sim::Action::Kind::kStand;
-  stand.duration_s = 1.5;
-  p.script.push_back(stand);
-  for (const auto& o : shown) {
-    sim::Action a;
-    a.kind = sim::Action::Kind::kShow;
-    a.object = o;
-    a.duration_s = 4.0;
-    p.script.push_back(a);
-    stand.duration_s = 1.0;
-    p.script.push_back(stand);
-  }
+  sc.duration_s = sim::add_show_script(p, shown) + 0.5;
   sc.people.push_back(p);
-  sc.duration_s = 1.5 + 5.0 * static_cast<double>(shown.size()) + 0.5;
   return sc;
 }
 

@@ -18,6 +18,7 @@ att_library(att_sim
     head.cpp
     devices.cpp
     lockstep.cpp
+    rooms.cpp
     ${_sim_render_sources}
   DEPS att_hal att_config Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_objdetect
        nlohmann_json::nlohmann_json Threads::Threads)

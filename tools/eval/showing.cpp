@@ -26,6 +26,7 @@
 
 #include "core/showing/showing_pipeline.hpp"
 #include "drivers/sim/lockstep.hpp"
+#include "drivers/sim/rooms.hpp"
 #include "drivers/sim/world.hpp"
 #include "hal/geometry.hpp"
 #include "tools/common/cli.hpp"
@@ -114,8 +115,9 @@ std::array<double, hal::kJointCount> aim(const hal::RobotGeometry& g, const Eige
 
 class Visitor : public sim::LockstepVisitor {
  public:
-  Visitor(const sim::World& w, sim::Lockstep& ls, cs::ShowingPipeline& pipe, std::uint64_t seed, std::string debug_dir)
-      : w_(w), ls_(ls), pipe_(pipe), rng_(seed), debug_dir_(std::move(debug_dir)) {}
+  Visitor(const sim::World& w, sim::Lockstep& ls, cs::ShowingPipeline& pipe, std::uint64_t seed, std::string debug_dir,
+          std::string debug_prefix)
+      : w_(w), ls_(ls), pipe_(pipe), rng_(seed), debug_dir_(std::move(debug_dir)), debug_prefix_(std::move(debug_prefix)) {}
 
   struct Gesture {
     std::string object;
@@ -187,7 +189,7 @@ class Visitor : public sim::LockstepVisitor {
     gg->event = *ev;
     gg->event_s = s;
     if (!debug_dir_.empty()) {
-      const std::string file = debug_dir_ + "/showing_" + std::to_string(debug_count_++) + "_" + gg->object + ".png";
+      const std::string file = debug_dir_ + "/" + debug_prefix_ + "_" + std::to_string(debug_count_++) + "_" + gg->object + ".png";
       cv::imwrite(file, pipe_.debug_view());
     }
   }
@@ -248,7 +250,7 @@ class Visitor : public sim::LockstepVisitor {
   sim::Lockstep& ls_;
   cs::ShowingPipeline& pipe_;
   std::mt19937_64 rng_;
-  std::string debug_dir_;
+  std::string debug_dir_, debug_prefix_;
   int debug_count_ = 0;
   hal::ColourImage colour_;
 };
@@ -277,19 +279,7 @@ sim::PersonSpec make_person(int k, std::mt19937_64& rng, double distance, const 
   const double lateral = (U(rng) - 0.5) * 0.3;
   p.start_m = Eigen::Vector2d(distance, lateral);
   p.start_yaw_rad = M_PI;
-  sim::Action stand;
-  stand.kind = sim::Action::Kind::kStand;
-  stand.duration_s = 1.5;
-  p.script.push_back(stand);
-  for (const auto& o : shown) {
-    sim::Action a;
-    a.kind = sim::Action::Kind::kShow;
-    a.object = o;
-    a.duration_s = 4.0;
-    p.script.push_back(a);
-    stand.duration_s = 1.0;
-    p.script.push_back(stand);
-  }
+  sim::add_show_script(p, shown);
   return p;
 }
 
@@ -345,7 +335,7 @@ Tally run(const RunSpec& spec, const Options& opt, const std::vector<ObjectInfo>
     cmd.target_rad = aim(world.geometry(), Eigen::Vector3d(ps.start_m.x() - 0.3, ps.start_m.y(), 0.72 * ps.height_m));
     ls.head().command(cmd);
     cs::ShowingPipeline pipe(params, db);
-    Visitor v(world, ls, pipe, sc.seed, opt.debug_dir);
+    Visitor v(world, ls, pipe, sc.seed, opt.debug_dir, sc.name);
     v.trace = opt.trace;
     ls.run(v);
     if (opt.trace)
@@ -436,15 +426,7 @@ int showing(int argc, char** argv) {
   for (const auto& o : objects) (o.in_database ? known : unknown).push_back(o.name);
 
   // Room: a plain room (4 walls) as in config/scenarios/showing.yaml, built in code.
-  sim::Scenario base;
-  sim::Material wall_material;
-  wall_material.colour = {170, 180, 190};
-  wall_material.reflectivity = 0.6f;
-  auto wall = [&](Eigen::Vector2d a, Eigen::Vector2d b) { sim::add_wall(base.room, a, b, 2.5, 0.1, wall_material); };
-  wall({-1.5, -2.5}, {4, -2.5});
-  wall({4, -2.5}, {4, 2.5});
-  wall({4, 2.5}, {-1.5, 2.5});
-  wall({-1.5, 2.5}, {-1.5, -2.5});
+  const sim::Scenario base = sim::plain_room("showing", opt.seed);
 
   const std::vector<std::string> paper5 = {"cornflakes", "milk", "green_tea", "cola", "cookies"};
   sim::Light normal;
