@@ -78,16 +78,19 @@ std::optional<cv::Rect> project_patch(const Eigen::Vector2d& track, const Eigen:
 
 std::optional<cv::Rect> face_band(const Eigen::Vector2d& track, double face_height_m,
                                   const Eigen::Isometry3d& base_T_optical, const hal::Intrinsics& K,
-                                  const VerifierParams& p) {
+                                  const VerifierParams& p, double max_box_ratio, int half) {
   // Largest box searched, in metres. Check 1 accepts a face whose centre lies within
   // face_box_multiple/2 box widths of the track, so no face outside this band can pass.
-  const double box_m = std::max(p.face_search_ratio_max, p.face_ratio_max) * p.head_width_m;
+  if (max_box_ratio <= 0) max_box_ratio = std::max(p.face_search_ratio_max, p.face_ratio_max);
+  const double box_m = max_box_ratio * p.head_width_m;
   const double half_w = std::min(0.5 * p.patch_width_m, (0.5 * p.face_box_multiple + 0.5) * box_m);
   double z0 = p.face_z_min_m, z1 = p.face_z_max_m;
   if (face_height_m > 0) {
     z0 = std::max(z0, face_height_m - p.face_z_known_tol_m);
     z1 = std::min(z1, face_height_m + p.face_z_known_tol_m);
     if (z1 <= z0) z0 = z1 = std::clamp(face_height_m, p.face_z_min_m, p.face_z_max_m);
+  } else if (half == 0 || half == 1) {
+    (half == 0 ? z1 : z0) = 0.5 * (p.face_z_min_m + p.face_z_max_m);
   }
   z0 -= 0.5 * box_m;
   z1 += 0.5 * box_m;
@@ -110,6 +113,8 @@ struct Verifier::Impl {
     hal::Time searched{};      // last frame in which it was searched
     bool ever_verified = false;
     bool ever_searched = false;
+    int pass_cycle = 0;        // split_passes: position in the track's pass sequence
+    unsigned frontal_passes = 0, profile_passes = 0;  // passes over the track so far (split_passes)
   };
   std::unordered_map<std::uint32_t, Memory> memory, next_memory;
   struct Candidate {
@@ -167,60 +172,75 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
   m.faces.clear();
   const hal::Time stamp = image.header.stamp;
 
-  // Detect faces in a grey region r (image pixels) with box widths in [min_px, max_px]
-  // (max_px <= 0: whole-frame search, any size from the cascade's window up). The region
-  // is rescaled so that min_px becomes the cascade's native window: small faces are
-  // upsampled (up to max_upsample), large ones downsampled, so the cascade runs only the
-  // few pyramid levels between min and max. Returns the number of faces added.
-  auto detect_faces = [&](const cv::Rect& r, double min_px, double max_px, double profile_max_px, double step) {
-    const std::size_t before = m.faces.size();
+  // Face search in a grey region r (image pixels) with box widths in [min_px, max_px]
+  // (max_px <= 0: whole-frame search, any size from the cascade's window up). For each
+  // pass the region is rescaled so that min_px becomes that pass's smallest face
+  // (patch_face_px frontal, profile_face_px profile, at least the cascade's window):
+  // small faces are upsampled (up to max_upsample), large ones downsampled, so the
+  // cascade runs only the few pyramid levels between min and max. `passes`: bit 0
+  // frontal, bit 1 profile, bit 2 mirrored profile. Returns the raw frontal detections.
+  auto detect_faces = [&](const cv::Rect& r, double min_px, double max_px, double profile_max_px, unsigned passes,
+                          double phase) {
     cv::cvtColor(bgr(r), m.roi_grey, cv::COLOR_BGR2GRAY);
     cv::equalizeHist(m.roi_grey, m.roi_grey);
-    const double window = std::max<double>(m.frontal.getOriginalWindowSize().width, p_.patch_face_px);
-    double s = 1.0;
-    if (max_px > 0) s = std::min(p_.max_upsample, window / std::max(1.0, min_px));
-    const cv::Mat* g = &m.roi_grey;
-    if (std::abs(s - 1.0) > 0.02) {
-      cv::resize(m.roi_grey, m.scaled, cv::Size(), s, s, s > 1.0 ? cv::INTER_LINEAR : cv::INTER_AREA);
-      g = &m.scaled;
-    } else {
-      s = 1.0;
-    }
-    const int mn = std::max(1, static_cast<int>(std::floor(min_px * s)));
-    const cv::Size min_size(mn, mn);
-    auto size_of = [&](double px) {
-      return px > 0 ? cv::Size(static_cast<int>(px * s) + 1, static_cast<int>(px * s) + 1) : cv::Size();
-    };
-    const cv::Size max_size = size_of(max_px), profile_max_size = size_of(profile_max_px);
-    auto add = [&](const cv::Rect& f, Verification::Cue cue, bool mirrored) {
-      cv::Rect2d d(f.x, f.y, f.width, f.height);
-      if (mirrored) d.x = g->cols - f.x - f.width;
-      const cv::Rect box(r.x + static_cast<int>(std::lround(d.x / s)), r.y + static_cast<int>(std::lround(d.y / s)),
-                         static_cast<int>(std::lround(d.width / s)), static_cast<int>(std::lround(d.height / s)));
-      // one face, several detections (frontal + profile, overlapping regions)
-      const cv::Point c(box.x + box.width / 2, box.y + box.height / 2);
-      for (const auto& e : m.faces)
-        if (iou(e.box, box) > 0.3 || e.box.contains(c) || box.contains({e.box.x + e.box.width / 2, e.box.y + e.box.height / 2}))
-          return;
-      m.faces.push_back({box, cue});
-    };
-    m.found.clear();
-    ++stats_.cascade_passes;
-    stats_.search_pixels += static_cast<long>(g->total());
-    m.frontal.detectMultiScale(*g, m.found, step, p_.min_neighbors, 0, min_size, max_size);
-    for (const auto& f : m.found) add(f, Verification::Cue::kFrontalFace, false);
-    if (m.has_profile && !(p_.profile_only_without_frontal && !m.found.empty())) {
+    const bool frame = max_px <= 0;
+    // one pass: cascade cc on the region rescaled for a smallest face of face_px, mirrored or not
+    auto run = [&](cv::CascadeClassifier& cc, double face_px, double max_face_px, double step, int neighbours,
+                   bool mirrored, Verification::Cue cue) {
+      const cv::Size w = cc.getOriginalWindowSize();
+      double s = 1.0;
+      if (!frame) s = std::min(p_.max_upsample, phase * std::max<double>(w.width, face_px) / std::max(1.0, min_px));
+      const cv::Mat* g = &m.roi_grey;
+      if (std::abs(s - 1.0) > 0.02) {
+        cv::resize(m.roi_grey, m.scaled, cv::Size(), s, s, s > 1.0 ? cv::INTER_LINEAR : cv::INTER_AREA);
+        g = &m.scaled;
+      } else {
+        s = 1.0;
+      }
+      if (mirrored) {
+        cv::flip(*g, m.flipped, 1);
+        g = &m.flipped;
+      }
+      // min/max sizes are box widths; a cascade with a non-square window (LBP profile:
+      // 20x34) gets the heights its window has at those widths
+      const double aspect = w.width > 0 ? static_cast<double>(w.height) / w.width : 1.0;
+      const int mn = std::max(1, static_cast<int>(std::floor(min_px * s)));
+      const cv::Size min_size(mn, static_cast<int>(std::ceil(mn * aspect)));
+      cv::Size max_size;
+      if (max_face_px > 0) {
+        const int mx = static_cast<int>(max_face_px * s) + 1;
+        max_size = cv::Size(mx, static_cast<int>(std::ceil(mx * aspect)));
+      }
       m.found.clear();
-      stats_.cascade_passes += 2;
-      stats_.search_pixels += 2 * static_cast<long>(g->total());
-      m.profile.detectMultiScale(*g, m.found, step, p_.min_neighbors, 0, min_size, profile_max_size);
-      for (const auto& f : m.found) add(f, Verification::Cue::kProfileFace, false);
-      cv::flip(*g, m.flipped, 1);
-      m.found.clear();
-      m.profile.detectMultiScale(m.flipped, m.found, step, p_.min_neighbors, 0, min_size, profile_max_size);
-      for (const auto& f : m.found) add(f, Verification::Cue::kProfileFace, true);
-    }
-    return m.faces.size() - before;
+      ++stats_.cascade_passes;
+      stats_.search_pixels += static_cast<long>(g->total());
+      cc.detectMultiScale(*g, m.found, step, neighbours, 0, min_size, max_size);
+      for (const auto& f : m.found) {
+        cv::Rect2d d(f.x, f.y, f.width, f.height);
+        if (mirrored) d.x = g->cols - f.x - f.width;
+        const cv::Rect box(r.x + static_cast<int>(std::lround(d.x / s)), r.y + static_cast<int>(std::lround(d.y / s)),
+                           static_cast<int>(std::lround(d.width / s)), static_cast<int>(std::lround(d.height / s)));
+        // one face, several detections (frontal + profile, overlapping regions)
+        const cv::Point c(box.x + box.width / 2, box.y + box.height / 2);
+        bool dup = false;
+        for (const auto& e : m.faces)
+          dup = dup || iou(e.box, box) > 0.3 || e.box.contains(c) ||
+                box.contains({e.box.x + e.box.width / 2, e.box.y + e.box.height / 2});
+        if (!dup) m.faces.push_back({box, cue});
+      }
+      return m.found.size();
+    };
+    const double step = frame ? p_.scale_factor : p_.patch_scale_factor;
+    const double profile_step = frame ? p_.scale_factor : p_.profile_scale_factor;
+    std::size_t frontal = 0;
+    if (passes & 1u)
+      frontal = run(m.frontal, p_.patch_face_px, max_px, step, p_.min_neighbors, false, Verification::Cue::kFrontalFace);
+    if (!m.has_profile || (p_.profile_only_without_frontal && frontal > 0)) return frontal;
+    for (const bool mirrored : {false, true})
+      if (passes & (mirrored ? 4u : 2u))
+        run(m.profile, p_.profile_face_px, profile_max_px, profile_step, p_.profile_min_neighbors, mirrored,
+            Verification::Cue::kProfileFace);
+    return frontal;
   };
 
   auto usable = [&](const people::Track& t) {
@@ -271,21 +291,59 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
 
   // ---- faces ----
   if (!patches) {
-    detect_faces(cv::Rect(0, 0, K.width, K.height), p_.min_cascade_face_px, 0, 0, p_.scale_factor);
+    detect_faces(cv::Rect(0, 0, K.width, K.height), p_.min_cascade_face_px, 0, 0, 7u, 1.0);
   } else {
     for (const auto& c : m.candidates) {
       const people::Track& t = *c.track;
-      const auto band = face_band(t.position_base_m, t.face_height_m, base_T_optical, K, p_);
+      // split_passes: one cascade pass per search of the track, in the sequence
+      // profile_every x frontal, profile, profile_every x frontal, mirrored profile
+      auto& mem = m.next_memory[t.id];
+      const bool split = p_.split_passes && m.has_profile;
+      const int n = std::max(1, p_.profile_every);
+      const int pos = mem.pass_cycle % (n + 1);
+      const unsigned passes = !split ? 7u : pos < n ? 1u : (mem.pass_cycle / (n + 1)) % 2 == 0 ? 2u : 4u;
+      // a frontal pass needs the band only as wide as check 1 accepts its largest box;
+      // profile boxes come out larger than frontal ones (a profile head is deeper than
+      // wide): the profile passes search up to the check-2 bound
+      const double max_ratio = passes == 1u ? p_.face_search_ratio_max : std::max(p_.face_search_ratio_max, p_.face_ratio_max);
+      // split_band_halves: a track whose face height is unknown gets the upper and the
+      // lower half of face_z_min_m..face_z_max_m at alternate frontal passes (standing
+      // heights first); the profile passes search the whole band (halving it cost
+      // profile recall on the test photo)
+      const unsigned kind_count = passes == 1u ? mem.frontal_passes : mem.profile_passes;
+      const int half = split && p_.split_band_halves && t.face_height_m <= 0 && passes == 1u
+                           ? 1 - static_cast<int>(kind_count % 2) : -1;
+      const auto band = face_band(t.position_base_m, t.face_height_m, base_T_optical, K, p_, max_ratio, half);
       if (!band) continue;
       ++stats_.regions;
-      const double zc = t.face_height_m > 0 ? t.face_height_m : 0.5 * (p_.face_z_min_m + p_.face_z_max_m);
+      const double mid = 0.5 * (p_.face_z_min_m + p_.face_z_max_m);
+      const double zc = t.face_height_m > 0 ? t.face_height_m
+                        : half == 0     ? 0.5 * (p_.face_z_min_m + mid)
+                        : half == 1     ? 0.5 * (mid + p_.face_z_max_m)
+                                        : mid;
       const double d = depth_of(t, zc);
       if (d <= 0) continue;
       const double head_px = K.fx * p_.head_width_m / d;
-      // profile boxes come out larger than frontal ones (a profile head is deeper than
-      // wide): the profile passes search up to the check-2 bound
-      detect_faces(*band, head_px * p_.face_search_ratio_min, head_px * p_.face_search_ratio_max,
-                   head_px * std::max(p_.face_search_ratio_max, p_.face_ratio_max), p_.patch_scale_factor);
+      // every other frontal pass over the same region rescales by half a pyramid step
+      // more: the cascade's sizes (window x step^k) then fall between the previous
+      // pass's, so a face whose size fell between two levels in one frame is at a level
+      // in the next
+      // (profile: P, M, then P, M at the other phase)
+      const unsigned phase_count = (half >= 0 ? kind_count / 2 : kind_count) / (passes == 1u ? 1 : 2);
+      const double phase = p_.alternate_scale_phase && split && phase_count % 2 == 1
+                               ? std::sqrt(passes == 1u ? p_.patch_scale_factor : p_.profile_scale_factor) : 1.0;
+      const std::size_t frontal = detect_faces(*band, head_px * p_.face_search_ratio_min,
+                                               head_px * p_.face_search_ratio_max, head_px * max_ratio, passes, phase);
+      // a frontal detection (even one the checks reject) keeps the track on frontal
+      // passes over the same half at the same scales: look again where a face was seen
+      if (passes != 1u) {
+        ++mem.profile_passes;
+      } else if (frontal == 0) {
+        ++mem.frontal_passes;
+      }
+      // (the pass sequence always advances: a frontal detection the checks rejected,
+      // e.g. on a turned face, must not keep the profile passes from running)
+      if (split) mem.pass_cycle = (mem.pass_cycle + 1) % (2 * (n + 1));
     }
   }
   stats_.faces = static_cast<int>(m.faces.size());
@@ -308,6 +366,33 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
         best_dist = dist;
         best = &t;
         best_s = s;
+      }
+    }
+    // Occlusion: the line of sight ends at the first body it meets. A track nearer to
+    // the camera than the matched one by more than body_radius_m, within body_radius_m
+    // of the ray and taller than the ray there (its known face height + the margin, or
+    // face_z_max_m + the margin), is in front of the matched track: whatever the box
+    // shows lies on or before that body, so the face is matched to the nearest such
+    // track instead (and the checks decide; e.g. a "face" on a sleeve, on the line of
+    // sight to a wall track behind the person).
+    if (best && p_.body_radius_m > 0) {
+      const people::Track* front = nullptr;
+      double front_s = best_s;
+      for (const auto& t : tracks) {
+        if (&t == best || !usable(t)) continue;
+        const Eigen::Vector2d rel = t.position_base_m - cam.centre.head<2>();
+        const double s = rel.dot(dxy) / dxy.squaredNorm();
+        if (s <= 0 || (best_s - s) * dxy.norm() <= p_.body_radius_m || s >= front_s) continue;
+        if ((rel - s * dxy).norm() > p_.body_radius_m) continue;
+        const double top = (t.face_height_m > 0 ? t.face_height_m : p_.face_z_max_m) + p_.face_z_margin_m;
+        if (cam.centre.z() + s * d.z() > top) continue;  // the ray passes above it
+        front = &t;
+        front_s = s;
+      }
+      if (front) {
+        ++stats_.faces_rematched_occluded;
+        best = front;
+        best_s = front_s;
       }
     }
     if (!best) {

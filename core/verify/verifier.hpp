@@ -51,22 +51,29 @@
 namespace att::core::verify {
 
 struct VerifierParams {
-  std::string frontal_cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml";
+  std::string frontal_cascade = "/usr/share/opencv4/lbpcascades/lbpcascade_frontalface.xml";
   std::string profile_cascade = "/usr/share/opencv4/haarcascades/haarcascade_profileface.xml";  ///< "" = off
   std::string upper_body_cascade = "/usr/share/opencv4/haarcascades/haarcascade_upperbody.xml";
   std::string upper_body_detector = "none";  ///< "haar", "hog" or "none" (default: see docs/eval/verify.md)
   std::string face_search = "patches";       ///< "patches" (per-track regions) or "frame"
   double scale_factor = 1.1;                 ///< cascade pyramid step
-  int min_neighbors = 3;                     ///< cascade grouping
+  int min_neighbors = 2;                     ///< cascade grouping of the frontal pass
   int min_cascade_face_px = 24;              ///< smallest face of the whole-frame search
   double max_upsample = 3.0;                 ///< regions with smaller expected faces are upsampled up to this
   bool profile_only_without_frontal = true;  ///< skip the profile cascades in a region with a frontal face
+  bool split_passes = true;                  ///< patch search: one cascade pass per track search (frontal,
+                                             ///< profile, mirrored profile at consecutive searches)
+  int profile_every = 2;                     ///< split_passes: frontal passes before each profile pass
+  bool alternate_scale_phase = true;         ///< every other frontal pass over a region shifts the scales by half a step
+  bool split_band_halves = true;             ///< split_passes, face height unknown: lower / upper half of the band per pass
   // --- paper III-B scale checks (the paper gives no numbers; ours are documented) ---
   double head_width_m = 0.16;                ///< "standard sized head"
   double face_box_multiple = 2.0;            ///< track projection within this x box width
   double face_ratio_min = 0.65;              ///< face box width / projected head width
   double face_ratio_max = 1.6;
   double max_line_of_sight_m = 0.5;          ///< a face farther than this from every track is unmatched
+  double body_radius_m = 0.3;                ///< a nearer track this close to a face's ray occludes the matched
+                                             ///< one: the face is matched to it instead (ours); 0 = off
   // --- upper-body patch (paper III-B: 1 m tall, orthogonal to the line of sight) ---
   double patch_width_m = 1.0;                ///< covers reasonable upper-body widths
   double patch_bottom_m = 0.9;               ///< z of the rectangle's bottom edge
@@ -78,10 +85,13 @@ struct VerifierParams {
   double min_range_m = 0.5;                  ///< tracks nearer / farther are not examined
   double max_range_m = 6.0;
   // --- cost bounds of the patch search (issue 4: < 5 ms per 640x480 frame) ---
-  double face_search_ratio_min = 0.7;        ///< cascade size window: box width / expected head width
-  double face_search_ratio_max = 1.45;       ///< (within the check-2 bounds; 8 levels at 1.1)
+  double face_search_ratio_min = 0.75;       ///< cascade size window: box width / expected head width
+  double face_search_ratio_max = 1.3;        ///< (within the check-2 bounds; 6 levels at 1.1)
   double patch_scale_factor = 1.1;          ///< cascade pyramid step on the head bands
-  double patch_face_px = 32;                 ///< head bands are rescaled so the smallest searched face has this width
+  double patch_face_px = 36;                 ///< head bands are rescaled so the smallest searched face has this width
+  double profile_face_px = 34.3;             ///< the same for the profile passes (32 px at 0.7 x head: recall)
+  double profile_scale_factor = 1.1;         ///< cascade pyramid step of the profile passes on the head bands
+  int profile_min_neighbors = 3;             ///< cascade grouping of the profile passes
   double face_z_min_m = 1.0;                 ///< face centre heights searched (face height unknown)
   double face_z_max_m = 1.85;
   double face_z_known_tol_m = 0.2;           ///< +- around the track's known face_height_m
@@ -108,6 +118,7 @@ struct VerifierStats {
   int faces_rejected_position = 0;  ///< check 1 failed
   int faces_rejected_scale = 0;     ///< check 2 failed
   int faces_rejected_height = 0;    ///< face height at the matched track implausible
+  int faces_rematched_occluded = 0; ///< matched to a nearer track whose body the ray meets first
   int upper_bodies = 0;
   int skipped_recent = 0;        ///< tracks not searched: verified within reverify_interval_s
   int deferred = 0;              ///< tracks not searched: over max_tracks_per_frame
@@ -117,9 +128,13 @@ struct VerifierStats {
 
 /// The image rectangle in which patch search looks for the face of a track at
 /// track_base_m (clipped; nullopt as project_patch). face_height_m > 0: around it.
+/// max_box_ratio: largest box searched / projected head width (0: the largest of the
+/// frontal search and the check-2 bound, i.e. what the profile passes search).
+/// half (face height unknown only): 0 the lower, 1 the upper half of face_z_min_m ..
+/// face_z_max_m (each extended by half the largest box, as the whole band), -1 all.
 std::optional<cv::Rect> face_band(const Eigen::Vector2d& track_base_m, double face_height_m,
                                   const Eigen::Isometry3d& base_T_optical, const hal::Intrinsics& K,
-                                  const VerifierParams& p);
+                                  const VerifierParams& p, double max_box_ratio = 0, int half = -1);
 
 /// Where a track projects: the paper's rectangle (patch_width_m wide, orthogonal to the
 /// line of sight, z from bottom to bottom+height) as an image rectangle clipped to the

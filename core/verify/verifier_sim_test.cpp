@@ -6,6 +6,7 @@
 //   verify_verifier_sim_test --gtest_also_run_disabled_tests --gtest_filter='*Figures*'
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -158,19 +159,89 @@ TEST(VerifierSim, UpperBodyDetectorsNeverVerifyFurnitureOrWalls) {
   }
 }
 
+// The one false verification of docs/eval/verify.md (Haar frontal, all passes, the
+// previous search window): a 22 px "face" on the sleeve of a person facing away at
+// 2.7 m, on the line of sight to a wall track at 4.95 m (0.01 m from the ray, so the
+// wall was the match, and 22 px is a standard head at 4.95 m: both checks passed). The
+// ray meets the person's body first (0.18 m from their track, at 1.29 m height): with
+// the occlusion rule the face is matched to the person and check 1 rejects it.
+TEST(VerifierSim, FaceOnABodyInFrontOfAWallTrackDoesNotVerifyTheWall) {
+  const Frame f = render({{2.0, -0.6, facing_yaw(2.0, -0.6), "astronaut"}, {2.7, 0.6, 0.0, "astronaut"}}, 3);
+  VerifierParams p = all_tracks();
+  p.frontal_cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml";
+  p.min_neighbors = 3;
+  p.split_passes = false;
+  p.alternate_scale_phase = false;
+  p.face_search_ratio_min = 0.7;
+  p.face_search_ratio_max = 1.45;
+  p.patch_face_px = 32;
+  p.body_radius_m = 0;  // the rule off: the false verification is there (the test is not vacuous)
+  {
+    Verifier v(p);
+    const auto out = v.process(f.image, f.base_T_optical, f.tracks);
+    EXPECT_TRUE(verified(out, 101)) << "the sleeve detection no longer occurs; find another case";
+    EXPECT_TRUE(verified(out, 1));
+  }
+  p.body_radius_m = VerifierParams{}.body_radius_m;
+  Verifier v(p);
+  const auto out = v.process(f.image, f.base_T_optical, f.tracks);
+  EXPECT_FALSE(verified(out, 101)) << "wall";
+  EXPECT_FALSE(verified(out, 2)) << "back of the person";
+  EXPECT_TRUE(verified(out, 1)) << "the facing person";
+  EXPECT_GE(v.last_stats().faces_rematched_occluded, 1);
+}
+
+// The previous default (before split passes and LBP): Haar frontal + Haar profile, all
+// passes at every search, sizes 0.7-1.45 x head, 32 px.
+VerifierParams previous_default(VerifierParams p = {}) {
+  p.frontal_cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml";
+  p.min_neighbors = 3;
+  p.split_passes = false;
+  p.alternate_scale_phase = false;
+  p.face_search_ratio_min = 0.7;
+  p.face_search_ratio_max = 1.45;
+  p.patch_face_px = 32;
+  p.profile_face_px = 32;
+  return p;
+}
+
 // Figures for docs/eval/verify.md (not a pass/fail test: run explicitly).
 TEST(VerifierSim, DISABLED_Figures) {
   struct Cfg {
-    const char* name;
-    std::string frontal, search, upper;
+    std::string name;
+    VerifierParams p;
+    int searches;  // searches of every track per frame (stamps 33 ms apart); verifications are pooled
   };
-  const std::string haar = VerifierParams{}.frontal_cascade, lbp = kLbp + "lbpcascade_frontalface.xml";
-  std::vector<Cfg> cfgs = {{"haar patches", haar, "patches", "none"},
-                                 {"lbp patches", lbp, "patches", "none"},
-                                 {"haar frame", haar, "frame", "none"},
-                                 {"lbp frame", lbp, "frame", "none"},
-                                 {"upper haar (patches, no profile)", haar, "patches", "haar"},
-                                 {"upper hog (patches, no profile)", haar, "patches", "hog"}};
+  const std::string lbp = kLbp + "lbpcascade_frontalface.xml";
+  std::vector<Cfg> cfgs;
+  cfgs.push_back({"previous default (haar, all passes)", previous_default(all_tracks()), 1});
+  {
+    VerifierParams p = previous_default(all_tracks());
+    p.body_radius_m = 0;
+    cfgs.push_back({"previous default, no occlusion rule", p, 1});
+  }
+  {
+    VerifierParams p = all_tracks();
+    p.split_passes = false;
+    cfgs.push_back({"default cascades, all passes, 1 search", p, 1});
+  }
+  cfgs.push_back({"default (split), 1st search", all_tracks(), 1});
+  cfgs.push_back({"default (split), 2 searches", all_tracks(), 2});
+  cfgs.push_back({"default (split), 6 searches (1 cycle)", all_tracks(), 6});
+  {
+    VerifierParams p = previous_default(all_tracks());
+    p.face_search = "frame";
+    cfgs.push_back({"haar frame", p, 1});
+    p.frontal_cascade = lbp;
+    cfgs.push_back({"lbp frame", p, 1});
+  }
+  for (const char* ub : {"haar", "hog"}) {
+    VerifierParams p = all_tracks();
+    p.split_passes = false;
+    p.upper_body_detector = ub;
+    p.profile_cascade = "";
+    cfgs.push_back({std::string("upper ") + ub + " (no profile)", p, 1});
+  }
   std::vector<Frame> frames;
   for (const char* face : {"astronaut", "grace_hopper"})
     for (double d : {1.2, 2.0, 3.0, 4.0})
@@ -186,47 +257,49 @@ TEST(VerifierSim, DISABLED_Figures) {
   }
   if (const char* only = std::getenv("ATT_VERIFY_ONLY")) {  // debugging aid: one configuration
     const std::string o = only;
-    std::erase_if(cfgs, [&](const Cfg& c) { return std::string(c.name).find(o) == std::string::npos; });
+    std::erase_if(cfgs, [&](const Cfg& c) { return c.name.find(o) == std::string::npos; });
   }
   for (const auto& c : cfgs) {
-    VerifierParams p = all_tracks();
-    p.frontal_cascade = c.frontal;
-    p.face_search = c.search;
-    p.upper_body_detector = c.upper;
-    if (c.upper != "none") p.profile_cascade = "";
-    Verifier v(p);
+    Verifier v(c.p);
     int hits = 0, wrong = 0, upper = 0, upper_wrong = 0;
     std::vector<double> ms;
     for (const auto& f : frames) {
-      const double t0 = cpu_ms();
-      const auto out = v.process(f.image, f.base_T_optical, f.tracks);
-      ms.push_back(cpu_ms() - t0);
+      hal::ColourImage im = f.image;
+      std::vector<Verification> out;
+      for (int k = 0; k < c.searches; ++k) {
+        im.header.stamp += std::chrono::milliseconds(33);
+        const double t0 = cpu_ms();
+        const auto o = v.process(im, f.base_T_optical, f.tracks);
+        ms.push_back(cpu_ms() - t0);
+        out.insert(out.end(), o.begin(), o.end());
+      }
       hits += verified(out, 1, true);
+      std::vector<std::uint32_t> wrong_ids;
       for (const auto& x : out) {
         if (x.cue == Verification::Cue::kUpperBody) {
           upper += x.track_id == 1 || x.track_id == 2;
           upper_wrong += x.track_id >= 100;
-        } else if (x.track_id != 1) {
+        } else if (x.track_id != 1 && std::find(wrong_ids.begin(), wrong_ids.end(), x.track_id) == wrong_ids.end()) {
+          wrong_ids.push_back(x.track_id);
           ++wrong;
-          std::printf("WRONG %s: frame %zu track %u cue %s box %d,%d %dx%d ratio %.2f\n", c.name,
+          std::printf("WRONG %s: frame %zu track %u cue %s box %d,%d %dx%d ratio %.2f\n", c.name.c_str(),
                       static_cast<std::size_t>(&f - frames.data()), x.track_id, core::verify::to_string(x.cue), x.box.x,
                       x.box.y, x.box.width, x.box.height, x.scale_ratio);
         }
         if (x.cue == Verification::Cue::kUpperBody && x.track_id >= 100)
-          std::printf("WRONG %s: frame %zu track %u upper body box %d,%d %dx%d\n", c.name,
+          std::printf("WRONG %s: frame %zu track %u upper body box %d,%d %dx%d\n", c.name.c_str(),
                       static_cast<std::size_t>(&f - frames.data()), x.track_id, x.box.x, x.box.y, x.box.width,
                       x.box.height);
       }
     }
     std::sort(ms.begin(), ms.end());
-    std::printf("FIGURE %-34s faces verified %2d/%zu, other tracks face-verified %d, upper bodies %d of %zu persons"
-                " (%d on furniture/wall), CPU median %.1f ms per frame (4 tracks)\n",
-                c.name, hits, frames.size(), wrong, upper, 2 * frames.size(), upper_wrong, ms[ms.size() / 2]);
+    std::printf("FIGURE %-40s faces verified %2d/%zu, other tracks face-verified %d, upper bodies %d of %zu persons"
+                " (%d on furniture/wall), CPU median %.1f ms per search of all 4 tracks\n",
+                c.name.c_str(), hits, frames.size(), wrong, upper, 2 * frames.size(), upper_wrong, ms[ms.size() / 2]);
   }
-  // default params (bounded) on a 30 Hz stream of each frame
-  for (const auto& frontal : {haar, lbp}) {
-    VerifierParams p;
-    p.frontal_cascade = frontal;
+  // default params (bounded) on a 30 Hz stream of each frame (10 frames per scene)
+  for (const bool prev : {false, true}) {
+    const VerifierParams p = prev ? previous_default() : VerifierParams{};
     Verifier v(p);
     std::vector<double> ms;
     for (const auto& f0 : frames) {
@@ -239,7 +312,9 @@ TEST(VerifierSim, DISABLED_Figures) {
       }
     }
     std::sort(ms.begin(), ms.end());
-    std::printf("FIGURE bounded stream %s: CPU per frame median %.2f ms, 90%% %.2f ms, max %.2f ms\n",
-                frontal == haar ? "haar" : "lbp", ms[ms.size() / 2], ms[ms.size() * 9 / 10], ms.back());
+    double mean = 0;
+    for (double x : ms) mean += x / static_cast<double>(ms.size());
+    std::printf("FIGURE bounded stream %s: CPU per frame median %.2f ms, 90%% %.2f ms, max %.2f ms, mean %.2f ms\n",
+                prev ? "previous default" : "default", ms[ms.size() / 2], ms[ms.size() * 9 / 10], ms.back(), mean);
   }
 }

@@ -85,6 +85,15 @@ hal::ColourImage composite(const std::string& photo, const std::string& cascade,
 
 double head_px(double depth) { return intrinsics().fx * 0.16 / depth; }
 
+// The whole-frame search of the check tests uses the Haar frontal cascade, which finds
+// both photos at 1:1 (the default LBP cascade needs the band's upsampling for Grace
+// Hopper): these tests are about the checks, which do not depend on the cascade.
+void haar_for_frame(VerifierParams& p) {
+  if (p.face_search != "frame") return;
+  p.frontal_cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml";
+  p.min_neighbors = 3;
+}
+
 int count(const std::vector<Verification>& v, std::uint32_t id, Verification::Cue cue) {
   int n = 0;
   for (const auto& x : v) n += (x.track_id == id && x.cue == cue);
@@ -121,6 +130,7 @@ TEST_P(VerifierFaces, FrontalFaceVerifiesTheRightTrackAndGivesFaceHeight) {
     VerifierParams p;
     p.face_search = search;
     p.upper_body_detector = "none";
+    haar_for_frame(p);
     Verifier v(p);
     const Eigen::Vector3d face(2.0, 0.3, 1.55);
     const double depth = 2.0 - camera_pose().translation().x();
@@ -151,6 +161,7 @@ TEST_P(VerifierFaces, RejectedWhenTrackFarBehindTheFace) {
     VerifierParams p;
     p.face_search = search;
     p.upper_body_detector = "none";
+    haar_for_frame(p);
     Verifier v(p);
     EXPECT_TRUE(v.process(img, camera_pose(), tracks).empty()) << search;
     if (search == "frame") {
@@ -162,6 +173,7 @@ TEST_P(VerifierFaces, RejectedWhenTrackFarBehindTheFace) {
   VerifierParams p;
   p.face_search = "frame";
   p.upper_body_detector = "none";
+  haar_for_frame(p);
   Verifier v(p);
   EXPECT_EQ(v.process(img, camera_pose(), {track(4, 2.0, 0.3)}).size(), 1u);
 }
@@ -170,6 +182,7 @@ TEST_P(VerifierFaces, RejectedWhenTrackProjectsBesideTheFace) {
   VerifierParams p;
   p.face_search = "frame";
   p.upper_body_detector = "none";
+  haar_for_frame(p);
   Verifier v(p);
   const double depth = 2.0 - camera_pose().translation().x();
   const auto img = composite(GetParam(), "haarcascade_frontalface_default.xml", false, head_px(depth),
@@ -181,18 +194,45 @@ TEST_P(VerifierFaces, RejectedWhenTrackProjectsBesideTheFace) {
 
 INSTANTIATE_TEST_SUITE_P(RealPhotos, VerifierFaces, ::testing::Values("astronaut.png", "grace_hopper.jpg"));
 
+// The profile cascade runs on the image and on its mirror. With split_passes (default)
+// a track's search runs one pass per frame, in the sequence frontal, frontal, profile,
+// frontal, frontal, mirrored profile (profile_every 2), so a profile face is verified
+// within one cycle of six searches of its track; without, every search runs all three.
 TEST(Verifier, ProfileFaceBothWays) {
-  for (const bool mirror : {false, true}) {
-    VerifierParams p;
-    p.upper_body_detector = "none";
-    Verifier v(p);
-    const double depth = 1.8 - camera_pose().translation().x();
-    const auto img =
-        composite("camera.png", "haarcascade_profileface.xml", mirror, head_px(depth), project({1.8, -0.2, 1.5}));
-    const auto out = v.process(img, camera_pose(), {track(11, 1.8, -0.2), track(12, 1.8, 0.6)});
-    EXPECT_EQ(count(out, 11, Verification::Cue::kProfileFace), 1) << "mirror " << mirror;
-    EXPECT_EQ(count(out, 12, Verification::Cue::kProfileFace), 0);
-  }
+  for (const bool split : {true, false})
+    for (const bool mirror : {false, true}) {
+      VerifierParams p;
+      p.upper_body_detector = "none";
+      p.split_passes = split;
+      ASSERT_EQ(p.profile_every, 2);
+      Verifier v(p);
+      const double depth = 1.8 - camera_pose().translation().x();
+      auto img =
+          composite("camera.png", "haarcascade_profileface.xml", mirror, head_px(depth), project({1.8, -0.2, 1.5}));
+      const Tracks tracks{track(11, 1.8, -0.2), track(12, 1.8, 0.6)};
+      int profile11 = 0, profile12 = 0, frame_of_first = -1;
+      for (int frame = 0; frame < 24; ++frame) {  // one track per frame: 12 searches of each
+        img.header.stamp += std::chrono::milliseconds(33);
+        const auto out = v.process(img, camera_pose(), tracks);
+        EXPECT_LE(v.last_stats().cascade_passes, split ? 1 : 3);
+        const int n = count(out, 11, Verification::Cue::kProfileFace);
+        if (n > 0 && frame_of_first < 0) frame_of_first = frame;
+        profile11 += n;
+        profile12 += count(out, 12, Verification::Cue::kProfileFace);
+      }
+      EXPECT_GE(profile11, 1) << "mirror " << mirror << " split " << split;  // then skipped for 1 s
+      EXPECT_EQ(profile12, 0);
+      // track 11 is searched in frames 0, 2, 4, ...: the profile passes are its 3rd, 6th,
+      // 9th and 12th searches (frames 4, 10, 16, 22: P and M, then P and M at the other
+      // scale phase); the profile cascade may find this photo's face either way round.
+      // Without splitting: at its first or second search (scale phases).
+      if (split) {
+        EXPECT_TRUE(frame_of_first == 4 || frame_of_first == 10 || frame_of_first == 16 || frame_of_first == 22)
+            << frame_of_first << " mirror " << mirror;
+      } else {
+        EXPECT_TRUE(frame_of_first == 0 || frame_of_first == 2) << frame_of_first << " mirror " << mirror;
+      }
+    }
 }
 
 TEST(Verifier, NothingInAnEmptyScene) {
@@ -252,6 +292,7 @@ TEST_P(VerifierFaces, PatchSearchRejectsFacesAtScalesImpossibleForTheRange) {
       p.face_search = search;
       p.upper_body_detector = "none";
       p.max_upsample = 1.0;  // the 0.4x face is ~14 px: no whole-frame upsampling either
+      haar_for_frame(p);
       Verifier v(p);
       EXPECT_TRUE(v.process(img, camera_pose(), {track(4, 2.05, 0.3)}).empty()) << search << " x" << factor;
     }
@@ -261,13 +302,20 @@ TEST_P(VerifierFaces, PatchSearchRejectsFacesAtScalesImpossibleForTheRange) {
   VerifierParams p;
   p.face_search = "frame";
   p.upper_body_detector = "none";
+  haar_for_frame(p);
   Verifier v(p);
   EXPECT_TRUE(v.process(big, camera_pose(), {track(4, 2.05, 0.3)}).empty());
   EXPECT_GE(v.last_stats().faces_rejected_scale, 1);
-  // and the right size is verified by the patch search
-  const auto right = composite(GetParam(), "haarcascade_frontalface_default.xml", false, head_px(depth), project(face));
+  // and the right size is verified by the patch search (within two searches: the second
+  // one samples the scales half a pyramid step apart, alternate_scale_phase)
+  auto right = composite(GetParam(), "haarcascade_frontalface_default.xml", false, head_px(depth), project(face));
   Verifier patches;
-  EXPECT_EQ(count(patches.process(right, camera_pose(), {track(4, 2.05, 0.3)}), 4, Verification::Cue::kFrontalFace), 1);
+  int found = 0;
+  for (int frame = 0; frame < 2 && found == 0; ++frame) {
+    right.header.stamp += std::chrono::milliseconds(33);
+    found = count(patches.process(right, camera_pose(), {track(4, 2.05, 0.3)}), 4, Verification::Cue::kFrontalFace);
+  }
+  EXPECT_EQ(found, 1);
 }
 
 TEST(Verifier, RecentlyVerifiedTrackIsSkippedUntilTheIntervalIsOver) {
@@ -293,6 +341,7 @@ TEST(Verifier, RecentlyVerifiedTrackIsSkippedUntilTheIntervalIsOver) {
   EXPECT_EQ(v.process(img, camera_pose(), {track(8, 2.05, 0.3)}).size(), 1u);
   // interval 0: every frame
   p.reverify_interval_s = 0;
+  p.split_passes = false;  // every search runs the frontal pass (split: frontal, frontal, profile, ...)
   Verifier every(p);
   for (int i = 0; i < 3; ++i) EXPECT_EQ(every.process(img, camera_pose(), tracks).size(), 1u);
 }
@@ -363,5 +412,48 @@ TEST(Verifier, CostPerFrameIsBoundedByTheTrackCap) {
     ASSERT_GT(s.cascade_passes, 0);
     EXPECT_LT(s.search_pixels / s.cascade_passes, 1.15 * band_m2 * px_per_m * px_per_m);
     EXPECT_LT(s.search_pixels / s.cascade_passes, 640 * 480 / 3);
+  }
+}
+
+// Occlusion rule: a face sized for a track at 3.2 m, on its line of sight, is verified;
+// with a second track 1.4 m nearer whose body the ray passes (0.2 m from it) the face is
+// matched to that nearer track instead, where check 2 rejects it (the box is a head at
+// 3.2 m, not at 1.8 m); a nearer track 0.6 m off the ray does not occlude.
+TEST(Verifier, ANearerBodyOnTheLineOfSightOccludesTheTrackBehind) {
+  const Eigen::Vector2d c = camera_pose().translation().head<2>();
+  const Eigen::Vector3d face(3.2, 0.3, 1.6);
+  const double depth = 3.2 - camera_pose().translation().x();
+  const auto img = composite("astronaut.png", "haarcascade_frontalface_default.xml", false, head_px(depth), project(face));
+  const Eigen::Vector2d dir = (face.head<2>() - c).normalized(), side(-dir.y(), dir.x());
+  const Eigen::Vector2d near_on_ray = c + dir * ((Eigen::Vector2d(1.8, 0.0) - c).dot(dir));
+  VerifierParams p;
+  p.upper_body_detector = "none";
+  ASSERT_GT(p.body_radius_m, 0.2);
+  {
+    Verifier v(p);
+    EXPECT_EQ(count(v.process(img, camera_pose(), {track(1, 3.2, 0.3)}), 1, Verification::Cue::kFrontalFace), 1);
+  }
+  {
+    Verifier v(p);
+    const Eigen::Vector2d n = near_on_ray + 0.2 * side;
+    const auto out = v.process(img, camera_pose(), {track(1, 3.2, 0.3), track(2, n.x(), n.y())});
+    EXPECT_TRUE(out.empty());
+    EXPECT_GE(v.last_stats().faces_rematched_occluded, 1);
+    const auto& st = v.last_stats();
+    EXPECT_GE(st.faces_rejected_scale + st.faces_rejected_position + st.faces_rejected_height, 1);
+  }
+  {
+    Verifier v(p);
+    const Eigen::Vector2d n = near_on_ray + 0.6 * side;
+    const auto out = v.process(img, camera_pose(), {track(1, 3.2, 0.3), track(2, n.x(), n.y())});
+    EXPECT_EQ(count(out, 1, Verification::Cue::kFrontalFace), 1);
+    EXPECT_EQ(v.last_stats().faces_rematched_occluded, 0);
+  }
+  {
+    // a track nearer by less than a body radius (beside the person) does not occlude
+    Verifier v(p);
+    const Eigen::Vector2d n = c + dir * ((Eigen::Vector2d(3.05, 0.0) - c).dot(dir)) + 0.2 * side;
+    EXPECT_EQ(count(v.process(img, camera_pose(), {track(1, 3.2, 0.3), track(2, n.x(), n.y())}), 1,
+                    Verification::Cue::kFrontalFace), 1);
   }
 }
