@@ -1,6 +1,7 @@
 #include "drivers/sim/laser.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -202,6 +203,83 @@ bool cut_ellipsoid(const Ellipsoid& e, double h, Circle& out) {
   return true;
 }
 
+
+// ---- trouser legs (TrouserLeg, laser.hpp): a 64-gon cut per scan ----
+
+constexpr int kTrouserVertices = 64;
+struct TrouserTable {
+  std::array<double, kTrouserVertices> c{}, s{};
+};
+const TrouserTable& trouser_table() {
+  static const TrouserTable t = [] {
+    TrouserTable r;
+    for (int j = 0; j < kTrouserVertices; ++j) {
+      r.c[static_cast<std::size_t>(j)] = std::cos(2 * kPi * j / kTrouserVertices);
+      r.s[static_cast<std::size_t>(j)] = std::sin(2 * kPi * j / kTrouserVertices);
+    }
+    return r;
+  }();
+  return t;
+}
+
+/// cs, sn: cos / sin of 2 pi j / n, j = 0..n-1 (harmonic m of vertex j is entry m j mod n).
+bool trouser_cut_impl(const TrouserLeg& t, double h, int n, const double* cs, const double* sn,
+                      std::vector<Eigen::Vector2d>& out) {
+  out.clear();
+  const double dzab = t.hem_m.z() - t.knee_m.z();
+  if (std::abs(dzab) < 1e-6) return false;
+  const double u = (h - t.knee_m.z()) / dzab;  // 0 at the knee, 1 at the hem
+  if (u < 0 || u > 1) return false;
+  const Eigen::Vector3d axis = t.hem_m - t.knee_m;
+  const Eigen::Vector2d c = (t.knee_m + u * axis).head<2>();
+  // A level plane cuts the tube in its cross-section stretched by 1 / cos(tilt) along
+  // the swing direction (the legs swing in the body's sagittal plane, across `lateral`).
+  const double cos_tilt = std::max(0.2, std::abs(axis.z()) / axis.norm());
+  const Eigen::Vector2d l = t.lateral.head<2>().normalized();
+  const Eigen::Vector2d f(l.y(), -l.x());
+  const double size = 1.0 - t.flare * (1.0 - u);
+  const Eigen::Vector2d ea = (t.across_m * size) * l, eb = (t.deep_m * size / cos_tilt) * f;
+  std::array<double, kTrouserHarmonics> ca{}, sa{};
+  for (std::size_t k = 0; k < static_cast<std::size_t>(kTrouserHarmonics); ++k) {
+    ca[k] = t.amp[k] * std::cos(t.phase[k]);
+    sa[k] = t.amp[k] * std::sin(t.phase[k]);
+  }
+  out.resize(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) {
+    double rho = 1.0;
+    for (int k = 0; k < kTrouserHarmonics; ++k) {
+      const auto m = static_cast<std::size_t>(((k + 2) * j) % n);  // cos((k+2) theta + phase)
+      rho += ca[static_cast<std::size_t>(k)] * cs[m] - sa[static_cast<std::size_t>(k)] * sn[m];
+    }
+    const auto jj = static_cast<std::size_t>(j);
+    out[jj] = c + rho * (cs[jj] * ea + sn[jj] * eb);
+  }
+  return true;
+}
+
+/// Nearest entry of a 2D ray (unit direction d from the origin) into a closed polygon
+/// given by its vertices relative to the ray origin (w). t = inf if none.
+Hit polygon_hit(const std::vector<Eigen::Vector2d>& w, const Eigen::Vector2d& d) {
+  Hit best;
+  const std::size_t n = w.size();
+  double cprev = d.x() * w[n - 1].y() - d.y() * w[n - 1].x();
+  for (std::size_t j = 0; j < n; ++j) {
+    const double cj = d.x() * w[j].y() - d.y() * w[j].x();
+    if ((cprev > 0) != (cj > 0)) {  // edge (j-1, j) crosses the ray's line
+      const Eigen::Vector2d& a = w[j == 0 ? n - 1 : j - 1];
+      const Eigen::Vector2d e = w[j] - a;
+      const double den = cprev - cj;
+      const double sfrac = std::abs(den) > 1e-300 ? cprev / den : 0.0;
+      const double tt = d.dot(a + sfrac * e);
+      if (tt > kEps && tt < best.t) {
+        const double en = e.norm();
+        best = {tt, en > 0 ? std::abs(d.x() * e.y() - d.y() * e.x()) / en : 1.0};
+      }
+    }
+    cprev = cj;
+  }
+  return best;
+}
 }  // namespace
 
 std::size_t laser_beam_count(const LaserProfile& p) {
@@ -210,6 +288,28 @@ std::size_t laser_beam_count(const LaserProfile& p) {
 
 void render_laser_scan(const Scene& scene, const Eigen::Isometry3d& world_T_laser, const LaserProfile& p,
                        std::uint64_t noise_seed, hal::LaserScan& out) {
+  static const std::vector<TrouserLeg> kNone;
+  render_laser_scan(scene, kNone, world_T_laser, p, noise_seed, out);
+}
+
+bool trouser_cut(const TrouserLeg& t, double h, int n, std::vector<Eigen::Vector2d>& out) {
+  out.clear();
+  if (n < 3) return false;
+  if (n == kTrouserVertices) {
+    const TrouserTable& tab = trouser_table();
+    return trouser_cut_impl(t, h, n, tab.c.data(), tab.s.data(), out);
+  }
+  std::vector<double> c(static_cast<std::size_t>(n)), sn(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) {
+    c[static_cast<std::size_t>(j)] = std::cos(2 * kPi * j / n);
+    sn[static_cast<std::size_t>(j)] = std::sin(2 * kPi * j / n);
+  }
+  return trouser_cut_impl(t, h, n, c.data(), sn.data(), out);
+}
+
+void render_laser_scan(const Scene& scene, const std::vector<TrouserLeg>& trousers,
+                       const Eigen::Isometry3d& world_T_laser, const LaserProfile& p, std::uint64_t noise_seed,
+                       hal::LaserScan& out) {
   const std::size_t n = laser_beam_count(p);
   const double inc = p.resolution_deg * kPi / 180.0;
   const double amin = -0.5 * (static_cast<double>(n) - 1) * inc;
@@ -289,6 +389,31 @@ void render_laser_scan(const Scene& scene, const Eigen::Isometry3d& world_T_lase
     const PreparedEllipsoid pe(e, o);
     for_beams(level ? &c : nullptr, [&](std::size_t i0, std::size_t i1) {
       for (std::size_t i = i0; i <= i1; ++i) consider(i, pe(dirs[i]), e.material.reflectivity);
+    });
+  }
+  thread_local std::vector<Eigen::Vector2d> cut;
+  for (const TrouserLeg& tr : trousers) {
+    if (!level) {  // a tilted scan plane: the mean tube as a capsule (see laser.hpp)
+      Cylinder cy;
+      cy.a_m = tr.knee_m;
+      cy.b_m = tr.hem_m;
+      cy.radius_m = 0.5 * (tr.across_m + tr.deep_m) * (1.0 - 0.5 * tr.flare);
+      cy.capped_spheres = true;
+      const PreparedCylinder pc(cy, o);
+      for (std::size_t i = 0; i < n; ++i) consider(i, pc(dirs[i]), tr.reflectivity);
+      continue;
+    }
+    if (!trouser_cut(tr, o.z(), kTrouserVertices, cut)) continue;
+    const double u = (o.z() - tr.knee_m.z()) / (tr.hem_m.z() - tr.knee_m.z());
+    const Eigen::Vector2d cc = (tr.knee_m + u * (tr.hem_m - tr.knee_m)).head<2>();
+    double r2 = 0;
+    for (auto& v : cut) {
+      r2 = std::max(r2, (v - cc).squaredNorm());
+      v -= o.head<2>();  // relative to the laser
+    }
+    c = Circle{cc, std::sqrt(r2)};
+    for_beams(&c, [&](std::size_t i0, std::size_t i1) {
+      for (std::size_t i = i0; i <= i1; ++i) consider(i, polygon_hit(cut, dirs[i].head<2>()), tr.reflectivity);
     });
   }
   if (scene.has_floor && !level) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <vector>
 
 namespace att::sim {
 namespace {
@@ -263,6 +264,143 @@ TEST(SimLaser, SameSeedSameBytesOtherSeedOtherNoise) {
   render_laser_scan(wall_scene(3.0, 5.0), laser_at(0, 0, 0.24), p, 8, c);
   EXPECT_EQ(0, std::memcmp(a.ranges_m.data(), b.ranges_m.data(), a.ranges_m.size() * sizeof(float)));
   EXPECT_NE(0, std::memcmp(a.ranges_m.data(), c.ranges_m.data(), a.ranges_m.size() * sizeof(float)));
+}
+
+
+// ---- trouser legs (TrouserLeg) ----
+
+TrouserLeg vertical_trouser(double x, double y, double across, double deep) {
+  TrouserLeg t;
+  t.knee_m = Eigen::Vector3d(x, y, 0.5);
+  t.hem_m = Eigen::Vector3d(x, y, 0.03);
+  t.lateral = Eigen::Vector3d::UnitY();  // body facing -x or +x: across = y
+  t.across_m = across;
+  t.deep_m = deep;
+  return t;
+}
+
+/// Points of the scan (laser frame) within `radius` of (x, y).
+std::vector<Eigen::Vector2d> points_near(const hal::LaserScan& scan, double x, double y, double radius) {
+  std::vector<Eigen::Vector2d> out;
+  for (std::size_t i = 0; i < scan.ranges_m.size(); ++i) {
+    if (!std::isfinite(scan.ranges_m[i])) continue;
+    const double a = scan.angle(i);
+    const Eigen::Vector2d q(scan.ranges_m[i] * std::cos(a), scan.ranges_m[i] * std::sin(a));
+    if ((q - Eigen::Vector2d(x, y)).norm() < radius) out.push_back(q);
+  }
+  return out;
+}
+
+TEST(SimLaserTrousers, CircularTrouserWithoutFoldsIsTheCylindersArc) {
+  // across = deep, no harmonics, no flare: the 64-gon is within r (1 - cos(pi/64)) =
+  // 0.09 mm of the circle, so the ranges match the capsule's to 0.2 mm where the beam
+  // meets the surface head-on, and to 2 mm at grazing incidence.
+  LaserProfile p;
+  p.noise_sd_m = 0;
+  const TrouserLeg t = vertical_trouser(2.0, 0.1, 0.075, 0.075);
+  Scene cyl;
+  Cylinder c;
+  c.a_m = t.knee_m;
+  c.b_m = t.hem_m;
+  c.radius_m = 0.075;
+  cyl.cylinders.push_back(c);
+  hal::LaserScan a, b;
+  render_laser_scan(Scene{}, {t}, laser_at(0, 0, 0.24), p, 1, a);
+  render_laser_scan(cyl, laser_at(0, 0, 0.24), p, 1, b);
+  int hits = 0;
+  for (std::size_t i = 0; i < a.ranges_m.size(); ++i) {
+    ASSERT_EQ(std::isfinite(a.ranges_m[i]), std::isfinite(b.ranges_m[i])) << i;
+    if (!std::isfinite(a.ranges_m[i])) continue;
+    const double off = std::abs(std::sin(a.angle(i) - std::atan2(0.1, 2.0))) * std::hypot(2.0, 0.1);
+    EXPECT_NEAR(a.ranges_m[i], b.ranges_m[i], off < 0.06 ? 2e-4 : 2e-3) << i;
+    ++hits;
+  }
+  EXPECT_GE(hits, 15);  // 0.15 m at 2 m, 0.25 deg: ~17 beams
+}
+
+TEST(SimLaserTrousers, EllipseIsWiderAcrossThanDeep) {
+  // Seen along its deep axis (from the front) the cut is 2 x across wide; turned by 90 deg
+  // (from the side) 2 x deep.
+  LaserProfile p;
+  p.noise_sd_m = 0;
+  hal::LaserScan scan;
+  TrouserLeg t = vertical_trouser(2.0, 0.0, 0.09, 0.06);
+  render_laser_scan(Scene{}, {t}, laser_at(0, 0, 0.24), p, 1, scan);
+  auto front = points_near(scan, 2.0, 0.0, 0.15);
+  ASSERT_GT(front.size(), 10u);
+  EXPECT_NEAR((front.back() - front.front()).norm(), 0.18, 0.02);  // minus up to a beam spacing per side
+  EXPECT_NEAR(front[front.size() / 2].x(), 2.0 - 0.06, 0.003);  // nearest point: the deep semi-axis
+  t.lateral = Eigen::Vector3d::UnitX();
+  render_laser_scan(Scene{}, {t}, laser_at(0, 0, 0.24), p, 1, scan);
+  auto side = points_near(scan, 2.0, 0.0, 0.15);
+  ASSERT_GT(side.size(), 6u);
+  EXPECT_NEAR((side.back() - side.front()).norm(), 0.12, 0.02);
+  EXPECT_NEAR(side[side.size() / 2].x(), 2.0 - 0.09, 0.003);
+}
+
+TEST(SimLaserTrousers, FoldsMakeTheCutIrregularAndFlareWidensTowardsTheHem) {
+  TrouserLeg t = vertical_trouser(0, 0, 0.08, 0.08);
+  std::vector<Eigen::Vector2d> cut;
+  ASSERT_TRUE(trouser_cut(t, 0.24, 64, cut));
+  for (const auto& v : cut) EXPECT_NEAR(v.norm(), 0.08, 1e-12);
+  t.amp[1] = 0.05f;  // 3rd harmonic, 5 % of the radius
+  ASSERT_TRUE(trouser_cut(t, 0.24, 64, cut));
+  double lo = 1, hi = 0;
+  for (const auto& v : cut) {
+    lo = std::min(lo, v.norm());
+    hi = std::max(hi, v.norm());
+  }
+  EXPECT_NEAR(lo, 0.08 * 0.95, 1e-4);
+  EXPECT_NEAR(hi, 0.08 * 1.05, 1e-4);
+  // Flare 0.3: at the knee 70 % of the hem size, linear in between.
+  t.amp.fill(0.f);
+  t.flare = 0.3;
+  ASSERT_TRUE(trouser_cut(t, 0.5, 64, cut));
+  EXPECT_NEAR(cut[0].norm(), 0.08 * 0.7, 1e-9);
+  ASSERT_TRUE(trouser_cut(t, 0.03, 64, cut));
+  EXPECT_NEAR(cut[0].norm(), 0.08, 1e-9);
+  // Outside the tube's height range: no cut.
+  EXPECT_FALSE(trouser_cut(t, 0.6, 64, cut));
+  EXPECT_FALSE(trouser_cut(t, 0.01, 64, cut));
+}
+
+TEST(SimLaserTrousers, TiltedShankIsStretchedAlongTheSwing) {
+  // A shank tilted by 30 deg forwards (+x) is cut by the level plane in an ellipse
+  // 1 / cos(30 deg) longer along x.
+  TrouserLeg t;
+  t.knee_m = Eigen::Vector3d(0, 0, 0.5);
+  t.hem_m = Eigen::Vector3d(0.47 * std::tan(kPi / 6), 0, 0.03);
+  t.lateral = Eigen::Vector3d::UnitY();
+  t.across_m = t.deep_m = 0.07;
+  std::vector<Eigen::Vector2d> cut;
+  ASSERT_TRUE(trouser_cut(t, 0.24, 64, cut));
+  double xmin = 1, xmax = -1, ymin = 1, ymax = -1;
+  for (const auto& v : cut) {
+    xmin = std::min(xmin, v.x());
+    xmax = std::max(xmax, v.x());
+    ymin = std::min(ymin, v.y());
+    ymax = std::max(ymax, v.y());
+  }
+  EXPECT_NEAR(ymax - ymin, 0.14, 1e-3);
+  EXPECT_NEAR(xmax - xmin, 0.14 / std::cos(kPi / 6), 1e-3);
+}
+
+TEST(SimLaserTrousers, SameSeedSameBytesAndTiltedLaserSeesACapsule) {
+  LaserProfile p;
+  TrouserLeg t = vertical_trouser(1.5, -0.2, 0.085, 0.065);
+  for (int k = 0; k < kTrouserHarmonics; ++k) {
+    t.amp[static_cast<std::size_t>(k)] = 0.02f / static_cast<float>(k + 2);
+    t.phase[static_cast<std::size_t>(k)] = 0.7f * static_cast<float>(k);
+  }
+  hal::LaserScan a, b;
+  render_laser_scan(wall_scene(3.0, 5.0), {t}, laser_at(0, 0, 0.24), p, 9, a);
+  render_laser_scan(wall_scene(3.0, 5.0), {t}, laser_at(0, 0, 0.24), p, 9, b);
+  ASSERT_EQ(a.ranges_m.size(), b.ranges_m.size());
+  EXPECT_EQ(0, std::memcmp(a.ranges_m.data(), b.ranges_m.data(), a.ranges_m.size() * sizeof(float)));
+  EXPECT_GT(points_near(a, 1.5, -0.2, 0.12).size(), 10u);
+  // A laser pitched down by 2 deg still sees the leg (as the mean capsule).
+  render_laser_scan(Scene{}, {t}, laser_at(0, 0, 0.24, 0, 2 * kPi / 180), p, 9, a);
+  EXPECT_GT(points_near(a, 1.5, -0.2, 0.15).size(), 5u);
 }
 
 }  // namespace

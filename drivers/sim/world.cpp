@@ -93,6 +93,12 @@ struct World::Impl {
   std::vector<Look> looks;
   std::vector<std::unique_ptr<Texture>> textures;  // owned; scene materials point here
   std::vector<const Texture*> object_textures;
+  /// Per person: the trouser legs' shape as the laser sees it (setup_trousers()).
+  struct TrouserCut {
+    double across = 0.085, deep = 0.065, flare = 0.15, hem_drop = 0.035;
+    std::array<std::array<float, kTrouserHarmonics>, 2> amp{}, phase0{}, rate{}, swing{};
+  };
+  std::vector<TrouserCut> trouser_cuts;
 
   const Texture* own(Texture t) {
     textures.push_back(std::make_unique<Texture>(std::move(t)));
@@ -101,9 +107,13 @@ struct World::Impl {
 
   void setup_looks();
   void setup_objects();
-  void add_person(Scene& s, std::size_t i, const BodyPose& b, const Eigen::Vector3d* viewpoint) const;
+  void setup_trousers();
+  /// trousers != nullptr (the lasers): the shanks become TrouserLegs instead of capsules.
+  void add_person(Scene& s, std::size_t i, const BodyPose& b, const Eigen::Vector3d* viewpoint, double t_s,
+                  std::vector<TrouserLeg>* trousers) const;
   void add_objects(Scene& s, const std::vector<BodyPose>& poses) const;
-  Scene build(double s, const Eigen::Vector3d* viewpoint) const;
+  TrouserLeg trouser_leg(std::size_t i, std::size_t k, const BodyPose& b, double t_s) const;
+  Scene build(double s, const Eigen::Vector3d* viewpoint, std::vector<TrouserLeg>* trousers = nullptr) const;
 };
 
 void World::Impl::setup_looks() {
@@ -177,14 +187,83 @@ void World::Impl::setup_objects() {
   }
 }
 
-void World::Impl::add_person(Scene& s, std::size_t i, const BodyPose& b, const Eigen::Vector3d* viewpoint) const {
+// Trouser legs for the lasers (TrouserLeg, laser.hpp). What the real leg_tracker legs
+// (positive_7, 1-3.5 m) show and a circular tube does not (docs/people.md, "The shipped
+// model on simulated scans"): flatter arcs -- fitted radius / width 0.62 (circle: 0.55),
+// line-fit RMS / width 0.077 (0.105), boundary length / width 1.16 (1.26) -- and a
+// larger circle-fit residual, 2.6 % of the width (1.4 %). Per person and leg, seeded:
+//  - an elliptic cross-section, wider across the body than deep (the fabric hangs
+//    flattened between the front and back creases): semi-axes 1.05-1.3 x and
+//    0.72-0.92 x the body's shank_radius (about the old tube's circumference);
+//  - flare: the tube narrows towards the knee by 5-30 % (straight to boot-cut);
+//  - folds (harmonics 2-5, 0.75-5 % of the radius) and small wrinkles (6-17), whose
+//    phases drift with time and move with the shank's swing angle;
+//  - the hem 3.5 cm below the ankle joint.
+// Tried and left out (docs/people.md): i.i.d. per-beam fabric roughness (2-5 mm: the
+// segments' mean angular difference and curvature overshot the real ones) and moving
+// the lower legs towards the midline so that standing legs merge (the merged segment
+// was a smooth flat oval; real merged pairs keep two bumps).
+void World::Impl::setup_trousers() {
+  for (std::size_t i = 0; i < people.size(); ++i) {
+    const BodyDims& d = people[i].dims();
+    Rng rng(hash_key({sc.seed, static_cast<std::uint64_t>(NoiseStream::kPeople), i, 91}));
+    TrouserCut t;
+    t.across = d.shank_radius * rng.uniform(1.05, 1.30);
+    t.deep = d.shank_radius * rng.uniform(0.72, 0.92);
+    t.flare = rng.uniform(0.05, 0.30);
+    const double folds = rng.uniform(0.015, 0.05), wrinkles = rng.uniform(0.0012, 0.0036);
+    for (std::size_t leg = 0; leg < 2; ++leg) {
+      for (int k = 0; k < kTrouserHarmonics; ++k) {
+        const auto kk = static_cast<std::size_t>(k);
+        const int order = k + 2;
+        const double a = order <= 5 ? folds * 2.0 / order : wrinkles * 6.0 / order;
+        t.amp[leg][kk] = static_cast<float>(a * rng.uniform(0.5, 1.5));
+        t.phase0[leg][kk] = static_cast<float>(rng.uniform(0.0, 2 * kPi));
+        t.rate[leg][kk] = static_cast<float>(rng.uniform(-0.4, 0.4));
+        t.swing[leg][kk] = static_cast<float>(rng.uniform(-1.0, 1.0) * (order <= 5 ? 2.0 : 5.0));
+      }
+    }
+    trouser_cuts.push_back(t);
+  }
+}
+
+TrouserLeg World::Impl::trouser_leg(std::size_t i, std::size_t k, const BodyPose& b, double t_s) const {
+  const TrouserCut& c = trouser_cuts[i];
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d f(std::cos(b.yaw), std::sin(b.yaw), 0), l(-std::sin(b.yaw), std::cos(b.yaw), 0);
+  const Eigen::Vector3d axis = b.ankle[k] - b.knee[k];
+  const double len = axis.norm();
+  TrouserLeg t;
+  t.knee_m = b.knee[k];
+  t.hem_m = b.ankle[k] + (len > 1e-9 ? Eigen::Vector3d(axis * (c.hem_drop / len)) : Eigen::Vector3d(-z * c.hem_drop));
+  t.hem_m.z() = std::max(t.hem_m.z(), 0.01);
+  t.lateral = l;
+  t.across_m = c.across;
+  t.deep_m = c.deep;
+  t.flare = c.flare;
+  const double swing = std::atan2(axis.dot(f), -axis.dot(z));  // shank angle in the sagittal plane
+  for (int j = 0; j < kTrouserHarmonics; ++j) {
+    const auto jj = static_cast<std::size_t>(j);
+    t.amp[jj] = c.amp[k][jj];
+    t.phase[jj] = static_cast<float>(c.phase0[k][jj] + c.rate[k][jj] * t_s + c.swing[k][jj] * swing);
+  }
+  t.reflectivity = looks[i].trousers.reflectivity;
+  return t;
+}
+
+void World::Impl::add_person(Scene& s, std::size_t i, const BodyPose& b, const Eigen::Vector3d* viewpoint, double t_s,
+                             std::vector<TrouserLeg>* trousers) const {
   const BodyDims& d = people[i].dims();
   const Look& lk = looks[i];
   const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
   const Eigen::Matrix3d Rb = Eigen::AngleAxisd(b.yaw, z).toRotationMatrix();
   for (std::size_t k = 0; k < 2; ++k) {
     s.cylinders.push_back(capsule(b.hip[k], b.knee[k], d.thigh_radius, lk.trousers));
-    s.cylinders.push_back(capsule(b.knee[k], b.ankle[k], d.shank_radius, lk.trousers));
+    if (trousers) {
+      trousers->push_back(trouser_leg(i, k, b, t_s));
+    } else {
+      s.cylinders.push_back(capsule(b.knee[k], b.ankle[k], d.shank_radius, lk.trousers));
+    }
     const Eigen::Vector3d f = Rb.col(0);
     const Eigen::Vector3d heel = b.ankle[k] - 0.05 * f - z * (0.6 * d.ankle_z);
     s.cylinders.push_back(capsule(heel, b.toe[k], 0.035, lk.shoes));
@@ -268,7 +347,7 @@ void World::Impl::add_objects(Scene& s, const std::vector<BodyPose>& poses) cons
   }
 }
 
-Scene World::Impl::build(double s, const Eigen::Vector3d* viewpoint) const {
+Scene World::Impl::build(double s, const Eigen::Vector3d* viewpoint, std::vector<TrouserLeg>* trousers) const {
   Scene out = sc.room;
   out.light = sc.light;
   std::vector<BodyPose> poses;
@@ -277,7 +356,7 @@ Scene World::Impl::build(double s, const Eigen::Vector3d* viewpoint) const {
   out.cylinders.reserve(out.cylinders.size() + 15 * people.size() + sc.objects.size());
   out.ellipsoids.reserve(out.ellipsoids.size() + 3 * people.size());
   for (std::size_t i = 0; i < people.size(); ++i) {
-    if (poses[i].present) add_person(out, i, poses[i], viewpoint);
+    if (poses[i].present) add_person(out, i, poses[i], viewpoint, s, trousers);
   }
   add_objects(out, poses);
   return out;
@@ -297,6 +376,7 @@ World::World(Scenario scenario, hal::RobotGeometry geometry, SensorProfiles sens
   for (std::size_t i = 0; i < sc.people.size(); ++i) impl_->people.emplace_back(sc, static_cast<int>(i), impl_->robot);
   impl_->setup_looks();
   impl_->setup_objects();
+  impl_->setup_trousers();
 }
 
 World::~World() = default;
@@ -394,7 +474,10 @@ void World::render_laser(hal::Time t, int which, std::uint64_t seq, hal::LaserSc
   const LaserProfile& p = which == 0 ? impl_->sensors.laser_low : impl_->sensors.laser_high;
   const Eigen::Isometry3d world_T_laser = base_pose(t) * mount.transform();
   const auto stream = which == 0 ? NoiseStream::kLaserLow : NoiseStream::kLaserHigh;
-  render_laser_scan(scene(t), world_T_laser, p,
+  thread_local std::vector<TrouserLeg> trousers;
+  trousers.clear();
+  const Scene sc = impl_->build(sim_seconds(t), nullptr, &trousers);
+  render_laser_scan(sc, trousers, world_T_laser, p,
                     hash_key({impl_->sc.seed, static_cast<std::uint64_t>(stream), seq}), out);
   out.header.stamp = t;
   out.header.frame_id = which == 0 ? "laser_low" : "laser_high";

@@ -156,11 +156,17 @@ TEST(SimWorld, LaserCrossSectionsAcrossBodyHeights) {
       std::cout << "height " << h << " yaw " << yaw << ": legs";
       for (const auto& c : legs) std::cout << " " << width_of(low, c);
       std::cout << ", widest 0.8 m cluster " << torso << "\n";
-      if (yaw > 3) {  // facing: two legs side by side
-        ASSERT_EQ(legs.size(), 2u) << h;
-        for (const auto& c : legs) {
-          EXPECT_GT(width_of(low, c), 0.07) << h;
-          EXPECT_LT(width_of(low, c), 0.15) << h;
+      if (yaw > 3) {  // facing: two legs side by side, touching or nearly (trousers)
+        ASSERT_GE(legs.size(), 1u) << h;
+        ASSERT_LE(legs.size(), 2u) << h;
+        if (legs.size() == 2) {
+          for (const auto& c : legs) {
+            EXPECT_GT(width_of(low, c), 0.07) << h;
+            EXPECT_LT(width_of(low, c), 0.20) << h;
+          }
+        } else {  // one segment: both trouser legs, 0.25-0.42 m across
+          EXPECT_GT(width_of(low, legs[0]), 0.25) << h;
+          EXPECT_LT(width_of(low, legs[0]), 0.42) << h;
         }
         EXPECT_GT(torso, 0.30) << h;  // chord of the first and last hit: a little under the width
         EXPECT_LT(torso, 0.50) << h;

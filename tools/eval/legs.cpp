@@ -48,7 +48,7 @@ void usage(FILE* f) {
                "  --threshold T          vote fraction for a detection (default: the parameter's, 0.3)\n"
                "  --validation-bag NAME  annotated bag in DIR (default positive_7_extracted.bag)\n"
                "  --negative-bag NAME    bag without people in DIR (default negative_2.bag; all LaserScan topics)\n"
-               "  --features-csv FILE    also write the features of every candidate segment (CSV, with label)\n\n"
+               "  --features-csv FILE    also write the features of every candidate segment (CSV, with label and score)\n\n"
                "With --scenario (a YAML file or a name in config/scenarios/), the same detector on the\n"
                "simulator's low laser against the simulator's leg ground truth instead: recall over visible\n"
                "legs (the shank's cut with the scan plane, >= 3 beams on it), precision over all detections,\n"
@@ -86,12 +86,13 @@ const char* kFeatureNames[core::people::kLegFeatureCount] = {
 void write_features_header(std::ofstream& f) {
   f << "source,label";
   for (const char* n : kFeatureNames) f << ',' << n;
-  f << '\n';
+  f << ",score\n";
 }
-void write_features(std::ofstream& f, const char* source, int label, const core::people::LegFeatures& x) {
+void write_features(std::ofstream& f, const char* source, int label, const core::people::LegFeatures& x,
+                    double score) {
   f << source << ',' << label;
   for (float v : x) f << ',' << v;
-  f << '\n';
+  f << ',' << score << '\n';
 }
 
 std::string find_scenario(const std::string& s) {
@@ -193,7 +194,7 @@ int scenario_mode(const std::string& scenario, const core::people::LegDetector& 
       for (const auto& l : f.annotations_m) dmin = std::min(dmin, (cands[i].centroid_m - l).norm());
       int label = dmin < 0.15 ? 1 : 0;
       for (const auto& l : all_legs) label = label == 0 && (cands[i].centroid_m - l).norm() < 0.3 ? -1 : label;
-      if (fcsv) write_features(fcsv, "sim", label, cands[i].features);
+      if (fcsv) write_features(fcsv, "sim", label, cands[i].features, f.scores[i]);
       if (label == 1)
         for (int j = 0; j < core::people::kLegFeatureCount; ++j)
           leg_features[static_cast<std::size_t>(j)].push_back(cands[i].features[static_cast<std::size_t>(j)]);
@@ -323,7 +324,7 @@ int legs(int argc, char** argv) {
     f.annotations_m = frames[k].annotations_m;
     if (fcsv) {
       const auto labels = core::people::label_points(f.candidates_m, f.annotations_m, 0.15, 0.3);
-      for (std::size_t i = 0; i < cands.size(); ++i) write_features(fcsv, "real", labels[i], cands[i].features);
+      for (std::size_t i = 0; i < cands.size(); ++i) write_features(fcsv, "real", labels[i], cands[i].features, f.scores[i]);
     }
     annotations += static_cast<long>(f.annotations_m.size());
     const auto t0 = std::chrono::steady_clock::now();
