@@ -54,6 +54,8 @@ void read(Reader& r, core::showing::RecogniseParams& p) {
   p.saturation_bins = r.get_int("saturation_bins", p.saturation_bins, 2, 256, "", "colour histogram saturation bins");
   p.roi_margin_m = r.get_double("roi_margin_m", p.roi_margin_m, 0.0, 0.5, "m",
                                 "the object's projected outline is grown by this");
+  p.mask_depth_m = r.get_double("mask_depth_m", p.mask_depth_m, 0.005, 1.0, "m",
+                                "colour mask: cluster points within this depth of the object's front (not the forearm)");
   p.ratio_test = r.get_double("ratio_test", p.ratio_test, 0.1, 1.0, "", "Lowe's ratio test for SIFT matches");
   p.ransac_reprojection_px = r.get_double("ransac_reprojection_px", p.ransac_reprojection_px, 0.5, 50.0, "px",
                                           "homography RANSAC inlier threshold");

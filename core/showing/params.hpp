@@ -56,13 +56,18 @@ struct TrackParams {
 struct RecogniseParams {
   int hue_bins = 30;
   int saturation_bins = 32;
-  double roi_margin_m = 0.01;           ///< projected cluster hull is grown by this
+  double roi_margin_m = 0.01;           ///< projected object mask is grown by this
+  /// The colour mask is made of the cluster's points within this depth of the object's
+  /// front surface (the cluster's 10th-percentile depth): the object's visible surface
+  /// (a can's half: 3-4 cm; a box face held up: ~0), not the wrist and forearm behind it
+  /// (>= 6 cm behind the front, which the segment's 0.15 m front layer still contains).
+  double mask_depth_m = 0.05;
   double ratio_test = 0.8;              ///< Lowe's ratio test
   double ransac_reprojection_px = 3.0;  ///< affine RANSAC threshold (query pixels)
   int min_inliers = 5;                  ///< geometric (affine) inliers needed to accept a match
   double inlier_margin = 1.5;           ///< best inliers >= this * second-best inliers
   double min_histogram_similarity = 0.15;  ///< 1 - Bhattacharyya distance, to accept
-  double accept_score = 0.25;           ///< combined score needed to accept
+  double accept_score = 0.22;           ///< combined score needed to accept (chosen on seed 1)
   double histogram_weight = 0.4;        ///< score = w * hist + (1 - w) * feature score
   double inlier_saturation = 12.0;      ///< feature score = inliers / (inliers + this)
   int max_query_features = 250;

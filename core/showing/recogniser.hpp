@@ -15,6 +15,7 @@
 // its score) -- never silently the nearest known object.
 #include <opencv2/core.hpp>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,8 +28,13 @@ struct ObjectModel {
   cv::Mat histogram;              ///< CV_32F hue_bins x saturation_bins, sums to 1
   std::vector<cv::Point2f> points;  ///< keypoint positions in their view's pixels
   std::vector<int> view;          ///< view index of each keypoint
+  /// Each keypoint's position on the object's surface (pixels of its reference image;
+  /// cylinder views mapped back onto the unrolled label; images 1e5 px apart): the same
+  /// surface point seen in several overlapping views has (about) the same position.
+  std::vector<cv::Point2f> label_points;
   cv::Mat descriptors;            ///< CV_32F N x 128 (stored as CV_8U)
   std::vector<cv::Size> view_sizes;  ///< size of each view (reference image or cylinder view)
+  std::vector<float> view_elevation_deg;  ///< cylinder views: elevation they are seen from (else 0)
   int image_width = 0, image_height = 0;  ///< first reference image
   int images = 0;
   bool cylinder = false;
@@ -36,8 +42,10 @@ struct ObjectModel {
 
 /// Views of a cylinder's label (the texture wraps the full circumference, u increasing
 /// counter-clockwise seen from above, as drivers/sim maps it): the visible half seen
-/// from `n` directions, foreshortened (view width = texture width / pi) and shaded.
-std::vector<cv::Mat> cylinder_views(const cv::Mat& texture_bgr, int n);
+/// from `n` directions, foreshortened (view width = texture width / pi) and shaded,
+/// from `elevation_rad` above the label's middle (orthographic: the label's rows sag
+/// by R cos(a) sin(e) in the middle; rows outside the label are black).
+std::vector<cv::Mat> cylinder_views(const cv::Mat& texture_bgr, int n, double elevation_rad = 0.0);
 
 class ObjectDatabase {
  public:
@@ -64,7 +72,8 @@ class ObjectDatabase {
   std::vector<ObjectModel> objects_;
 };
 
-/// H-S histogram (CV_32F, sums to 1) of the masked pixels (mask may be empty = all).
+/// H-S histogram (CV_32F, sums to 1) of the masked pixels (mask may be empty = all),
+/// skin-coloured pixels (the holding hand) left out.
 cv::Mat hs_histogram(const cv::Mat& bgr, const cv::Mat& mask, int hue_bins, int sat_bins);
 /// 1 - Bhattacharyya distance, in [0, 1].
 double histogram_similarity(const cv::Mat& a, const cv::Mat& b);
@@ -100,7 +109,11 @@ class Recogniser {
   Recogniser& operator=(Recogniser&&) noexcept;
 
   /// Recognises the object in roi_bgr (pixels outside mask, if given, are ignored).
-  Recognition recognise(const cv::Mat& roi_bgr, const cv::Mat& mask = {}) const;
+  /// view_elevation_rad: the angle the colour camera looks down at the object (upright
+  /// cylinders are matched only against their views from about that elevation; without
+  /// it, against all).
+  Recognition recognise(const cv::Mat& roi_bgr, const cv::Mat& mask = {},
+                        std::optional<double> view_elevation_rad = std::nullopt) const;
   const ObjectDatabase& database() const { return db_; }
   const RecogniseParams& params() const { return p_; }
 

@@ -12,6 +12,7 @@ struct ShowingPipeline::Debug {
   std::vector<int> candidate_pixels;
   cv::Mat colour;
   cv::Rect roi;
+  cv::Mat mask;  // the recogniser's mask over roi
   std::vector<cv::Point> hull;
   std::string text;
 };
@@ -39,35 +40,79 @@ bool ShowingPipeline::project(const Cluster& c, const hal::ColourImage& colour, 
   if (k.width <= 0 || k.height <= 0 || k.fx <= 0 ||
       colour.bgr.size() < static_cast<std::size_t>(k.width) * static_cast<std::size_t>(k.height) * 3)
     return false;
+  if (c.points.size() < 3) return false;
+  // The object's own points: the cluster is the object plus the hand and wrist behind it
+  // (and a piece of forearm when it reaches into the front layer). The object's visible
+  // surface lies within mask_depth_m of its front; the robust front is the 10th
+  // percentile of the depths (the finger tips that poke out in front of a held object
+  // and flying pixels are fewer than that).
+  std::vector<float> zs;
+  zs.reserve(c.points.size());
+  for (const auto& p : c.points) zs.push_back(p.z());
+  const std::size_t k10 = zs.size() / 10;
+  std::nth_element(zs.begin(), zs.begin() + static_cast<long>(k10), zs.end());
+  const float z_far = zs[k10] + static_cast<float>(p_.recognise.mask_depth_m);
+  std::size_t n_front = 0;
+  for (const auto& p : c.points) n_front += p.z() <= z_far;
+  const bool use_all = static_cast<int>(n_front) < std::max(3, p_.segment.min_cluster_pixels);
   const Eigen::Isometry3d colour_T_tof = tof_T_colour.inverse();
   std::vector<cv::Point2f> px;
+  std::vector<std::pair<int, int>> by_pixel;  // (ToF pixel, index into px)
   px.reserve(c.points.size());
+  by_pixel.reserve(c.points.size());
   double z_mean = 0;
-  for (const auto& p : c.points) {
+  for (std::size_t i = 0; i < c.points.size(); ++i) {
+    const Eigen::Vector3f& p = c.points[i];
+    if (!use_all && p.z() > z_far) continue;
     const Eigen::Vector3d q = colour_T_tof * p.cast<double>();
     if (q.z() <= 0.05) continue;
+    if (i < c.pixels.size()) by_pixel.emplace_back(c.pixels[i], static_cast<int>(px.size()));
     px.emplace_back(static_cast<float>(k.fx * q.x() / q.z() + k.cx), static_cast<float>(k.fy * q.y() / q.z() + k.cy));
     z_mean += q.z();
   }
   if (px.size() < 3) return false;
   z_mean /= static_cast<double>(px.size());
-  std::vector<cv::Point2f> hull_f;
-  cv::convexHull(px, hull_f);
-  std::vector<cv::Point> hull;
-  for (const auto& h : hull_f) hull.emplace_back(cvRound(h.x), cvRound(h.y));
-  const int margin = std::max(2, static_cast<int>(std::lround(k.fx * p_.recognise.roi_margin_m / z_mean)));
-  cv::Rect r = cv::boundingRect(hull);
-  r.x -= margin, r.y -= margin, r.width += 2 * margin, r.height += 2 * margin;
+  const double margin_px = k.fx * p_.recognise.roi_margin_m / z_mean;
+  const int margin = std::max(2, static_cast<int>(std::lround(margin_px)));
+  const cv::Rect bb = cv::boundingRect(px);
+  const cv::Rect r(bb.x - margin, bb.y - margin, bb.width + 2 * margin, bb.height + 2 * margin);
   const cv::Rect img(0, 0, k.width, k.height);
   const cv::Rect clipped = r & img;
   if (clipped.area() < 0.5 * r.area() || clipped.width < 8 || clipped.height < 8) return false;
   roi = clipped;
+  // Mask: the object's points splatted with their footprint, closed (fills the gaps
+  // between ToF samples and invalid pixels on dark print), then grown by the margin.
+  // Not the convex hull of the whole cluster: that took the forearm and the sleeve.
+  // A ToF pixel's footprint in the colour image: the median colour-pixel distance
+  // between horizontally adjacent ToF pixels of the object.
+  std::sort(by_pixel.begin(), by_pixel.end());
+  std::vector<float> steps;
+  for (std::size_t i = 1; i < by_pixel.size(); ++i)
+    if (by_pixel[i].first == by_pixel[i - 1].first + 1)
+      steps.push_back(static_cast<float>(cv::norm(px[static_cast<std::size_t>(by_pixel[i].second)] -
+                                                  px[static_cast<std::size_t>(by_pixel[i - 1].second)])));
+  double foot = 2.0;
+  if (!steps.empty()) {
+    std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
+    foot = std::clamp(static_cast<double>(steps[steps.size() / 2]), 1.0, 20.0);
+  }
+  const int rad = std::max(1, static_cast<int>(std::ceil(0.6 * foot)));
   mask = cv::Mat::zeros(roi.size(), CV_8U);
-  for (auto& h : hull) h -= roi.tl();
-  cv::fillConvexPoly(mask, hull, cv::Scalar(255));
+  for (const auto& q : px)
+    cv::circle(mask, cv::Point(cvRound(q.x) - roi.x, cvRound(q.y) - roi.y), rad, cv::Scalar(255), cv::FILLED);
+  const int close = 2 * static_cast<int>(std::ceil(foot)) + 1;
+  cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {close, close}));
   cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * margin + 1, 2 * margin + 1}));
-  dbg_->hull = hull;
-  for (auto& h : dbg_->hull) h += roi.tl();
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  dbg_->hull.clear();
+  std::size_t biggest = 0;
+  for (std::size_t i = 0; i < contours.size(); ++i)
+    if (contours[i].size() > contours[biggest].size()) biggest = i;
+  if (!contours.empty()) {
+    dbg_->hull = contours[biggest];
+    for (auto& h : dbg_->hull) h += roi.tl();
+  }
   return true;
 }
 
@@ -123,7 +168,11 @@ std::optional<ShowingGesture> ShowingPipeline::process(const hal::TofFrame& tof,
   if (colour && project(*cand, *colour, tof_T_colour, roi, mask)) {
     const cv::Mat img(colour->intrinsics.height, colour->intrinsics.width, CV_8UC3,
                       const_cast<std::uint8_t*>(colour->bgr.data()));
-    const Recognition r = rec_.recognise(img(roi), mask);
+    // Elevation of the colour camera's view onto the object (upright cylinder labels).
+    const Eigen::Vector3d cam = (odom_T_tof * tof_T_colour).translation();
+    const Eigen::Vector3d obj = g.position_odom_m;
+    const double elevation = std::atan2(cam.z() - obj.z(), (cam - obj).head<2>().norm());
+    const Recognition r = rec_.recognise(img(roi), mask, elevation);
     last_attempt_ = r;
     ++recognitions_run_;
     g.had_colour = true;
@@ -137,6 +186,7 @@ std::optional<ShowingGesture> ShowingPipeline::process(const hal::TofFrame& tof,
       last_recognition_ = r;
       dbg_->colour = img.clone();
       dbg_->roi = roi;
+      dbg_->mask = mask.clone();
     }
   }
   ++attempts_;
@@ -184,8 +234,24 @@ cv::Mat ShowingPipeline::debug_view() const {
   } else {
     right = cv::Mat::zeros(left.rows, left.rows * 4 / 3, CV_8UC3);
   }
+  // Third panel: the region the recogniser saw, enlarged, pixels outside its mask
+  // darkened, with the best guess's inlier features.
+  cv::Mat zoom = cv::Mat::zeros(left.rows, left.rows / 2, CV_8UC3);
+  if (!d.colour.empty() && d.roi.area() > 0 && (d.roi & cv::Rect(0, 0, d.colour.cols, d.colour.rows)) == d.roi) {
+    cv::Mat z = d.colour(d.roi).clone();
+    if (d.mask.size() == z.size()) {
+      cv::Mat dark = z * 0.35;
+      dark.copyTo(z, ~d.mask);
+    }
+    const double s = std::min(static_cast<double>(zoom.cols) / z.cols, static_cast<double>(zoom.rows) / z.rows);
+    cv::resize(z, z, {}, s, s, cv::INTER_NEAREST);
+    if (last_recognition_)
+      for (const auto& q : last_recognition_->query_points)
+        cv::circle(z, cv::Point2f(q.x * static_cast<float>(s), q.y * static_cast<float>(s)), 3, cv::Scalar(255, 0, 255), 1);
+    z.copyTo(zoom(cv::Rect(0, 0, z.cols, z.rows)));
+  }
   cv::Mat out;
-  cv::hconcat(left, right, out);
+  cv::hconcat(std::vector<cv::Mat>{left, right, zoom}, out);
   return out;
 }
 

@@ -16,9 +16,11 @@
 //     remaining cluster is the candidate (paper IV-1).
 //  2. HoldTracker: Kalman filter on the candidate's centre (odom); a hold is the filtered
 //     speed below max_hold_speed_m_s for hold_time_s.
-//  3. When the hold is reached: the candidate's points are projected into the colour
-//     image (intrinsics from the ColourImage, extrinsics from the caller), and the
-//     Recogniser matches the masked region against the object database (paper IV-2).
+//  3. When the hold is reached: the candidate's points on the object (within
+//     mask_depth_m of its front, not the forearm behind it) are projected into the
+//     colour image (intrinsics from the ColourImage, extrinsics from the caller), and
+//     the Recogniser matches the masked region against the object database (paper
+//     IV-2), with the camera's elevation for upright cylinder labels.
 //     If the object comes out unknown, up to `attempts` further colour frames of the
 //     same hold are tried; the gesture is then reported once (best attempt).
 //
@@ -89,8 +91,9 @@ class ShowingPipeline {
   }
 
   /// Debug view of the last frame (BGR): left the depth image with the clusters (grey)
-  /// and the candidate (green), right the colour image with the projected candidate
-  /// box and, after recognition, the inlier feature matches and the result text.
+  /// and the candidate (green), middle the colour image with the outline of the
+  /// object's mask and, after recognition, the inlier feature matches and the result
+  /// text, right the region the recogniser saw, enlarged, outside its mask darkened.
   cv::Mat debug_view() const;
 
   const Segmenter& segmenter() const { return seg_; }

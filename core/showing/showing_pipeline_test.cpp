@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/showing/synthetic.hpp"
@@ -111,6 +112,47 @@ TEST(ShowingPipeline, UnknownObjectAndMissingColourGiveUnknown) {
   ASSERT_TRUE(r2.first);
   EXPECT_EQ(r2.first->object, "unknown");
   EXPECT_FALSE(r2.first->had_colour);
+}
+
+// The colour mask is made of the object's points, not of the whole cluster: a can (front
+// at 0.80 m) with the forearm behind and below it (0.88-0.95 m deep) in the same cluster.
+TEST(ShowingPipeline, ColourMaskLeavesOutTheForearmBehindTheObject) {
+  ShowingPipeline pipe(ShowingParams{}, database());
+  const hal::Intrinsics tk = hal::intrinsics_from_fov(176, 144, 43.6, 34.6);
+  Cluster c;
+  auto add = [&](int u, int v, float z) {
+    c.points.emplace_back(static_cast<float>((u - tk.cx) / tk.fx) * z, static_cast<float>((v - tk.cy) / tk.fy) * z, z);
+    c.pixels.push_back(v * tk.width + u);
+  };
+  for (int v = 50; v < 80; ++v)  // the can: 16 x 30 ToF pixels, curved front 0.80-0.83 m
+    for (int u = 80; u < 96; ++u) add(u, v, 0.80f + 0.03f * std::abs(u - 87.5f) / 8.f);
+  for (int v = 80; v < 100; ++v)  // the forearm below it, going back
+    for (int u = 84; u < 100; ++u) add(u, v, 0.88f + 0.004f * static_cast<float>(v - 80));
+  c.box = fit_box(c.points);
+  hal::ColourImage img;
+  img.intrinsics = colour_intrinsics();
+  img.bgr.assign(static_cast<std::size_t>(img.intrinsics.width * img.intrinsics.height * 3), 100);
+  cv::Rect roi;
+  cv::Mat mask;
+  ASSERT_TRUE(pipe.project(c, img, Eigen::Isometry3d::Identity(), roi, mask));
+  // Where the can and the forearm project (same viewpoint, colour fx = 554 vs ToF 220).
+  const double s = img.intrinsics.fx / tk.fx;
+  auto colour_px = [&](double u, double v) {
+    return cv::Point(static_cast<int>(std::lround((u - tk.cx) * s + img.intrinsics.cx)) - roi.x,
+                     static_cast<int>(std::lround((v - tk.cy) * s + img.intrinsics.cy)) - roi.y);
+  };
+  const cv::Point can_centre = colour_px(88, 65), arm_centre = colour_px(92, 92);
+  ASSERT_TRUE(cv::Rect({}, mask.size()).contains(can_centre));
+  EXPECT_EQ(mask.at<std::uint8_t>(can_centre), 255);
+  // The forearm is outside the mask (and mostly outside the region).
+  if (cv::Rect({}, mask.size()).contains(arm_centre)) {
+    EXPECT_EQ(mask.at<std::uint8_t>(arm_centre), 0);
+  }
+  EXPECT_LT(roi.br().y, colour_px(92, 88).y + roi.y);
+  // The mask is about the can's size: 16 x 30 ToF pixels, grown by the 1 cm margin.
+  const double can_area = 16 * s * 30 * s;
+  EXPECT_GT(cv::countNonZero(mask), 0.8 * can_area);
+  EXPECT_LT(cv::countNonZero(mask), 1.8 * can_area);
 }
 
 }  // namespace

@@ -4,6 +4,9 @@
 #include <benchmark/benchmark.h>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
 
 #include "core/showing/recogniser.hpp"
 #include "core/showing/segmentation.hpp"
@@ -33,7 +36,8 @@ BENCHMARK(BM_CandidateDetection)->Unit(benchmark::kMicrosecond);
 
 const cs::ObjectDatabase& database() {
   static const cs::ObjectDatabase db =
-      cs::ObjectDatabase::from_folder(kObjects, cs::RecogniseParams{}, {"detergent", "ketchup", "sponge"});
+      cs::ObjectDatabase::from_folder(kObjects, cs::RecogniseParams{}, {"detergent", "ketchup", "sponge"},
+                                      {"cola", "lemonade", "chips"});
   return db;
 }
 
@@ -48,7 +52,9 @@ void BM_Recognition(benchmark::State& st) {
   const cv::Mat view = cs::synthetic::make_view(tex, v, &mask);
   int known = 0;
   for (auto _ : st) {
-    const cs::Recognition r = rec.recognise(view, mask);
+    // The pipeline always gives the camera's elevation (here 20 deg): cylinder candidates
+    // are matched against their views from about that elevation only.
+    const cs::Recognition r = rec.recognise(view, mask, 20.0 * M_PI / 180.0);
     known += r.known;
     benchmark::DoNotOptimize(r);
   }
@@ -57,6 +63,28 @@ void BM_Recognition(benchmark::State& st) {
 }
 // 40 px: a 0.1 m box at 1.4 m; 100: a cereal box at 1 m; 160-240: a cereal box held at 0.6-0.8 m.
 BENCHMARK(BM_Recognition)->Arg(40)->Arg(60)->Arg(100)->Arg(160)->Arg(240)->Unit(benchmark::kMillisecond);
+
+// A can (cylinder label, the object with the most views: 8 azimuths x 4 elevations) seen
+// from 20 deg above, range(0) px wide, recognised with the elevation hint the pipeline gives.
+void BM_RecognitionCylinder(benchmark::State& st) {
+  cs::Recogniser rec(database(), cs::RecogniseParams{});
+  const cv::Mat tex = cv::imread(kObjects + "/lemonade.png");
+  cv::Mat view = cs::cylinder_views(tex, 8, 20.0 * M_PI / 180.0)[3];
+  const double s = static_cast<double>(st.range(0)) / view.cols;
+  cv::resize(view, view, {}, s, s, cv::INTER_AREA);
+  cv::Mat grey, mask;
+  cv::cvtColor(view, grey, cv::COLOR_BGR2GRAY);
+  mask = grey > 0;
+  int known = 0;
+  for (auto _ : st) {
+    const cs::Recognition r = rec.recognise(view, mask, 20.0 * M_PI / 180.0);
+    known += r.known && r.name == "lemonade";
+    benchmark::DoNotOptimize(r);
+  }
+  st.counters["recognised_fraction"] = static_cast<double>(known) / static_cast<double>(st.iterations());
+}
+// 45 px: a can held at 0.8 m; 90: at 0.4 m.
+BENCHMARK(BM_RecognitionCylinder)->Arg(45)->Arg(90)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
