@@ -22,10 +22,15 @@
 // Faces are searched per track by default (face_search: "patches"): only in the head
 // band of the track's patch (face centres between face_z_min_m and face_z_max_m, or
 // around the track's known face height; no wider than check 1 can accept), rescaled so
-// that the smallest face worth finding is the cascade's native window, with the
-// cascade's min/max size from the expected head size at the track's range (a few
-// pyramid levels). Profile passes run only where the frontal pass found nothing. The
+// that the smallest face worth finding is just above the cascade's native window, with
+// the cascade's min/max size from the expected head size at the track's range (a few
+// pyramid levels). split_passes (default): each search of a track runs ONE cascade
+// pass, in the sequence frontal, frontal, profile, frontal, frontal, mirrored profile;
+// frontal passes on a track without a known face height alternate between the upper and
+// lower half of the band, and every other pass shifts the scales by half a step. The
 // whole frame can be searched instead ("frame"), which is what the benchmark compares.
+// Matching also applies an occlusion rule (ours): a nearer track whose body the face's
+// line of sight meets first (body_radius_m) takes the face, then the checks decide.
 //
 // Bounded cost per frame: a track this Verifier verified less than reverify_interval_s
 // ago (image stamps) is not searched, and at most max_tracks_per_frame tracks are

@@ -112,7 +112,7 @@ double cpu_ms() {
 
 }  // namespace
 
-TEST(VerifierSim, FacingPeopleVerifyTheirTrackWithHaarAndLbpNothingElseVerifies) {
+TEST(VerifierSim, FacingPeopleVerifyTheirTrackWithLbpAndHaarNothingElseVerifies) {
   int lbp_hits = 0;
   for (const char* face : {"astronaut", "grace_hopper"}) {
     for (double d : {1.5, 2.5}) {
@@ -120,9 +120,21 @@ TEST(VerifierSim, FacingPeopleVerifyTheirTrackWithHaarAndLbpNothingElseVerifies)
       for (int lbp = 0; lbp < 2; ++lbp) {
         VerifierParams p = all_tracks();
         p.upper_body_detector = "none";
-        if (lbp) p.frontal_cascade = kLbp + "lbpcascade_frontalface.xml";
+        // 0: the default (LBP frontal, one pass per search: within two searches, i.e.
+        // both halves of the head band); 1: the Haar frontal cascade, all passes at once
+        if (lbp == 1) {
+          p.frontal_cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml";
+          p.min_neighbors = 3;
+          p.split_passes = false;
+        }
         Verifier v(p);
-        const auto out = v.process(f.image, f.base_T_optical, f.tracks);
+        hal::ColourImage im = f.image;
+        auto out = v.process(im, f.base_T_optical, f.tracks);
+        if (lbp == 0 && !verified(out, 1)) {
+          im.header.stamp += std::chrono::milliseconds(33);
+          const auto again = v.process(im, f.base_T_optical, f.tracks);
+          out.insert(out.end(), again.begin(), again.end());
+        }
         const auto& st = v.last_stats();
         lbp_hits += lbp && verified(out, 1);
         EXPECT_TRUE(lbp || verified(out, 1)) << face << " at " << d << " m, lbp " << lbp << ": " << st.faces << " faces, "
@@ -143,7 +155,7 @@ TEST(VerifierSim, FacingPeopleVerifyTheirTrackWithHaarAndLbpNothingElseVerifies)
       }
     }
   }
-  EXPECT_GE(lbp_hits, 3) << "LBP frontal cascade, of 4";  // measured: 3 (misses grace_hopper at 2.5 m)
+  EXPECT_GE(lbp_hits, 3) << "Haar frontal cascade, of 4";
 }
 
 TEST(VerifierSim, UpperBodyDetectorsNeverVerifyFurnitureOrWalls) {

@@ -4,7 +4,9 @@
 // Figures go to docs/eval/tracking.md.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <cstdlib>
 #include <map>
 #include <fstream>
@@ -231,18 +233,41 @@ const VerifyScene& verify_scene() {
 const std::string kHaar = "/usr/share/opencv4/haarcascades/";
 const std::string kLbp = "/usr/share/opencv4/lbpcascades/";
 
-// cascade: 0 = Haar frontal + Haar profile (default), 1 = LBP frontal + Haar profile,
-// 2 = LBP frontal + LBP profile
+// cascade: 0 = default params (LBP frontal, Haar profile, one pass per search),
+// 1 = Haar frontal instead, 2 = LBP profile instead, 3 = the previous default (Haar
+// frontal + Haar profile, all passes at every search, sizes 0.7-1.45, 32 px)
 void use_cascades(verify::VerifierParams& p, int cascade) {
-  if (cascade >= 1) p.frontal_cascade = kLbp + "lbpcascade_frontalface.xml";
-  if (cascade >= 2) p.profile_cascade = kLbp + "lbpcascade_profileface.xml";
+  if (cascade == 1 || cascade == 3) {
+    p.frontal_cascade = kHaar + "haarcascade_frontalface_default.xml";
+    p.min_neighbors = 3;
+  }
+  if (cascade == 2) p.profile_cascade = kLbp + "lbpcascade_profileface.xml";
+  if (cascade == 3) {
+    p.split_passes = false;
+    p.alternate_scale_phase = false;
+    p.face_search_ratio_min = 0.7;
+    p.face_search_ratio_max = 1.45;
+    p.patch_face_px = 32;
+    p.profile_face_px = 32;
+  }
 }
 const char* cascade_label(int cascade) {
-  return cascade == 0 ? "haar+haar_profile" : cascade == 1 ? "lbp+haar_profile" : "lbp+lbp_profile";
+  return cascade == 0 ? "default: lbp+haar_profile, split" : cascade == 1 ? "haar+haar_profile, split"
+         : cascade == 2 ? "lbp+lbp_profile, split" : "previous default: haar+haar_profile, all passes";
+}
+
+double thread_cpu_ms() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec / 1e6;
 }
 
 // Each iteration is one frame, 33 ms after the previous one (so reverify_interval_s and
 // max_tracks_per_frame act as in the daemon); tracks: the scene's, or only track `only`.
+// Counters: the per-frame CPU median / 90th percentile / max (the figure is the
+// median per frame; Google Benchmark's own CPU column is the mean), and the CPU per
+// track search (frames that searched nothing excluded; a search is one cascade pass when
+// passes are split across frames).
 void run_verifier(benchmark::State& state, verify::VerifierParams p, int only = -1) {
   verify::Verifier v(p);
   const auto& s = verify_scene();
@@ -250,18 +275,34 @@ void run_verifier(benchmark::State& state, verify::VerifierParams p, int only = 
   people::Tracks tracks = s.tracks;
   if (only >= 0) tracks = {s.tracks.at(static_cast<std::size_t>(only))};
   std::vector<verify::Verification> out;
-  double faces = 0, bodies = 0, searched = 0, frames = 0;
+  std::vector<double> ms, search_ms;
+  double faces = 0, bodies = 0, searched = 0, frames = 0, passes = 0;
   for (auto _ : state) {
     image.header.stamp += std::chrono::milliseconds(33);
+    const double t0 = thread_cpu_ms();
     v.process(image, s.pose, tracks, out);
+    const double dt = thread_cpu_ms() - t0;
+    ms.push_back(dt);
+    if (v.last_stats().regions > 0) search_ms.push_back(dt / v.last_stats().regions);
     benchmark::DoNotOptimize(out.data());
     for (const auto& x : out) (x.cue == verify::Verification::Cue::kUpperBody ? bodies : faces) += 1;
     searched += v.last_stats().regions;
+    passes += v.last_stats().cascade_passes;
     frames += 1;
   }
+  auto quantile = [](std::vector<double> x, double q) {
+    if (x.empty()) return 0.0;
+    std::sort(x.begin(), x.end());
+    return x[std::min(x.size() - 1, static_cast<std::size_t>(q * static_cast<double>(x.size())))];
+  };
   state.counters["face_verifications_per_frame"] = faces / std::max(1.0, frames);
   state.counters["upper_body_verifications_per_frame"] = bodies / std::max(1.0, frames);
   state.counters["tracks_searched_per_frame"] = searched / std::max(1.0, frames);
+  state.counters["passes_per_frame"] = passes / std::max(1.0, frames);
+  state.counters["frame_cpu_median_ms"] = quantile(ms, 0.5);
+  state.counters["frame_cpu_p90_ms"] = quantile(ms, 0.9);
+  state.counters["frame_cpu_max_ms"] = quantile(ms, 1.0);
+  state.counters["search_cpu_median_ms"] = quantile(search_ms, 0.5);
 }
 
 // Every track searched in every frame (no skipping, no cap): the cost the bounds avoid.
@@ -277,14 +318,15 @@ void BM_VerifyPatches(benchmark::State& state) {
 BENCHMARK(BM_VerifyPatches)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 // The daemon's case: default params (reverify_interval_s, max_tracks_per_frame), a
-// stream of frames of the scene. Arg: cascades (see use_cascades).
+// 30 Hz stream of frames of the scene (two faces, one empty track). Arg: cascades (see use_cascades).
 void BM_VerifyBounded(benchmark::State& state) {
   verify::VerifierParams p;
   use_cascades(p, static_cast<int>(state.range(0)));
   run_verifier(state, p);
   state.SetLabel(cascade_label(static_cast<int>(state.range(0))));
 }
-BENCHMARK(BM_VerifyBounded)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+// 150 frames = a 5 s stream: several reverify_interval_s cycles, not only the first frames.
+BENCHMARK(BM_VerifyBounded)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Iterations(150)->Unit(benchmark::kMillisecond);
 
 // One track searched per frame, never skipped: the unit of the bounded cost.
 // Args: track (0 astronaut at 2 m, 1 Grace Hopper at 2.6 m, 2 no face at 3.8 m), cascades.
@@ -296,7 +338,7 @@ void BM_VerifyOneTrack(benchmark::State& state) {
   run_verifier(state, p, static_cast<int>(state.range(0)));
   state.SetLabel(cascade_label(static_cast<int>(state.range(1))));
 }
-BENCHMARK(BM_VerifyOneTrack)->ArgsProduct({{0, 1, 2}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VerifyOneTrack)->ArgsProduct({{0, 1, 2}, {0, 3}})->Unit(benchmark::kMillisecond);
 
 // The comparison: face cascades (frontal + profile + mirrored profile when no frontal
 // face) over the whole frame. Arg: cascades.
