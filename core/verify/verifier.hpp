@@ -66,6 +66,7 @@ struct VerifierParams {
   int min_cascade_face_px = 24;              ///< smallest face of the whole-frame search
   double max_upsample = 3.0;                 ///< regions with smaller expected faces are upsampled up to this
   bool profile_only_without_frontal = true;  ///< skip the profile cascades in a region with a frontal face
+                                             ///< (split_passes: false; split, the sequence always advances)
   bool split_passes = true;                  ///< patch search: one cascade pass per track search (frontal,
                                              ///< profile, mirrored profile at consecutive searches)
   int profile_every = 2;                     ///< split_passes: frontal passes before each profile pass
