@@ -179,6 +179,51 @@ TEST(SimWorld, LaserCrossSectionsAcrossBodyHeights) {
   }
 }
 
+TEST(SimWorld, TrouserLegsAreWiderAcrossThanDeep) {
+  // Real leg segments are flatter than a circle of their width (docs/people.md): the
+  // trouser legs are ellipses wider across the body than deep, so a leg seen from the
+  // side (the deep axis across the beams) is narrower than seen from the front (equal
+  // for the old circular legs), and seen from the front it is shallow. Several people
+  // (seeds), noise-free laser, standing 2.2 m away.
+  int front = 0, side = 0;
+  double front_w = 0, side_w = 0;
+  for (int seed = 1; seed <= 4; ++seed) {
+    for (double yaw : {3.14159, 1.5708}) {
+      const std::string y = "name: f\nseed: " + std::to_string(seed) +
+                            "\npeople:\n  - {start_m: [2.2, 0], start_yaw_rad: " + std::to_string(yaw) + "}\n";
+      SensorProfiles sp;
+      sp.laser_low.noise_sd_m = 0;
+      World w(from_yaml("f.yaml", y), hal::RobotGeometry{}, sp);
+      hal::LaserScan low;
+      w.render_laser(w.stamp_at(1), 0, 0, low);
+      for (const auto& c : clusters(low, 8.0)) {
+        const double wd = width_of(low, c);
+        if (wd > 0.22 || c.second - c.first < 8) continue;  // both legs in one segment, or a sliver
+        auto pt = [&](std::size_t i) {
+          return Eigen::Vector2d(low.ranges_m[i] * std::cos(low.angle(i)), low.ranges_m[i] * std::sin(low.angle(i)));
+        };
+        const Eigen::Vector2d a = pt(c.first), b = pt(c.second), u = (b - a).normalized();
+        double depth = 0;
+        for (std::size_t i = c.first; i <= c.second; ++i) {
+          const Eigen::Vector2d q = pt(i) - a;
+          depth = std::max(depth, std::abs(q.x() * u.y() - q.y() * u.x()));
+        }
+        if (yaw > 3) {
+          EXPECT_LT(depth / wd, 0.45) << "seed " << seed;  // (a circle's visible arc: ~0.35-0.5)
+          front_w += wd;
+          ++front;
+        } else {
+          side_w += wd;
+          ++side;
+        }
+      }
+    }
+  }
+  ASSERT_GE(front, 4);  // at least one separate leg per person seen from the front
+  ASSERT_GE(side, 4);   // the nearer leg, side on
+  EXPECT_LT(side_w / side, front_w / front - 0.02);
+}
+
 TEST(SimWorld, PointingHoldPutsTheFingertipOnTheEyeTargetLineWithinTheError) {
   const Scenario sc = from_yaml("point.yaml", kScript);
   World w(sc, hal::RobotGeometry{}, SensorProfiles{});
