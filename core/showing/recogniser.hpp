@@ -7,12 +7,14 @@
 // descriptors of its reference images, extracted at several scales (the object is seen
 // small: 20-60 px wide). Stored with cv::FileStorage (".yml.gz" is compressed).
 //
-// Decision rule (calibrated in docs/eval/showing.md): for every object, SIFT matches
-// (Lowe ratio test) verified by a RANSAC homography; score = w * hist_similarity +
+// Decision rule (calibrated in docs/eval/showing.md): for the objects best by histogram,
+// SIFT matches (Lowe ratio test against the nearest descriptor of another surface point)
+// verified per view by a RANSAC affine fit; score = w * hist_similarity +
 // (1 - w) * inliers / (inliers + saturation). The best-scoring object is accepted only if
-// it has >= min_inliers homography inliers, a histogram similarity >= the minimum and a
-// score >= accept_score; otherwise the result is "unknown" (with the best guess and
-// its score) -- never silently the nearest known object.
+// it has >= min_inliers affine inliers (and inlier_margin x the second best's), a
+// histogram similarity >= the minimum and a score >= accept_score; otherwise the result
+// is "unknown" (with the best guess and its score) -- never silently the nearest known
+// object.
 #include <opencv2/core.hpp>
 #include <memory>
 #include <optional>
