@@ -25,6 +25,7 @@ void read(Reader& r, core::pointing::PointingParams& p) {
     q.min_range_m = h.get_double("min_range_m", q.min_range_m, 0.1, 10, "m", "nearest head considered");
     q.max_range_m = h.get_double("max_range_m", q.max_range_m, 0.1, 10, "m", "farthest head considered");
     q.centre_depth_offset_m = h.get_double("centre_depth_offset_m", q.centre_depth_offset_m, 0.0, 0.2, "m", "ray origin = head centroid moved this far along the viewing ray (visible surface -> head centre; 0 = paper)");
+    q.max_body_share_above = h.get_double("max_body_share_above", q.max_body_share_above, 0.0, 1.0, "", "head dropped when more than this share of its body lies over 0.25 m above it (1 = no check)");
     if (q.face_width_min_m >= q.face_width_max_m) h.fail("face_width_min_m", "must be below face_width_max_m");
     if (q.min_range_m >= q.max_range_m) h.fail("min_range_m", "must be below max_range_m");
     h.finish();
@@ -54,6 +55,8 @@ void read(Reader& r, core::pointing::PointingParams& p) {
     q.hand_cost_band_m = b.get_double("hand_cost_band_m", q.hand_cost_band_m, 0.001, 0.5, "m", "hand = centroid of the points within this of the maximum geodesic cost");
     q.elbow_band_m = b.get_double("elbow_band_m", q.elbow_band_m, 0.001, 0.5, "m", "elbow = centroid of the points within this of the median cost");
     q.min_arm_length_m = b.get_double("min_arm_length_m", q.min_arm_length_m, 0.0, 2.0, "m", "shortest usable arm segment (geodesic)");
+    q.min_arm_extent_m = b.get_double("min_arm_extent_m", q.min_arm_extent_m, 0.0, 2.0, "m", "shortest straight-line distance shoulder point -> hand of a usable arm");
+    q.arm_join_gap_m = b.get_double("arm_join_gap_m", q.arm_join_gap_m, 0.0, 1.0, "m", "arm pieces joined when the growth path from one reaches another within this (0 = off)");
     b.finish();
   }
   {
@@ -62,6 +65,8 @@ void read(Reader& r, core::pointing::PointingParams& p) {
     q.velocity_window_frames = h.get_int("velocity_window_frames", q.velocity_window_frames, 1, 15, "frames", "hand speed over this many frames");
     q.min_hold_frames = h.get_int("min_hold_frames", q.min_hold_frames, 1, 300, "frames", "consecutive hold frames before a gesture is reported");
     q.hold_posterior_min = h.get_double("hold_posterior_min", q.hold_posterior_min, 0.0, 1.0, "", "hold if the hold states' posterior exceeds this");
+    q.hold_gap_frames = h.get_int("hold_gap_frames", q.hold_gap_frames, 0, 100, "frames", "frames without the hold posterior that neither count nor end a hold run");
+    q.rearm_frames = h.get_int("rearm_frames", q.rearm_frames, 0, 1000, "frames", "after a gesture, the hold must have ended this long before the next is reported");
     h.finish();
   }
   {

@@ -17,6 +17,10 @@ constexpr float kFallbackAbdomenDiameterM = 0.30f;
 constexpr int kMinSlabPoints = 8;
 constexpr std::size_t kMaxArms = 8;
 constexpr float kBesideBodyM = 0.15f;  // lateral band beside the abdomen counted as abdomen level
+constexpr float kAboveHeadCheckM = 0.25f;  // BodyResult::above_head_points
+constexpr float kSecondSeedMaxM = 0.25f;  // second seed within this of the expected abdomen point
+constexpr float kCentralFraction = 0.6f;  // torso front surface from the points within 60 % of the half width
+constexpr float kFrontPercentile = 0.75f; // ...and the far quarter of their depths (an arm in front is near)
 
 // |cos| of the angle between segment p->n and the viewing ray through p, squared test.
 // Segments shorter than min_step are within the depth noise, whatever their direction.
@@ -109,6 +113,7 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
   out.ok = false;
   out.body_points = 0;
   out.edge_points = 0;
+  out.above_head_points = 0;
   out.arms.clear();
   if (out.arms.capacity() < kMaxArms) out.arms.reserve(kMaxArms);
   out.pointing_arm = -1;
@@ -175,26 +180,69 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
   out.label[static_cast<std::size_t>(seed)] = kLabelBody;
   out.cost_m[static_cast<std::size_t>(seed)] = std::sqrt(best);
   parent_[static_cast<std::size_t>(seed)] = -1;
-  while (qh < qt) {
-    const int i = queue_[qh++];
-    const int u = i % w, v = i / w;
-    const Eigen::Vector3f& p = c.points[static_cast<std::size_t>(i)];
-    const float ci = out.cost_m[static_cast<std::size_t>(i)];
-    const float st = nm.at(step_base, p.z());
-    const float step2 = st * st;
-    for (int k = 0; k < 8; ++k) {
-      const int uu = u + kDu[k], vv = v + kDv[k];
-      if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
-      const int j = vv * w + uu;
-      const std::size_t js = static_cast<std::size_t>(j);
-      if (out.label[js] != kLabelNone || !c.valid[js]) continue;
-      const Eigen::Vector3f& q = c.points[js];
-      const float d2 = (q - p).squaredNorm();
-      if (d2 > step2 || !in_bounds(q) || edge_at(uu, vv)) continue;
-      out.label[js] = kLabelBody;
-      out.cost_m[js] = ci + std::sqrt(d2);
-      parent_[js] = i;
-      queue_[qt++] = j;
+  auto grow = [&]() {
+    while (qh < qt) {
+      const int i = queue_[qh++];
+      const int u = i % w, v = i / w;
+      const Eigen::Vector3f& p = c.points[static_cast<std::size_t>(i)];
+      const float ci = out.cost_m[static_cast<std::size_t>(i)];
+      const float st = nm.at(step_base, p.z());
+      const float step2 = st * st;
+      for (int k = 0; k < 8; ++k) {
+        const int uu = u + kDu[k], vv = v + kDv[k];
+        if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+        const int j = vv * w + uu;
+        const std::size_t js = static_cast<std::size_t>(j);
+        if (out.label[js] != kLabelNone || !c.valid[js]) continue;
+        const Eigen::Vector3f& q = c.points[js];
+        const float d2 = (q - p).squaredNorm();
+        if (d2 > step2 || !in_bounds(q) || edge_at(uu, vv)) continue;
+        out.label[js] = kLabelBody;
+        out.cost_m[js] = ci + std::sqrt(d2);
+        parent_[js] = i;
+        queue_[qt++] = j;
+      }
+    }
+  };
+  grow();
+  // Second seed (not in the paper): an arm held across in front of the neck hides it, and
+  // the growth from the head stops at the chin (jump edges all round). If the body grown
+  // so far does not reach the abdomen level, grow on from the valid pixel nearest to the
+  // expected abdomen surface point (abdomen_centre_below_head_m below the head, about the
+  // head's depth), reached "through the neck": its cost is the 3D distance from the head
+  // seed and its parent the head seed, so costs and growth paths stay head-rooted.
+  {
+    const float ab_min_first = static_cast<float>(p_.abdomen_min_below_head_m);
+    bool reached = false;
+    for (int k = 0; k < qt && !reached; ++k)
+      reached = -(c.points[static_cast<std::size_t>(queue_[k])] - head).dot(up) >= ab_min_first;
+    if (!reached) {
+      const Eigen::Vector3f expect = head - static_cast<float>(p_.abdomen_centre_below_head_m) * up;
+      if (expect.z() > 0.1f) {
+        const int eu = static_cast<int>(std::lround(intr.fx * expect.x() / expect.z() + intr.cx));
+        const int ev = static_cast<int>(std::lround(intr.fy * expect.y() / expect.z() + intr.cy));
+        const int ew = std::max(3, static_cast<int>(0.10 * intr.fx / expect.z()));
+        int seed2 = -1;
+        float best2 = kSecondSeedMaxM * kSecondSeedMaxM;
+        for (int v = std::max(0, ev - ew); v <= std::min(h - 1, ev + ew); ++v)
+          for (int u = std::max(0, eu - ew); u <= std::min(w - 1, eu + ew); ++u) {
+            const std::size_t i = static_cast<std::size_t>(v) * w + u;
+            if (!c.valid[i] || out.label[i] != kLabelNone) continue;
+            const float d2 = (c.points[i] - expect).squaredNorm();
+            if (d2 < best2 && in_bounds(c.points[i]) && !edge_at(u, v)) {
+              best2 = d2;
+              seed2 = static_cast<int>(i);
+            }
+          }
+        if (seed2 >= 0) {
+          const std::size_t s2 = static_cast<std::size_t>(seed2);
+          queue_[qt++] = seed2;
+          out.label[s2] = kLabelBody;
+          out.cost_m[s2] = out.cost_m[static_cast<std::size_t>(seed)] + (c.points[s2] - c.points[static_cast<std::size_t>(seed)]).norm();
+          parent_[s2] = seed;
+          grow();
+        }
+      }
     }
   }
   const int body_n = qt;
@@ -269,16 +317,33 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
     std::nth_element(tmp, tmp + i95, tmp + m);
     const float l95 = tmp[i95];
     const float half = std::max(0.05f, std::min(lat_c - l5, l95 - lat_c));
+    // Front surface: a far percentile of the depth of the central points, not their
+    // median: a forearm lying across the chest covers much of a 5 cm bin, and the median
+    // would put the "surface" on the arm (the arm is then torso, and a pointing arm across
+    // the body falls apart into short pieces).
     int mf = 0;
     for (int q = 0; q < m; ++q) {
       const int k = order_[static_cast<std::size_t>(b0 + q)];
-      if (std::abs(lat_all[k] - lat_c) < half) tmp[mf++] = dep_all[k];
+      if (std::abs(lat_all[k] - lat_c) < kCentralFraction * half) tmp[mf++] = dep_all[k];
     }
     if (mf < 3) continue;
-    std::nth_element(tmp, tmp + mf / 2, tmp + mf);
+    const int ip = std::min(mf - 1, static_cast<int>(kFrontPercentile * static_cast<float>(mf)));
+    std::nth_element(tmp, tmp + ip, tmp + mf);
     bin_half_[static_cast<std::size_t>(b)] = half;
-    bin_front_[static_cast<std::size_t>(b)] = tmp[mf / 2];
+    bin_front_[static_cast<std::size_t>(b)] = tmp[ip];
   }
+  // An arm held horizontally in front of the chest can hide a whole bin: the surface is the
+  // farthest of the bin and its measured neighbours (the torso's front changes little over
+  // +-5 cm of height; everything in front of it by the margin is arm).
+  if (static_cast<int>(bin_front_tmp_.size()) < nbins) bin_front_tmp_.resize(static_cast<std::size_t>(nbins));
+  for (int b = 0; b < nbins; ++b) {
+    float f = bin_front_[static_cast<std::size_t>(b)];
+    if (bin_half_[static_cast<std::size_t>(b)] > 0)
+      for (int nb = std::max(0, b - 1); nb <= std::min(nbins - 1, b + 1); ++nb)
+        if (bin_half_[static_cast<std::size_t>(nb)] > 0) f = std::max(f, bin_front_[static_cast<std::size_t>(nb)]);
+    bin_front_tmp_[static_cast<std::size_t>(b)] = f;
+  }
+  for (int b = 0; b < nbins; ++b) bin_front_[static_cast<std::size_t>(b)] = bin_front_tmp_[static_cast<std::size_t>(b)];
   // Bins without enough points inherit from the nearest measured bin below, then above.
   const int ab_bin = std::min(nbins - 1, static_cast<int>(ab_c / bin_m));
   float fallback_half = bin_half_[static_cast<std::size_t>(ab_bin)] > 0 ? bin_half_[static_cast<std::size_t>(ab_bin)]
@@ -305,6 +370,7 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
   for (int k = 0; k < body_n; ++k) {
     const std::size_t i = static_cast<std::size_t>(queue_[k]);
     const Eigen::Vector3f d = c.points[i] - head;
+    if (d.dot(up) > kAboveHeadCheckM) ++out.above_head_points;
     // Head: near the head centroid, unless clearly in front of the face (a hand or
     // forearm crossing in front of it).
     if (d.squaredNorm() < head_ex2 && dep_all[k] > -head_front) {
@@ -326,19 +392,25 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
     }
   }
 
-  // Arm segments: region growing over the remaining points.
+  // Arm segments: region growing over the remaining points. All components first (their
+  // pixels contiguous in `all`), then components joined along the growth path, then the
+  // usable ones (points, geodesic length) become arms.
   std::fill(comp_.begin(), comp_.end(), -1);
   int ncomp = 0;
-  int* cq = queue_.data() + body_n;  // second half of the queue buffer is free
+  int* all = queue_.data() + body_n;  // second half of the queue buffer is free
   const int cap = static_cast<int>(n) - body_n;
+  comp_start_.clear();
+  int t0 = 0;
   for (int k = 0; k < body_n; ++k) {
     const int s = queue_[k];
     if (out.label[static_cast<std::size_t>(s)] != kLabelArm0 || comp_[static_cast<std::size_t>(s)] >= 0) continue;
-    int h0 = 0, t0 = 0;
-    cq[t0++] = s;
+    if (t0 >= cap) break;
+    comp_start_.push_back(t0);
+    int h0 = t0;
+    all[t0++] = s;
     comp_[static_cast<std::size_t>(s)] = ncomp;
     while (h0 < t0) {
-      const int i = cq[h0++];
+      const int i = all[h0++];
       const int u = i % w, v = i / w;
       const Eigen::Vector3f& p = c.points[static_cast<std::size_t>(i)];
       const float st = nm.at(step_base, p.z());
@@ -355,11 +427,57 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
         const float lim2 = kk < 8 ? step2 : 4.f * step2;
         if ((c.points[js] - p).squaredNorm() > lim2 || t0 >= cap) continue;
         comp_[js] = ncomp;
-        cq[t0++] = j;
+        all[t0++] = j;
       }
     }
-    const int cn = t0;
     ++ncomp;
+  }
+  comp_start_.push_back(t0);
+  // Join along the growth path (not in the paper): an arm that touches the torso (a
+  // forearm against the chest, the elbow at the side) is cut into pieces by the torso
+  // labels, but the region growing reached the outer piece through the inner one. From
+  // each component's entry pixel (its minimum cost) walk the growth parents back towards
+  // the head for up to arm_join_gap_m of path; reaching another component joins them.
+  comp_root_.resize(static_cast<std::size_t>(ncomp));
+  for (int q = 0; q < ncomp; ++q) comp_root_[static_cast<std::size_t>(q)] = q;
+  auto root = [&](int q) {
+    while (comp_root_[static_cast<std::size_t>(q)] != q) q = comp_root_[static_cast<std::size_t>(q)] = comp_root_[static_cast<std::size_t>(comp_root_[static_cast<std::size_t>(q)])];
+    return q;
+  };
+  const float join_gap = static_cast<float>(p_.arm_join_gap_m);
+  if (join_gap > 0)
+    for (int q = 0; q < ncomp; ++q) {
+      int entry = all[comp_start_[static_cast<std::size_t>(q)]];
+      for (int m = comp_start_[static_cast<std::size_t>(q)]; m < comp_start_[static_cast<std::size_t>(q) + 1]; ++m)
+        if (out.cost_m[static_cast<std::size_t>(all[m])] < out.cost_m[static_cast<std::size_t>(entry)]) entry = all[m];
+      const float c0 = out.cost_m[static_cast<std::size_t>(entry)];
+      for (int x = parent_[static_cast<std::size_t>(entry)]; x >= 0; x = parent_[static_cast<std::size_t>(x)]) {
+        const std::size_t xs = static_cast<std::size_t>(x);
+        if (c0 - out.cost_m[xs] > join_gap || out.label[xs] == kLabelHead) break;
+        const int cx = comp_[xs];
+        if (cx >= 0 && cx != q) {
+          const int ra = root(q), rb = root(cx);
+          if (ra != rb) comp_root_[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+          break;
+        }
+      }
+    }
+  // Groups in order of their first component (= order of the growth).
+  comp_order_.resize(static_cast<std::size_t>(ncomp));
+  for (int q = 0; q < ncomp; ++q) comp_order_[static_cast<std::size_t>(q)] = q;
+  std::stable_sort(comp_order_.begin(), comp_order_.end(), [&](int x, int y) { return root(x) < root(y); });
+  for (std::size_t g0 = 0; g0 < comp_order_.size();) {
+    const int r = root(comp_order_[g0]);
+    std::size_t g1 = g0;
+    group_px_.clear();
+    while (g1 < comp_order_.size() && root(comp_order_[g1]) == r) {
+      const int q = comp_order_[g1++];
+      for (int m = comp_start_[static_cast<std::size_t>(q)]; m < comp_start_[static_cast<std::size_t>(q) + 1]; ++m)
+        group_px_.push_back(all[m]);
+    }
+    g0 = g1;
+    const int* cq = group_px_.data();
+    const int cn = static_cast<int>(group_px_.size());
     if (cn < p_.min_arm_points || out.arms.size() >= kMaxArms) {
       for (int m = 0; m < cn; ++m) out.label[static_cast<std::size_t>(cq[m])] = kLabelBody;
       continue;
@@ -436,6 +554,13 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
     a.shoulder = shoulder;
     const Eigen::Vector3f arm = a.hand - a.shoulder;
     const float al = arm.norm();
+    // A piece whose hand lies close to its own shoulder point is no pointing arm (a
+    // shoulder top or an upper arm beside the chest whose cost span comes from the growth
+    // path, not its size); its phi would be noise.
+    if (al < static_cast<float>(p_.min_arm_extent_m)) {
+      for (int m = 0; m < cn; ++m) out.label[static_cast<std::size_t>(cq[m])] = kLabelBody;
+      continue;
+    }
     a.phi_rad = al > 1e-6f ? std::acos(std::clamp(-arm.dot(up) / al, -1.f, 1.f)) : 0.0;
     out.arms.push_back(a);
   }

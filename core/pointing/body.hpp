@@ -77,6 +77,7 @@ struct BodyResult {
   bool ok = false;                   ///< body grown from the head
   int body_points = 0;
   int edge_points = 0;
+  int above_head_points = 0;         ///< body points more than 0.25 m above the head (head plausibility)
   PixelRect roi;                     ///< where the filter and the growth ran
   Eigen::Vector3f head = Eigen::Vector3f::Zero();
   Eigen::Vector3f abdomen_centre = Eigen::Vector3f::Zero();  ///< axis point of the abdomen disc, 50 cm below the head
@@ -109,7 +110,8 @@ class BodySegmenter {
   std::vector<int> comp_;
   std::vector<float> scratch_;
   std::vector<int> bin_count_, bin_fill_, order_;
-  std::vector<float> bin_half_, bin_front_;
+  std::vector<float> bin_half_, bin_front_, bin_front_tmp_;
+  std::vector<int> comp_start_, comp_root_, comp_order_, group_px_;
 };
 
 }  // namespace att::core::pointing

@@ -133,6 +133,37 @@ TEST_F(BodyFixture, HangingArmIsNotAPointingArm) {
   for (const Arm& a : r.arms) EXPECT_LT(a.phi_rad, 35 * M_PI / 180);
 }
 
+// An arm pointing across the body (right hand towards the person's left), the upper arm
+// and forearm in front of the chest: the forearm covers the chest's height bins, so the
+// torso front must not be measured on it (our extension of the paper's rule: points
+// clearly in front of the torso surface are arm points).
+TEST_F(BodyFixture, ArmAcrossTheChestIsOneArmWithTheRightHand) {
+  p.bent = true;
+  p.bent_elbow = p.pos + Eigen::Vector3d(-0.28, 0.20, 1.24);
+  p.bent_hand = p.pos + Eigen::Vector3d(-0.32, -0.26, 1.26);
+  build(Eigen::Vector3d::Zero(), 0.005);
+  ASSERT_TRUE(r.ok);
+  ASSERT_GE(r.pointing_arm, 0);
+  const Arm& a = r.arms[static_cast<std::size_t>(r.pointing_arm)];
+  EXPECT_LT((a.hand - to_optical(s, p.hand)).norm(), 0.08f) << "hand";
+  EXPECT_GT(a.phi_rad, 45 * M_PI / 180);
+}
+
+// The forearm held across in front of the neck hides it: the growth from the head stops
+// at the chin; the body is grown on from the abdomen and the arm is still found.
+TEST_F(BodyFixture, ArmInFrontOfTheNeckStillGivesBodyAndArm) {
+  p.bent = true;
+  p.bent_elbow = p.pos + Eigen::Vector3d(-0.40, 0.22, 1.47);
+  p.bent_hand = p.pos + Eigen::Vector3d(-0.45, -0.22, 1.50);
+  build(Eigen::Vector3d::Zero(), 0.005);
+  ASSERT_TRUE(r.ok);
+  EXPECT_GT(r.body_points, 1000);
+  EXPECT_GT(r.abdomen_diameter_m, 0.2f);
+  ASSERT_GE(r.pointing_arm, 0);
+  const Arm& a = r.arms[static_cast<std::size_t>(r.pointing_arm)];
+  EXPECT_LT((a.hand - to_optical(s, p.hand)).norm(), 0.10f) << "hand";
+}
+
 TEST(HeadCentroid, RejectsBackgroundInFaceBox) {
   SynthScene s;
   s.wall_x_m = 3.0;

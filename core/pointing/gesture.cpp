@@ -1,5 +1,7 @@
 #include "core/pointing/gesture.hpp"
 
+#include <algorithm>
+
 namespace att::core::pointing {
 
 GestureDetector::GestureDetector(PhaseParams phase, TargetParams target, PhaseHmm model)
@@ -11,6 +13,7 @@ void GestureDetector::reset() {
   hmm_.reset();
   phase_ = Phase::kRest;
   hold_run_ = 0;
+  gap_ = 1 << 20;
   reported_ = false;
   sum_n_ = 0;
   sum_head_ = sum_elbow_ = sum_hand_ = sum_shoulder_ = Eigen::Vector3d::Zero();
@@ -21,12 +24,18 @@ std::optional<PointingGesture> GestureDetector::update(const ArmObservation& o, 
   const bool hold_post = hmm_.phase_posterior()[static_cast<std::size_t>(Phase::kHold)] > pp_.hold_posterior_min;
   if (hold_post) phase_ = Phase::kHold;
   if (!hold_post) {
-    hold_run_ = 0;
-    reported_ = false;
-    sum_n_ = 0;
-    sum_head_ = sum_elbow_ = sum_hand_ = sum_shoulder_ = Eigen::Vector3d::Zero();
+    // A short dip of the hold posterior neither counts nor ends the hold run (nor, after
+    // a report, re-arms the detector: one gesture per hold phase); a longer one ends it.
+    gap_ = std::min(gap_ + 1, 1 << 20);
+    if (gap_ > pp_.hold_gap_frames) {
+      hold_run_ = 0;
+      sum_n_ = 0;
+      sum_head_ = sum_elbow_ = sum_hand_ = sum_shoulder_ = Eigen::Vector3d::Zero();
+    }
+    if (gap_ > std::max(pp_.hold_gap_frames, pp_.rearm_frames)) reported_ = false;
     return std::nullopt;
   }
+  gap_ = 0;
   if (!o.features.valid) return std::nullopt;  // a frame without an arm inside a hold neither counts nor ends it
   ++hold_run_;
   if (reported_) return std::nullopt;

@@ -41,6 +41,7 @@ class GestureDetector {
   PhaseHmm hmm_;
   Phase phase_ = Phase::kRest;
   int hold_run_ = 0;
+  int gap_ = 0;  ///< consecutive frames without the hold posterior
   bool reported_ = false;
   Eigen::Vector3d sum_head_, sum_elbow_, sum_hand_, sum_shoulder_;
   int sum_n_ = 0;

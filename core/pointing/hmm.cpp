@@ -13,11 +13,22 @@ namespace {
 constexpr double kLog2Pi = 1.8378770664093453;
 constexpr double kMinTransition = 1e-3;      // floor for allowed transitions after training
 constexpr double kEmissionFloor = 1e-6;      // relative: one outlier frame must not flip the phase
-constexpr double kInvalidOtherLog = -6.9;    // log(1e-3): "no arm" against non-rest states
-const double kVarFloor[PhaseHmm::kDim] = {0.02 * 0.02, 0.04 * 0.04, 0.03 * 0.03};
-constexpr const char* kFormat = "attentiond-pointing-hmm-1";
+constexpr double kNoArmOther = 1e-3;         // untrained models: P(no arm) outside rest
+constexpr double kNoArmMin = 0.01, kNoArmMax = 0.99;  // trained P(no arm) clamped to this
+// Variance floors of (r, phi, log speed); format 1 models (speed in m/s): 0.03^2.
+const double kVarFloor[PhaseHmm::kDim] = {0.02 * 0.02, 0.04 * 0.04, 0.10 * 0.10};
+constexpr double kVarFloorSpeed1 = 0.03 * 0.03;
+constexpr const char* kFormat = "attentiond-pointing-hmm-2";   // third feature log(v + v0)
+constexpr const char* kFormat1 = "attentiond-pointing-hmm-1";  // third feature v (m/s)
+}  // namespace
 
-inline double feat(const Features& f, int d) { return d == 0 ? f.r_m : d == 1 ? f.phi_rad : f.v_m_s; }
+double PhaseHmm::feat(const Features& f, int d) const {
+  if (d == 0) return f.r_m;
+  if (d == 1) return f.phi_rad;
+  return log_speed_ ? std::log(f.v_m_s + kSpeedOffset) : f.v_m_s;
+}
+
+namespace {
 }  // namespace
 
 PhaseHmm::PhaseHmm() : PhaseHmm(std::array<int, kPhaseCount>{1, 3, 2, 3}) {}
@@ -42,6 +53,8 @@ void PhaseHmm::build_topology(const std::array<int, kPhaseCount>& n) {
   }
   mean_ = Eigen::MatrixXd::Zero(s, kDim);
   var_ = Eigen::MatrixXd::Ones(s, kDim);
+  p_no_arm_ = Eigen::VectorXd::Constant(s, kNoArmOther);
+  for (int i = 0; i < n[0]; ++i) p_no_arm_(i) = 1.0;
   alpha_ = Eigen::VectorXd::Zero(s);
   next_ = Eigen::VectorXd::Zero(s);
   set_log_tables();
@@ -54,19 +67,19 @@ PhaseHmm PhaseHmm::default_model() {
   for (int i = 0; i < s; ++i) {
     switch (m.phase_of_state(i)) {
       case Phase::kRest:
-        m.mean_.row(i) << 0.75, 0.20, 0.05;
-        m.var_.row(i) << 0.15 * 0.15, 0.25 * 0.25, 0.10 * 0.10;
+        m.mean_.row(i) << 0.75, 0.20, std::log(0.05 + kSpeedOffset);
+        m.var_.row(i) << 0.15 * 0.15, 0.25 * 0.25, 0.8 * 0.8;
         m.a_(i, i) = 0.98;
         break;
       case Phase::kPreparation:
       case Phase::kRetraction:
-        m.mean_.row(i) << 0.65, 0.80, 0.70;
-        m.var_.row(i) << 0.20 * 0.20, 0.50 * 0.50, 0.45 * 0.45;
+        m.mean_.row(i) << 0.65, 0.80, std::log(0.70 + kSpeedOffset);
+        m.var_.row(i) << 0.20 * 0.20, 0.50 * 0.50, 0.7 * 0.7;
         m.a_(i, i) = 0.85;
         break;
       case Phase::kHold:
-        m.mean_.row(i) << 0.75, 1.40, 0.05;
-        m.var_.row(i) << 0.15 * 0.15, 0.45 * 0.45, 0.10 * 0.10;
+        m.mean_.row(i) << 0.75, 1.40, std::log(0.05 + kSpeedOffset);
+        m.var_.row(i) << 0.15 * 0.15, 0.45 * 0.45, 0.8 * 0.8;
         m.a_(i, i) = 0.95;
         break;
     }
@@ -79,11 +92,20 @@ PhaseHmm PhaseHmm::default_model() {
 
 void PhaseHmm::set_log_tables() {
   log_a_ = a_.unaryExpr([](double x) { return x > 0 ? std::log(x) : -std::numeric_limits<double>::infinity(); });
+  const int s = state_count();
+  log_no_arm_.resize(s);
+  log_arm_.resize(s);
+  for (int i = 0; i < s; ++i) {
+    const double p = std::clamp(p_no_arm_(i), 0.0, 1.0);
+    log_no_arm_(i) = p > 0 ? std::log(p) : -std::numeric_limits<double>::infinity();
+    // Untrained models (P = 1 at rest) keep the old behaviour: no penalty on an arm.
+    log_arm_(i) = p < 1.0 ? std::log(1.0 - p) : 0.0;
+  }
 }
 
 double PhaseHmm::log_emission(int s, const Features& f) const {
-  if (!f.valid) return phase_of_state(s) == Phase::kRest ? 0.0 : kInvalidOtherLog;
-  double l = 0;
+  if (!f.valid) return log_no_arm_(s);
+  double l = log_arm_(s);
   for (int d = 0; d < kDim; ++d) {
     const double diff = feat(f, d) - mean_(s, d);
     l -= 0.5 * (diff * diff / var_(s, d) + std::log(var_(s, d)) + kLog2Pi);
@@ -191,12 +213,13 @@ void PhaseHmm::train(const std::vector<LabelledSequence>& data, int refine_itera
   auto estimate = [&]() {
     Eigen::MatrixXd cnt = Eigen::MatrixXd::Zero(s, s);
     Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(s, kDim), sq = Eigen::MatrixXd::Zero(s, kDim);
-    Eigen::VectorXd n = Eigen::VectorXd::Zero(s);
+    Eigen::VectorXd n = Eigen::VectorXd::Zero(s), n_all = Eigen::VectorXd::Zero(s);
     for (std::size_t q = 0; q < data.size(); ++q) {
       const auto& d = data[q];
       for (std::size_t t = 0; t < d.features.size(); ++t) {
         const int st = assign[q][t];
         if (t > 0 && allowed(assign[q][t - 1], st) > 0) cnt(assign[q][t - 1], st) += 1;
+        n_all(st) += 1;
         if (!d.features[t].valid) continue;
         for (int k = 0; k < kDim; ++k) {
           const double x = feat(d.features[t], k);
@@ -207,10 +230,12 @@ void PhaseHmm::train(const std::vector<LabelledSequence>& data, int refine_itera
       }
     }
     for (int i = 0; i < s; ++i) {
+      if (n_all(i) >= 1) p_no_arm_(i) = std::clamp(1.0 - n(i) / n_all(i), kNoArmMin, kNoArmMax);
       if (n(i) >= 2) {
         for (int k = 0; k < kDim; ++k) {
           mean_(i, k) = sum(i, k) / n(i);
-          var_(i, k) = std::max(sq(i, k) / n(i) - mean_(i, k) * mean_(i, k), kVarFloor[k]);
+          const double floor = (k == 2 && !log_speed_) ? kVarFloorSpeed1 : kVarFloor[k];
+          var_(i, k) = std::max(sq(i, k) / n(i) - mean_(i, k) * mean_(i, k), floor);
         }
       }
       double row = 0;
@@ -268,15 +293,16 @@ void PhaseHmm::train(const std::vector<LabelledSequence>& data, int refine_itera
 void PhaseHmm::save(const std::string& path, const std::string& comment) const {
   cv::FileStorage fs(path, cv::FileStorage::WRITE);
   if (!fs.isOpened()) throw std::runtime_error("cannot write HMM model '" + path + "'");
-  fs << "format" << kFormat;
+  fs << "format" << (log_speed_ ? kFormat : kFormat1);
   if (!comment.empty()) fs << "comment" << comment;
-  fs << "features" << "r_m phi_rad v_m_s";
+  fs << "features" << (log_speed_ ? "r_m phi_rad log(v_m_s+0.05)" : "r_m phi_rad v_m_s");
   fs << "states_per_phase" << std::vector<int>(n_.begin(), n_.end());
   cv::Mat a, m, v;
   cv::eigen2cv(a_, a);
   cv::eigen2cv(mean_, m);
   cv::eigen2cv(var_, v);
   fs << "transitions" << a << "means" << m << "variances" << v;
+  fs << "no_arm_probability" << std::vector<double>(p_no_arm_.data(), p_no_arm_.data() + p_no_arm_.size());
 }
 
 PhaseHmm PhaseHmm::load(const std::string& path) {
@@ -289,11 +315,13 @@ PhaseHmm PhaseHmm::load(const std::string& path) {
   if (!fs.isOpened()) throw std::runtime_error("cannot read HMM model '" + path + "'");
   std::string fmt;
   fs["format"] >> fmt;
-  if (fmt != kFormat) throw std::runtime_error("HMM model '" + path + "': format is '" + fmt + "', expected " + kFormat);
+  if (fmt != kFormat && fmt != kFormat1)
+    throw std::runtime_error("HMM model '" + path + "': format is '" + fmt + "', expected " + kFormat + " or " + kFormat1);
   std::vector<int> n;
   fs["states_per_phase"] >> n;
   if (n.size() != kPhaseCount) throw std::runtime_error("HMM model '" + path + "': states_per_phase needs 4 entries");
   PhaseHmm h(std::array<int, kPhaseCount>{n[0], n[1], n[2], n[3]});
+  h.log_speed_ = fmt == kFormat;
   cv::Mat a, m, v;
   fs["transitions"] >> a;
   fs["means"] >> m;
@@ -304,6 +332,16 @@ PhaseHmm PhaseHmm::load(const std::string& path) {
   cv::cv2eigen(a, h.a_);
   cv::cv2eigen(m, h.mean_);
   cv::cv2eigen(v, h.var_);
+  if (!fs["no_arm_probability"].empty()) {
+    std::vector<double> pn;
+    fs["no_arm_probability"] >> pn;
+    if (static_cast<int>(pn.size()) != s) throw std::runtime_error("HMM model '" + path + "': no_arm_probability needs one entry per state");
+    for (int i = 0; i < s; ++i) {
+      if (!(pn[static_cast<std::size_t>(i)] >= 0 && pn[static_cast<std::size_t>(i)] <= 1))
+        throw std::runtime_error("HMM model '" + path + "': no_arm_probability must be in [0, 1]");
+      h.p_no_arm_(i) = pn[static_cast<std::size_t>(i)];
+    }
+  }
   for (int i = 0; i < s; ++i)
     for (int k = 0; k < kDim; ++k)
       if (!(h.var_(i, k) > 0)) throw std::runtime_error("HMM model '" + path + "': variances must be > 0");

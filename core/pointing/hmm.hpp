@@ -6,10 +6,13 @@
 //   rest -> prep_1 -> .. -> prep_n -> hold_1 -> .. -> hold_m -> retr_1 -> .. -> retr_k -> rest
 //
 // every state with a self loop. Emissions: one diagonal Gaussian per state over the
-// feature vector f = (r_m, phi_rad, v_m_s). Training is supervised from per-frame phase
-// labels (the simulator's GesturePhase): each labelled phase segment is split evenly over
+// feature vector f = (r_m, phi_rad, log(v_m_s + kSpeedOffset)). Training is supervised
+// from per-frame phase labels (the simulator's GesturePhase): each labelled phase segment
+// is split evenly over
 // its states, then refined by Viterbi re-estimation constrained to the labels
-// (segmental k-means). Decoding is online (forward algorithm, one step per frame).
+// (segmental k-means). A frame without an arm is an observation too: each state has a
+// trained probability of "no arm" (the arm is not always segmented, and at rest there
+// is mostly none). Decoding is online (forward algorithm, one step per frame).
 // Not thread-safe; no allocation in step() after construction.
 #include <Eigen/Core>
 #include <array>
@@ -29,6 +32,12 @@ struct LabelledSequence {
 class PhaseHmm {
  public:
   static constexpr int kDim = 3;
+  /// The speed enters the Gaussians as log(v + kSpeedOffset) (m/s): hand speeds are
+  /// positive and skewed (still ~0.07 m/s, moving 0.2-3 m/s), a Gaussian over v itself
+  /// gave the moving phases so wide a speed variance that a still arm held low (pointing
+  /// at the floor beside the person) was decoded as preparation. 0.05 m/s ~ the speed
+  /// noise of a still hand. Model files of format 1 (v in m/s) still load.
+  static constexpr double kSpeedOffset = 0.05;
   /// Default topology: 1 rest, 3 preparation, 2 hold, 3 retraction states; untrained
   /// (hand-set emissions good enough for tests, see default_model()).
   PhaseHmm();
@@ -62,19 +71,27 @@ class PhaseHmm {
   const Eigen::MatrixXd& transitions() const { return a_; }
   const Eigen::MatrixXd& means() const { return mean_; }
   const Eigen::MatrixXd& variances() const { return var_; }
+  /// Per state: probability that a frame has no arm (Features::valid == false). Trained
+  /// from the data; a model file without it (older models) uses 1 for rest and 1e-3 for
+  /// the other states.
+  const Eigen::VectorXd& no_arm_probability() const { return p_no_arm_; }
 
  private:
   void build_topology(const std::array<int, kPhaseCount>& n);
+  double feat(const Features& f, int d) const;
   double log_emission(int s, const Features& f) const;
   void set_log_tables();
 
   std::array<int, kPhaseCount> n_{};
+  bool log_speed_ = true;          // emission over log(v + kSpeedOffset) (format 2); false = v (format 1 files)
   std::vector<Phase> phase_of_state_;
   std::vector<int> first_state_;   // per phase
   Eigen::MatrixXd a_;              // S x S transition probabilities
   Eigen::MatrixXd log_a_;
   Eigen::MatrixXd mean_;           // S x kDim
   Eigen::MatrixXd var_;            // S x kDim
+  Eigen::VectorXd p_no_arm_;       // S
+  Eigen::VectorXd log_no_arm_, log_arm_;
   Eigen::VectorXd alpha_, next_;
   std::array<double, kPhaseCount> phase_post_{};
 };

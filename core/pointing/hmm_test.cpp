@@ -91,8 +91,74 @@ TEST(PhaseHmm, SaveLoadRoundTrip) {
   EXPECT_EQ(g.state_count(), h.state_count());
   EXPECT_TRUE(g.means().isApprox(h.means(), 1e-9));
   EXPECT_TRUE(g.transitions().isApprox(h.transitions(), 1e-9));
+  EXPECT_TRUE(g.no_arm_probability().isApprox(h.no_arm_probability(), 1e-9));
   std::remove(path.c_str());
   EXPECT_THROW(PhaseHmm::load("/nonexistent/model.yaml"), std::runtime_error);
+}
+
+// At rest mostly no arm is segmented, in the hold nearly always one: the trained
+// per-state "no arm" probability follows the data, and a still, low-held arm (pointing
+// at the floor) still decodes as hold because the speed enters as log(v + v0).
+TEST(PhaseHmm, LearnsNoArmProbabilityAndKeepsLowStillArmInHold) {
+  std::mt19937 rng(5);
+  std::vector<LabelledSequence> train;
+  for (int k = 0; k < 6; ++k) {
+    LabelledSequence s = synth_gesture(rng, 30, 15, 30, 15, 30);
+    for (std::size_t t = 0; t < s.labels.size(); ++t)
+      if (s.labels[t] == Phase::kRest && t % 10 != 0) s.features[t].valid = false;  // 90 % no arm at rest
+    // Half the gestures point low (phi ~ 30 deg, like the floor beside the person).
+    if (k % 2)
+      for (std::size_t t = 0; t < s.labels.size(); ++t)
+        if (s.labels[t] == Phase::kHold) s.features[t].phi_rad = 0.5;
+    train.push_back(s);
+  }
+  PhaseHmm h;
+  h.train(train);
+  EXPECT_GT(h.no_arm_probability()(0), 0.8);
+  for (int st = 0; st < h.state_count(); ++st)
+    if (h.phase_of_state(st) == Phase::kHold) {
+      EXPECT_LT(h.no_arm_probability()(st), 0.05);
+    }
+  LabelledSequence test = synth_gesture(rng, 30, 15, 30, 15, 30);
+  for (std::size_t t = 0; t < test.labels.size(); ++t) {
+    if (test.labels[t] == Phase::kRest) test.features[t].valid = false;
+    if (test.labels[t] == Phase::kHold) test.features[t].phi_rad = 0.5;
+  }
+  const int fh = first_hold(h, test);
+  EXPECT_GE(fh, 30 + 10);
+  EXPECT_LE(fh, 30 + 15 + 8);
+}
+
+// Model files of format 1 (speed in m/s, no "no arm" probabilities) still load.
+TEST(PhaseHmm, LoadsFormat1Models) {
+  const std::string path = ::testing::TempDir() + "/pointing_hmm_v1.yaml";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("%YAML:1.0\n---\nformat: attentiond-pointing-hmm-1\nstates_per_phase: [ 1, 1, 1, 1 ]\n"
+               "transitions: !!opencv-matrix\n   rows: 4\n   cols: 4\n   dt: d\n"
+               "   data: [ 0.9, 0.1, 0., 0., 0., 0.9, 0.1, 0., 0., 0., 0.9, 0.1, 0.1, 0., 0., 0.9 ]\n"
+               "means: !!opencv-matrix\n   rows: 4\n   cols: 3\n   dt: d\n"
+               "   data: [ 0.8, 0.2, 0.05, 0.7, 0.8, 0.8, 0.8, 1.4, 0.05, 0.7, 0.8, 0.8 ]\n"
+               "variances: !!opencv-matrix\n   rows: 4\n   cols: 3\n   dt: d\n"
+               "   data: [ 0.02, 0.06, 0.01, 0.04, 0.25, 0.2, 0.02, 0.2, 0.01, 0.04, 0.25, 0.2 ]\n",
+               f);
+    std::fclose(f);
+  }
+  PhaseHmm h = PhaseHmm::load(path);
+  std::remove(path.c_str());
+  EXPECT_EQ(h.state_count(), 4);
+  EXPECT_DOUBLE_EQ(h.no_arm_probability()(0), 1.0);
+  Features still;
+  still.valid = true;
+  still.r_m = 0.8;
+  still.phi_rad = 1.4;
+  still.v_m_s = 0.05;
+  Features none;
+  h.reset();
+  for (int i = 0; i < 5; ++i) h.step(none);
+  for (int i = 0; i < 40; ++i) h.step(still);
+  EXPECT_GT(h.phase_posterior()[static_cast<std::size_t>(Phase::kHold)], 0.5);  // v read in m/s
 }
 
 }  // namespace

@@ -27,6 +27,12 @@ struct HeadParams {
   /// radius in front of the head's centre (towards the camera). The ray origin (and r) use
   /// the centroid moved by this much along the viewing ray; 0 = the paper's centroid.
   double centre_depth_offset_m = 0.05;
+  /// Not in the paper: a head is implausible (dropped, face detection runs again) when more
+  /// than this share of the body grown from it lies over 0.25 m above it: the head is the
+  /// top of the upper body (an arm raised over the head is ~7 % of it at any distance: ~0.3 x
+  /// 0.08 m of ~0.35 m^2). Guards against a tracked "head"
+  /// on the torso (seen with a tall person whose face left the image). 1 = no check.
+  double max_body_share_above = 0.12;
 };
 
 struct BodyParams {
@@ -58,6 +64,16 @@ struct BodyParams {
   double hand_cost_band_m = 0.04;   ///< hand = centroid of points within this of the maximum cost
   double elbow_band_m = 0.03;       ///< elbow = centroid of points within this of the median cost
   double min_arm_length_m = 0.25;   ///< geodesic cost span of a usable arm (shoulder to tip)
+  /// Not in the paper: arm components are joined when the region-growing path from one
+  /// component's entry pixel back towards the head reaches another within this much path
+  /// (an arm touching the torso is cut by the torso labels; about one arm thickness plus
+  /// the torso margin). 0 = no joining.
+  double arm_join_gap_m = 0.15;
+  /// Not in the paper: an arm's hand must lie at least this far (straight line) from its
+  /// shoulder point (the arm point nearest to the head). Rejects shoulder tops, whose geodesic
+  /// span (from the growth path) can pass min_arm_length_m while their
+  /// phi is noise (measured: <= 0.05 m); an arm raised beside the head measured 0.19 m.
+  double min_arm_extent_m = 0.12;
   /// Elbow from the anatomy (not the paper's median cost, which fails when the upper arm
   /// is hidden in the torso's projection): the point on the region-growing path back from
   /// the hand at this fraction of the body height from the hand (forearm + half the hand,
@@ -69,6 +85,13 @@ struct PhaseParams {
   int velocity_window_frames = 3;   ///< hand speed over this many frames (noise)
   int min_hold_frames = 4;          ///< consecutive hold frames before a gesture is reported
   double hold_posterior_min = 0.5;  ///< hold if the posterior of the hold states exceeds this
+  /// Not in the paper: up to this many frames without the hold posterior inside a hold run
+  /// neither count nor end it (the posterior flickers at the phase boundaries).
+  int hold_gap_frames = 3;
+  /// Not in the paper: after a reported gesture the hold must have ended for more than
+  /// this many frames before another gesture is reported (one gesture per hold phase; the
+  /// simulated and the paper's persons rest >= 0.5 s between gestures). 0.33 s at 30 Hz.
+  int rearm_frames = 10;
 };
 
 struct TargetParams {

@@ -62,6 +62,14 @@ std::optional<PointingGesture> PointingPipeline::process(const hal::TofFrame& fr
     const double head_z = (odom_T_optical * d3(last_.head.centroid)).z();
     seg_.set_body_height(head_z > 0.5 ? static_cast<float>(head_z + kHeadCentreToTopM) : 0.f);
     seg_.segment(cloud_, frame.intrinsics, last_.head.centroid, up, body_);
+    if (body_.ok && body_.above_head_points > p_.head.max_body_share_above * body_.body_points) {
+      // Implausible head (body above it): drop it, the face detector runs again next frame.
+      head_.reset();
+      last_.head.valid = false;
+      body_.ok = false;
+      body_.arms.clear();
+      body_.pointing_arm = -1;
+    }
     last_.body_ok = body_.ok;
     if (body_.ok && body_.pointing_arm >= 0) {
       last_.arm = body_.arms[static_cast<std::size_t>(body_.pointing_arm)];

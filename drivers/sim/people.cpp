@@ -294,16 +294,27 @@ void PersonModel::arm_point(BodyPose& b, int arm, const Eigen::Vector3d& d) cons
     const Eigen::Vector3d fdir = safe_normal(d + forearm_follow_ * (sw - d), d);
     return Eigen::Vector3d(W - lf * fdir);
   };
-  double lo = 0.05, hi = 1.5;
+  // The most extended reachable hand on the eye-target line (people point with the arm
+  // stretched out): scan the eye-wrist distance Lw downwards for the first Lw whose elbow
+  // is within the upper arm's reach, then bisect between it and the step above. (The
+  // elbow distance is not monotonic in Lw: for sideways or backward targets the elbow of a
+  // hand just in front of the eye lies across the head, out of reach, although the arm
+  // reaches far along the line. A bisection over [0.05, 1.5] assuming monotony put the
+  // hand 5 cm in front of the eye for those targets.)
+  constexpr double kStep = 0.02, kMinLw = 0.05, kMaxLw = 1.5;
   Eigen::Vector3d W;
-  if ((elbow_for(lo, W) - S).norm() > lu) {
-    hi = lo;
-  } else {
-    for (int i = 0; i < 40; ++i) {
-      const double mid = 0.5 * (lo + hi);
-      if ((elbow_for(mid, W) - S).norm() < lu) lo = mid; else hi = mid;
+  double lo = kMinLw, hi = kMinLw;
+  for (double lw = kMaxLw; lw >= kMinLw; lw -= kStep)
+    if ((elbow_for(lw, W) - S).norm() <= lu) {
+      lo = lw;
+      hi = std::min(kMaxLw, lw + kStep);
+      break;
     }
-  }
+  if (hi > lo)
+    for (int i = 0; i < 30; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      if ((elbow_for(mid, W) - S).norm() <= lu) lo = mid; else hi = mid;
+    }
   Eigen::Vector3d El = elbow_for(hi, W);
   b.elbow[a] = S + lu * safe_normal(El - S, d);  // exact upper-arm length
   b.wrist[a] = W;

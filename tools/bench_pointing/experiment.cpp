@@ -304,6 +304,130 @@ std::vector<PersonRun> run_experiment(const ExperimentOptions& o, const cp::Poin
   return runs;
 }
 
+namespace {
+constexpr char kRunsMagic[16] = "att-pt-runs-v1";
+template <class T>
+void put(std::FILE* f, const T& v) {
+  std::fwrite(&v, sizeof v, 1, f);
+}
+void put_v3(std::FILE* f, const Eigen::Vector3d& v) {
+  for (int k = 0; k < 3; ++k) put(f, v[k]);
+}
+void put_str(std::FILE* f, const std::string& s) {
+  put(f, static_cast<std::uint32_t>(s.size()));
+  std::fwrite(s.data(), 1, s.size(), f);
+}
+struct Reader {
+  std::FILE* f;
+  const std::string& path;
+  template <class T>
+  T get() {
+    T v{};
+    if (std::fread(&v, sizeof v, 1, f) != 1) throw std::runtime_error("runs cache '" + path + "': truncated");
+    return v;
+  }
+  Eigen::Vector3d v3() {
+    Eigen::Vector3d v;
+    for (int k = 0; k < 3; ++k) v[k] = get<double>();
+    return v;
+  }
+  std::string str() {
+    const auto n = get<std::uint32_t>();
+    if (n > 4096) throw std::runtime_error("runs cache '" + path + "': corrupt string");
+    std::string s(n, '\0');
+    if (n && std::fread(s.data(), 1, n, f) != n) throw std::runtime_error("runs cache '" + path + "': truncated");
+    return s;
+  }
+};
+}  // namespace
+
+void save_runs(const std::string& path, const std::vector<PersonRun>& runs) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) throw std::runtime_error("cannot write runs cache '" + path + "'");
+  std::fwrite(kRunsMagic, 1, sizeof kRunsMagic, f);
+  put(f, static_cast<std::uint32_t>(runs.size()));
+  for (const auto& r : runs) {
+    put(f, r.person);
+    put_str(f, r.name);
+    put(f, r.face_detector_runs);
+    put(f, r.pipeline_ms_mean);
+    put(f, static_cast<std::uint32_t>(r.targets.size()));
+    for (const auto& t : r.targets) {
+      put_str(f, t.name);
+      put_v3(f, t.position_m);
+    }
+    put(f, static_cast<std::uint32_t>(r.frames.size()));
+    for (const auto& fr : r.frames) {
+      put(f, fr.t_s);
+      put(f, static_cast<std::int64_t>(fr.obs.stamp.time_since_epoch().count()));
+      put(f, fr.obs.seq);
+      put(f, fr.obs.features.r_m);
+      put(f, fr.obs.features.phi_rad);
+      put(f, fr.obs.features.v_m_s);
+      put(f, static_cast<std::uint8_t>(fr.obs.features.valid));
+      for (const auto* v : {&fr.obs.head_m, &fr.obs.shoulder_m, &fr.obs.elbow_m, &fr.obs.hand_m}) put_v3(f, *v);
+      put(f, static_cast<std::uint8_t>(fr.head_valid));
+      put(f, static_cast<std::uint8_t>(fr.from_face));
+      put(f, static_cast<std::int32_t>(fr.truth));
+      put(f, static_cast<std::int32_t>(fr.truth_target));
+      for (const auto* v : {&fr.eye, &fr.elbow, &fr.hand, &fr.head_truth, &fr.fingertip, &fr.shoulder}) put_v3(f, *v);
+    }
+  }
+  const bool ok = std::ferror(f) == 0;
+  if (std::fclose(f) != 0 || !ok) throw std::runtime_error("cannot write runs cache '" + path + "'");
+}
+
+std::vector<PersonRun> load_runs(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw std::runtime_error("cannot read runs cache '" + path + "'");
+  std::vector<PersonRun> runs;
+  try {
+    Reader rd{f, path};
+    char magic[sizeof kRunsMagic];
+    if (std::fread(magic, 1, sizeof magic, f) != sizeof magic || std::string(magic) != kRunsMagic)
+      throw std::runtime_error("runs cache '" + path + "': not a " + kRunsMagic + " file");
+    const auto nr = rd.get<std::uint32_t>();
+    for (std::uint32_t q = 0; q < nr; ++q) {
+      PersonRun r;
+      r.person = rd.get<int>();
+      r.name = rd.str();
+      r.face_detector_runs = rd.get<long>();
+      r.pipeline_ms_mean = rd.get<double>();
+      const auto nt = rd.get<std::uint32_t>();
+      for (std::uint32_t k = 0; k < nt; ++k) {
+        cp::Target t;
+        t.name = rd.str();
+        t.position_m = rd.v3();
+        r.targets.push_back(t);
+      }
+      const auto nf = rd.get<std::uint32_t>();
+      r.frames.resize(nf);
+      for (auto& fr : r.frames) {
+        fr.t_s = rd.get<double>();
+        fr.obs.stamp = hal::Time(hal::Clock::duration(rd.get<std::int64_t>()));
+        fr.obs.seq = rd.get<std::uint64_t>();
+        fr.obs.features.r_m = rd.get<double>();
+        fr.obs.features.phi_rad = rd.get<double>();
+        fr.obs.features.v_m_s = rd.get<double>();
+        fr.obs.features.valid = rd.get<std::uint8_t>() != 0;
+        for (auto* v : {&fr.obs.head_m, &fr.obs.shoulder_m, &fr.obs.elbow_m, &fr.obs.hand_m}) *v = rd.v3();
+        fr.head_valid = rd.get<std::uint8_t>() != 0;
+        fr.from_face = rd.get<std::uint8_t>() != 0;
+        fr.truth = static_cast<sim::GesturePhase>(rd.get<std::int32_t>());
+        fr.truth_target = rd.get<std::int32_t>();
+        for (auto* v : {&fr.eye, &fr.elbow, &fr.hand, &fr.head_truth, &fr.fingertip, &fr.shoulder}) *v = rd.v3();
+      }
+      index_gestures(r);
+      runs.push_back(std::move(r));
+    }
+  } catch (...) {
+    std::fclose(f);
+    throw;
+  }
+  std::fclose(f);
+  return runs;
+}
+
 std::vector<cp::LabelledSequence> training_data(const std::vector<PersonRun>& runs) {
   std::vector<cp::LabelledSequence> out;
   for (const auto& r : runs) {

@@ -79,6 +79,12 @@ PersonRun run_scenario(const sim::Scenario& sc, const ExperimentOptions& o, cons
 std::vector<PersonRun> run_experiment(const ExperimentOptions& o, const cp::PointingParams& params,
                                       const std::function<void(const cp::PointingPipeline&, int, int)>& debug = {});
 
+/// Binary cache of simulated runs (the records do not depend on the HMM model, so the
+/// accuracy and recognition experiments and model variants can share one simulation).
+/// Throws std::runtime_error naming the path on failure or a format mismatch.
+void save_runs(const std::string& path, const std::vector<PersonRun>& runs);
+std::vector<PersonRun> load_runs(const std::string& path);
+
 /// Training sequences (features + ground-truth phases) from runs.
 std::vector<cp::LabelledSequence> training_data(const std::vector<PersonRun>& runs);
 

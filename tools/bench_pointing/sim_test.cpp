@@ -108,3 +108,134 @@ TEST(PointingSim, DISABLED_DumpStageErrors) {
 }
 }  // namespace
 }  // namespace att::pointing_eval
+
+namespace att::pointing_eval {
+namespace {
+// Diagnostics, run by hand: every arm segment found, per frame (PERSON, STOP_AT, EVERY
+// env vars): phase truth, hand and shoulder relative to the head centroid in odom (z up),
+// cost span, points; debug views of every EVERY-th frame to /tmp/pdbg.
+TEST(PointingSim, DISABLED_DumpArms) {
+  ExperimentOptions o;
+  o.verbose = false;
+  const char* pe = std::getenv("PERSON");
+  const int person = pe ? std::atoi(pe) : 0;
+  o.persons = person + 1;
+  if (std::getenv("SEED")) o.seed = std::strtoull(std::getenv("SEED"), nullptr, 10);
+  const sim::Scenario sc = make_scenario(o, person);
+  const cp::PointingParams params;
+  const int every = std::getenv("EVERY") ? std::atoi(std::getenv("EVERY")) : 0;
+  const int from = std::getenv("FROM") ? std::atoi(std::getenv("FROM")) : 0;
+  run_scenario(sc, o, params, person, [&](const cp::PointingPipeline& pp, int f, const FrameRecord& r) {
+    if (std::getenv("STOP_AT") && f > std::atoi(std::getenv("STOP_AT"))) std::exit(0);
+    if (f < from) return;
+    const auto& T = pp.last().odom_T_optical;
+    const Eigen::Vector3d head = T * pp.last().head.centroid.cast<double>();
+    std::printf("%5d %-5s above=%d arm=%d nb=%zu head=%d stale=%d face=%d body=%d", f, sim::to_string(r.truth), pp.body().above_head_points, pp.last().arm_ok,
+                pp.body().arms.size(), pp.last().head.valid, pp.last().head.stale, pp.last().head.from_face,
+                pp.last().body_ok ? pp.body().body_points : -1);
+    for (std::size_t k = 0; k < pp.body().arms.size(); ++k) {
+      const auto& a = pp.body().arms[k];
+      const Eigen::Vector3d h = T * a.hand.cast<double>() - head, s = T * a.shoulder.cast<double>() - head;
+      std::printf(" | %s hand(%.2f %.2f %.2f) sh(%.2f %.2f %.2f) span %.2f n %d phi %.0f", static_cast<int>(k) == pp.body().pointing_arm ? "*" : "",
+                  h.x(), h.y(), h.z(), s.x(), s.y(), s.z(), a.max_cost_m - a.min_cost_m, a.points, a.phi_rad * 57.3);
+    }
+    const Eigen::Vector3d th = r.hand - head;
+    std::printf(" || true hand(%.2f %.2f %.2f)\n", th.x(), th.y(), th.z());
+    if (every > 0 && f % every == 0) pp.write_debug_png("/tmp/pdbg/a" + std::to_string(person) + "_" + std::to_string(f) + ".png");
+  });
+}
+}  // namespace
+}  // namespace att::pointing_eval
+
+namespace att::pointing_eval {
+namespace {
+// Diagnostics, run by hand: RUNS=<cache from attention-eval --save-runs>: trains on the
+// first half, and per test gesture not detected prints the hold's arm share, mean
+// features and the largest hold posterior.
+TEST(PointingSim, DISABLED_ListMissedGestures) {
+  const char* path = std::getenv("RUNS");
+  ASSERT_NE(path, nullptr);
+  const auto runs = load_runs(path);
+  const std::size_t half = runs.size() / 2;
+  cp::PhaseHmm model;
+  model.train(training_data(std::vector<PersonRun>(runs.begin(), runs.begin() + static_cast<std::ptrdiff_t>(half))));
+  const cp::PointingParams params;
+  for (std::size_t q = half; q < runs.size(); ++q) {
+    const auto& run = runs[q];
+    cp::GestureDetector det(params.phase, params.target, model);
+    std::vector<double> post(run.frames.size());
+    std::vector<int> det_at;
+    for (std::size_t k = 0; k < run.frames.size(); ++k) {
+      if (det.update(run.frames[k].obs, run.targets)) det_at.push_back(static_cast<int>(k));
+      post[k] = det.posterior()[static_cast<std::size_t>(cp::Phase::kHold)];
+    }
+    for (const auto& g : run.gestures) {
+      bool found = false;
+      for (int k : det_at) found = found || (k >= g.begin && k < g.end + 15);
+      if (found) continue;
+      int valid = 0;
+      double r = 0, phi = 0, v = 0, pmax = 0;
+      for (int k = g.hold_begin; k < g.hold_end; ++k) {
+        const auto& f = run.frames[static_cast<std::size_t>(k)].obs.features;
+        pmax = std::max(pmax, post[static_cast<std::size_t>(k)]);
+        if (!f.valid) continue;
+        ++valid;
+        r += f.r_m;
+        phi += f.phi_rad;
+        v += f.v_m_s;
+      }
+      const double n = std::max(1, valid);
+      std::printf("%s target %d frames %d-%d hold %d-%d arm %d/%d r %.2f phi %.0f v %.2f max hold post %.2f\n",
+                  run.name.c_str(), g.target, g.begin, g.end, g.hold_begin, g.hold_end, valid, g.hold_end - g.hold_begin,
+                  r / n, phi / n * 57.3, v / n, pmax);
+    }
+  }
+  for (int s = 0; s < model.state_count(); ++s)
+    std::printf("state %d %s r %.2f phi %.0f v %.2f no-arm %.2f\n", s, cp::to_string(model.phase_of_state(s)),
+                model.means()(s, 0), model.means()(s, 1) * 57.3, model.means()(s, 2), model.no_arm_probability()(s));
+}
+}  // namespace
+}  // namespace att::pointing_eval
+
+namespace att::pointing_eval {
+namespace {
+TEST(PointingRuns, SaveLoadRoundTrip) {
+  PersonRun r;
+  r.person = 3;
+  r.name = "person3";
+  r.face_detector_runs = 7;
+  r.pipeline_ms_mean = 1.5;
+  r.targets.push_back({"t00_0", Eigen::Vector3d(1, 2, 0)});
+  for (int k = 0; k < 50; ++k) {
+    FrameRecord f;
+    f.t_s = k / 30.0;
+    f.obs.features.valid = k % 3 != 0;
+    f.obs.features.r_m = 0.01 * k;
+    f.obs.hand_m = Eigen::Vector3d(k, -k, 0.5);
+    f.truth = k >= 10 && k < 40 ? (k < 20 ? sim::GesturePhase::kPreparation : sim::GesturePhase::kHold) : sim::GesturePhase::kNone;
+    f.truth_target = f.truth == sim::GesturePhase::kNone ? -1 : 0;
+    f.fingertip = Eigen::Vector3d(0, 0, k);
+    r.frames.push_back(f);
+  }
+  const std::string path = ::testing::TempDir() + "/pointing_runs_test.bin";
+  save_runs(path, {r, r});
+  const auto back = load_runs(path);
+  std::remove(path.c_str());
+  ASSERT_EQ(back.size(), 2u);
+  const PersonRun& b = back[1];
+  EXPECT_EQ(b.name, "person3");
+  EXPECT_EQ(b.face_detector_runs, 7);
+  ASSERT_EQ(b.frames.size(), 50u);
+  EXPECT_EQ(b.frames[4].obs.features.valid, true);
+  EXPECT_EQ(b.frames[3].obs.features.valid, false);
+  EXPECT_DOUBLE_EQ(b.frames[7].obs.features.r_m, 0.07);
+  EXPECT_EQ(b.frames[7].obs.hand_m, Eigen::Vector3d(7, -7, 0.5));
+  EXPECT_EQ(b.frames[25].truth, sim::GesturePhase::kHold);
+  EXPECT_EQ(b.frames[49].fingertip.z(), 49);
+  ASSERT_EQ(b.gestures.size(), 1u);  // re-indexed from the per-frame truth
+  EXPECT_EQ(b.gestures[0].hold_begin, 20);
+  EXPECT_EQ(b.gestures[0].end, 40);
+  EXPECT_THROW(load_runs("/nonexistent/runs.bin"), std::runtime_error);
+}
+}  // namespace
+}  // namespace att::pointing_eval

@@ -4,9 +4,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "core/pointing/pointing_pipeline.hpp"
 #include "tools/bench_pointing/experiment.hpp"
@@ -25,7 +27,7 @@ namespace cp = core::pointing;
 
 struct Args {
   bool json = false;
-  std::string scenario, plot, model = ATT_POINTING_DEFAULT_MODEL, debug_dir;
+  std::string scenario, plot, model = ATT_POINTING_DEFAULT_MODEL, debug_dir, save_runs, load_runs;
   pe::ExperimentOptions exp;
   int debug_every = 30;
 };
@@ -42,7 +44,10 @@ void usage(const char* cmd, bool gestures) {
       "  --persons N        number of persons (default 16)\n"
       "  --distance A[:B]   person distance from the robot in m, drawn per person in [A, B] (default 2)\n"
       "  --faces-away       persons turned 45-70 deg away from the robot\n"
-      "  --second-person    a bystander in view\n",
+      "  --second-person    a bystander in view\n"
+      "  --save-runs FILE   also write the simulated per-frame records to FILE (binary cache)\n"
+      "  --load-runs FILE   replay the records of FILE instead of simulating (options that shape\n"
+      "                     the simulation are then those of the run that wrote it)\n",
       cmd,
       gestures ? ""
                : "       [--scenario FILE] [--plot PNG] [--model FILE] [--debug-png DIR [--debug-every N]]\n",
@@ -82,6 +87,8 @@ Args parse(int argc, char** argv, bool gestures) {
       a.exp.distance_max_m = c == std::string::npos ? a.exp.distance_min_m : std::stod(v.substr(c + 1));
     } else if (s == "--faces-away") a.exp.faces_away = true;
     else if (s == "--second-person") a.exp.second_person = true;
+    else if (s == "--save-runs") a.save_runs = val();
+    else if (s == "--load-runs") a.load_runs = val();
     else if (!gestures && s == "--scenario") a.exp.scenario_file = val();
     else if (!gestures && s == "--plot") a.plot = val();
     else if (!gestures && s == "--model") a.model = val();
@@ -92,6 +99,18 @@ Args parse(int argc, char** argv, bool gestures) {
   if (a.exp.persons < (gestures ? 2 : 1)) throw std::invalid_argument("--persons too small");
   pe::sensors_for(a.exp.tof);  // validates --tof
   return a;
+}
+
+std::vector<pe::PersonRun> get_runs(const Args& a, const cp::PointingParams& params,
+                                    const std::function<void(const cp::PointingPipeline&, int, int)>& dbg = {}) {
+  if (!a.load_runs.empty()) {
+    auto runs = pe::load_runs(a.load_runs);
+    std::fprintf(stderr, "pointing: %zu runs from %s\n", runs.size(), a.load_runs.c_str());
+    return runs;
+  }
+  auto runs = pe::run_experiment(a.exp, params, dbg);
+  if (!a.save_runs.empty()) pe::save_runs(a.save_runs, runs);
+  return runs;
 }
 
 void print_ray(const char* name, const pe::RayStats& r, bool last) {
@@ -116,7 +135,7 @@ int pointing(int argc, char** argv) {
       pp.write_debug_png(a.debug_dir + name);
     };
   }
-  const auto runs = pe::run_experiment(a.exp, params, dbg);
+  const auto runs = get_runs(a, params, dbg);
   const pe::AccuracyResult r = pe::accuracy(runs, params, model);
   double ms = 0;
   long face_runs = 0;
@@ -185,7 +204,7 @@ int pointing(int argc, char** argv) {
 int gestures(int argc, char** argv) {
   Args a = parse(argc, argv, true);
   cp::PointingParams params;
-  const auto runs = pe::run_experiment(a.exp, params);
+  const auto runs = get_runs(a, params);
   const std::size_t half = runs.size() / 2;
   const std::vector<pe::PersonRun> train(runs.begin(), runs.begin() + static_cast<std::ptrdiff_t>(half));
   const std::vector<pe::PersonRun> test(runs.begin() + static_cast<std::ptrdiff_t>(half), runs.end());

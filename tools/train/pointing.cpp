@@ -13,7 +13,7 @@
 namespace att::train {
 
 int pointing(int argc, char** argv) {
-  std::string out = "pointing_hmm.yaml";
+  std::string out = "pointing_hmm.yaml", save_runs, load_runs;
   pointing_eval::ExperimentOptions o;
   o.seed = 101;  // not the evaluation's seed: the shipped model is not tested on its training persons
   o.persons = 8;
@@ -25,20 +25,26 @@ int pointing(int argc, char** argv) {
     };
     if (s == "--help" || s == "-h") {
       std::printf(
-          "usage: attention-train pointing [--out FILE] [--persons N] [--seed N] [--tof sr4000|modern]\n\n"
+          "usage: attention-train pointing [--out FILE] [--persons N] [--seed N] [--tof sr4000|modern]\n"
+          "                                [--save-runs FILE | --load-runs FILE]\n\n"
           "Simulates N persons (default 8) x 24 pointing gestures in lockstep, runs the ToF pointing\n"
           "pipeline, and trains the phase HMMs (rest, preparation, hold, retraction) on the features\n"
           "with the simulator's phase labels. Writes the model (YAML) to FILE (default pointing_hmm.yaml;\n"
-          "the daemon's is config/models/pointing_hmm.yaml). Seed default 101 (the evaluation uses 1).\n");
+          "the daemon's is config/models/pointing_hmm.yaml). Seed default 101 (the evaluation uses 1).\n"
+          "--save-runs / --load-runs: write / replay the simulated records (attention-eval's cache format).\n");
       return 0;
     } else if (s == "--out") out = val();
     else if (s == "--persons") o.persons = std::stoi(val());
     else if (s == "--seed") o.seed = std::stoull(val());
     else if (s == "--tof") o.tof = val();
+    else if (s == "--save-runs") save_runs = val();
+    else if (s == "--load-runs") load_runs = val();
     else throw std::invalid_argument("unknown option '" + s + "' (see --help)");
   }
   if (o.persons < 1) throw std::invalid_argument("--persons must be >= 1");
-  const auto runs = pointing_eval::run_experiment(o, core::pointing::PointingParams{});
+  const auto runs = load_runs.empty() ? pointing_eval::run_experiment(o, core::pointing::PointingParams{})
+                                      : pointing_eval::load_runs(load_runs);
+  if (!save_runs.empty() && load_runs.empty()) pointing_eval::save_runs(save_runs, runs);
   const auto data = pointing_eval::training_data(runs);
   core::pointing::PhaseHmm model;
   model.train(data);
@@ -49,7 +55,7 @@ int pointing(int argc, char** argv) {
   }
   char comment[200];
   std::snprintf(comment, sizeof comment, "attention-train pointing: %d simulated persons, %zu gestures, %zu frames, seed %llu, tof %s",
-                o.persons, gestures, frames, static_cast<unsigned long long>(o.seed), o.tof.c_str());
+                static_cast<int>(runs.size()), gestures, frames, static_cast<unsigned long long>(o.seed), o.tof.c_str());
   model.save(out, comment);
   std::printf("wrote %s (%s)\n", out.c_str(), comment);
   for (int s = 0; s < model.state_count(); ++s)

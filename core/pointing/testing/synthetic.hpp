@@ -49,6 +49,9 @@ struct SynthPerson {
   /// Right arm: unit direction of the extended arm (world); zero = hanging.
   Eigen::Vector3d arm_dir = Eigen::Vector3d::Zero();
   double upper_arm_m = 0.30, forearm_m = 0.30;
+  /// Bent right arm instead: elbow and hand given (world), when `bent`.
+  bool bent = false;
+  Eigen::Vector3d bent_elbow = Eigen::Vector3d::Zero(), bent_hand = Eigen::Vector3d::Zero();
   // Filled by add_person(): true joint positions.
   Eigen::Vector3d head, eye, shoulder, elbow, hand;
 };
@@ -70,8 +73,9 @@ inline void add_person(SynthScene& s, SynthPerson& p) {
   // Right arm.
   p.shoulder = o + Eigen::Vector3d(0, 0.21, 1.40 * k);
   Eigen::Vector3d dir = p.arm_dir.norm() > 0 ? p.arm_dir.normalized() : Eigen::Vector3d(0, 0.05, -1).normalized();
-  p.elbow = p.shoulder + p.upper_arm_m * dir;
-  p.hand = p.elbow + p.forearm_m * dir;
+  p.elbow = p.bent ? p.bent_elbow : Eigen::Vector3d(p.shoulder + p.upper_arm_m * dir);
+  p.hand = p.bent ? p.bent_hand : Eigen::Vector3d(p.elbow + p.forearm_m * dir);
+  if (p.bent) dir = (p.hand - p.elbow).normalized();
   s.capsules.push_back({p.shoulder, p.elbow, 0.045});
   s.capsules.push_back({p.elbow, p.hand, 0.04});
   s.spheres.push_back({p.hand + 0.03 * dir, 0.045});
