@@ -239,3 +239,34 @@ TEST(PointingRuns, SaveLoadRoundTrip) {
 }
 }  // namespace
 }  // namespace att::pointing_eval
+
+namespace att::pointing_eval {
+namespace {
+// The simulated human points with the arm stretched out along the eye-target line, also at
+// targets to the side and across the body (the simulator's arm solver put the hand 5 cm in
+// front of the eye for those before).
+TEST(PointingSim, SimulatedPointingArmIsExtendedForSidewaysTargets) {
+  ExperimentOptions o;
+  o.persons = 1;
+  o.gestures_per_person = 1;
+  o.verbose = false;
+  for (const Eigen::Vector3d& target : {Eigen::Vector3d(2.1, 1.5, 1.2), Eigen::Vector3d(2.1, -1.5, 1.2), Eigen::Vector3d(2.6, 1.5, 0.8),
+                                        Eigen::Vector3d(2.6, -1.5, 0.8), Eigen::Vector3d(2.5, 1.2, 1.8)}) {
+    sim::Scenario sc = make_scenario(o, 0);
+    sc.targets = {{"side", target}};
+    sc.people[0].pointing_error_deg = 0;
+    sc.people[0].script[1].target = "side";
+    sim::World w(sc, hal::RobotGeometry{}, sensors_for("sr4000"));
+    int hold = 0;
+    for (double t = 0; t < 7; t += 0.1) {
+      for (const auto& p : w.ground_truth(w.stamp_at(t)).persons) {
+        if (p.phase != sim::GesturePhase::kHold) continue;
+        ++hold;
+        EXPECT_GT((p.fingertip_m - p.eye_m).norm(), 0.35) << "t " << t << " target y " << target.y();
+      }
+    }
+    EXPECT_GT(hold, 5);
+  }
+}
+}  // namespace
+}  // namespace att::pointing_eval
