@@ -1,6 +1,8 @@
 #include "daemon/daemon.hpp"
 
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <unistd.h>
 #include <spdlog/spdlog.h>
 
 #include <cmath>
@@ -199,6 +201,13 @@ struct Daemon::Impl : public ServerBackend {
     settings = load_settings(config_file, opt.schema);
     if (!opt.socket_path.empty()) settings.daemon.socket_path = opt.socket_path;
     if (!opt.log_level.empty()) settings.daemon.log_level = opt.log_level;
+    if (!opt.debug_dir.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(opt.debug_dir, ec);
+      if (ec || !std::filesystem::is_directory(opt.debug_dir) || ::access(opt.debug_dir.c_str(), W_OK) != 0)
+        throw std::runtime_error("--debug-dir " + opt.debug_dir + ": not a writable directory" +
+                                 (ec ? " (" + ec.message() + ")" : std::string()));
+    }
     if (opt.print_events >= 0) settings.daemon.print_events = opt.print_events != 0;
     else if (opt.fake) settings.daemon.print_events = true;
     apply_live(settings);
@@ -779,6 +788,13 @@ struct Daemon::Impl : public ServerBackend {
     return id;
   }
 
+  /// --debug-dir file for one gesture event: <dir>/<kind>-<stamp s>-p<person>.png
+  std::string debug_path(const char* kind, hal::Time stamp, std::uint32_t person) const {
+    char name[96];
+    std::snprintf(name, sizeof name, "%s-%.3f-p%u.png", kind, hal::to_seconds(stamp), static_cast<unsigned>(person));
+    return (std::filesystem::path(opt.debug_dir) / name).string();
+  }
+
   void gesture_loop(LoopStats& ls) {
     std::vector<Target> tg = targets;
     std::vector<core::pointing::Target> ptg = pointing_targets(tg);
@@ -861,6 +877,11 @@ struct Daemon::Impl : public ServerBackend {
               e.ray_dir[i] = g->eye_hand.direction[i];
             }
             gesture_events->push(e);
+            if (!opt.debug_dir.empty()) {
+              const std::string path = debug_path("pointing", e.stamp, e.person_id);
+              if (pointing->write_debug_png(path)) spdlog::info("gesture: debug view {}", path);
+              else spdlog::warn("gesture: could not write the debug view {}", path);
+            }
           }
           if (spdlog::should_log(spdlog::level::debug) && t0 - last_debug > std::chrono::milliseconds(500)) {
             last_debug = t0;
@@ -885,6 +906,16 @@ struct Daemon::Impl : public ServerBackend {
             for (int i = 0; i < 3; ++i) e.size_m[i] = g->size_m[i];
             e.distance_m = (odom_T_base.inverse() * g->position_odom_m).head<2>().norm();
             gesture_events->push(e);
+            if (!opt.debug_dir.empty()) {
+              const std::string path = debug_path("showing", e.stamp, e.person_id);
+              bool ok = false;
+              try {
+                ok = cv::imwrite(path, showing->debug_view());
+              } catch (const cv::Exception&) {
+              }
+              if (ok) spdlog::info("gesture: debug view {}", path);
+              else spdlog::warn("gesture: could not write the debug view {}", path);
+            }
           }
         }
         // the gaze keeps the face and the hand / object in the ToF view during a gesture

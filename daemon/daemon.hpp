@@ -26,6 +26,7 @@ struct Options {
   bool exit_at_scenario_end = false;  ///< --once: finished() when the scenario ends
   int print_events = -1;     ///< -1 = config (fake mode: on), 0 / 1 = override
   std::string log_level;     ///< "" = config
+  std::string debug_dir;     ///< --debug-dir: a PNG debug view per gesture event ("" = off)
   config::SchemaLog* schema = nullptr;  ///< records every key (--print-schema)
 };
 

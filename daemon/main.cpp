@@ -39,6 +39,9 @@ void usage(FILE* f) {
                "  --quiet            do not print perception events on stdout\n"
                "  --events           print perception events on stdout (also without --fake)\n"
                "  --log-level LEVEL  trace|debug|info|warn|error|critical|off (default from the config)\n"
+               "  --debug-dir DIR    write a PNG debug view for every pointing and showing event into DIR\n"
+               "                     (created if missing): pointing-<stamp>-p<person>.png like the paper's\n"
+               "                     Fig. 3, showing-<stamp>-p<person>.png (cluster in depth, box and matches)\n"
                "  --check-config     load and validate the config (and the devices it selects), then exit\n"
                "  --print-schema     print every config key (type, unit, range, default, description) as\n"
                "                     Markdown; with --json as JSON. Without --config: both shipped configs\n"
@@ -141,6 +144,8 @@ int main(int argc, char** argv) {
       opt.print_events = 1;
     } else if (a == "--log-level") {
       opt.log_level = value("a level");
+    } else if (a == "--debug-dir") {
+      opt.debug_dir = value("a directory");
     } else if (a == "--check-config") {
       check = true;
     } else if (a == "--print-schema") {

@@ -1,8 +1,10 @@
 // Integration tests: the real attentiond binary on fake hardware, over its socket.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <map>
 #include <set>
+#include <thread>
 
 #include "tests/daemon/harness.hpp"
 
@@ -492,4 +494,52 @@ TEST(Daemon, FakeModeOnTheSimulatorPrintsAndPublishesPersons) {
   const std::string out = d.out();
   EXPECT_NE(out.find("on simulated hardware"), std::string::npos) << out;
   EXPECT_NE(out.find("person "), std::string::npos) << out;
+}
+
+TEST(Daemon, DebugDirThatCannotBeWrittenIsAOneLineError) {
+  TempDir dir;
+  const std::string file = dir.file("not-a-dir", "x");
+  Daemon d({"--fake", "--socket", (dir.path / "x.sock").string(), "--debug-dir", file + "/views"}, dir);
+  const auto rc = d.wait_exit(20s);
+  ASSERT_TRUE(rc.has_value());
+  EXPECT_EQ(*rc, 1);
+  EXPECT_NE(d.err().find("--debug-dir " + file + "/views: not a writable directory"), std::string::npos) << d.err();
+}
+
+// The demo's showing event (Alice shows the cornflakes box at ~13.5 s) writes its debug
+// view into --debug-dir, named after the event's kind, stamp and person.
+TEST(Daemon, DebugDirGetsAPngPerShowingEvent) {
+  TempDir dir;
+  const std::string sock = (dir.path / "dbg.sock").string();
+  const fs::path views = dir.path / "views";
+  Daemon d({"--fake", "--socket", sock, "--scenario", source("config/scenarios/demo.yaml"), "--debug-dir",
+            views.string()},
+           dir);
+  ASSERT_TRUE(d.wait_socket(sock, 60s)) << d.err();
+  EXPECT_TRUE(fs::is_directory(views));
+  att::ctl::Client c(sock);
+  ASSERT_TRUE(c.request("subscribe", {{"topics", {"showing"}}})["ok"].get<bool>());
+  bool event = false;
+  const auto end = std::chrono::steady_clock::now() + 45s;
+  while (!event && std::chrono::steady_clock::now() < end) {
+    auto j = c.next(200ms);
+    event = j && j->contains("event") && (*j)["event"].get<std::string>() == "showing";
+  }
+  ASSERT_TRUE(event) << d.err();
+  std::vector<fs::path> pngs;
+  const auto until = std::chrono::steady_clock::now() + 5s;  // written right after the event is queued
+  while (pngs.empty() && std::chrono::steady_clock::now() < until) {
+    for (const auto& de : fs::directory_iterator(views))
+      if (de.path().extension() == ".png" && de.path().filename().string().rfind("showing-", 0) == 0)
+        pngs.push_back(de.path());
+    if (pngs.empty()) std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_FALSE(pngs.empty()) << d.err();
+  EXPECT_GT(fs::file_size(pngs.front()), 1000u);
+  std::ifstream f(pngs.front(), std::ios::binary);
+  char magic[8] = {};
+  f.read(magic, 8);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait_exit(3s).value_or(-1), 0);
 }
