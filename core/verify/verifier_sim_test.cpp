@@ -171,6 +171,20 @@ TEST(VerifierSim, UpperBodyDetectorsNeverVerifyFurnitureOrWalls) {
   }
 }
 
+// The previous default (before split passes and LBP): Haar frontal + Haar profile, all
+// passes at every search, sizes 0.7-1.45 x head, 32 px.
+VerifierParams previous_default(VerifierParams p = {}) {
+  p.frontal_cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml";
+  p.min_neighbors = 3;
+  p.split_passes = false;
+  p.alternate_scale_phase = false;
+  p.face_search_ratio_min = 0.7;
+  p.face_search_ratio_max = 1.45;
+  p.patch_face_px = 32;
+  p.profile_face_px = 32;
+  return p;
+}
+
 // The one false verification of docs/eval/verify.md (Haar frontal, all passes, the
 // previous search window): a 22 px "face" on the sleeve of a person facing away at
 // 2.7 m, on the line of sight to a wall track at 4.95 m (0.01 m from the ray, so the
@@ -179,14 +193,8 @@ TEST(VerifierSim, UpperBodyDetectorsNeverVerifyFurnitureOrWalls) {
 // the occlusion rule the face is matched to the person and check 1 rejects it.
 TEST(VerifierSim, FaceOnABodyInFrontOfAWallTrackDoesNotVerifyTheWall) {
   const Frame f = render({{2.0, -0.6, facing_yaw(2.0, -0.6), "astronaut"}, {2.7, 0.6, 0.0, "astronaut"}}, 3);
-  VerifierParams p = all_tracks();
-  p.frontal_cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml";
-  p.min_neighbors = 3;
-  p.split_passes = false;
-  p.alternate_scale_phase = false;
-  p.face_search_ratio_min = 0.7;
-  p.face_search_ratio_max = 1.45;
-  p.patch_face_px = 32;
+  VerifierParams p = previous_default(all_tracks());
+  p.profile_face_px = VerifierParams{}.profile_face_px;  // the profile window of the new default
   p.body_radius_m = 0;  // the rule off: the false verification is there (the test is not vacuous)
   {
     Verifier v(p);
@@ -203,19 +211,6 @@ TEST(VerifierSim, FaceOnABodyInFrontOfAWallTrackDoesNotVerifyTheWall) {
   EXPECT_GE(v.last_stats().faces_rematched_occluded, 1);
 }
 
-// The previous default (before split passes and LBP): Haar frontal + Haar profile, all
-// passes at every search, sizes 0.7-1.45 x head, 32 px.
-VerifierParams previous_default(VerifierParams p = {}) {
-  p.frontal_cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml";
-  p.min_neighbors = 3;
-  p.split_passes = false;
-  p.alternate_scale_phase = false;
-  p.face_search_ratio_min = 0.7;
-  p.face_search_ratio_max = 1.45;
-  p.patch_face_px = 32;
-  p.profile_face_px = 32;
-  return p;
-}
 
 // Figures for docs/eval/verify.md (not a pass/fail test: run explicitly).
 TEST(VerifierSim, DISABLED_Figures) {

@@ -11,6 +11,24 @@
 namespace att::pointing_eval {
 namespace {
 
+// The hand-run diagnostics below: the experiment's person PERSON (env, default 0) and
+// seed SEED (env, default the experiment's).
+struct DiagnosticRun {
+  ExperimentOptions o;
+  int person = 0;
+  sim::Scenario sc;
+};
+DiagnosticRun diagnostic_run() {
+  DiagnosticRun d;
+  d.o.verbose = false;
+  const char* pe = std::getenv("PERSON");
+  d.person = pe ? std::atoi(pe) : 0;
+  d.o.persons = d.person + 1;
+  if (std::getenv("SEED")) d.o.seed = std::strtoull(std::getenv("SEED"), nullptr, 10);
+  d.sc = make_scenario(d.o, d.person);
+  return d;
+}
+
 TEST(PointingSim, TracksHeadAndSegmentsBodyInShortScenario) {
   ExperimentOptions o;
   o.persons = 1;
@@ -66,21 +84,15 @@ TEST(PointingSim, DISABLED_DumpDebugViews) {
   for (std::size_t k = 0; k < run.frames.size(); k += 10)
     std::printf("truth %zu %s target %d\n", k, sim::to_string(run.frames[k].truth), run.frames[k].truth_target);
 }
-}  // namespace
-}  // namespace att::pointing_eval
 
-namespace att::pointing_eval {
-namespace {
 // Diagnostics, run by hand: per hold frame the estimated head / hand / elbow against the
 // simulated body (odom, metres); debug views of frames with a hand error > 15 cm to
 // /tmp/pdbg. PERSON env var selects the experiment's person (default 0).
 TEST(PointingSim, DISABLED_DumpStageErrors) {
-  ExperimentOptions o;
-  o.verbose = false;
-  const char* pe = std::getenv("PERSON");
-  const int person = pe ? std::atoi(pe) : 0;
-  o.persons = person + 1;
-  const sim::Scenario sc = make_scenario(o, person);
+  const DiagnosticRun d = diagnostic_run();
+  const ExperimentOptions& o = d.o;
+  const int person = d.person;
+  const sim::Scenario& sc = d.sc;
   const cp::PointingParams params;
   int written = 0;
   run_scenario(sc, o, params, person, [&](const cp::PointingPipeline& pp, int f, const FrameRecord& r) {
@@ -106,22 +118,15 @@ TEST(PointingSim, DISABLED_DumpStageErrors) {
     }
   });
 }
-}  // namespace
-}  // namespace att::pointing_eval
 
-namespace att::pointing_eval {
-namespace {
 // Diagnostics, run by hand: every arm segment found, per frame (PERSON, STOP_AT, EVERY
 // env vars): phase truth, hand and shoulder relative to the head centroid in odom (z up),
 // cost span, points; debug views of every EVERY-th frame to /tmp/pdbg.
 TEST(PointingSim, DISABLED_DumpArms) {
-  ExperimentOptions o;
-  o.verbose = false;
-  const char* pe = std::getenv("PERSON");
-  const int person = pe ? std::atoi(pe) : 0;
-  o.persons = person + 1;
-  if (std::getenv("SEED")) o.seed = std::strtoull(std::getenv("SEED"), nullptr, 10);
-  const sim::Scenario sc = make_scenario(o, person);
+  const DiagnosticRun d = diagnostic_run();
+  const ExperimentOptions& o = d.o;
+  const int person = d.person;
+  const sim::Scenario& sc = d.sc;
   const cp::PointingParams params;
   const int every = std::getenv("EVERY") ? std::atoi(std::getenv("EVERY")) : 0;
   const int from = std::getenv("FROM") ? std::atoi(std::getenv("FROM")) : 0;
@@ -144,11 +149,7 @@ TEST(PointingSim, DISABLED_DumpArms) {
     if (every > 0 && f % every == 0) pp.write_debug_png("/tmp/pdbg/a" + std::to_string(person) + "_" + std::to_string(f) + ".png");
   });
 }
-}  // namespace
-}  // namespace att::pointing_eval
 
-namespace att::pointing_eval {
-namespace {
 // Diagnostics, run by hand: RUNS=<cache from attention-eval --save-runs>: trains on the
 // first half, and per test gesture not detected prints the hold's arm share, mean
 // features and the largest hold posterior.
@@ -194,11 +195,7 @@ TEST(PointingSim, DISABLED_ListMissedGestures) {
     std::printf("state %d %s r %.2f phi %.0f v %.2f no-arm %.2f\n", s, cp::to_string(model.phase_of_state(s)),
                 model.means()(s, 0), model.means()(s, 1) * 57.3, model.means()(s, 2), model.no_arm_probability()(s));
 }
-}  // namespace
-}  // namespace att::pointing_eval
 
-namespace att::pointing_eval {
-namespace {
 TEST(PointingRuns, SaveLoadRoundTrip) {
   PersonRun r;
   r.person = 3;
@@ -237,11 +234,7 @@ TEST(PointingRuns, SaveLoadRoundTrip) {
   EXPECT_EQ(b.gestures[0].end, 40);
   EXPECT_THROW(load_runs("/nonexistent/runs.bin"), std::runtime_error);
 }
-}  // namespace
-}  // namespace att::pointing_eval
 
-namespace att::pointing_eval {
-namespace {
 // The simulated human points with the arm stretched out along the eye-target line, also at
 // targets to the side and across the body (the simulator's arm solver put the hand 5 cm in
 // front of the eye for those before).
