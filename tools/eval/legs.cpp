@@ -78,6 +78,19 @@ std::map<std::string, Match> match_table(const std::vector<core::people::ScoredF
   return res;
 }
 
+/// The match table as JSON members (each followed by ", ") and as indented text lines.
+void print_match_json(const std::map<std::string, Match>& res) {
+  for (const auto& [k, m] : res)
+    std::printf("\"%s\": {\"precision\": %.4f, \"recall\": %.4f, \"ap\": %.4f, \"tp\": %ld, \"fp\": %ld, \"fn\": %ld, "
+                "\"candidate_recall\": %.4f}, ",
+                k.c_str(), m.at.precision, m.at.recall, m.ap, m.at.tp, m.at.fp, m.at.fn, m.candidate_recall);
+}
+void print_match_text(const std::map<std::string, Match>& res) {
+  for (const auto& [k, m] : res)
+    std::printf("  %-12s precision %.3f  recall %.3f  AP %.3f  (tp %ld, fp %ld, fn %ld; segment recall %.3f)\n",
+                k.c_str(), m.at.precision, m.at.recall, m.ap, m.at.tp, m.at.fp, m.at.fn, m.candidate_recall);
+}
+
 const char* kFeatureNames[core::people::kLegFeatureCount] = {
     "points", "std_centroid", "mean_dev_median", "jump_prev", "jump_next", "width", "linearity",
     "circularity", "radius", "boundary_length", "boundary_regularity", "mean_curvature", "mean_angular_diff",
@@ -222,10 +235,7 @@ int scenario_mode(const std::string& scenario, const core::people::LegDetector& 
   const double person_recall = person_scans ? static_cast<double>(persons_found) / static_cast<double>(person_scans) : 0;
   if (json) {
     std::printf("{");
-    for (const auto& [k, m] : res)
-      std::printf("\"%s\": {\"precision\": %.4f, \"recall\": %.4f, \"ap\": %.4f, \"tp\": %ld, \"fp\": %ld, \"fn\": %ld, "
-                  "\"candidate_recall\": %.4f}, ",
-                  k.c_str(), m.at.precision, m.at.recall, m.ap, m.at.tp, m.at.fp, m.at.fn, m.candidate_recall);
+    print_match_json(res);
     std::printf("\"person_recall\": %.4f, \"scenario\": \"%s\", \"scans\": %zu, \"visible_legs\": %ld, "
                 "\"hidden_legs\": %ld, \"visible_person_scans\": %ld, \"threshold\": %.3f, \"leg_feature_medians\": {",
                 person_recall, sc.name.c_str(), scored.size(), visible_legs, hidden_legs, person_scans,
@@ -236,9 +246,7 @@ int scenario_mode(const std::string& scenario, const core::people::LegDetector& 
   } else {
     std::printf("leg detector on scenario %s (%zu scans, %ld visible legs, %ld hidden), threshold %.2f\n",
                 sc.name.c_str(), scored.size(), visible_legs, hidden_legs, p.confidence_threshold);
-    for (const auto& [k, m] : res)
-      std::printf("  %-12s precision %.3f  recall %.3f  AP %.3f  (tp %ld, fp %ld, fn %ld; segment recall %.3f)\n",
-                  k.c_str(), m.at.precision, m.at.recall, m.ap, m.at.tp, m.at.fp, m.at.fn, m.candidate_recall);
+    print_match_text(res);
     std::printf("  persons with >= 1 leg found: %.3f of %ld visible (scan, person) pairs\n", person_recall, person_scans);
     std::printf("  median features of simulated leg segments:");
     for (int j = 0; j < core::people::kLegFeatureCount; ++j)
@@ -368,10 +376,7 @@ int legs(int argc, char** argv) {
 
   if (json) {
     std::printf("{");
-    for (const auto& [k, m] : res)
-      std::printf("\"%s\": {\"precision\": %.4f, \"recall\": %.4f, \"ap\": %.4f, \"tp\": %ld, \"fp\": %ld, \"fn\": %ld, "
-                  "\"candidate_recall\": %.4f}, ",
-                  k.c_str(), m.at.precision, m.at.recall, m.ap, m.at.tp, m.at.fp, m.at.fn, m.candidate_recall);
+    print_match_json(res);
     std::printf("\"negatives\": {\"false_per_scan\": %.4f, \"scans\": %ld, \"false_detections\": %ld, \"per_topic\": {",
                 fps, neg_scans, neg_det);
     bool first = true;
@@ -386,9 +391,7 @@ int legs(int argc, char** argv) {
   } else {
     std::printf("leg detector on %s (%zu scans, %ld annotated legs), threshold %.2f, model %s\n", val_bag.c_str(),
                 frames.size(), annotations, p.confidence_threshold, model.c_str());
-    for (const auto& [k, m] : res)
-      std::printf("  %-12s precision %.3f  recall %.3f  AP %.3f  (tp %ld, fp %ld, fn %ld; segment recall %.3f)\n",
-                  k.c_str(), m.at.precision, m.at.recall, m.ap, m.at.tp, m.at.fp, m.at.fn, m.candidate_recall);
+    print_match_text(res);
     std::printf("negatives %s: %.3f false detections per scan (%ld in %ld scans)\n", neg_bag.c_str(), fps, neg_det,
                 neg_scans);
     for (const auto& [t, e] : per_topic)
