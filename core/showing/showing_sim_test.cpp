@@ -21,20 +21,6 @@ namespace {
 
 const std::string kObjects = std::string(ATT_SOURCE_ROOT) + "/config/objects";
 
-// Head joints that point the ToF camera's optical axis at a point (base frame).
-std::array<double, hal::kJointCount> aim(const hal::RobotGeometry& g, const Eigen::Vector3d& target_base) {
-  std::array<double, hal::kJointCount> q{0, 0, 0};
-  for (int it = 0; it < 30; ++it) {
-    const Eigen::Vector3d p = g.base_to_tof_optical(q).inverse() * target_base;
-    const double ex = std::atan2(p.x(), p.z()), ey = std::atan2(p.y(), p.z());
-    if (std::abs(ex) < 1e-4 && std::abs(ey) < 1e-4) break;
-    q[1] -= ex;
-    q[2] += ey;
-    for (std::size_t j = 1; j < 3; ++j) q[j] = std::clamp(q[j], g.limits[j].min_rad, g.limits[j].max_rad);
-  }
-  return q;
-}
-
 struct Event {
   ShowingGesture g;
   std::string shown;             // ground truth at the event
@@ -114,7 +100,7 @@ std::vector<Event> run(const std::vector<std::string>& shown, int* frames_in_fro
   sim::Lockstep ls(world, lo);
   const sim::PersonSpec& ps = sc.people.front();
   hal::JointCommand cmd;
-  cmd.target_rad = aim(world.geometry(), Eigen::Vector3d(ps.start_m.x() - 0.3, ps.start_m.y(), 0.72 * ps.height_m));
+  cmd.target_rad = sim::aim_tof_at(world.geometry(), sim::show_region(ps));
   ls.head().command(cmd);
   ShowingPipeline pipe(params, db);
   Visitor v(world, ls, pipe);

@@ -1,5 +1,8 @@
 #include "drivers/sim/rooms.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace att::sim {
 
 Scenario plain_room(const std::string& name, std::uint64_t seed, double x_min_m, double x_max_m, double half_width_m) {
@@ -36,6 +39,23 @@ double add_show_script(PersonSpec& p, const std::vector<std::string>& objects, d
     total += show_s + between_s;
   }
   return total;
+}
+
+std::array<double, hal::kJointCount> aim_tof_at(const hal::RobotGeometry& g, const Eigen::Vector3d& target_base) {
+  std::array<double, hal::kJointCount> q{0, 0, 0};
+  for (int it = 0; it < 30; ++it) {
+    const Eigen::Vector3d p = g.base_to_tof_optical(q).inverse() * target_base;  // x right, y down, z fwd
+    const double ex = std::atan2(p.x(), p.z()), ey = std::atan2(p.y(), p.z());
+    if (std::abs(ex) < 1e-4 && std::abs(ey) < 1e-4) break;
+    q[1] -= ex;  // pan: positive turns left (about z up)
+    q[2] += ey;  // tilt: positive looks down (about y)
+    for (std::size_t j = 1; j < 3; ++j) q[j] = std::clamp(q[j], g.limits[j].min_rad, g.limits[j].max_rad);
+  }
+  return q;
+}
+
+Eigen::Vector3d show_region(const PersonSpec& p) {
+  return Eigen::Vector3d(p.start_m.x() - 0.3, p.start_m.y(), 0.72 * p.height_m);
 }
 
 }  // namespace att::sim

@@ -99,20 +99,6 @@ struct Confusion {
   double histogram_similarity = 0;
 };
 
-// Head joints that point the ToF camera's optical axis at a point (base frame).
-std::array<double, hal::kJointCount> aim(const hal::RobotGeometry& g, const Eigen::Vector3d& target_base) {
-  std::array<double, hal::kJointCount> q{0, 0, 0};
-  for (int it = 0; it < 30; ++it) {
-    const Eigen::Vector3d p = g.base_to_tof_optical(q).inverse() * target_base;  // x right, y down, z fwd
-    const double ex = std::atan2(p.x(), p.z()), ey = std::atan2(p.y(), p.z());
-    if (std::abs(ex) < 1e-4 && std::abs(ey) < 1e-4) break;
-    q[1] -= ex;  // pan: positive turns left (about z up)
-    q[2] += ey;  // tilt: positive looks down (about y)
-    for (std::size_t j = 1; j < 3; ++j) q[j] = std::clamp(q[j], g.limits[j].min_rad, g.limits[j].max_rad);
-  }
-  return q;
-}
-
 class Visitor : public sim::LockstepVisitor {
  public:
   Visitor(const sim::World& w, sim::Lockstep& ls, cs::ShowingPipeline& pipe, std::uint64_t seed, std::string debug_dir,
@@ -332,7 +318,7 @@ Tally run(const RunSpec& spec, const Options& opt, const std::vector<ObjectInfo>
     // of the torso) with the face at the top of the view; fixed gaze.
     const sim::PersonSpec& ps = sc.people.front();
     hal::JointCommand cmd;
-    cmd.target_rad = aim(world.geometry(), Eigen::Vector3d(ps.start_m.x() - 0.3, ps.start_m.y(), 0.72 * ps.height_m));
+    cmd.target_rad = sim::aim_tof_at(world.geometry(), sim::show_region(ps));
     ls.head().command(cmd);
     cs::ShowingPipeline pipe(params, db);
     Visitor v(world, ls, pipe, sc.seed, opt.debug_dir, sc.name);
