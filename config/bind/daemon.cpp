@@ -24,12 +24,11 @@ void read_mount(Reader& parent, const std::string& key, const std::string& what,
 
 void read_limits(Reader& parent, const std::string& joint, hal::JointLimits& l) {
   Reader r = parent.child(joint, "limits of joint " + joint);
-  l.min_rad = r.get_double("min_rad", l.min_rad, -kPi, kPi, "rad", "lower position limit");
-  l.max_rad = r.get_double("max_rad", l.max_rad, -kPi, kPi, "rad", "upper position limit");
+  r.get_interval({"min_rad", l.min_rad, -kPi, kPi, "lower position limit"},
+                 {"max_rad", l.max_rad, -kPi, kPi, "upper position limit"}, "rad", /*strict=*/true);
   l.max_velocity_rad_s = r.get_double("max_velocity_rad_s", l.max_velocity_rad_s, 0.01, 20, "rad/s", "velocity limit");
   l.max_acceleration_rad_s2 =
       r.get_double("max_acceleration_rad_s2", l.max_acceleration_rad_s2, 0.01, 100, "rad/s^2", "acceleration limit");
-  if (l.min_rad >= l.max_rad) r.fail("min_rad", "min_rad must be below max_rad");
   r.finish();
 }
 

@@ -18,9 +18,8 @@ void read(Reader& r, core::people::TorsoDetectorParams& p) {
   p.segment_jump_m = r.get_double("segment_jump_m", p.segment_jump_m, 0.01, 1.0, "m",
                                   "split the torso scan where consecutive points are farther apart");
   p.min_points = r.get_int("min_points", p.min_points, 5, 1000, "", "segments with fewer points are not torsos");
-  p.min_width_m = r.get_double("min_width_m", p.min_width_m, 0.05, 2.0, "m", "narrowest torso segment");
-  p.max_width_m = r.get_double("max_width_m", p.max_width_m, 0.05, 3.0, "m", "widest torso segment");
-  if (p.max_width_m < p.min_width_m) r.fail("max_width_m", "must be >= min_width_m");
+  r.get_interval({"min_width_m", p.min_width_m, 0.05, 2.0, "narrowest torso segment"},
+                 {"max_width_m", p.max_width_m, 0.05, 3.0, "widest torso segment"}, "m");
   p.max_range_m = r.get_double("max_range_m", p.max_range_m, 0.5, 100.0, "m", "ignore beams farther than this");
   p.min_line_rms_m = r.get_double("min_line_rms_m", p.min_line_rms_m, 0.0, 0.5, "m",
                                   "segments straighter than this (line-fit RMS) are walls");
@@ -28,9 +27,8 @@ void read(Reader& r, core::people::TorsoDetectorParams& p) {
                                     "segments fitting two lines better than this are corners");
   p.max_circle_rms_m = r.get_double("max_circle_rms_m", p.max_circle_rms_m, 0.001, 0.5, "m",
                                     "largest circle-fit RMS of a torso");
-  p.min_radius_m = r.get_double("min_radius_m", p.min_radius_m, 0.01, 2.0, "m", "smallest fitted torso radius");
-  p.max_radius_m = r.get_double("max_radius_m", p.max_radius_m, 0.01, 5.0, "m", "largest fitted torso radius");
-  if (p.max_radius_m < p.min_radius_m) r.fail("max_radius_m", "must be >= min_radius_m");
+  r.get_interval({"min_radius_m", p.min_radius_m, 0.01, 2.0, "smallest fitted torso radius"},
+                 {"max_radius_m", p.max_radius_m, 0.01, 5.0, "largest fitted torso radius"}, "m");
   p.centre_offset_m = r.get_double("centre_offset_m", p.centre_offset_m, 0.0, 0.5, "m",
                                    "visible surface to body centre, along the beam");
   p.position_sigma_m = r.get_double("position_sigma_m", p.position_sigma_m, 0.001, 2.0, "m",

@@ -14,20 +14,19 @@ void read(Reader& r, core::pointing::PointingParams& p) {
     q.cascade_scale_factor = h.get_double("cascade_scale_factor", q.cascade_scale_factor, 1.01, 2.0, "", "cascade pyramid step");
     q.cascade_min_neighbours = h.get_int("cascade_min_neighbours", q.cascade_min_neighbours, 0, 20, "", "cascade detections needed per face");
     q.use_profile = h.get_bool("use_profile", q.use_profile, "also run the profile cascade (and on the mirrored image)");
-    q.face_width_min_m = h.get_double("face_width_min_m", q.face_width_min_m, 0.01, 1.0, "m", "smallest plausible face box width");
-    q.face_width_max_m = h.get_double("face_width_max_m", q.face_width_max_m, 0.01, 1.0, "m", "largest plausible face box width");
+    h.get_interval({"face_width_min_m", q.face_width_min_m, 0.01, 1.0, "smallest plausible face box width"},
+                   {"face_width_max_m", q.face_width_max_m, 0.01, 1.0, "largest plausible face box width"}, "m",
+                   /*strict=*/true);
     q.outlier_distance_m = h.get_double("outlier_distance_m", q.outlier_distance_m, 0.01, 1.0, "m", "face-box points farther than this from the centroid are outliers (paper V-1)");
     q.min_points = h.get_int("min_points", q.min_points, 1, 10000, "", "3D points needed for a head centroid");
     q.track_radius_m = h.get_double("track_radius_m", q.track_radius_m, 0.03, 0.5, "m", "radius of the tracked head cluster");
     q.track_max_jump_m = h.get_double("track_max_jump_m", q.track_max_jump_m, 0.01, 2.0, "m", "larger head moves between frames = lost");
     q.track_iterations = h.get_int("track_iterations", q.track_iterations, 1, 20, "", "mean-shift iterations of the head tracker");
     q.max_lost_frames = h.get_int("max_lost_frames", q.max_lost_frames, 0, 100, "frames", "frames the last head is kept when neither tracked nor detected");
-    q.min_range_m = h.get_double("min_range_m", q.min_range_m, 0.1, 10, "m", "nearest head considered");
-    q.max_range_m = h.get_double("max_range_m", q.max_range_m, 0.1, 10, "m", "farthest head considered");
+    h.get_interval({"min_range_m", q.min_range_m, 0.1, 10, "nearest head considered"},
+                   {"max_range_m", q.max_range_m, 0.1, 10, "farthest head considered"}, "m", /*strict=*/true);
     q.centre_depth_offset_m = h.get_double("centre_depth_offset_m", q.centre_depth_offset_m, 0.0, 0.2, "m", "ray origin = head centroid moved this far along the viewing ray (visible surface -> head centre; 0 = paper)");
     q.max_body_share_above = h.get_double("max_body_share_above", q.max_body_share_above, 0.0, 1.0, "", "head dropped when more than this share of its body lies over 0.25 m above it (1 = no check)");
-    if (q.face_width_min_m >= q.face_width_max_m) h.fail("face_width_min_m", "must be below face_width_max_m");
-    if (q.min_range_m >= q.max_range_m) h.fail("min_range_m", "must be below max_range_m");
     h.finish();
   }
   {

@@ -32,11 +32,11 @@ void read(Reader& r, core::verify::VerifierParams& p) {
   p.head_width_m = r.get_double("head_width_m", p.head_width_m, 0.05, 0.5, "m", "width of a standard head (III-B)");
   p.face_box_multiple = r.get_double("face_box_multiple", p.face_box_multiple, 0.1, 20.0, "",
                                      "track projection must lie within this multiple of the face box width (III-B)");
-  p.face_ratio_min = r.get_double("face_ratio_min", p.face_ratio_min, 0.05, 10.0, "",
-                                  "lower bound of face box width / projected head width (III-B)");
-  p.face_ratio_max = r.get_double("face_ratio_max", p.face_ratio_max, 0.05, 10.0, "",
-                                  "upper bound of face box width / projected head width (III-B)");
-  if (p.face_ratio_max < p.face_ratio_min) r.fail("face_ratio_max", "must be >= face_ratio_min");
+  r.get_interval({"face_ratio_min", p.face_ratio_min, 0.05, 10.0,
+                  "lower bound of face box width / projected head width (III-B)"},
+                 {"face_ratio_max", p.face_ratio_max, 0.05, 10.0,
+                  "upper bound of face box width / projected head width (III-B)"},
+                 "");
   p.max_line_of_sight_m = r.get_double("max_line_of_sight_m", p.max_line_of_sight_m, 0.01, 5.0, "m",
                                        "faces farther than this from every track's position are unmatched");
   p.body_radius_m = r.get_double("body_radius_m", p.body_radius_m, 0.0, 2.0, "m",
@@ -49,20 +49,19 @@ void read(Reader& r, core::verify::VerifierParams& p) {
                                   "upper-body rectangle height (III-B: 1 m)");
   p.upper_body_width_m = r.get_double("upper_body_width_m", p.upper_body_width_m, 0.1, 2.0, "m",
                                       "expected upper-body detection width");
-  p.upper_body_ratio_min = r.get_double("upper_body_ratio_min", p.upper_body_ratio_min, 0.05, 10.0, "",
-                                        "lower bound of upper-body box width / expected width");
-  p.upper_body_ratio_max = r.get_double("upper_body_ratio_max", p.upper_body_ratio_max, 0.05, 10.0, "",
-                                        "upper bound of upper-body box width / expected width");
-  if (p.upper_body_ratio_max < p.upper_body_ratio_min) r.fail("upper_body_ratio_max", "must be >= upper_body_ratio_min");
+  r.get_interval({"upper_body_ratio_min", p.upper_body_ratio_min, 0.05, 10.0,
+                  "lower bound of upper-body box width / expected width"},
+                 {"upper_body_ratio_max", p.upper_body_ratio_max, 0.05, 10.0,
+                  "upper bound of upper-body box width / expected width"},
+                 "");
   p.hog_hit_threshold = r.get_double("hog_hit_threshold", p.hog_hit_threshold, -5.0, 5.0, "", "HOG SVM margin");
   p.min_range_m = r.get_double("min_range_m", p.min_range_m, 0.0, 20.0, "m", "tracks nearer are not examined");
   p.max_range_m = r.get_double("max_range_m", p.max_range_m, 0.1, 50.0, "m", "tracks farther are not examined");
-  p.face_search_ratio_min = r.get_double("face_search_ratio_min", p.face_search_ratio_min, 0.05, 10.0, "",
-                                         "patch search: smallest face box searched / projected head width");
-  p.face_search_ratio_max = r.get_double("face_search_ratio_max", p.face_search_ratio_max, 0.05, 10.0, "",
-                                         "patch search: largest frontal face box searched / projected head width");
-  if (p.face_search_ratio_max < p.face_search_ratio_min)
-    r.fail("face_search_ratio_max", "must be >= face_search_ratio_min");
+  r.get_interval({"face_search_ratio_min", p.face_search_ratio_min, 0.05, 10.0,
+                  "patch search: smallest face box searched / projected head width"},
+                 {"face_search_ratio_max", p.face_search_ratio_max, 0.05, 10.0,
+                  "patch search: largest frontal face box searched / projected head width"},
+                 "");
   p.patch_scale_factor = r.get_double("patch_scale_factor", p.patch_scale_factor, 1.01, 2.0, "",
                                       "cascade pyramid step on the head bands (patch search)");
   p.patch_face_px = r.get_double("patch_face_px", p.patch_face_px, 8.0, 200.0, "px",
@@ -73,11 +72,11 @@ void read(Reader& r, core::verify::VerifierParams& p) {
                                         "cascade pyramid step of the profile passes (patch search)");
   p.profile_min_neighbors = r.get_int("profile_min_neighbors", p.profile_min_neighbors, 0, 50, "",
                                       "profile cascade detection grouping");
-  p.face_z_min_m = r.get_double("face_z_min_m", p.face_z_min_m, 0.0, 3.0, "m",
-                                "lowest face centre searched when the track's face height is unknown");
-  p.face_z_max_m = r.get_double("face_z_max_m", p.face_z_max_m, 0.0, 3.0, "m",
-                                "highest face centre searched when the track's face height is unknown");
-  if (p.face_z_max_m < p.face_z_min_m) r.fail("face_z_max_m", "must be >= face_z_min_m");
+  r.get_interval({"face_z_min_m", p.face_z_min_m, 0.0, 3.0,
+                  "lowest face centre searched when the track's face height is unknown"},
+                 {"face_z_max_m", p.face_z_max_m, 0.0, 3.0,
+                  "highest face centre searched when the track's face height is unknown"},
+                 "m");
   p.face_z_known_tol_m = r.get_double("face_z_known_tol_m", p.face_z_known_tol_m, 0.01, 2.0, "m",
                                       "band searched around a track's known face height (+-)");
   p.face_z_margin_m = r.get_double("face_z_margin_m", p.face_z_margin_m, 0.0, 2.0, "m",

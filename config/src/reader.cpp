@@ -68,6 +68,14 @@ double Reader::get_double(const std::string& key, double def, double min, double
   return x;
 }
 
+void Reader::get_interval(const Bound& lo, const Bound& hi, const std::string& unit, bool strict) {
+  lo.value = get_double(lo.key, lo.value, lo.min, lo.max, unit, lo.description);
+  hi.value = get_double(hi.key, hi.value, hi.min, hi.max, unit, hi.description);
+  if (strict ? hi.value <= lo.value : hi.value < lo.value) {
+    fail(hi.key, std::string(strict ? "must be above " : "must be >= ") + lo.key);
+  }
+}
+
 int Reader::get_int(const std::string& key, int def, int min, int max, const std::string& unit,
                     const std::string& description) {
   record({path(key), "int", unit, std::to_string(def), "[" + std::to_string(min) + ", " + std::to_string(max) + "]",

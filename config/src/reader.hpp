@@ -57,6 +57,17 @@ class Reader {
   /// A list of numbers of fixed length (e.g. xyz). len 0 = any length.
   std::vector<double> get_doubles(const std::string& key, const std::vector<double>& def, std::size_t len,
                                   const std::string& unit, const std::string& description);
+  /// One bound of an interval for get_interval(): key, the value (default in, result
+  /// out), its allowed range and description. The unit is shared by both bounds.
+  struct Bound {
+    std::string key;
+    double& value;
+    double min, max;
+    std::string description;
+  };
+  /// Reads the two bounds of an interval (e.g. min_width_m, max_width_m) with
+  /// get_double() and fails on hi's key unless lo < hi (strict) or lo <= hi.
+  void get_interval(const Bound& lo, const Bound& hi, const std::string& unit, bool strict = false);
   bool has(const std::string& key) const;
   /// Sub-map; a missing key gives an all-defaults Reader. The child shares the
   /// used-key bookkeeping: call finish() on the child too.

@@ -53,3 +53,28 @@ TEST(Reader, SchemaLogRecordsDeclarations) {
   EXPECT_EQ(log.keys()[0].key, "a_m");
   EXPECT_EQ(log.keys()[0].default_text, "1.5");
 }
+
+TEST(Reader, IntervalReadsBothBoundsAndNamesTheUpperOneWhenReversed) {
+  double lo = 0.1, hi = 0.9;
+  auto ok = make("{lo_m: 0.2, hi_m: 0.4}");
+  ok.get_interval({"lo_m", lo, 0, 1, "lower"}, {"hi_m", hi, 0, 1, "upper"}, "m");
+  EXPECT_DOUBLE_EQ(lo, 0.2);
+  EXPECT_DOUBLE_EQ(hi, 0.4);
+
+  auto equal = make("{lo_m: 0.4, hi_m: 0.4}");
+  EXPECT_NO_THROW(equal.get_interval({"lo_m", lo, 0, 1, "lower"}, {"hi_m", hi, 0, 1, "upper"}, "m"));
+  try {
+    equal.get_interval({"lo_m", lo, 0, 1, "lower"}, {"hi_m", hi, 0, 1, "upper"}, "m", /*strict=*/true);
+    FAIL() << "equal bounds accepted as a strict interval";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "test.yaml:1: key 'hi_m': must be above lo_m");
+  }
+
+  auto reversed = make("{lo_m: 0.5,\n hi_m: 0.3}");
+  try {
+    reversed.get_interval({"lo_m", lo, 0, 1, "lower"}, {"hi_m", hi, 0, 1, "upper"}, "m");
+    FAIL() << "reversed bounds accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "test.yaml:2: key 'hi_m': must be >= lo_m");
+  }
+}
