@@ -66,6 +66,9 @@ void read(Reader& r, core::pointing::PointingParams& p) {
     q.hold_posterior_min = h.get_double("hold_posterior_min", q.hold_posterior_min, 0.0, 1.0, "", "hold if the hold states' posterior exceeds this");
     q.hold_gap_frames = h.get_int("hold_gap_frames", q.hold_gap_frames, 0, 100, "frames", "frames without the hold posterior that neither count nor end a hold run");
     q.rearm_frames = h.get_int("rearm_frames", q.rearm_frames, 0, 1000, "frames", "after a gesture, the hold must have ended this long before the next is reported");
+    q.hold_max_hand_spread_m = h.get_double("hold_max_hand_spread_m", q.hold_max_hand_spread_m, 0.0, 0.5, "m", "rays from the last min_hold_frames hold frames once every hand there is within this of their mean (0 = from the start of the hold run)");
+    q.reject_hand_at_border = h.get_bool("reject_hand_at_border", q.reject_hand_at_border, "frames whose hand touches the image border do not enter the rays");
+    q.reject_cut_hand = h.get_bool("reject_cut_hand", q.reject_cut_hand, "frames whose hand is no free end of the arm (touches the torso) do not enter the rays");
     h.finish();
   }
   {

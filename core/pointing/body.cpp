@@ -21,6 +21,7 @@ constexpr float kAboveHeadCheckM = 0.25f;  // BodyResult::above_head_points
 constexpr float kSecondSeedMaxM = 0.25f;  // second seed within this of the expected abdomen point
 constexpr float kCentralFraction = 0.6f;  // torso front surface from the points within 60 % of the half width
 constexpr float kFrontPercentile = 0.75f; // ...and the far quarter of their depths (an arm in front is near)
+constexpr int kBorderPx = 2;  // Arm::border_points: within this many pixels of the image border
 
 // |cos| of the angle between segment p->n and the viewing ray through p, squared test.
 // Segments shorter than min_step are within the depth noise, whatever their direction.
@@ -507,14 +508,29 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
     const float med = costs[cn / 2];
     const float hb = static_cast<float>(p_.hand_cost_band_m), eb = static_cast<float>(p_.elbow_band_m);
     Eigen::Vector3f hs = Eigen::Vector3f::Zero(), es = Eigen::Vector3f::Zero();
-    int hn = 0, en = 0;
+    int hn = 0, en = 0, border_n = 0;
+    bool hand_border = false, hand_cut = false;
     const int arm_label = kLabelArm0 + static_cast<int>(out.arms.size());
     for (int m = 0; m < cn; ++m) {
       const std::size_t i = static_cast<std::size_t>(cq[m]);
       const float ci = out.cost_m[i];
+      const int pu = cq[m] % w, pv = cq[m] / w;
+      const bool at_border = pu < kBorderPx || pv < kBorderPx || pu >= w - kBorderPx || pv >= h - kBorderPx;
+      border_n += at_border ? 1 : 0;
       if (ci >= cmax - hb) {
         hs += c.points[i];
         ++hn;
+        hand_border = hand_border || at_border;
+        if (!hand_cut) {
+          const float st = nm.at(step_base, c.points[i].z());
+          for (int k = 0; k < 8 && !hand_cut; ++k) {
+            const int uu = pu + kDu[k], vv = pv + kDv[k];
+            if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+            const std::size_t j = static_cast<std::size_t>(vv) * w + uu;
+            const std::uint8_t lj = out.label[j];
+            hand_cut = (lj == kLabelBody || lj == kLabelAbdomen) && (c.points[j] - c.points[i]).squaredNorm() <= st * st;
+          }
+        }
       }
       if (std::abs(ci - med) <= eb) {
         es += c.points[i];
@@ -552,6 +568,9 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
               : en > 0      ? Eigen::Vector3f(es / static_cast<float>(en))
                             : Eigen::Vector3f(0.5f * (a.hand + shoulder));
     a.shoulder = shoulder;
+    a.border_points = border_n;
+    a.hand_at_border = hand_border;
+    a.hand_cut = hand_cut;
     const Eigen::Vector3f arm = a.hand - a.shoulder;
     const float al = arm.norm();
     // A piece whose hand lies close to its own shoulder point is no pointing arm (a

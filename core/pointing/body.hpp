@@ -71,6 +71,16 @@ struct Arm {
   float max_cost_m = 0;   ///< geodesic distance head -> fingertip
   float min_cost_m = 0;
   double phi_rad = 0;     ///< angle between shoulder -> hand and the downward axis
+  /// Not in the paper: points of the segment within kBorderPx of the image border, and
+  /// whether the hand (its maximum-cost band) is among them: the arm leaves the field of
+  /// view, so the "hand" is where the image ends, not the hand.
+  int border_points = 0;
+  bool hand_at_border = false;
+  /// Not in the paper: the hand is no free end of the arm: a pixel of its maximum-cost
+  /// band touches a torso / abdomen pixel within the growth step (the segment was cut by
+  /// the torso labels and goes on into the torso: a hanging upper arm cut at the abdomen
+  /// level, a hand resting on the chest). Its "hand" is the cut, not the hand.
+  bool hand_cut = false;
 };
 
 struct BodyResult {

@@ -133,6 +133,27 @@ TEST_F(BodyFixture, HangingArmIsNotAPointingArm) {
   for (const Arm& a : r.arms) EXPECT_LT(a.phi_rad, 35 * M_PI / 180);
 }
 
+// The hand of an extended arm is a free end, inside the image (the arm of
+// LocatesHandElbowShoulderOfExtendedArm reaches the image border at 2 m).
+TEST_F(BodyFixture, ExtendedArmHandIsAFreeEndInsideTheImage) {
+  build(Eigen::Vector3d(-0.85, 0.45, 0.2).normalized(), 0.005);
+  ASSERT_GE(r.pointing_arm, 0);
+  const Arm& a = r.arms[static_cast<std::size_t>(r.pointing_arm)];
+  EXPECT_FALSE(a.hand_cut);
+  EXPECT_FALSE(a.hand_at_border);
+  EXPECT_EQ(a.border_points, 0);
+}
+
+// An arm raised so that it leaves the image at the top: its "hand" is at the border.
+TEST_F(BodyFixture, ArmLeavingTheImageHasItsHandAtTheBorder) {
+  p.pos = Eigen::Vector3d(1.6, 0, 0);
+  build(Eigen::Vector3d(-0.15, 0.35, 0.92).normalized(), 0.005);
+  ASSERT_GE(r.pointing_arm, 0);
+  const Arm& a = r.arms[static_cast<std::size_t>(r.pointing_arm)];
+  EXPECT_TRUE(a.hand_at_border);
+  EXPECT_GT(a.border_points, 0);
+}
+
 // An arm pointing across the body (right hand towards the person's left), the upper arm
 // and forearm in front of the chest: the forearm covers the chest's height bins, so the
 // torso front must not be measured on it (our extension of the paper's rule: points

@@ -17,6 +17,18 @@ void GestureDetector::reset() {
   reported_ = false;
   sum_n_ = 0;
   sum_head_ = sum_elbow_ = sum_hand_ = sum_shoulder_ = Eigen::Vector3d::Zero();
+  win_n_ = win_head_ = 0;
+}
+
+bool GestureDetector::window_stable(int n) const {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int k = 0; k < n; ++k) mean += win_[static_cast<std::size_t>((win_head_ - 1 - k + kWindowMax) % kWindowMax)].hand_m;
+  mean /= n;
+  const double lim2 = pp_.hold_max_hand_spread_m * pp_.hold_max_hand_spread_m;
+  for (int k = 0; k < n; ++k)
+    if ((win_[static_cast<std::size_t>((win_head_ - 1 - k + kWindowMax) % kWindowMax)].hand_m - mean).squaredNorm() > lim2)
+      return false;
+  return true;
 }
 
 std::optional<PointingGesture> GestureDetector::update(const ArmObservation& o, const std::vector<Target>& targets) {
@@ -30,6 +42,7 @@ std::optional<PointingGesture> GestureDetector::update(const ArmObservation& o, 
     if (gap_ > pp_.hold_gap_frames) {
       hold_run_ = 0;
       sum_n_ = 0;
+      win_n_ = 0;
       sum_head_ = sum_elbow_ = sum_hand_ = sum_shoulder_ = Eigen::Vector3d::Zero();
     }
     if (gap_ > std::max(pp_.hold_gap_frames, pp_.rearm_frames)) reported_ = false;
@@ -37,14 +50,35 @@ std::optional<PointingGesture> GestureDetector::update(const ArmObservation& o, 
   }
   gap_ = 0;
   if (!o.features.valid) return std::nullopt;  // a frame without an arm inside a hold neither counts nor ends it
+  // A clipped hand is no hand: such a frame neither counts nor ends the run either.
+  if (pp_.reject_hand_at_border && o.hand_at_border) return std::nullopt;
+  if (pp_.reject_cut_hand && o.hand_cut) return std::nullopt;  // likewise a hand that is a cut
   ++hold_run_;
   if (reported_) return std::nullopt;
-  sum_head_ += o.head_m;
-  sum_hand_ += o.hand_m;
-  sum_elbow_ += o.elbow_m;
-  sum_shoulder_ += o.shoulder_m;
-  ++sum_n_;
-  if (hold_run_ < pp_.min_hold_frames) return std::nullopt;
+  const int need = std::clamp(pp_.min_hold_frames, 1, kWindowMax);
+  if (pp_.hold_max_hand_spread_m > 0) {
+    // Rays from the last `need` frames, once the hand has come to rest in them.
+    win_[static_cast<std::size_t>(win_head_)] = o;
+    win_head_ = (win_head_ + 1) % kWindowMax;
+    win_n_ = std::min(win_n_ + 1, kWindowMax);
+    if (win_n_ < need || !window_stable(need)) return std::nullopt;
+    sum_head_ = sum_elbow_ = sum_hand_ = sum_shoulder_ = Eigen::Vector3d::Zero();
+    for (int k = 0; k < need; ++k) {
+      const ArmObservation& w = win_[static_cast<std::size_t>((win_head_ - 1 - k + kWindowMax) % kWindowMax)];
+      sum_head_ += w.head_m;
+      sum_hand_ += w.hand_m;
+      sum_elbow_ += w.elbow_m;
+      sum_shoulder_ += w.shoulder_m;
+    }
+    sum_n_ = need;
+  } else {
+    sum_head_ += o.head_m;
+    sum_hand_ += o.hand_m;
+    sum_elbow_ += o.elbow_m;
+    sum_shoulder_ += o.shoulder_m;
+    ++sum_n_;
+    if (hold_run_ < pp_.min_hold_frames) return std::nullopt;
+  }
   reported_ = true;
   PointingGesture g;
   g.stamp = o.stamp;

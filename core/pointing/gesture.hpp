@@ -4,6 +4,7 @@
 // gesture whose rays are averaged over that run and matched to the targets. Separate
 // from the image pipeline so that evaluation can replay recorded observations with
 // another model. Not thread-safe; no allocation per frame (except the returned gesture).
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -22,6 +23,11 @@ struct ArmObservation {
   Eigen::Vector3d shoulder_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d elbow_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d hand_m = Eigen::Vector3d::Zero();
+  /// Arm::hand_at_border / Arm::border_points of the arm (the hand may be clipped by the
+  /// image border).
+  bool hand_at_border = false;
+  int arm_border_points = 0;
+  bool hand_cut = false;  ///< Arm::hand_cut: the hand is no free end of the arm
 };
 
 class GestureDetector {
@@ -45,6 +51,11 @@ class GestureDetector {
   bool reported_ = false;
   Eigen::Vector3d sum_head_, sum_elbow_, sum_hand_, sum_shoulder_;
   int sum_n_ = 0;
+  // The last frames of the hold run (ring; PhaseParams::hold_max_hand_spread_m > 0).
+  static constexpr int kWindowMax = 64;
+  std::array<ArmObservation, kWindowMax> win_{};
+  int win_n_ = 0, win_head_ = 0;
+  bool window_stable(int n) const;
 };
 
 }  // namespace att::core::pointing

@@ -92,6 +92,23 @@ struct PhaseParams {
   /// this many frames before another gesture is reported (one gesture per hold phase; the
   /// simulated and the paper's persons rest >= 0.5 s between gestures). 0.33 s at 30 Hz.
   int rearm_frames = 10;
+  /// Not in the paper: the rays are averaged over the last min_hold_frames frames of the
+  /// hold run, and only once the hand has come to rest there: every hand of the window
+  /// within this distance of the window's mean hand. The HMM's hold posterior often rises
+  /// while the arm is still arriving (the arm pieces change from frame to frame, the hand
+  /// jumps), and a mean over those frames is a ray through no arm at all. A hold run
+  /// without such a window reports no gesture. 0 = the paper's behaviour (report at the
+  /// min_hold_frames-th hold frame, averaged from the start of the run).
+  double hold_max_hand_spread_m = 0.08;
+  /// Not in the paper: frames whose hand touches the image border (the arm leaves the
+  /// field of view: the "hand" is where the image ends) do not enter the rays; the HMM
+  /// still sees them. Off by default: measured, a clipped arm still gives the eye-hand
+  /// direction (the arm lies on the eye-fingertip line) and rejecting it cost a quarter
+  /// of the gestures with worse means (docs/eval/pointing.md).
+  bool reject_hand_at_border = false;
+  /// Not in the paper: frames whose hand is no free end of the arm (Arm::hand_cut) do not
+  /// enter the rays; the HMM still sees them. false = they count.
+  bool reject_cut_hand = true;
 };
 
 struct TargetParams {

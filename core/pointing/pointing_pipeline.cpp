@@ -118,6 +118,9 @@ std::optional<PointingGesture> PointingPipeline::process(const hal::TofFrame& fr
     o.elbow_m = odom_T_optical * d3(last_.arm.elbow);
     o.shoulder_m = odom_T_optical * d3(last_.arm.shoulder);
   }
+  o.hand_at_border = f.valid && last_.arm.hand_at_border;
+  o.arm_border_points = f.valid ? last_.arm.border_points : 0;
+  o.hand_cut = f.valid && last_.arm.hand_cut;
   auto g = det_.update(o, targets_);
   last_.phase = det_.phase();
   last_.phase_posterior = det_.posterior();

@@ -199,6 +199,17 @@ class Visitor : public sim::LockstepVisitor {
       r.head_truth = odom_T_world_ * p.head_m;
       r.fingertip = odom_T_world_ * p.fingertip_m;
       r.shoulder = odom_T_world_ * p.shoulder_m;
+      const Eigen::Isometry3d optical_T_odom = odom_T_optical.inverse();
+      auto in_view = [&](const Eigen::Vector3d& q_odom) {
+        const Eigen::Vector3d q = optical_T_odom * q_odom;
+        if (q.z() <= 0.05) return false;
+        const double u = f.intrinsics.fx * q.x() / q.z() + f.intrinsics.cx;
+        const double v = f.intrinsics.fy * q.y() / q.z() + f.intrinsics.cy;
+        return u >= 0 && v >= 0 && u < f.intrinsics.width && v < f.intrinsics.height;
+      };
+      r.hand_in_view = in_view(r.hand);
+      r.fingertip_in_view = in_view(r.fingertip);
+      r.elbow_in_view = in_view(r.elbow);
       for (std::size_t k = 0; k < run_.targets.size(); ++k)
         if (!p.pointed_target.empty() && run_.targets[k].name == p.pointed_target) r.truth_target = static_cast<int>(k);
       break;
@@ -305,7 +316,8 @@ std::vector<PersonRun> run_experiment(const ExperimentOptions& o, const cp::Poin
 }
 
 namespace {
-constexpr char kRunsMagic[16] = "att-pt-runs-v1";
+constexpr char kRunsMagic[16] = "att-pt-runs-v3";
+constexpr char kRunsMagicV1[16] = "att-pt-runs-v1";  // without the border / in-view / cut flags
 template <class T>
 void put(std::FILE* f, const T& v) {
   std::fwrite(&v, sizeof v, 1, f);
@@ -371,6 +383,10 @@ void save_runs(const std::string& path, const std::vector<PersonRun>& runs) {
       put(f, static_cast<std::int32_t>(fr.truth));
       put(f, static_cast<std::int32_t>(fr.truth_target));
       for (const auto* v : {&fr.eye, &fr.elbow, &fr.hand, &fr.head_truth, &fr.fingertip, &fr.shoulder}) put_v3(f, *v);
+      put(f, static_cast<std::uint8_t>(fr.obs.hand_at_border));
+      put(f, static_cast<std::int32_t>(fr.obs.arm_border_points));
+      put(f, static_cast<std::uint8_t>((fr.hand_in_view ? 1 : 0) | (fr.fingertip_in_view ? 2 : 0) | (fr.elbow_in_view ? 4 : 0) |
+                                       (fr.obs.hand_cut ? 8 : 0)));
     }
   }
   const bool ok = std::ferror(f) == 0;
@@ -384,8 +400,10 @@ std::vector<PersonRun> load_runs(const std::string& path) {
   try {
     Reader rd{f, path};
     char magic[sizeof kRunsMagic];
-    if (std::fread(magic, 1, sizeof magic, f) != sizeof magic || std::string(magic) != kRunsMagic)
+    if (std::fread(magic, 1, sizeof magic, f) != sizeof magic ||
+        (std::string(magic) != kRunsMagic && std::string(magic) != kRunsMagicV1))
       throw std::runtime_error("runs cache '" + path + "': not a " + kRunsMagic + " file");
+    const bool v2 = std::string(magic) == kRunsMagic;
     const auto nr = rd.get<std::uint32_t>();
     for (std::uint32_t q = 0; q < nr; ++q) {
       PersonRun r;
@@ -416,6 +434,15 @@ std::vector<PersonRun> load_runs(const std::string& path) {
         fr.truth = static_cast<sim::GesturePhase>(rd.get<std::int32_t>());
         fr.truth_target = rd.get<std::int32_t>();
         for (auto* v : {&fr.eye, &fr.elbow, &fr.hand, &fr.head_truth, &fr.fingertip, &fr.shoulder}) *v = rd.v3();
+        if (v2) {
+          fr.obs.hand_at_border = rd.get<std::uint8_t>() != 0;
+          fr.obs.arm_border_points = rd.get<std::int32_t>();
+          const auto iv = rd.get<std::uint8_t>();
+          fr.hand_in_view = (iv & 1) != 0;
+          fr.fingertip_in_view = (iv & 2) != 0;
+          fr.elbow_in_view = (iv & 4) != 0;
+          fr.obs.hand_cut = (iv & 8) != 0;
+        }
       }
       index_gestures(r);
       runs.push_back(std::move(r));
@@ -472,6 +499,87 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 }
 }  // namespace
 
+namespace {
+// Distance of p from the polyline a-b-c-d and its position along it (0 at a, 1 at b, ...).
+void polyline_distance(const Eigen::Vector3d& p, const std::array<Eigen::Vector3d, 4>& q, double& dist, double& along) {
+  dist = 1e9;
+  along = 0;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d s = q[static_cast<std::size_t>(k) + 1] - q[static_cast<std::size_t>(k)];
+    const double l2 = std::max(1e-9, s.squaredNorm());
+    const double t = std::clamp((p - q[static_cast<std::size_t>(k)]).dot(s) / l2, 0.0, 1.0);
+    const double dd = (q[static_cast<std::size_t>(k)] + t * s - p).norm();
+    if (dd < dist) {
+      dist = dd;
+      along = k + t;
+    }
+  }
+}
+
+GestureDetail detail(const PersonRun& run, const TruthGesture& tg, const Detection& det, int index, double eh_deg,
+                     double el_deg) {
+  GestureDetail d;
+  d.person = run.person;
+  d.truth_index = index;
+  d.frame = det.frame;
+  const FrameRecord& fr = run.frames[static_cast<std::size_t>(det.frame)];
+  const cp::Target& T = run.targets[static_cast<std::size_t>(tg.target)];
+  d.target = T.name;
+  d.target_distance_m = (T.position_m - fr.eye).norm();
+  // Facing: the simulated person stands facing the robot (odom origin; --faces-away
+  // turns them, not counted here). Not the gaze: people look where they point.
+  Eigen::Vector2d facing = -fr.head_truth.head<2>();
+  if (facing.norm() < 1e-3) facing = Eigen::Vector2d(-1, 0);
+  facing.normalize();
+  const Eigen::Vector2d to_t = (T.position_m - fr.eye).head<2>().normalized();
+  d.target_azimuth_deg = std::atan2(facing.x() * to_t.y() - facing.y() * to_t.x(), facing.dot(to_t)) * kRad2Deg;
+  const Eigen::Vector2d lateral(-facing.y(), facing.x());
+  d.across_body = ((fr.shoulder - fr.head_truth).head<2>().dot(lateral)) * (to_t.dot(lateral)) < 0;
+  d.eye_hand_perception_deg = eh_deg;
+  d.elbow_hand_perception_deg = el_deg;
+  const cp::PointingGesture& g = det.g;
+  d.head_err_m = (g.head_m - fr.head_truth).norm();
+  d.hand_err_m = (g.hand_m - fr.hand).norm();
+  d.hand_to_elbow_m = (g.hand_m - fr.elbow).norm();
+  polyline_distance(g.hand_m, {fr.shoulder, fr.elbow, fr.hand, fr.fingertip}, d.hand_to_arm_m, d.hand_along_arm);
+  d.elbow_err_m = (g.elbow_m - fr.elbow).norm();
+  d.true_eye_hand_m = (fr.hand - fr.eye).norm();
+  d.est_hand_head_m = (g.hand_m - g.head_m).norm();
+  d.est_elbow_head_m = (g.elbow_m - g.head_m).norm();
+  // The hold run that was averaged: the frames with an arm up to the report.
+  int n = 0, hb = 0, ab = 0, fo = 0, ho = 0, hc = 0;
+  for (int k = det.frame; k >= 0 && n < std::max(1, g.hold_frames) && det.frame - k < 200; --k) {
+    const FrameRecord& x = run.frames[static_cast<std::size_t>(k)];
+    if (!x.obs.features.valid) continue;
+    ++n;
+    hb += x.obs.hand_at_border ? 1 : 0;
+    hc += x.obs.hand_cut ? 1 : 0;
+    ab += x.obs.arm_border_points > 0 ? 1 : 0;
+    fo += x.fingertip_in_view ? 0 : 1;
+    ho += x.hand_in_view ? 0 : 1;
+  }
+  const double inv = n > 0 ? 1.0 / n : 0;
+  d.hand_at_border_rate = hb * inv;
+  d.arm_at_border_rate = ab * inv;
+  d.fingertip_out_rate = fo * inv;
+  d.hand_out_rate = ho * inv;
+  d.hand_cut_rate = hc * inv;
+  d.category = tail_category(d);
+  return d;
+}
+}  // namespace
+
+std::string tail_category(const GestureDetail& d) {
+  if (d.eye_hand_perception_deg <= 15) return "";
+  if (d.head_err_m > 0.10) return "head off";
+  if (d.fingertip_out_rate >= 0.5) return "hand outside view";
+  if (d.hand_at_border_rate >= 0.5) return "hand at border";
+  if (d.hand_err_m <= 0.15) return "hand ok";
+  if (d.hand_to_elbow_m <= 0.12) return "hand at elbow";
+  if (d.hand_to_arm_m <= 0.10) return "hand on own arm";
+  return "off the arm";
+}
+
 AccuracyResult accuracy(const std::vector<PersonRun>& runs, const cp::PointingParams& params, const cp::PhaseHmm& model) {
   AccuracyResult res;
   std::vector<double> ed[2], et[2], perc[2], st_e[6], st_a[3];
@@ -523,6 +631,7 @@ AccuracyResult accuracy(const std::vector<PersonRun>& runs, const cp::PointingPa
       st_a[1].push_back(angle_deg(d->g.hand_m - fr.eye, fr.hand - fr.eye));
       st_a[2].push_back(angle_deg(fr.hand - d->g.elbow_m, fr.hand - fr.elbow));
       res.per_gesture.push_back(pg);
+      res.details.push_back(detail(run, tg, *d, static_cast<int>(&tg - run.gestures.data()), perc[0].back(), perc[1].back()));
     }
   }
   RayStats* st[2] = {&res.eye_hand, &res.elbow_hand};

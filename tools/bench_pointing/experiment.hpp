@@ -44,6 +44,8 @@ struct FrameRecord {
   Eigen::Vector3d eye = Eigen::Vector3d::Zero(), elbow = Eigen::Vector3d::Zero(), hand = Eigen::Vector3d::Zero();
   Eigen::Vector3d head_truth = Eigen::Vector3d::Zero();
   Eigen::Vector3d fingertip = Eigen::Vector3d::Zero(), shoulder = Eigen::Vector3d::Zero();
+  /// Whether the simulated body's hand / fingertip / elbow project into the ToF image.
+  bool hand_in_view = true, fingertip_in_view = true, elbow_in_view = true;
 };
 
 /// One labelled gesture of the ground truth: frame indices [begin, end) of the whole
@@ -116,6 +118,25 @@ struct StageErrors {
   /// are the truth: isolates each stage's share of the eye-hand perception error.
   double eye_hand_deg_head_only = 0, eye_hand_deg_hand_only = 0, elbow_hand_deg_elbow_only = 0;
 };
+/// One matched gesture, for the tail analysis (`attention-eval pointing --gestures-csv`).
+struct GestureDetail {
+  int person = 0, truth_index = 0, frame = 0;
+  std::string target;
+  double target_distance_m = 0;        ///< eye -> target
+  double target_azimuth_deg = 0;       ///< horizontal angle of eye -> target from the facing direction
+  bool across_body = false;            ///< target on the other side than the pointing shoulder
+  double eye_hand_perception_deg = 0, elbow_hand_perception_deg = 0;
+  double head_err_m = 0;               ///< vs the true head centre
+  double hand_err_m = 0, hand_to_elbow_m = 0, hand_to_arm_m = 0;  ///< hand vs true hand, true elbow, true arm polyline
+  double hand_along_arm = 0;           ///< where on the true arm (0 shoulder, 1 elbow, 2 hand, 3 fingertip)
+  double elbow_err_m = 0;
+  double true_eye_hand_m = 0;          ///< |true hand - true eye|
+  double est_hand_head_m = 0, est_elbow_head_m = 0;  ///< reported hand / elbow to reported head
+  double hand_at_border_rate = 0, arm_at_border_rate = 0, fingertip_out_rate = 0, hand_out_rate = 0;  ///< over the hold run
+  double hand_cut_rate = 0;            ///< share of the hold run's frames with ArmObservation::hand_cut
+  std::string category;                ///< tail class (perception > 15 deg), "" otherwise
+};
+
 struct AccuracyResult {
   RayStats eye_hand, elbow_hand;
   StageErrors stages;
@@ -125,7 +146,17 @@ struct AccuracyResult {
   double face_frames_rate = 0;  ///< share of frames with a valid head
   // For the plot: per gesture (eye-hand): distance person -> target, e_d, e_theta.
   std::vector<std::array<double, 5>> per_gesture;  ///< dist_m, eh_e_d, eh_e_theta_deg, el_e_d, el_e_theta_deg
+  std::vector<GestureDetail> details;              ///< per matched gesture, same order
 };
+
+/// Tail class of a gesture whose eye-hand perception error exceeds 15 deg (first match):
+/// "head off" (head > 10 cm from the true head centre), "hand outside view" (true
+/// fingertip outside the image in >= half of the hold run), "hand at border" (the hand
+/// band touches the image border in >= half of the run), "hand at elbow" (within 12 cm of
+/// the true elbow), "hand on own arm" (within 10 cm of the true shoulder-elbow-hand
+/// polyline), "off the arm" (another segment: other arm, torso, head), "hand ok" (hand
+/// within 15 cm: the ray is short or the head is off sideways).
+std::string tail_category(const GestureDetail& d);
 AccuracyResult accuracy(const std::vector<PersonRun>& runs, const cp::PointingParams& params, const cp::PhaseHmm& model);
 
 /// Recognition figures (paper VI-B) over runs.

@@ -27,10 +27,20 @@ namespace cp = core::pointing;
 
 struct Args {
   bool json = false;
-  std::string scenario, plot, model = ATT_POINTING_DEFAULT_MODEL, debug_dir, save_runs, load_runs;
+  std::string scenario, plot, model = ATT_POINTING_DEFAULT_MODEL, debug_dir, save_runs, load_runs, gestures_csv;
   pe::ExperimentOptions exp;
   int debug_every = 30;
+  double hold_spread_m = -1;  ///< < 0: the default of PhaseParams
+  bool reject_border = false, keep_cut = false;
 };
+
+cp::PointingParams params_of(const Args& a) {
+  cp::PointingParams p;
+  if (a.hold_spread_m >= 0) p.phase.hold_max_hand_spread_m = a.hold_spread_m;
+  if (a.reject_border) p.phase.reject_hand_at_border = true;
+  if (a.keep_cut) p.phase.reject_cut_hand = false;
+  return p;
+}
 
 void usage(const char* cmd, bool gestures) {
   std::printf(
@@ -47,7 +57,10 @@ void usage(const char* cmd, bool gestures) {
       "  --second-person    a bystander in view\n"
       "  --save-runs FILE   also write the simulated per-frame records to FILE (binary cache)\n"
       "  --load-runs FILE   replay the records of FILE instead of simulating (options that shape\n"
-      "                     the simulation are then those of the run that wrote it)\n",
+      "                     the simulation are then those of the run that wrote it)\n"
+      "  --hold-spread M    phase.hold_max_hand_spread_m for this run (0 = report at the 4th hold frame)\n"
+      "  --reject-border    phase.reject_hand_at_border true for this run\n"
+      "  --keep-cut         phase.reject_cut_hand false for this run\n",
       cmd,
       gestures ? ""
                : "       [--scenario FILE] [--plot PNG] [--model FILE] [--debug-png DIR [--debug-every N]]\n",
@@ -61,7 +74,8 @@ void usage(const char* cmd, bool gestures) {
         "  --scenario FILE    run the people and targets of this scenario file (one run per person)\n"
         "  --plot PNG         errors against the distance to the target (like the paper's Fig. 5)\n"
         "  --model FILE       HMM model (default %s)\n"
-        "  --debug-png DIR    write the pipeline's debug view (Fig. 3) every N-th frame of the first person\n",
+        "  --debug-png DIR    write the pipeline's debug view (Fig. 3) every N-th frame of the first person\n"
+        "  --gestures-csv F   one CSV row per matched gesture (errors, tail class, border flags)\n",
         ATT_POINTING_DEFAULT_MODEL);
 }
 
@@ -88,11 +102,15 @@ Args parse(int argc, char** argv, bool gestures) {
     } else if (s == "--faces-away") a.exp.faces_away = true;
     else if (s == "--second-person") a.exp.second_person = true;
     else if (s == "--save-runs") a.save_runs = val();
+    else if (s == "--hold-spread") a.hold_spread_m = std::stod(val());
+    else if (s == "--reject-border") a.reject_border = true;
+    else if (s == "--keep-cut") a.keep_cut = true;
     else if (s == "--load-runs") a.load_runs = val();
     else if (!gestures && s == "--scenario") a.exp.scenario_file = val();
     else if (!gestures && s == "--plot") a.plot = val();
     else if (!gestures && s == "--model") a.model = val();
     else if (!gestures && s == "--debug-png") a.debug_dir = val();
+    else if (!gestures && s == "--gestures-csv") a.gestures_csv = val();
     else if (!gestures && s == "--debug-every") a.debug_every = std::max(1, std::stoi(val()));
     else throw std::invalid_argument("unknown option '" + s + "' (see --help)");
   }
@@ -113,6 +131,33 @@ std::vector<pe::PersonRun> get_runs(const Args& a, const cp::PointingParams& par
   return runs;
 }
 
+// Tail classes (perception > 15 deg) in a fixed order, with counts.
+std::vector<std::pair<std::string, int>> tail_counts(const pe::AccuracyResult& r) {
+  std::vector<std::pair<std::string, int>> c = {{"head off", 0},      {"hand outside view", 0}, {"hand at border", 0},
+                                                {"hand ok", 0},       {"hand at elbow", 0},     {"hand on own arm", 0},
+                                                {"off the arm", 0}};
+  for (const auto& d : r.details)
+    for (auto& [name, n] : c) n += d.category == name ? 1 : 0;
+  return c;
+}
+
+void write_gestures_csv(const pe::AccuracyResult& r, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write '" + path + "'");
+  std::fprintf(f, "person,gesture,frame,target,target_distance_m,target_azimuth_deg,across_body,eye_hand_perception_deg,"
+                  "elbow_hand_perception_deg,head_err_m,hand_err_m,hand_to_elbow_m,hand_to_arm_m,hand_along_arm,"
+                  "elbow_err_m,true_eye_hand_m,est_hand_head_m,est_elbow_head_m,hand_at_border_rate,"
+                  "arm_at_border_rate,fingertip_out_rate,hand_out_rate,hand_cut_rate,category\n");
+  for (const auto& d : r.details)
+    std::fprintf(f, "%d,%d,%d,%s,%.3f,%.1f,%d,%.2f,%.2f,%.3f,%.3f,%.3f,%.3f,%.2f,%.3f,%.3f,%.3f,%.3f,%.2f,%.2f,%.2f,%.2f,%.2f,%s\n",
+                 d.person, d.truth_index, d.frame, d.target.c_str(), d.target_distance_m, d.target_azimuth_deg,
+                 d.across_body ? 1 : 0, d.eye_hand_perception_deg, d.elbow_hand_perception_deg, d.head_err_m,
+                 d.hand_err_m, d.hand_to_elbow_m, d.hand_to_arm_m, d.hand_along_arm, d.elbow_err_m, d.true_eye_hand_m,
+                 d.est_hand_head_m, d.est_elbow_head_m, d.hand_at_border_rate, d.arm_at_border_rate,
+                 d.fingertip_out_rate, d.hand_out_rate, d.hand_cut_rate, d.category.c_str());
+  if (std::fclose(f) != 0) throw std::runtime_error("cannot write '" + path + "'");
+}
+
 void print_ray(const char* name, const pe::RayStats& r, bool last) {
   std::printf("\"%s\": {\"e_d_mean_m\": %.4f, \"e_d_sd_m\": %.4f, \"e_theta_mean_deg\": %.3f, \"e_theta_sd_deg\": %.3f, "
               "\"target_rate\": %.4f}%s",
@@ -123,7 +168,7 @@ void print_ray(const char* name, const pe::RayStats& r, bool last) {
 
 int pointing(int argc, char** argv) {
   const Args a = parse(argc, argv, false);
-  cp::PointingParams params;
+  const cp::PointingParams params = params_of(a);
   cp::PhaseHmm model = cp::PhaseHmm::load(a.model);
   std::function<void(const cp::PointingPipeline&, int, int)> dbg;
   if (!a.debug_dir.empty()) {
@@ -146,6 +191,8 @@ int pointing(int argc, char** argv) {
     face_runs += run.face_detector_runs;
   }
   ms = frames ? ms / static_cast<double>(frames) : 0;
+  if (!a.gestures_csv.empty()) write_gestures_csv(r, a.gestures_csv);
+  const auto tail = tail_counts(r);
   if (!a.plot.empty() && !pe::write_error_plot(r, a.plot)) throw std::runtime_error("cannot write plot '" + a.plot + "'");
   if (a.json) {
     std::printf("{");
@@ -161,6 +208,9 @@ int pointing(int argc, char** argv) {
       std::printf("\"%s\": {\"mean_m\": %.4f, \"median_m\": %.4f, \"wrong_rate\": %.4f}%s", name, e.mean_m, e.median_m,
                   e.wrong_rate, last ? "" : ", ");
     };
+    std::printf("\"tail\": {");
+    for (std::size_t k = 0; k < tail.size(); ++k)
+      std::printf("\"%s\": %d%s", tail[k].first.c_str(), tail[k].second, k + 1 < tail.size() ? ", " : "}, ");
     std::printf("\"stages\": {");
     stage("head_vs_eye", st.head_vs_eye, false);
     stage("head_vs_head_centre", st.head_vs_head_centre, false);
@@ -197,13 +247,16 @@ int pointing(int argc, char** argv) {
                 "elbow %.2f deg; median perception eye-hand %.2f, elbow-hand %.2f deg\n",
                 st.eye_hand_deg_head_only, st.eye_hand_deg_hand_only, st.elbow_hand_deg_elbow_only,
                 r.eye_hand.perception_median_deg, r.elbow_hand.perception_median_deg);
+    std::printf("tail (eye-hand perception > 15 deg):");
+    for (const auto& [n, c] : tail) std::printf(" %s %d;", n.c_str(), c);
+    std::printf("\n");
   }
   return 0;
 }
 
 int gestures(int argc, char** argv) {
   Args a = parse(argc, argv, true);
-  cp::PointingParams params;
+  const cp::PointingParams params = params_of(a);
   const auto runs = get_runs(a, params);
   const std::size_t half = runs.size() / 2;
   const std::vector<pe::PersonRun> train(runs.begin(), runs.begin() + static_cast<std::ptrdiff_t>(half));
