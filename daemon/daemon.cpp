@@ -224,6 +224,13 @@ struct Daemon::Impl : public ServerBackend {
       for (const auto& t : ctx.world->scenario().targets) targets.push_back({t.name, t.position_m});
       settings.targets = targets;
     }
+    if (ctx.world) {
+      for (const std::string& name : ctx.world->label_textured_objects()) {
+        spdlog::warn("sim: no texture image for object '{}' (<scenario dir>/../objects/{}.png or config/objects/ in "
+                     "the data dirs); it is drawn as a plain name label, which the object database will not "
+                     "recognise", name, name);
+      }
+    }
 #endif
   }
 
@@ -239,6 +246,11 @@ struct Daemon::Impl : public ServerBackend {
     const std::string scen_rel = opt.scenario.empty() ? settings.scenario : opt.scenario;
     ctx.scenario_path = find_data(scen_rel);
     if (ctx.scenario_path.empty()) ctx.scenario_path = scen_rel;  // the sim reports it missing
+    // a scenario outside the data dirs still gets the shipped object textures
+    for (const std::string& d : data_dirs()) {
+      ctx.object_texture_dirs.push_back(d + "/config/objects");
+      ctx.object_texture_dirs.push_back(d + "/objects");
+    }
     ctx.head_joints = [this](hal::Time t) {
       auto q = joint_history.at(t);
       return q ? *q : std::array<double, hal::kJointCount>{};

@@ -240,6 +240,7 @@ void register_fakes(Registry& reg, const std::string& name) {
 std::shared_ptr<const sim::World> world(DriverContext& ctx) {
   if (!ctx.world) {
     sim::Scenario scen = sim::load_scenario(ctx.scenario_path);
+    scen.texture_dirs.insert(scen.texture_dirs.end(), ctx.object_texture_dirs.begin(), ctx.object_texture_dirs.end());
     config::Reader sr(ctx.sim_sensors, ctx.config_file, "sim.sensors");
     const sim::SensorProfiles profiles = sim::read_sensor_profiles(sr);
     ctx.scenario_duration_s = scen.duration_s;

@@ -48,6 +48,8 @@ struct DriverContext {
   hal::RobotGeometry geometry;
   /// Scenario file for sim drivers (config `sim.scenario` or --scenario).
   std::string scenario_path;
+  /// Further folders the simulator searches for object textures (<name>.png).
+  std::vector<std::string> object_texture_dirs;
   /// Head joint positions at t (from the joint-state history); for simulated cameras.
   std::function<std::array<double, hal::kJointCount>(hal::Time)> head_joints;
   /// `sim.sensors` map (sensor profiles of the simulated devices) and its file.

@@ -1,7 +1,8 @@
 # Default demo (README): Alice enters through the door, walks up to the robot, turns to
-# it, points at the top of the shelf behind her to her left, shows a cornflakes box and
-# leaves; Bob passes by behind her. (Targets straight behind the robot, which she would
-# point at along the camera's axis, are not found yet: docs/eval/pointing.md.)
+# it, points at the picture on the wall to her left (50 deg from her facing direction),
+# shows a cornflakes box and leaves; Bob passes by behind her. (Targets straight behind
+# the robot, which she would point at along the camera's axis, and targets behind her
+# shoulder, where the arm crosses her face, are not found yet: docs/eval/pointing.md.)
 # Units: metres, seconds, radians (degrees in comments only). World frame: x, y on the
 # floor, z up; the robot starts at the origin looking along +x.
 # Format: docs/sim.md.
@@ -28,6 +29,7 @@ room:
     - {name: sideboard, centre_m: [-1.6, 1.5, 0.45], size_m: [0.6, 1.4, 0.9], colour_rgb: [90, 70, 60]}
 targets:
   - {name: shelf_top, position_m: [5.0, -2.75, 1.5]}
+  - {name: picture, position_m: [0.0, -2.95, 1.5]}     # on the wall y = -3, right of the robot
   - {name: table, position_m: [3.5, 2.0, 0.8]}
   - {name: floor_spot, position_m: [3.0, -1.2, 0.0]}
   - {name: wall_high, position_m: [5.95, 0.5, 2.0]}
@@ -54,7 +56,7 @@ people:
       - walk: {to_m: [[5.0, 2.45], [2.0, 0.3]], speed_m_s: 1.0}
       - turn_to_robot: {duration_s: 1.0}
       - stand: {duration_s: 2.0}
-      - point: {target: shelf_top}
+      - point: {target: picture}
       - stand: {duration_s: 1.0}
       - show: {object: cornflakes, duration_s: 5.0}
       - stand: {duration_s: 1.0}

@@ -144,5 +144,24 @@ TEST(SimScenario, EveryShippedScenarioLoadsAndRuns) {
   EXPECT_GE(n, 5);
 }
 
+TEST(SimScenario, ObjectTexturesComeFromTheTextureDirsOutsideTheDataTree) {
+  // A scenario written outside config/scenarios/ has no ../objects/ next to it: its
+  // cornflakes box is drawn as a name label unless a texture dir provides the image
+  // (the daemon passes its data dirs' config/objects/), and the world says which.
+  const std::string path = write_temp("own_room.yaml", R"(name: own
+objects:
+  - {name: cornflakes, shape: box, size_m: [0.07, 0.19, 0.28]}
+  - {name: no_such_object, shape: box, size_m: [0.07, 0.19, 0.28]}
+)");
+  Scenario sc = load_scenario(path);
+  {
+    const World w(sc, hal::RobotGeometry{}, SensorProfiles{});
+    EXPECT_EQ(w.label_textured_objects(), (std::vector<std::string>{"cornflakes", "no_such_object"}));
+  }
+  sc.texture_dirs = {"/nonexistent", std::string(ATT_SOURCE_ROOT) + "/config/objects"};
+  const World w(sc, hal::RobotGeometry{}, SensorProfiles{});
+  EXPECT_EQ(w.label_textured_objects(), std::vector<std::string>{"no_such_object"});
+}
+
 }  // namespace
 }  // namespace att::sim

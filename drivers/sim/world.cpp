@@ -93,6 +93,7 @@ struct World::Impl {
   std::vector<Look> looks;
   std::vector<std::unique_ptr<Texture>> textures;  // owned; scene materials point here
   std::vector<const Texture*> object_textures;
+  std::vector<std::string> label_textured;  ///< objects without a texture image
   /// Per person: the trouser legs' shape as the laser sees it (setup_trousers()).
   struct TrouserCut {
     double across = 0.085, deep = 0.065, flare = 0.15, hem_drop = 0.035;
@@ -179,10 +180,19 @@ void World::Impl::setup_objects() {
     if (!o.texture.empty()) {
       tex = std::filesystem::path(o.texture).is_absolute() ? std::filesystem::path(o.texture) : dir / o.texture;
       if (!std::filesystem::exists(tex)) throw std::runtime_error(sc.file + ": object '" + o.name + "': texture " + tex.string() + " not found");
-    } else if (!sc.file.empty()) {
-      const auto cand = dir / ".." / "objects" / (o.name + ".png");
-      if (std::filesystem::exists(cand)) tex = cand;
+    } else {
+      std::vector<std::filesystem::path> dirs;
+      if (!sc.file.empty()) dirs.push_back(dir / ".." / "objects");
+      dirs.insert(dirs.end(), sc.texture_dirs.begin(), sc.texture_dirs.end());
+      for (const auto& d : dirs) {
+        const auto cand = d / (o.name + ".png");
+        if (std::filesystem::exists(cand)) {
+          tex = cand;
+          break;
+        }
+      }
     }
+    if (tex.empty()) label_textured.push_back(o.name);
     object_textures.push_back(tex.empty() ? own(label_texture(o.name, o.colour)) : own(load_texture(tex.string(), 256)));
   }
 }
@@ -382,6 +392,7 @@ World::World(Scenario scenario, hal::RobotGeometry geometry, SensorProfiles sens
 World::~World() = default;
 
 const Scenario& World::scenario() const { return impl_->sc; }
+std::vector<std::string> World::label_textured_objects() const { return impl_->label_textured; }
 const hal::RobotGeometry& World::geometry() const { return impl_->geometry; }
 const SensorProfiles& World::sensors() const { return impl_->sensors; }
 hal::Time World::t0() const { return impl_->t0; }

@@ -84,6 +84,9 @@ struct Scenario {
   double odometry_drift = 0.0;   ///< fraction of travelled distance / turned angle
   std::vector<PersonSpec> people;
   Light light;
+  /// Further folders searched for <object name>.png when an object names no texture,
+  /// after <scenario dir>/../objects (the daemon adds its data dirs' objects folders).
+  std::vector<std::string> texture_dirs;
 };
 
 /// Loads config/scenarios/*.yaml. Throws config::ConfigError (file:line:key).
@@ -169,6 +172,8 @@ class World {
   World& operator=(const World&) = delete;
 
   const Scenario& scenario() const;
+  /// Objects no texture image was found for: rendered with a plain name label.
+  std::vector<std::string> label_textured_objects() const;
   const hal::RobotGeometry& geometry() const;
   const SensorProfiles& sensors() const;
   /// Time origin: sim time s corresponds to hal::Time(t0) + s.

@@ -1,6 +1,8 @@
 // Integration tests: the real attentiond binary on fake hardware, over its socket.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <fstream>
 #include <map>
 #include <set>
@@ -506,9 +508,10 @@ TEST(Daemon, DebugDirThatCannotBeWrittenIsAOneLineError) {
   EXPECT_NE(d.err().find("--debug-dir " + file + "/views: not a writable directory"), std::string::npos) << d.err();
 }
 
-// The demo's showing event (Alice shows the cornflakes box at ~13.5 s) writes its debug
-// view into --debug-dir, named after the event's kind, stamp and person.
-TEST(Daemon, DebugDirGetsAPngPerShowingEvent) {
+// The demo: Alice points at the picture (~10 s), then shows the cornflakes box (~13.5 s);
+// the showing event writes its debug view into --debug-dir, named after the event's
+// kind, stamp and person.
+TEST(Daemon, DemoPointsAtThePictureThenShowsCornflakesWithADebugPng) {
   TempDir dir;
   const std::string sock = (dir.path / "dbg.sock").string();
   const fs::path views = dir.path / "views";
@@ -518,14 +521,21 @@ TEST(Daemon, DebugDirGetsAPngPerShowingEvent) {
   ASSERT_TRUE(d.wait_socket(sock, 60s)) << d.err();
   EXPECT_TRUE(fs::is_directory(views));
   att::ctl::Client c(sock);
-  ASSERT_TRUE(c.request("subscribe", {{"topics", {"showing"}}})["ok"].get<bool>());
-  bool event = false;
+  ASSERT_TRUE(c.request("subscribe", {{"topics", {"showing", "pointing"}}})["ok"].get<bool>());
+  std::vector<std::string> pointed;  // targets, in order ("" = no target)
+  std::string shown;
   const auto end = std::chrono::steady_clock::now() + 45s;
-  while (!event && std::chrono::steady_clock::now() < end) {
+  while (shown.empty() && std::chrono::steady_clock::now() < end) {
     auto j = c.next(200ms);
-    event = j && j->contains("event") && (*j)["event"].get<std::string>() == "showing";
+    if (!j || !j->contains("event")) continue;
+    const std::string ev = (*j)["event"].get<std::string>();
+    if (ev == "pointing") pointed.push_back((*j)["target"].is_string() ? (*j)["target"].get<std::string>() : "");
+    if (ev == "showing") shown = (*j)["object"].get<std::string>();
   }
-  ASSERT_TRUE(event) << d.err();
+  ASSERT_FALSE(shown.empty()) << d.err();
+  EXPECT_EQ(shown, "cornflakes");
+  EXPECT_NE(std::find(pointed.begin(), pointed.end(), "picture"), pointed.end())
+      << "pointing events before the showing: " << pointed.size();
   std::vector<fs::path> pngs;
   const auto until = std::chrono::steady_clock::now() + 5s;  // written right after the event is queued
   while (pngs.empty() && std::chrono::steady_clock::now() < until) {
