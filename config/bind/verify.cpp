@@ -70,6 +70,11 @@ void read(Reader& r, core::verify::VerifierParams& p) {
                                    "the same for the profile passes");
   p.profile_scale_factor = r.get_double("profile_scale_factor", p.profile_scale_factor, 1.01, 2.0, "",
                                         "cascade pyramid step of the profile passes (patch search)");
+  r.get_interval({"profile_search_ratio_min", p.profile_search_ratio_min, 0.05, 10.0,
+                  "patch search: smallest profile face box searched / projected head width"},
+                 {"profile_search_ratio_max", p.profile_search_ratio_max, 0.05, 10.0,
+                  "patch search: largest profile face box searched / projected head width"},
+                 "");
   p.profile_min_neighbors = r.get_int("profile_min_neighbors", p.profile_min_neighbors, 0, 50, "",
                                       "profile cascade detection grouping");
   r.get_interval({"face_z_min_m", p.face_z_min_m, 0.0, 3.0,

@@ -18,6 +18,26 @@ const char* to_string(Verification::Cue c) {
   return "?";
 }
 
+VerifierParams VerifierParams::exhaustive() {
+  VerifierParams p;
+  p.frontal_cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml";
+  p.profile_cascade = "/usr/share/opencv4/haarcascades/haarcascade_profileface.xml";
+  p.min_neighbors = 3;
+  p.split_passes = false;
+  p.alternate_scale_phase = false;
+  p.profile_only_without_frontal = true;
+  p.face_search_ratio_min = 0.7;
+  p.face_search_ratio_max = 1.45;
+  p.patch_scale_factor = 1.1;
+  p.patch_face_px = 32;
+  p.profile_face_px = 32;
+  p.profile_scale_factor = 1.1;
+  p.profile_min_neighbors = 3;
+  p.profile_search_ratio_min = 0.7;
+  p.profile_search_ratio_max = 1.6;
+  return p;
+}
+
 namespace {
 
 struct Camera {
@@ -81,7 +101,7 @@ std::optional<cv::Rect> face_band(const Eigen::Vector2d& track, double face_heig
                                   const VerifierParams& p, double max_box_ratio, int half) {
   // Largest box searched, in metres. Check 1 accepts a face whose centre lies within
   // face_box_multiple/2 box widths of the track, so no face outside this band can pass.
-  if (max_box_ratio <= 0) max_box_ratio = std::max(p.face_search_ratio_max, p.face_ratio_max);
+  if (max_box_ratio <= 0) max_box_ratio = std::max(p.face_search_ratio_max, p.profile_search_ratio_max);
   const double box_m = max_box_ratio * p.head_width_m;
   const double half_w = std::min(0.5 * p.patch_width_m, (0.5 * p.face_box_multiple + 0.5) * box_m);
   double z0 = p.face_z_min_m, z1 = p.face_z_max_m;
@@ -179,17 +199,17 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
   // small faces are upsampled (up to max_upsample), large ones downsampled, so the
   // cascade runs only the few pyramid levels between min and max. `passes`: bit 0
   // frontal, bit 1 profile, bit 2 mirrored profile. Returns the raw frontal detections.
-  auto detect_faces = [&](const cv::Rect& r, double min_px, double max_px, double profile_max_px, unsigned passes,
-                          double phase) {
+  auto detect_faces = [&](const cv::Rect& r, double min_px, double max_px, double profile_min_px, double profile_max_px,
+                          unsigned passes, double phase) {
     cv::cvtColor(bgr(r), m.roi_grey, cv::COLOR_BGR2GRAY);
     cv::equalizeHist(m.roi_grey, m.roi_grey);
     const bool frame = max_px <= 0;
     // one pass: cascade cc on the region rescaled for a smallest face of face_px, mirrored or not
-    auto run = [&](cv::CascadeClassifier& cc, double face_px, double max_face_px, double step, int neighbours,
-                   bool mirrored, Verification::Cue cue) {
+    auto run = [&](cv::CascadeClassifier& cc, double face_px, double min_face_px, double max_face_px, double step,
+                   int neighbours, bool mirrored, Verification::Cue cue) {
       const cv::Size w = cc.getOriginalWindowSize();
       double s = 1.0;
-      if (!frame) s = std::min(p_.max_upsample, phase * std::max<double>(w.width, face_px) / std::max(1.0, min_px));
+      if (!frame) s = std::min(p_.max_upsample, phase * std::max<double>(w.width, face_px) / std::max(1.0, min_face_px));
       const cv::Mat* g = &m.roi_grey;
       if (std::abs(s - 1.0) > 0.02) {
         cv::resize(m.roi_grey, m.scaled, cv::Size(), s, s, s > 1.0 ? cv::INTER_LINEAR : cv::INTER_AREA);
@@ -204,7 +224,7 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
       // min/max sizes are box widths; a cascade with a non-square window (LBP profile:
       // 20x34) gets the heights its window has at those widths
       const double aspect = w.width > 0 ? static_cast<double>(w.height) / w.width : 1.0;
-      const int mn = std::max(1, static_cast<int>(std::floor(min_px * s)));
+      const int mn = std::max(1, static_cast<int>(std::floor(min_face_px * s)));
       const cv::Size min_size(mn, static_cast<int>(std::ceil(mn * aspect)));
       cv::Size max_size;
       if (max_face_px > 0) {
@@ -234,12 +254,13 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
     const double profile_step = frame ? p_.scale_factor : p_.profile_scale_factor;
     std::size_t frontal = 0;
     if (passes & 1u)
-      frontal = run(m.frontal, p_.patch_face_px, max_px, step, p_.min_neighbors, false, Verification::Cue::kFrontalFace);
+      frontal = run(m.frontal, p_.patch_face_px, min_px, max_px, step, p_.min_neighbors, false,
+                    Verification::Cue::kFrontalFace);
     if (!m.has_profile || (p_.profile_only_without_frontal && frontal > 0)) return frontal;
     for (const bool mirrored : {false, true})
       if (passes & (mirrored ? 4u : 2u))
-        run(m.profile, p_.profile_face_px, profile_max_px, profile_step, p_.profile_min_neighbors, mirrored,
-            Verification::Cue::kProfileFace);
+        run(m.profile, p_.profile_face_px, frame ? min_px : profile_min_px, profile_max_px, profile_step,
+            p_.profile_min_neighbors, mirrored, Verification::Cue::kProfileFace);
     return frontal;
   };
 
@@ -291,7 +312,7 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
 
   // ---- faces ----
   if (!patches) {
-    detect_faces(cv::Rect(0, 0, K.width, K.height), p_.min_cascade_face_px, 0, 0, 7u, 1.0);
+    detect_faces(cv::Rect(0, 0, K.width, K.height), p_.min_cascade_face_px, 0, 0, 0, 7u, 1.0);
   } else {
     for (const auto& c : m.candidates) {
       const people::Track& t = *c.track;
@@ -304,8 +325,9 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
       const unsigned passes = !split ? 7u : pos < n ? 1u : (mem.pass_cycle / (n + 1)) % 2 == 0 ? 2u : 4u;
       // a frontal pass needs the band only as wide as check 1 accepts its largest box;
       // profile boxes come out larger than frontal ones (a profile head is deeper than
-      // wide): the profile passes search up to the check-2 bound
-      const double max_ratio = passes == 1u ? p_.face_search_ratio_max : std::max(p_.face_search_ratio_max, p_.face_ratio_max);
+      // wide): the profile passes search profile_search_ratio_min..max (1.0-1.6)
+      const double max_ratio =
+          passes == 1u ? p_.face_search_ratio_max : std::max(p_.face_search_ratio_max, p_.profile_search_ratio_max);
       // split_band_halves: a track whose face height is unknown gets the upper and the
       // lower half of face_z_min_m..face_z_max_m at alternate frontal passes (standing
       // heights first); the profile passes search the whole band (halving it cost
@@ -332,8 +354,9 @@ void Verifier::process(const hal::ColourImage& image, const Eigen::Isometry3d& b
       const unsigned phase_count = (half >= 0 ? kind_count / 2 : kind_count) / (passes == 1u ? 1 : 2);
       const double phase = p_.alternate_scale_phase && split && phase_count % 2 == 1
                                ? std::sqrt(passes == 1u ? p_.patch_scale_factor : p_.profile_scale_factor) : 1.0;
-      const std::size_t frontal = detect_faces(*band, head_px * p_.face_search_ratio_min,
-                                               head_px * p_.face_search_ratio_max, head_px * max_ratio, passes, phase);
+      const std::size_t frontal =
+          detect_faces(*band, head_px * p_.face_search_ratio_min, head_px * p_.face_search_ratio_max,
+                       head_px * p_.profile_search_ratio_min, head_px * p_.profile_search_ratio_max, passes, phase);
       // a frontal detection (even one the checks reject) keeps the track on frontal
       // passes over the same half at the same scales: look again where a face was seen
       if (passes != 1u) {

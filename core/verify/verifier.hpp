@@ -95,9 +95,13 @@ struct VerifierParams {
   double face_search_ratio_max = 1.3;        ///< (within the check-2 bounds; 6 levels at 1.1)
   double patch_scale_factor = 1.1;          ///< cascade pyramid step on the head bands
   double patch_face_px = 36;                 ///< head bands are rescaled so the smallest searched face has this width
-  double profile_face_px = 34.3;             ///< the same for the profile passes (32 px at 0.7 x head: recall)
+  double profile_face_px = 32;               ///< the same for the profile passes (their smallest box searched);
+                                             ///< with the 20 px window, boxes from 1.34 x head up are then on
+                                             ///< levels OpenCV scans at a 1 px stride (see docs/tracking.md)
   double profile_scale_factor = 1.1;         ///< cascade pyramid step of the profile passes on the head bands
-  int profile_min_neighbors = 3;             ///< cascade grouping of the profile passes
+  double profile_search_ratio_min = 1.0;     ///< profile passes: box widths searched / expected head width
+  double profile_search_ratio_max = 1.6;     ///< (profile boxes measured 1.3-1.6 x head; check 2 ends at 1.6)
+  int profile_min_neighbors = 2;             ///< cascade grouping of the profile passes
   double face_z_min_m = 1.0;                 ///< face centre heights searched (face height unknown)
   double face_z_max_m = 1.85;
   double face_z_known_tol_m = 0.2;           ///< +- around the track's known face_height_m
@@ -105,6 +109,14 @@ struct VerifierParams {
                                              ///< [face_z_min_m, face_z_max_m] +- this are rejected
   double reverify_interval_s = 1.0;          ///< tracks verified this recently are skipped; 0 = never
   int max_tracks_per_frame = 1;              ///< tracks searched per frame; 0 = all
+
+  /// The verifier's settings before issue 4's speed work (the "previous default" of
+  /// docs/eval/verify.md, what benchmarks and tests compare with): Haar frontal cascade
+  /// (min_neighbors 3), every search runs all passes (frontal, profile, mirrored profile;
+  /// profile only where no frontal face) over the whole head band, box widths 0.7-1.45 x
+  /// head (profile 0.7-1.6), bands rescaled for a smallest face of 32 px, steps 1.1.
+  /// The other fields are the defaults.
+  static VerifierParams exhaustive();
 };
 
 struct Verification {
@@ -135,7 +147,7 @@ struct VerifierStats {
 /// The image rectangle in which patch search looks for the face of a track at
 /// track_base_m (clipped; nullopt as project_patch). face_height_m > 0: around it.
 /// max_box_ratio: largest box searched / projected head width (0: the largest of the
-/// frontal search and the check-2 bound, i.e. what the profile passes search).
+/// frontal and the profile search, face_search_ratio_max / profile_search_ratio_max).
 /// half (face height unknown only): 0 the lower, 1 the upper half of face_z_min_m ..
 /// face_z_max_m (each extended by half the largest box, as the whole band), -1 all.
 std::optional<cv::Rect> face_band(const Eigen::Vector2d& track_base_m, double face_height_m,

@@ -171,20 +171,6 @@ TEST(VerifierSim, UpperBodyDetectorsNeverVerifyFurnitureOrWalls) {
   }
 }
 
-// The previous default (before split passes and LBP): Haar frontal + Haar profile, all
-// passes at every search, sizes 0.7-1.45 x head, 32 px.
-VerifierParams previous_default(VerifierParams p = {}) {
-  p.frontal_cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml";
-  p.min_neighbors = 3;
-  p.split_passes = false;
-  p.alternate_scale_phase = false;
-  p.face_search_ratio_min = 0.7;
-  p.face_search_ratio_max = 1.45;
-  p.patch_face_px = 32;
-  p.profile_face_px = 32;
-  return p;
-}
-
 // The one false verification of docs/eval/verify.md (Haar frontal, all passes, the
 // previous search window): a 22 px "face" on the sleeve of a person facing away at
 // 2.7 m, on the line of sight to a wall track at 4.95 m (0.01 m from the ray, so the
@@ -193,8 +179,8 @@ VerifierParams previous_default(VerifierParams p = {}) {
 // the occlusion rule the face is matched to the person and check 1 rejects it.
 TEST(VerifierSim, FaceOnABodyInFrontOfAWallTrackDoesNotVerifyTheWall) {
   const Frame f = render({{2.0, -0.6, facing_yaw(2.0, -0.6), "astronaut"}, {2.7, 0.6, 0.0, "astronaut"}}, 3);
-  VerifierParams p = previous_default(all_tracks());
-  p.profile_face_px = VerifierParams{}.profile_face_px;  // the profile window of the new default
+  VerifierParams p = all_tracks(VerifierParams::exhaustive());
+  p.profile_face_px = 34.3;  // the profile window this case was found with (32 px at 0.7 x head)
   p.body_radius_m = 0;  // the rule off: the false verification is there (the test is not vacuous)
   {
     Verifier v(p);
@@ -221,9 +207,9 @@ TEST(VerifierSim, DISABLED_Figures) {
   };
   const std::string lbp = kLbp + "lbpcascade_frontalface.xml";
   std::vector<Cfg> cfgs;
-  cfgs.push_back({"previous default (haar, all passes)", previous_default(all_tracks()), 1});
+  cfgs.push_back({"previous default (haar, all passes)", all_tracks(VerifierParams::exhaustive()), 1});
   {
-    VerifierParams p = previous_default(all_tracks());
+    VerifierParams p = all_tracks(VerifierParams::exhaustive());
     p.body_radius_m = 0;
     cfgs.push_back({"previous default, no occlusion rule", p, 1});
   }
@@ -235,8 +221,9 @@ TEST(VerifierSim, DISABLED_Figures) {
   cfgs.push_back({"default (split), 1st search", all_tracks(), 1});
   cfgs.push_back({"default (split), 2 searches", all_tracks(), 2});
   cfgs.push_back({"default (split), 6 searches (1 cycle)", all_tracks(), 6});
+  cfgs.push_back({"default (split), 12 searches (2 cycles)", all_tracks(), 12});
   {
-    VerifierParams p = previous_default(all_tracks());
+    VerifierParams p = all_tracks(VerifierParams::exhaustive());
     p.face_search = "frame";
     cfgs.push_back({"haar frame", p, 1});
     p.frontal_cascade = lbp;
@@ -268,7 +255,7 @@ TEST(VerifierSim, DISABLED_Figures) {
   }
   for (const auto& c : cfgs) {
     Verifier v(c.p);
-    int hits = 0, wrong = 0, upper = 0, upper_wrong = 0;
+    int hits = 0, profile_hits = 0, wrong = 0, upper = 0, upper_wrong = 0;
     std::vector<double> ms;
     for (const auto& f : frames) {
       hal::ColourImage im = f.image;
@@ -281,6 +268,11 @@ TEST(VerifierSim, DISABLED_Figures) {
         out.insert(out.end(), o.begin(), o.end());
       }
       hits += verified(out, 1, true);
+      for (const auto& x : out)
+        if (x.track_id == 1 && x.cue != Verification::Cue::kUpperBody) {
+          profile_hits += x.cue == Verification::Cue::kProfileFace;
+          break;
+        }
       std::vector<std::uint32_t> wrong_ids;
       for (const auto& x : out) {
         if (x.cue == Verification::Cue::kUpperBody) {
@@ -300,13 +292,14 @@ TEST(VerifierSim, DISABLED_Figures) {
       }
     }
     std::sort(ms.begin(), ms.end());
-    std::printf("FIGURE %-40s faces verified %2d/%zu, other tracks face-verified %d, upper bodies %d of %zu persons"
-                " (%d on furniture/wall), CPU median %.1f ms per search of all 4 tracks\n",
-                c.name.c_str(), hits, frames.size(), wrong, upper, 2 * frames.size(), upper_wrong, ms[ms.size() / 2]);
+    std::printf("FIGURE %-40s faces verified %2d/%zu (%d first by a profile pass), other tracks face-verified %d, "
+                "upper bodies %d of %zu persons (%d on furniture/wall), CPU median %.1f ms per search of all 4 tracks\n",
+                c.name.c_str(), hits, frames.size(), profile_hits, wrong, upper, 2 * frames.size(), upper_wrong,
+                ms[ms.size() / 2]);
   }
   // default params (bounded) on a 30 Hz stream of each frame (10 frames per scene)
   for (const bool prev : {false, true}) {
-    const VerifierParams p = prev ? previous_default() : VerifierParams{};
+    const VerifierParams p = prev ? VerifierParams::exhaustive() : VerifierParams{};
     Verifier v(p);
     std::vector<double> ms;
     for (const auto& f0 : frames) {

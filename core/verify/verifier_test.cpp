@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <map>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -53,22 +56,31 @@ hal::ColourImage composite(const std::string& photo, const std::string& cascade,
   cv::Mat img = cv::imread(kData + photo, cv::IMREAD_COLOR);
   EXPECT_FALSE(img.empty()) << photo;
   if (mirror) cv::flip(img, img, 1);
-  cv::Mat g;
-  cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);
-  cv::equalizeHist(g, g);
-  cv::CascadeClassifier cc("/usr/share/opencv4/haarcascades/" + cascade);
-  std::vector<cv::Rect> r;
-  cc.detectMultiScale(g, r, 1.1, 3, 0, cv::Size(20, 20));
-  bool flipped = false;
-  if (r.empty()) {  // the profile cascade sees faces turned one way only
-    cv::Mat gf;
-    cv::flip(g, gf, 1);
-    cc.detectMultiScale(gf, r, 1.1, 3, 0, cv::Size(20, 20));
-    flipped = true;
+  // the photo's face box, found once per (photo, cascade, mirror): the cascade over the
+  // whole photo costs more than the verifier's searches
+  static std::map<std::string, cv::Rect> boxes;
+  const std::string key = photo + "|" + cascade + "|" + (mirror ? "m" : "");
+  auto it = boxes.find(key);
+  if (it == boxes.end()) {
+    cv::Mat g;
+    cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);
+    cv::equalizeHist(g, g);
+    cv::CascadeClassifier cc("/usr/share/opencv4/haarcascades/" + cascade);
+    std::vector<cv::Rect> r;
+    cc.detectMultiScale(g, r, 1.1, 3, 0, cv::Size(20, 20));
+    bool flipped = false;
+    if (r.empty()) {  // the profile cascade sees faces turned one way only
+      cv::Mat gf;
+      cv::flip(g, gf, 1);
+      cc.detectMultiScale(gf, r, 1.1, 3, 0, cv::Size(20, 20));
+      flipped = true;
+    }
+    EXPECT_FALSE(r.empty()) << photo;
+    cv::Rect b = r.empty() ? cv::Rect(0, 0, 100, 100) : r[0];
+    if (flipped) b.x = img.cols - b.x - b.width;
+    it = boxes.emplace(key, b).first;
   }
-  EXPECT_FALSE(r.empty()) << photo;
-  cv::Rect box = r.empty() ? cv::Rect(0, 0, 100, 100) : r[0];
-  if (flipped) box.x = img.cols - box.x - box.width;
+  const cv::Rect box = it->second;
   const double s = face_px / box.width;
   cv::Mat scaled;
   cv::resize(img, scaled, cv::Size(), s, s, cv::INTER_AREA);
@@ -456,4 +468,83 @@ TEST(Verifier, ANearerBodyOnTheLineOfSightOccludesTheTrackBehind) {
     EXPECT_EQ(count(v.process(img, camera_pose(), {track(1, 3.2, 0.3), track(2, n.x(), n.y())}), 1,
                     Verification::Cue::kFrontalFace), 1);
   }
+}
+
+namespace {
+// Recall on real-photo composites (docs/eval/verify.md): the frontal photos (astronaut,
+// Grace Hopper) at 1.2-4 m and two lateral offsets, the profile photo (camera.png) at
+// 1.2-4 m, both ways round, at standing and seated face heights. Each composite gets a
+// fresh Verifier with default params (or p) and one track, searched once per frame.
+struct CompositeRecall {
+  int frontal = 0, frontal_n = 0;            // frontal photos verified within one cycle (6 searches)
+  int profile = 0, profile2 = 0, profile_n = 0;  // profile photo: within one cycle / two cycles
+  double profile_ratio_min = 9, profile_ratio_max = 0;  // box / head width of the profile verifications
+  std::vector<std::string> missed;
+};
+
+CompositeRecall composite_recall(const VerifierParams& p) {
+  CompositeRecall r;
+  Verifier v(p);  // one Verifier, a new track id per composite (its memory is per id)
+  std::uint32_t id = 0;
+  hal::Time stamp{};
+  auto first_verification = [&](hal::ColourImage img, Track t, int frames, double* ratio) {
+    t.id = ++id;
+    for (int frame = 0; frame < frames; ++frame) {
+      stamp += std::chrono::milliseconds(33);
+      img.header.stamp = stamp;
+      for (const auto& o : v.process(img, camera_pose(), {t}))
+        if (o.track_id == t.id && o.cue != Verification::Cue::kUpperBody) {
+          if (ratio) *ratio = o.scale_ratio;
+          return frame;
+        }
+    }
+    return -1;
+  };
+  for (const std::string photo : {"astronaut.png", "grace_hopper.jpg"})
+    for (const double d : {1.2, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0})
+      for (const double y : {-0.4, 0.3}) {
+        const double depth = d - camera_pose().translation().x();
+        const auto img = composite(photo, "haarcascade_frontalface_default.xml", false, head_px(depth),
+                                   project({d, y, 1.55}));
+        ++r.frontal_n;
+        if (first_verification(img, track(1, d + 0.05, y), 6, nullptr) >= 0) {
+          ++r.frontal;
+        } else {
+          r.missed.push_back(photo + " " + std::to_string(d) + " m, y " + std::to_string(y));
+        }
+      }
+  for (const double d : {1.2, 1.8, 2.5, 3.2, 4.0})
+    for (const bool mirror : {false, true})
+      for (const double z : {1.5, 1.2}) {
+        const double depth = d - camera_pose().translation().x();
+        const double y = mirror ? 0.25 : -0.25;
+        const auto img = composite("camera.png", "haarcascade_profileface.xml", mirror, head_px(depth), project({d, y, z}));
+        ++r.profile_n;
+        double ratio = 0;
+        const int f = first_verification(img, track(1, d + 0.05, y), 12, &ratio);
+        r.profile += f >= 0 && f < 6;
+        r.profile2 += f >= 0;
+        if (f >= 0) {
+          r.profile_ratio_min = std::min(r.profile_ratio_min, ratio);
+          r.profile_ratio_max = std::max(r.profile_ratio_max, ratio);
+        } else {
+          r.missed.push_back("camera.png " + std::to_string(d) + " m, z " + std::to_string(z) + ", mirror " +
+                             std::to_string(mirror));
+        }
+      }
+  return r;
+}
+}  // namespace
+
+// The default params on the real-photo composites: frontal faces within one cycle of
+// searches, the profile photo within two (figures: docs/eval/verify.md).
+TEST(Verifier, RealPhotoCompositesAreVerifiedWithinACycle) {
+  const CompositeRecall r = composite_recall(VerifierParams{});
+  std::printf("FIGURE real-photo composites: frontal %d/%d within one cycle; profile %d/%d within one cycle, "
+              "%d/%d within two (box/head %.2f-%.2f)\n",
+              r.frontal, r.frontal_n, r.profile, r.profile_n, r.profile2, r.profile_n, r.profile_ratio_min,
+              r.profile_ratio_max);
+  for (const auto& m : r.missed) std::printf("  missed: %s\n", m.c_str());
+  EXPECT_GE(r.frontal, 27);
+  EXPECT_GE(r.profile2, 16);
 }

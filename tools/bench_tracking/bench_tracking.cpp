@@ -234,22 +234,19 @@ const std::string kHaar = "/usr/share/opencv4/haarcascades/";
 const std::string kLbp = "/usr/share/opencv4/lbpcascades/";
 
 // cascade: 0 = default params (LBP frontal, Haar profile, one pass per search),
-// 1 = Haar frontal instead, 2 = LBP profile instead, 3 = the previous default (Haar
-// frontal + Haar profile, all passes at every search, sizes 0.7-1.45, 32 px)
+// 1 = Haar frontal instead, 2 = LBP profile instead, 3 = the previous default
+// (VerifierParams::exhaustive(): Haar frontal + Haar profile, all passes at every search,
+// sizes 0.7-1.45, 32 px)
 void use_cascades(verify::VerifierParams& p, int cascade) {
-  if (cascade == 1 || cascade == 3) {
+  if (cascade == 3) {
+    p = verify::VerifierParams::exhaustive();
+    return;
+  }
+  if (cascade == 1) {
     p.frontal_cascade = kHaar + "haarcascade_frontalface_default.xml";
     p.min_neighbors = 3;
   }
   if (cascade == 2) p.profile_cascade = kLbp + "lbpcascade_profileface.xml";
-  if (cascade == 3) {
-    p.split_passes = false;
-    p.alternate_scale_phase = false;
-    p.face_search_ratio_min = 0.7;
-    p.face_search_ratio_max = 1.45;
-    p.patch_face_px = 32;
-    p.profile_face_px = 32;
-  }
 }
 const char* cascade_label(int cascade) {
   return cascade == 0 ? "default: lbp+haar_profile, split" : cascade == 1 ? "haar+haar_profile, split"
