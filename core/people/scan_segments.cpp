@@ -155,6 +155,34 @@ double median_of(std::vector<double>& v) {
   return med;
 }
 
+
+/// Jumps from segment idx to the nearest segment before / after it that is not
+/// background (middle point more than kBackgroundMargin_m farther than idx's), capped.
+void context_jumps(const ScanPoints& pts, const std::vector<Segment>& segs, std::size_t idx, float& prev,
+                   float& next) {
+  const double cap = kFeatureCap_m;
+  const Segment s = segs[idx];
+  auto mid_range = [&](const Segment& t) { return static_cast<double>(pts.range_m[(t.begin + t.end - 1) / 2]); };
+  const double far = mid_range(s) + kBackgroundMargin_m;
+  double jp = cap, jn = cap;
+  for (std::size_t j = idx; j-- > 0;) {
+    const double d = (pts.xy[segs[j].end - 1] - pts.xy[s.begin]).norm();
+    if (d >= cap) break;  // everything farther along the scan is capped anyway
+    if (mid_range(segs[j]) > far) continue;
+    jp = d;
+    break;
+  }
+  for (std::size_t j = idx + 1; j < segs.size(); ++j) {
+    const double d = (pts.xy[segs[j].begin] - pts.xy[s.end - 1]).norm();
+    if (d >= cap) break;
+    if (mid_range(segs[j]) > far) continue;
+    jn = d;
+    break;
+  }
+  prev = static_cast<float>(jp);
+  next = static_cast<float>(jn);
+}
+
 }  // namespace
 
 LegFeatures cheap_leg_features(const ScanPoints& pts, const std::vector<Segment>& segs, std::size_t idx) {
@@ -165,10 +193,7 @@ LegFeatures cheap_leg_features(const ScanPoints& pts, const std::vector<Segment>
   f[kFeatPointCount] = static_cast<float>(n);
   if (n == 0) return f;
   const Eigen::Vector2d* p = pts.xy.data() + s.begin;
-  const double cap = kFeatureCap_m;
-  f[kFeatJumpPrev] = static_cast<float>(idx > 0 ? std::min(cap, (pts.xy[s.begin - 1] - p[0]).norm()) : cap);
-  f[kFeatJumpNext] =
-      static_cast<float>(idx + 1 < segs.size() ? std::min(cap, (pts.xy[s.end] - p[n - 1]).norm()) : cap);
+  context_jumps(pts, segs, idx, f[kFeatJumpPrev], f[kFeatJumpNext]);
   f[kFeatWidth] = static_cast<float>((p[n - 1] - p[0]).norm());
   return f;
 }
@@ -206,9 +231,7 @@ SegmentDescription describe_segment(const ScanPoints& pts, const std::vector<Seg
   f[kFeatMeanDevMedian] = static_cast<float>(dev / static_cast<double>(n));
 
   const double cap = kFeatureCap_m;
-  f[kFeatJumpPrev] = static_cast<float>(idx > 0 ? std::min(cap, (pts.xy[s.begin - 1] - p[0]).norm()) : cap);
-  f[kFeatJumpNext] =
-      static_cast<float>(idx + 1 < segs.size() ? std::min(cap, (pts.xy[s.end] - p[n - 1]).norm()) : cap);
+  context_jumps(pts, segs, idx, f[kFeatJumpPrev], f[kFeatJumpNext]);
 
   d.width_m = (p[n - 1] - p[0]).norm();
   f[kFeatWidth] = static_cast<float>(d.width_m);

@@ -91,12 +91,23 @@ LineFit fit_line(const Eigen::Vector2d* p, std::size_t n);
 /// The Arras et al. (ICRA 2007) segment features, plus range (as in Leigh et al., ICRA
 /// 2015, where the point count depends on distance). Order is the model's input order:
 /// changing it invalidates shipped models (bump kLegFeatureVersion).
+///
+/// Version 2 changed the two context features (jump distance to the previous / next
+/// segment): a neighbouring segment that lies behind this one -- its middle point more
+/// than kBackgroundMargin_m farther from the sensor than this segment's -- is
+/// background and is skipped; the jump is to the nearest segment on that side that is
+/// not background (capped at kFeatureCap_m). A wall 0.6 m behind a leg, or the wall seen
+/// between a person's two legs, then looks like the open halls of the real training
+/// recordings (nothing within 5 m, or the other leg), while a neighbour beside or in
+/// front (the other leg, an occluder, clutter at the same depth) still counts.
+/// Version 1 used the adjacent segment whatever its depth, and the real-data model
+/// rejected legs in front of walls (docs/eval/legs.md, "context features").
 enum LegFeature : int {
   kFeatPointCount = 0,     ///< number of points
   kFeatStdCentroid,        ///< std of point distances from the centroid (m)
   kFeatMeanDevMedian,      ///< mean distance from the median point (m)
-  kFeatJumpPrev,           ///< distance to the last point of the previous segment (m; capped)
-  kFeatJumpNext,           ///< distance to the first point of the next segment (m; capped)
+  kFeatJumpPrev,           ///< distance to the nearest non-background segment before this one (m; capped)
+  kFeatJumpNext,           ///< distance to the nearest non-background segment after this one (m; capped)
   kFeatWidth,              ///< first-to-last point distance (m)
   kFeatLinearity,          ///< RMS residual of the line fit (m)
   kFeatCircularity,        ///< RMS residual of the circle fit (m)
@@ -108,12 +119,18 @@ enum LegFeature : int {
   kFeatRange,              ///< distance of the centroid from the sensor (m)
   kLegFeatureCount
 };
-inline constexpr int kLegFeatureVersion = 1;
+inline constexpr int kLegFeatureVersion = 2;
 using LegFeatures = std::array<float, kLegFeatureCount>;
 
-/// Cap for jump features when there is no neighbouring segment and for the radius of
-/// nearly straight segments (m).
+/// Cap for jump features when there is no (non-background) neighbouring segment and for
+/// the radius of nearly straight segments (m).
 inline constexpr double kFeatureCap_m = 5.0;
+/// A neighbouring segment whose middle point is more than this farther from the sensor
+/// than a segment's middle point is background for that segment's jump features (m).
+/// Chosen among 0.2 / 0.3 / 0.5 / 0.8 m (docs/eval/legs.md): 0.3 m keeps the most
+/// simulated legs in front of walls while the real held-out figures stay above the
+/// floors of LegDetectorData.* (0.2 m lost real recall).
+inline constexpr double kBackgroundMargin_m = 0.3;
 
 struct SegmentDescription {
   Segment segment;
@@ -122,11 +139,12 @@ struct SegmentDescription {
   LegFeatures features{};
 };
 
-/// Describes segment `idx` of `segs` (the neighbours give the jump features).
+/// Describes segment `idx` of `segs` (the non-background neighbours give the jump features).
 SegmentDescription describe_segment(const ScanPoints& pts, const std::vector<Segment>& segs, std::size_t idx);
 
-/// Only the O(1) features of segment idx -- point count, width, jump to the previous and
-/// next segment -- bit for bit as describe_segment computes them; the others are 0.
+/// Only the cheap features of segment idx -- point count, width, jump to the previous and
+/// next non-background segment -- bit for bit as describe_segment computes them; the
+/// others are 0.
 LegFeatures cheap_leg_features(const ScanPoints& pts, const std::vector<Segment>& segs, std::size_t idx);
 
 }  // namespace att::core::people

@@ -69,6 +69,59 @@ TEST(ScanSegments, CircleFeaturesRecoverRadius) {
   EXPECT_FLOAT_EQ(d.features[kFeatJumpPrev], static_cast<float>(kFeatureCap_m));
 }
 
+// Feature version 2: a wall behind a leg (0.6 m or 2 m behind it, also seen between a
+// person's two legs) is background and does not change the leg's features: the leg
+// looks as it does in an open hall. The other leg beside it still gives a short jump.
+TEST(ScanSegments, LegFeaturesIgnoreTheWallBehind) {
+  static_assert(kLegFeatureCount == 14 && kLegFeatureVersion == 2);
+  auto leg_features = [](const synth::World& w, std::size_t& n_segments) {
+    const auto scan = synth::render(w, 1081, -2.35, 4.7 / 1080.0);
+    ScanPoints p;
+    std::vector<Segment> segs;
+    scan_to_points(scan, p);
+    segment_points(p, 0.13, segs);
+    n_segments = segs.size();
+    for (std::size_t i = 0; i < segs.size(); ++i) {
+      const auto d = describe_segment(p, segs, i);
+      if ((d.centroid_m - Eigen::Vector2d(1.93, 0.0)).norm() < 0.05) return d.features;
+    }
+    ADD_FAILURE() << "leg segment not found";
+    return LegFeatures{};
+  };
+  synth::World open;
+  open.circles.push_back({{2.0, 0.0}, 0.08});
+  std::size_t n = 0;
+  const LegFeatures ref = leg_features(open, n);
+  EXPECT_EQ(n, 1u);
+  EXPECT_FLOAT_EQ(ref[kFeatJumpPrev], static_cast<float>(kFeatureCap_m));
+  EXPECT_FLOAT_EQ(ref[kFeatJumpNext], static_cast<float>(kFeatureCap_m));
+  for (double wall_x : {2.68, 4.0}) {  // 0.6 m and 2 m behind the leg's back
+    synth::World room = open;
+    room.lines.push_back({{wall_x, -3.0}, {wall_x, 3.0}});
+    const LegFeatures f = leg_features(room, n);
+    EXPECT_EQ(n, 3u);  // wall | leg | wall
+    for (int k = 0; k < kLegFeatureCount; ++k) EXPECT_EQ(f[static_cast<std::size_t>(k)], ref[static_cast<std::size_t>(k)]) << k;
+
+    // The other leg 0.35 m to the left (the scan's next side), with the wall between.
+    room.circles.push_back({{2.05, 0.35}, 0.07});
+    const LegFeatures g = leg_features(room, n);
+    EXPECT_EQ(n, 5u);  // wall | leg | wall slice | other leg | wall
+    EXPECT_FLOAT_EQ(g[kFeatJumpPrev], static_cast<float>(kFeatureCap_m));
+    EXPECT_GT(g[kFeatJumpNext], 0.13f);
+    EXPECT_LT(g[kFeatJumpNext], 0.3f);
+    for (int k = 0; k < kLegFeatureCount; ++k) {
+      if (k == kFeatJumpNext) continue;
+      EXPECT_EQ(g[static_cast<std::size_t>(k)], ref[static_cast<std::size_t>(k)]) << k;
+    }
+  }
+  // Something at the leg's depth is not background: a box 0.3 m to the right.
+  synth::World box = open;
+  box.lines.push_back({{1.95, -0.6}, {1.95, -0.3}});
+  const LegFeatures h = leg_features(box, n);
+  EXPECT_EQ(n, 2u);
+  EXPECT_LT(h[kFeatJumpPrev], 0.3f);
+}
+
 TEST(ScanSegments, LineFeaturesOfWall) {
   synth::World w;
   w.lines.push_back({{2, -0.5}, {2, 0.5}});
