@@ -545,6 +545,8 @@ TEST(Verifier, RealPhotoCompositesAreVerifiedWithinACycle) {
               r.frontal, r.frontal_n, r.profile, r.profile_n, r.profile2, r.profile_n, r.profile_ratio_min,
               r.profile_ratio_max);
   for (const auto& m : r.missed) std::printf("  missed: %s\n", m.c_str());
+  // measured 28/28, 17/20 and 19/20 (before the profile window 1.0-1.6 x head: 28, 12, 17)
   EXPECT_GE(r.frontal, 27);
-  EXPECT_GE(r.profile2, 16);
+  EXPECT_GE(r.profile, 15);
+  EXPECT_GE(r.profile2, 18);
 }
