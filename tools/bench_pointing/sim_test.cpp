@@ -212,6 +212,10 @@ TEST(PointingRuns, SaveLoadRoundTrip) {
     f.truth = k >= 10 && k < 40 ? (k < 20 ? sim::GesturePhase::kPreparation : sim::GesturePhase::kHold) : sim::GesturePhase::kNone;
     f.truth_target = f.truth == sim::GesturePhase::kNone ? -1 : 0;
     f.fingertip = Eigen::Vector3d(0, 0, k);
+    f.obs.hand_at_border = k % 5 == 0;
+    f.obs.hand_cut = k % 7 == 0;
+    f.obs.arm_border_points = k;
+    f.fingertip_in_view = k % 2 == 0;
     r.frames.push_back(f);
   }
   const std::string path = ::testing::TempDir() + "/pointing_runs_test.bin";
@@ -229,6 +233,13 @@ TEST(PointingRuns, SaveLoadRoundTrip) {
   EXPECT_EQ(b.frames[7].obs.hand_m, Eigen::Vector3d(7, -7, 0.5));
   EXPECT_EQ(b.frames[25].truth, sim::GesturePhase::kHold);
   EXPECT_EQ(b.frames[49].fingertip.z(), 49);
+  EXPECT_TRUE(b.frames[10].obs.hand_at_border);
+  EXPECT_FALSE(b.frames[11].obs.hand_at_border);
+  EXPECT_TRUE(b.frames[14].obs.hand_cut);
+  EXPECT_FALSE(b.frames[15].obs.hand_cut);
+  EXPECT_EQ(b.frames[13].obs.arm_border_points, 13);
+  EXPECT_FALSE(b.frames[13].fingertip_in_view);
+  EXPECT_TRUE(b.frames[13].hand_in_view);
   ASSERT_EQ(b.gestures.size(), 1u);  // re-indexed from the per-frame truth
   EXPECT_EQ(b.gestures[0].hold_begin, 20);
   EXPECT_EQ(b.gestures[0].end, 40);
