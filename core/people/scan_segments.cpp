@@ -157,9 +157,13 @@ double median_of(std::vector<double>& v) {
 
 
 /// Jumps from segment idx to the nearest segment before / after it that is not
-/// background (middle point more than kBackgroundMargin_m farther than idx's), capped.
+/// background (middle point more than kBackgroundMargin_m farther than idx's), capped at
+/// kJumpCap_m.
 void context_jumps(const ScanPoints& pts, const std::vector<Segment>& segs, std::size_t idx, float& prev,
                    float& next) {
+  // The search runs to kFeatureCap_m, not to the cap: a background segment farther
+  // than the cap along the scan can hide a nearer non-background one behind it in scan
+  // order (the other leg beyond a far wall slice).
   const double cap = kFeatureCap_m;
   const Segment s = segs[idx];
   auto mid_range = [&](const Segment& t) { return static_cast<double>(pts.range_m[(t.begin + t.end - 1) / 2]); };
@@ -179,8 +183,8 @@ void context_jumps(const ScanPoints& pts, const std::vector<Segment>& segs, std:
     jn = d;
     break;
   }
-  prev = static_cast<float>(jp);
-  next = static_cast<float>(jn);
+  prev = static_cast<float>(std::min(jp, kJumpCap_m));
+  next = static_cast<float>(std::min(jn, kJumpCap_m));
 }
 
 }  // namespace

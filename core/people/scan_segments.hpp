@@ -96,18 +96,19 @@ LineFit fit_line(const Eigen::Vector2d* p, std::size_t n);
 /// segment): a neighbouring segment that lies behind this one -- its middle point more
 /// than kBackgroundMargin_m farther from the sensor than this segment's -- is
 /// background and is skipped; the jump is to the nearest segment on that side that is
-/// not background (capped at kFeatureCap_m). A wall 0.6 m behind a leg, or the wall seen
-/// between a person's two legs, then looks like the open halls of the real training
-/// recordings (nothing within 5 m, or the other leg), while a neighbour beside or in
-/// front (the other leg, an occluder, clutter at the same depth) still counts.
+/// not background, capped at kJumpCap_m. A wall behind a leg, or the wall seen between
+/// a person's two legs, then looks like the open halls of the real training recordings
+/// (nothing near, or the other leg), while a neighbour beside or in front (the other
+/// leg, an occluder, clutter at the same depth) still counts; beyond 1.5 m every
+/// neighbour looks alike.
 /// Version 1 used the adjacent segment whatever its depth, and the real-data model
 /// rejected legs in front of walls (docs/eval/legs.md, "context features").
 enum LegFeature : int {
   kFeatPointCount = 0,     ///< number of points
   kFeatStdCentroid,        ///< std of point distances from the centroid (m)
   kFeatMeanDevMedian,      ///< mean distance from the median point (m)
-  kFeatJumpPrev,           ///< distance to the nearest non-background segment before this one (m; capped)
-  kFeatJumpNext,           ///< distance to the nearest non-background segment after this one (m; capped)
+  kFeatJumpPrev,           ///< distance to the nearest non-background segment before this one (m; kJumpCap_m)
+  kFeatJumpNext,           ///< distance to the nearest non-background segment after this one (m; kJumpCap_m)
   kFeatWidth,              ///< first-to-last point distance (m)
   kFeatLinearity,          ///< RMS residual of the line fit (m)
   kFeatCircularity,        ///< RMS residual of the circle fit (m)
@@ -122,15 +123,18 @@ enum LegFeature : int {
 inline constexpr int kLegFeatureVersion = 2;
 using LegFeatures = std::array<float, kLegFeatureCount>;
 
-/// Cap for jump features when there is no (non-background) neighbouring segment and for
-/// the radius of nearly straight segments (m).
+/// Cap for the radius of nearly straight segments and the circle residual (m).
 inline constexpr double kFeatureCap_m = 5.0;
+/// Cap of the jump features (m); also their value when there is no non-background
+/// neighbour. Version 1 capped at kFeatureCap_m.
+inline constexpr double kJumpCap_m = 1.5;
 /// A neighbouring segment whose middle point is more than this farther from the sensor
 /// than a segment's middle point is background for that segment's jump features (m).
-/// Chosen among 0.2 / 0.3 / 0.5 / 0.8 m (docs/eval/legs.md): 0.3 m keeps the most
-/// simulated legs in front of walls while the real held-out figures stay above the
-/// floors of LegDetectorData.* (0.2 m lost real recall).
-inline constexpr double kBackgroundMargin_m = 0.3;
+/// Margin and cap were chosen together among 0.2-0.8 m and 1-5 m (docs/eval/legs.md,
+/// "Context features"): 0.5 / 1.5 m gave the best real validation AP (train on
+/// positives 1-4, positive_6) with simulated recall as high as any variant that keeps
+/// the real floors of LegDetectorData.*.
+inline constexpr double kBackgroundMargin_m = 0.5;
 
 struct SegmentDescription {
   Segment segment;

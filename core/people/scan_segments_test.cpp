@@ -66,12 +66,13 @@ TEST(ScanSegments, CircleFeaturesRecoverRadius) {
   EXPECT_GT(d.features[kFeatLinearity], 0.01);
   EXPECT_NEAR(d.features[kFeatMeanCurvature], 1.0 / 0.08, 2.0);
   EXPECT_NEAR(d.features[kFeatRange], 1.95, 0.05);
-  EXPECT_FLOAT_EQ(d.features[kFeatJumpPrev], static_cast<float>(kFeatureCap_m));
+  EXPECT_FLOAT_EQ(d.features[kFeatJumpPrev], static_cast<float>(kJumpCap_m));
 }
 
 // Feature version 2: a wall behind a leg (0.6 m or 2 m behind it, also seen between a
 // person's two legs) is background and does not change the leg's features: the leg
-// looks as it does in an open hall. The other leg beside it still gives a short jump.
+// looks as it does in an open hall (jumps at kJumpCap_m). The other leg beside it still
+// gives a short jump.
 TEST(ScanSegments, LegFeaturesIgnoreTheWallBehind) {
   static_assert(kLegFeatureCount == 14 && kLegFeatureVersion == 2);
   auto leg_features = [](const synth::World& w, std::size_t& n_segments) {
@@ -93,8 +94,8 @@ TEST(ScanSegments, LegFeaturesIgnoreTheWallBehind) {
   std::size_t n = 0;
   const LegFeatures ref = leg_features(open, n);
   EXPECT_EQ(n, 1u);
-  EXPECT_FLOAT_EQ(ref[kFeatJumpPrev], static_cast<float>(kFeatureCap_m));
-  EXPECT_FLOAT_EQ(ref[kFeatJumpNext], static_cast<float>(kFeatureCap_m));
+  EXPECT_FLOAT_EQ(ref[kFeatJumpPrev], static_cast<float>(kJumpCap_m));
+  EXPECT_FLOAT_EQ(ref[kFeatJumpNext], static_cast<float>(kJumpCap_m));
   for (double wall_x : {2.68, 4.0}) {  // 0.6 m and 2 m behind the leg's back
     synth::World room = open;
     room.lines.push_back({{wall_x, -3.0}, {wall_x, 3.0}});
@@ -106,7 +107,7 @@ TEST(ScanSegments, LegFeaturesIgnoreTheWallBehind) {
     room.circles.push_back({{2.05, 0.35}, 0.07});
     const LegFeatures g = leg_features(room, n);
     EXPECT_EQ(n, 5u);  // wall | leg | wall slice | other leg | wall
-    EXPECT_FLOAT_EQ(g[kFeatJumpPrev], static_cast<float>(kFeatureCap_m));
+    EXPECT_FLOAT_EQ(g[kFeatJumpPrev], static_cast<float>(kJumpCap_m));
     EXPECT_GT(g[kFeatJumpNext], 0.13f);
     EXPECT_LT(g[kFeatJumpNext], 0.3f);
     for (int k = 0; k < kLegFeatureCount; ++k) {
