@@ -130,10 +130,10 @@ inline constexpr double kFeatureCap_m = 5.0;
 inline constexpr double kJumpCap_m = 1.5;
 /// A neighbouring segment whose middle point is more than this farther from the sensor
 /// than a segment's middle point is background for that segment's jump features (m).
-/// Margin and cap were chosen together among 0.2-0.8 m and 1-5 m (docs/eval/legs.md,
-/// "Context features"): 0.5 / 1.5 m gave the best real validation AP (train on
-/// positives 1-4, positive_6) with simulated recall as high as any variant that keeps
-/// the real floors of LegDetectorData.*.
+/// Margin and cap were chosen together among 0.2-0.8 m and 0.6-5 m (docs/eval/legs.md,
+/// "Context features"): with 0.5 / 1.5 m the simulated recall is as high as for any
+/// variant that keeps the real floors of LegDetectorData.*, and the real validation AP
+/// (train on positives 1-4, test on positive_6) is above version 1's.
 inline constexpr double kBackgroundMargin_m = 0.5;
 
 struct SegmentDescription {
