@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
+#include <opencv2/flann/kdtree_index.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -37,6 +38,34 @@ constexpr double kElevationStepDeg = 15.0;
 
 cv::Ptr<cv::SIFT> make_sift(int nfeatures, double contrast) {
   return cv::SIFT::create(nfeatures, 3, contrast, 10, 1.6, CV_32F);
+}
+
+// Leaves the KD-tree search visits per query descriptor (FLANN "checks"; approximate
+// search: a true nearest neighbour can be missed).
+constexpr int kSearchChecks = 48;
+
+// k nearest reference descriptors of each query row (as cv::FlannBasedMatcher::knnMatch:
+// L2 distances, nearest first, no entries for missing neighbours).
+std::vector<std::vector<cv::DMatch>> knn_search(cvflann::KDTreeIndex<cvflann::L2<float>>& tree, const cv::Mat& query,
+                                                int k) {
+  std::vector<std::vector<cv::DMatch>> out(static_cast<std::size_t>(query.rows));
+  if (query.empty() || k <= 0) return out;
+  cv::Mat q = query.isContinuous() && query.type() == CV_32F ? query : cv::Mat();
+  if (q.empty()) query.convertTo(q, CV_32F);
+  cv::Mat idx(q.rows, k, CV_32S, cv::Scalar(-1)), dist(q.rows, k, CV_32F, cv::Scalar(0));
+  const cvflann::Matrix<float> qm(q.ptr<float>(), static_cast<std::size_t>(q.rows), static_cast<std::size_t>(q.cols));
+  cvflann::Matrix<int> im(idx.ptr<int>(), static_cast<std::size_t>(idx.rows), static_cast<std::size_t>(k));
+  cvflann::Matrix<float> dm(dist.ptr<float>(), static_cast<std::size_t>(dist.rows), static_cast<std::size_t>(k));
+  tree.knnSearch(qm, im, dm, k, cvflann::SearchParams(kSearchChecks));
+  for (int i = 0; i < q.rows; ++i) {
+    auto& row = out[static_cast<std::size_t>(i)];
+    for (int j = 0; j < k; ++j) {
+      const int t = idx.at<int>(i, j);
+      if (t < 0) continue;
+      row.emplace_back(i, t, 0, std::sqrt(std::max(0.f, dist.at<float>(i, j))));  // squared L2 -> L2
+    }
+  }
+  return out;
 }
 
 bool is_image(const std::filesystem::path& p) {
@@ -331,16 +360,34 @@ struct Recogniser::Impl {
   // a group, a label point is seen in up to 4 overlapping views (and at 3 scales), so
   // the ratio test compares the nearest descriptor with the nearest one of a DIFFERENT
   // surface point (label_points), and each match is then verified per view (affine).
+  //
+  // Memory: the descriptors are held ONCE, in the database (ObjectModel::descriptors,
+  // CV_32F). A group's rows are contiguous there (ObjectDatabase::add and load keep
+  // the features in view order, views of one elevation together), so its matrix is a
+  // view (rowRange) into that block, and the FLANN tree indexes it in place
+  // (cvflann::KDTreeIndex keeps a pointer to the data; cv::FlannBasedMatcher kept a
+  // merged copy and cv::flann::Index another clone: 3-4 float copies, 8.8 MB each for
+  // the shipped database). A group whose rows are not contiguous (not produced by our
+  // builder) gets its own copy.
+  using Tree = cvflann::KDTreeIndex<cvflann::L2<float>>;
   struct Group {
-    cv::Ptr<cv::FlannBasedMatcher> matcher;
-    std::vector<int> rows;  // descriptor rows of the object in this group
+    cv::Mat data;               // the group's descriptors (usually a view into the database)
+    std::unique_ptr<Tree> tree;
+    std::vector<int> rows;      // descriptor rows of the object in this group
     float elevation_deg = 0;
   };
   std::vector<std::vector<Group>> groups;
 };
 
+// The KD-trees are randomised (split dimension among the 5 of highest variance, shuffled
+// point order) from OpenCV's per-thread cv::theRNG(). Seeded with a fixed value per tree
+// (and the caller's generator restored), the trees, and so every recognition, are the
+// same in every process and whatever ran before on the thread.
+constexpr std::uint64_t kTreeSeed = 0x5eed0b1ec7ULL;
+
 Recogniser::Recogniser(ObjectDatabase db, RecogniseParams p) : db_(std::move(db)), p_(p), impl_(new Impl) {
   impl_->sift = make_sift(p_.max_query_features, 0.02);
+  const cv::RNG saved_rng = cv::theRNG();
   for (const auto& m : db_.objects()) {
     const int nv = std::max<int>(1, static_cast<int>(m.view_sizes.size()));
     // Group key: the view (flat) or the elevation (cylinder).
@@ -361,17 +408,23 @@ Recogniser::Recogniser(ObjectDatabase db, RecogniseParams p) : db_(std::move(db)
       gs[group_of(v)].rows.push_back(i);
     }
     for (auto& g : gs) {
-      g.matcher = cv::makePtr<cv::FlannBasedMatcher>(cv::makePtr<cv::flann::KDTreeIndexParams>(4),
-                                                     cv::makePtr<cv::flann::SearchParams>(48));
-      if (g.rows.size() >= 2) {
-        cv::Mat d(static_cast<int>(g.rows.size()), m.descriptors.cols, CV_32F);
-        for (std::size_t k = 0; k < g.rows.size(); ++k) m.descriptors.row(g.rows[k]).copyTo(d.row(static_cast<int>(k)));
-        g.matcher->add(std::vector<cv::Mat>{d});
-        g.matcher->train();
+      if (g.rows.size() < 2 || m.descriptors.type() != CV_32F || !m.descriptors.isContinuous()) continue;
+      const bool contiguous = g.rows.back() - g.rows.front() + 1 == static_cast<int>(g.rows.size());
+      if (contiguous) {
+        g.data = m.descriptors.rowRange(g.rows.front(), g.rows.back() + 1);  // no copy
+      } else {
+        g.data.create(static_cast<int>(g.rows.size()), m.descriptors.cols, CV_32F);
+        for (std::size_t k = 0; k < g.rows.size(); ++k) m.descriptors.row(g.rows[k]).copyTo(g.data.row(static_cast<int>(k)));
       }
+      const cvflann::Matrix<float> data(g.data.ptr<float>(), static_cast<std::size_t>(g.data.rows),
+                                        static_cast<std::size_t>(g.data.cols));
+      cv::theRNG() = cv::RNG(kTreeSeed);
+      g.tree = std::make_unique<Impl::Tree>(data, cvflann::KDTreeIndexParams(4));
+      g.tree->buildIndex();
     }
     impl_->groups.push_back(std::move(gs));
   }
+  cv::theRNG() = saved_rng;
 }
 Recogniser::~Recogniser() = default;
 Recogniser::Recogniser(Recogniser&&) noexcept = default;
@@ -436,11 +489,10 @@ Recognition Recogniser::recognise(const cv::Mat& roi, const cv::Mat& mask_in,
       std::vector<std::vector<cv::Point2f>> vq(m.view_sizes.size() + 1), vref(m.view_sizes.size() + 1);
       const float label_r = 0.04f * static_cast<float>(std::max(m.image_width, m.image_height));
       for (const auto& g : impl_->groups[oi]) {
-        if (g.rows.size() < 2) continue;
+        if (!g.tree) continue;
         if (m.cylinder && view_elevation_rad && g.elevation_deg != nearest_e) continue;
         const int kk = std::min<int>(m.cylinder ? 10 : 2, static_cast<int>(g.rows.size()));
-        std::vector<std::vector<cv::DMatch>> knn;
-        g.matcher->knnMatch(desc, knn, kk);
+        std::vector<std::vector<cv::DMatch>> knn = knn_search(*g.tree, desc, kk);
         for (const auto& nn : knn) {
           if (nn.size() < 2) continue;
           const std::size_t r0 = static_cast<std::size_t>(g.rows[static_cast<std::size_t>(nn[0].trainIdx)]);

@@ -120,6 +120,36 @@ TEST(ShowingRecogniser, DatabaseRoundTripsThroughTheFile) {
   EXPECT_THROW(ObjectDatabase::load("/nonexistent/objects.yml.gz"), std::runtime_error);
 }
 
+// The FLANN trees are randomised; they are seeded at construction (and the caller's
+// cv::theRNG() is given back), so two recognisers give the same results whatever the
+// generator's state was, and a recognition does not depend on what ran before it.
+TEST(ShowingRecogniser, SeededTreesGiveTheSameResultsAndLeaveTheCallersGenerator) {
+  const auto& db = database();
+  cv::theRNG() = cv::RNG(12345);
+  cv::RNG expected = cv::theRNG();
+  Recogniser a(db, RecogniseParams{});
+  EXPECT_EQ(cv::theRNG().next(), expected.next()) << "the caller's generator was changed";
+  for (int i = 0; i < 1000; ++i) cv::theRNG().next();  // another state for the second build
+  Recogniser b(db, RecogniseParams{});
+  int compared = 0;
+  for (const std::string name : {"cornflakes", "cola", "green_tea", "detergent", "ketchup"}) {
+    synthetic::ViewParams v;
+    v.width_px = 60, v.angle_deg = 10, v.skew = 0.1, v.brightness = 0.9, v.seed = 7;
+    cv::Mat mask;
+    const cv::Mat view = synthetic::make_view(texture(name), v, &mask);
+    const Recognition ra = a.recognise(view, mask), rb = b.recognise(view, mask);
+    ASSERT_EQ(ra.ranking.size(), rb.ranking.size());
+    for (std::size_t i = 0; i < ra.ranking.size(); ++i) {
+      EXPECT_EQ(ra.ranking[i].name, rb.ranking[i].name) << name;
+      EXPECT_EQ(ra.ranking[i].inliers, rb.ranking[i].inliers) << name << " " << ra.ranking[i].name;
+      EXPECT_EQ(ra.ranking[i].matches, rb.ranking[i].matches) << name << " " << ra.ranking[i].name;
+      EXPECT_DOUBLE_EQ(ra.ranking[i].score, rb.ranking[i].score) << name << " " << ra.ranking[i].name;
+      compared += ra.ranking[i].matches > 0;
+    }
+  }
+  EXPECT_GT(compared, 5);  // features were matched, not only histograms compared
+}
+
 TEST(ShowingRecogniser, EmptyInputIsUnknown) {
   Recogniser rec(database(), RecogniseParams{});
   EXPECT_EQ(rec.recognise(cv::Mat()).name, "unknown");
