@@ -31,7 +31,7 @@ double PhaseHmm::feat(const Features& f, int d) const {
 namespace {
 }  // namespace
 
-PhaseHmm::PhaseHmm() : PhaseHmm(std::array<int, kPhaseCount>{1, 3, 2, 3}) {}
+PhaseHmm::PhaseHmm() : PhaseHmm(std::array<int, kPhaseCount>{1, 3, 3, 3}) {}
 
 PhaseHmm::PhaseHmm(const std::array<int, kPhaseCount>& n) { build_topology(n); }
 

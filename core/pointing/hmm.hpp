@@ -38,8 +38,10 @@ class PhaseHmm {
   /// at the floor beside the person) was decoded as preparation. 0.05 m/s ~ the speed
   /// noise of a still hand. Model files of format 1 (v in m/s) still load.
   static constexpr double kSpeedOffset = 0.05;
-  /// Default topology: 1 rest, 3 preparation, 2 hold, 3 retraction states; untrained
-  /// (hand-set emissions good enough for tests, see default_model()).
+  /// Default topology: 1 rest, 3 preparation, 3 hold, 3 retraction states (3 hold states
+  /// since 14 Dec 2026: arrival, still hold, departure; chosen on the training persons of
+  /// VI-B, docs/eval/pointing.md); untrained (hand-set emissions good enough for tests,
+  /// see default_model()).
   PhaseHmm();
   explicit PhaseHmm(const std::array<int, kPhaseCount>& states_per_phase);
 

@@ -455,13 +455,39 @@ std::vector<PersonRun> load_runs(const std::string& path) {
   return runs;
 }
 
-std::vector<cp::LabelledSequence> training_data(const std::vector<PersonRun>& runs) {
+std::vector<cp::LabelledSequence> training_data(const std::vector<PersonRun>& runs, double still_speed_m_s) {
   std::vector<cp::LabelledSequence> out;
   for (const auto& r : runs) {
     cp::LabelledSequence s;
     for (const auto& f : r.frames) {
       s.features.push_back(f.obs.features);
       s.labels.push_back(to_phase(f.truth));
+    }
+    if (still_speed_m_s > 0) {
+      const std::size_t n = r.frames.size();
+      // True hand speed, central difference over +-1 frame.
+      auto speed = [&](std::size_t k) {
+        const std::size_t a = k > 0 ? k - 1 : k, b = k + 1 < n ? k + 1 : k;
+        const double dt = r.frames[b].t_s - r.frames[a].t_s;
+        return dt > 0 ? (r.frames[b].hand - r.frames[a].hand).norm() / dt : 0.0;
+      };
+      auto still = [&](std::size_t k) { return speed(k) < still_speed_m_s; };
+      std::size_t a = 0;
+      while (a < n) {
+        std::size_t b = a;
+        while (b < n && s.labels[b] == s.labels[a]) ++b;
+        const cp::Phase p = s.labels[a];
+        if (p == cp::Phase::kPreparation || p == cp::Phase::kRetraction) {
+          const cp::Phase head = p == cp::Phase::kPreparation ? cp::Phase::kRest : cp::Phase::kHold;
+          const cp::Phase tail = p == cp::Phase::kPreparation ? cp::Phase::kHold : cp::Phase::kRest;
+          std::size_t i = a, j = b;
+          while (i < j && still(i)) s.labels[i++] = head;
+          while (j > i && still(j - 1)) s.labels[--j] = tail;
+          if (i == j)  // no motion at all (should not happen): keep the simulator's labels
+            for (std::size_t k = a; k < b; ++k) s.labels[k] = p;
+        }
+        a = b;
+      }
     }
     out.push_back(std::move(s));
   }
@@ -669,25 +695,96 @@ RecognitionResult recognition(const std::vector<PersonRun>& runs, const cp::Poin
   RecognitionResult r;
   for (const auto& run : runs) {
     std::vector<std::uint8_t> hold;
-    const auto dets = replay(run, params, model, &hold);
+    std::vector<double> post(run.frames.size(), 0.0);
+    std::vector<Detection> dets;
+    {
+      cp::GestureDetector det(params.phase, params.target, model);
+      hold.assign(run.frames.size(), 0);
+      for (std::size_t k = 0; k < run.frames.size(); ++k) {
+        if (auto g = det.update(run.frames[k].obs, run.targets)) dets.push_back({static_cast<int>(k), *g});
+        hold[k] = det.phase() == cp::Phase::kHold ? 1 : 0;
+        post[k] = det.posterior()[static_cast<std::size_t>(cp::Phase::kHold)];
+      }
+    }
     std::vector<int> used(dets.size(), 0);
-    for (const auto& tg : run.gestures) {
+    for (std::size_t gi = 0; gi < run.gestures.size(); ++gi) {
+      const TruthGesture& tg = run.gestures[gi];
       ++r.test_gestures;
+      RecognitionDetail d;
+      d.person = run.person;
+      d.truth_index = static_cast<int>(gi);
+      d.truth_hold_frames = tg.hold_end - tg.hold_begin;
+      int run_len = 0, arm = 0, cut = 0, still = 0, nfeat = 0;
+      for (int k = tg.begin; k < std::min<int>(tg.end + kMatchSlackFrames, static_cast<int>(run.frames.size())); ++k) {
+        run_len = hold[static_cast<std::size_t>(k)] ? run_len + 1 : 0;
+        d.hmm_hold_run_max = std::max(d.hmm_hold_run_max, run_len);
+        if (hold[static_cast<std::size_t>(k)] && d.first_hmm_hold < 0 && k >= tg.begin) d.first_hmm_hold = k - tg.hold_begin;
+      }
+      for (int k = tg.hold_begin; k < tg.hold_end; ++k) {
+        const auto& o = run.frames[static_cast<std::size_t>(k)].obs;
+        const bool h = hold[static_cast<std::size_t>(k)] != 0;
+        d.hold_posterior_max = std::max(d.hold_posterior_max, post[static_cast<std::size_t>(k)]);
+        d.hmm_hold_frames += h ? 1 : 0;
+        if (o.features.valid) {
+          ++arm;
+          cut += o.hand_cut ? 1 : 0;
+          d.hold_arm_frames += h ? 1 : 0;
+          d.hold_uncut_frames += h && !o.hand_cut ? 1 : 0;
+          d.r_m += o.features.r_m;
+          d.phi_deg += o.features.phi_rad * kRad2Deg;
+          d.v_m_s += o.features.v_m_s;
+          ++nfeat;
+          // longest run of uncut arm frames whose hands stay within the spread of the run's first hand
+          if (!o.hand_cut) {
+            int n = 0;
+            for (int j = k; j < tg.hold_end; ++j) {
+              const auto& q = run.frames[static_cast<std::size_t>(j)].obs;
+              if (!q.features.valid || q.hand_cut) continue;
+              if ((q.hand_m - o.hand_m).norm() > params.phase.hold_max_hand_spread_m) break;
+              ++n;
+            }
+            still = std::max(still, n);
+          }
+        }
+      }
+      d.max_still_window = still;
+      if (d.truth_hold_frames > 0) {
+        d.arm_rate = static_cast<double>(arm) / d.truth_hold_frames;
+        d.cut_rate = arm ? static_cast<double>(cut) / arm : 0;
+      }
+      if (nfeat) {
+        d.r_m /= nfeat;
+        d.phi_deg /= nfeat;
+        d.v_m_s /= nfeat;
+      }
       int n = 0;
       for (std::size_t k = 0; k < dets.size(); ++k)
         if (dets[k].frame >= tg.begin && dets[k].frame < tg.end + kMatchSlackFrames && !used[k]) {
+          if (n == 0) d.detection_delay = dets[k].frame - tg.hold_begin;
           used[k] = 1;
           ++n;
         }
       if (n >= 1) {
         ++r.detected;
         r.false_detections += n - 1;
+        d.outcome = "detected";
+        r.details.push_back(d);
         continue;
       }
       bool any = false;
       for (int k = tg.hold_begin; k < tg.hold_end; ++k) any = any || hold[static_cast<std::size_t>(k)];
-      if (any) ++r.too_short;
-      else ++r.missed;
+      r.too_short_old += any ? 1 : 0;
+      if (d.hold_arm_frames == 0) {
+        ++r.missed;
+        d.outcome = "missed";
+      } else if (d.hold_arm_frames < params.phase.min_hold_frames) {
+        ++r.too_short;
+        d.outcome = "too short";
+      } else {
+        ++r.no_ray;
+        d.outcome = "no ray";
+      }
+      r.details.push_back(d);
     }
     for (std::size_t k = 0; k < dets.size(); ++k) r.false_detections += used[k] ? 0 : 1;
   }

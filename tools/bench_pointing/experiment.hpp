@@ -87,8 +87,21 @@ std::vector<PersonRun> run_experiment(const ExperimentOptions& o, const cp::Poin
 void save_runs(const std::string& path, const std::vector<PersonRun>& runs);
 std::vector<PersonRun> load_runs(const std::string& path);
 
-/// Training sequences (features + ground-truth phases) from runs.
-std::vector<cp::LabelledSequence> training_data(const std::vector<PersonRun>& runs);
+/// Hand speed (m/s, of the simulated body's true hand) below which the frames at the ends
+/// of a labelled preparation / retraction are relabelled by what the arm does (see
+/// training_data()).
+inline constexpr double kStillHandSpeedMS = 0.10;
+
+/// Training sequences (features + phases) from runs. The simulator labels the phases by
+/// its motion schedule: preparation and retraction are smoothstep motions, so their first
+/// and last frames are kinematically still (the arm still hanging at the start of the
+/// preparation, already at the hold pose at its end; likewise for the retraction). The
+/// paper labelled the hold phase by hand, i.e. by what the arm does. With
+/// `still_speed_m_s` > 0 the still frames (true hand speed below it) at the start of a
+/// preparation and at the end of a retraction become rest, those at the end of a
+/// preparation and at the start of a retraction become hold. 0 = the simulator's labels.
+std::vector<cp::LabelledSequence> training_data(const std::vector<PersonRun>& runs,
+                                                double still_speed_m_s = kStillHandSpeedMS);
 
 /// A gesture found when replaying the detector, with the frame index.
 struct Detection {
@@ -160,8 +173,35 @@ std::string tail_category(const GestureDetail& d);
 AccuracyResult accuracy(const std::vector<PersonRun>& runs, const cp::PointingParams& params, const cp::PhaseHmm& model);
 
 /// Recognition figures (paper VI-B) over runs.
+/// Per ground-truth gesture of the recognition replay (`attention-eval gestures
+/// --gestures-csv`): what the HMM and the detector's rules did with its hold phase.
+struct RecognitionDetail {
+  int person = 0, truth_index = 0;
+  std::string outcome;          ///< "detected", "missed", "too short", "no ray"
+  int truth_hold_frames = 0;    ///< labelled hold [hold_begin, hold_end)
+  int hmm_hold_frames = 0;      ///< frames of the labelled hold decoded as hold (posterior > threshold)
+  int hmm_hold_run_max = 0;     ///< longest run of decoded hold frames in the point action
+  int hold_arm_frames = 0;      ///< decoded hold frames in the labelled hold with an arm
+  int hold_uncut_frames = 0;    ///< ... whose hand is also no cut
+  int detection_delay = 0;      ///< detection frame - hold_begin (detected only)
+  int first_hmm_hold = -1;      ///< first decoded hold frame in the action - hold_begin (-1: none)
+  double hold_posterior_max = 0;  ///< max hold posterior in the labelled hold
+  double arm_rate = 0, cut_rate = 0;  ///< over the labelled hold
+  double r_m = 0, phi_deg = 0, v_m_s = 0;  ///< means over the labelled hold's arm frames
+  int max_still_window = 0;     ///< longest run of uncut arm frames in the labelled hold whose hands stay within the spread
+};
+
+/// A labelled gesture without a reported gesture is, by its labelled hold frames that the
+/// HMM decoded as hold *with an arm observed*: none = "missed" (also when the decoder only
+/// passed through hold on frames without an arm, on its way back to rest), fewer than
+/// PhaseParams::min_hold_frames = "too short" (the paper's class), at least that many =
+/// "no ray" (the hold was recognised, but no frame window passed the ray rules:
+/// hand at rest, hand no cut). Before 14 Dec 2026 "too short" was any decoded hold frame
+/// in the labelled hold, which counted the last two classes and some misses as too short.
 struct RecognitionResult {
-  int test_gestures = 0, detected = 0, missed = 0, too_short = 0, false_detections = 0;
+  int test_gestures = 0, detected = 0, missed = 0, too_short = 0, no_ray = 0, false_detections = 0;
+  int too_short_old = 0;  ///< the old definition (any decoded hold frame in the labelled hold)
+  std::vector<RecognitionDetail> details;  ///< per ground-truth gesture
 };
 RecognitionResult recognition(const std::vector<PersonRun>& runs, const cp::PointingParams& params,
                               const cp::PhaseHmm& model);

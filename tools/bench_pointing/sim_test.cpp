@@ -3,6 +3,7 @@
 // right targets.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 
@@ -249,6 +250,44 @@ TEST(PointingRuns, SaveLoadRoundTrip) {
 // The simulated human points with the arm stretched out along the eye-target line, also at
 // targets to the side and across the body (the simulator's arm solver put the hand 5 cm in
 // front of the eye for those before).
+// The training labels follow what the arm does: the still frames at the start of a
+// labelled preparation become rest, those at its end hold (and the mirror image for the
+// retraction); 0 keeps the simulator's labels. Synthetic record, no simulation.
+TEST(PointingRuns, TrainingLabelsFollowTheHandMotion) {
+  PersonRun run;
+  const sim::GesturePhase seq[] = {sim::GesturePhase::kNone, sim::GesturePhase::kPreparation,
+                                   sim::GesturePhase::kHold, sim::GesturePhase::kRetraction, sim::GesturePhase::kNone};
+  const int len[] = {10, 20, 20, 20, 10};
+  int t = 0;
+  for (int p = 0; p < 5; ++p)
+    for (int k = 0; k < len[p]; ++k, ++t) {
+      FrameRecord f;
+      f.t_s = t / 30.0;
+      f.truth = seq[p];
+      // Hand still for the first and last 5 frames of the preparation and the retraction,
+      // 0.03 m per frame (0.9 m/s) in between.
+      double x = 0;
+      const int up0 = 15, up1 = 25, down0 = 55, down1 = 65;
+      if (t >= up0) x = 0.03 * (std::min(t, up1) - up0);
+      if (t >= down0) x -= 0.03 * (std::min(t, down1) - down0);
+      f.hand = Eigen::Vector3d(x, 0, 1);
+      run.frames.push_back(f);
+    }
+  const auto sim_labels = training_data({run}, 0.0);
+  const auto labels = training_data({run});
+  ASSERT_EQ(labels.size(), 1u);
+  ASSERT_EQ(labels[0].labels.size(), run.frames.size());
+  EXPECT_EQ(sim_labels[0].labels[12], cp::Phase::kPreparation);
+  EXPECT_EQ(labels[0].labels[12], cp::Phase::kRest);         // arm still hanging
+  EXPECT_EQ(labels[0].labels[20], cp::Phase::kPreparation);  // arm moving
+  EXPECT_EQ(labels[0].labels[27], cp::Phase::kHold);         // arm already at the hold pose
+  EXPECT_EQ(sim_labels[0].labels[27], cp::Phase::kPreparation);
+  EXPECT_EQ(labels[0].labels[52], cp::Phase::kHold);         // retraction not yet moving
+  EXPECT_EQ(labels[0].labels[60], cp::Phase::kRetraction);
+  EXPECT_EQ(labels[0].labels[67], cp::Phase::kRest);         // arm back down
+  EXPECT_EQ(sim_labels[0].labels[67], cp::Phase::kRetraction);
+}
+
 TEST(PointingSim, SimulatedPointingArmIsExtendedForSidewaysTargets) {
   ExperimentOptions o;
   o.persons = 1;

@@ -1,5 +1,6 @@
 // attention-eval pointing | gestures: the paper's experiments VI-A and VI-B in
 // simulation (issue 5). Results on stdout (text, or JSON with --json), progress on stderr.
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -32,6 +33,10 @@ struct Args {
   int debug_every = 30;
   double hold_spread_m = -1;  ///< < 0: the default of PhaseParams
   bool reject_border = false, keep_cut = false;
+  double hold_posterior = -1;        ///< < 0: the default of PhaseParams
+  std::array<int, cp::kPhaseCount> states{};  ///< gestures: HMM states per phase (0: default topology)
+  bool on_train = false;             ///< gestures: score on the training persons (threshold choice)
+  double still_speed = pe::kStillHandSpeedMS;  ///< gestures: relabelling of the training phases (0 = simulator's)
 };
 
 cp::PointingParams params_of(const Args& a) {
@@ -39,6 +44,7 @@ cp::PointingParams params_of(const Args& a) {
   if (a.hold_spread_m >= 0) p.phase.hold_max_hand_spread_m = a.hold_spread_m;
   if (a.reject_border) p.phase.reject_hand_at_border = true;
   if (a.keep_cut) p.phase.reject_cut_hand = false;
+  if (a.hold_posterior >= 0) p.phase.hold_posterior_min = a.hold_posterior;
   return p;
 }
 
@@ -60,7 +66,14 @@ void usage(const char* cmd, bool gestures) {
       "                     the simulation are then those of the run that wrote it)\n"
       "  --hold-spread M    phase.hold_max_hand_spread_m for this run (0 = report at the 4th hold frame)\n"
       "  --reject-border    phase.reject_hand_at_border true for this run\n"
-      "  --keep-cut         phase.reject_cut_hand false for this run\n",
+      "  --keep-cut         phase.reject_cut_hand false for this run\n"
+      "  --hold-posterior P phase.hold_posterior_min for this run\n"
+      "  --states R,P,H,T   gestures: HMM states of rest, preparation, hold, retraction (default: the model's)\n"
+      "  --on-train         gestures: score on the training persons (to choose settings without the test persons)\n"
+      "  --still-speed V    gestures: training labels, still hand frames (true speed < V m/s) at the ends of a\n"
+      "                     preparation / retraction relabelled rest / hold (default 0.10; 0 = the simulator's)\n"
+      "  --gestures-csv F   pointing: one CSV row per matched gesture (errors, tail class, border flags);\n"
+      "                     gestures: one row per test gesture (HMM hold frames, cut / still frames, features)\n",
       cmd,
       gestures ? ""
                : "       [--scenario FILE] [--plot PNG] [--model FILE] [--debug-png DIR [--debug-every N]]\n",
@@ -74,8 +87,7 @@ void usage(const char* cmd, bool gestures) {
         "  --scenario FILE    run the people and targets of this scenario file (one run per person)\n"
         "  --plot PNG         errors against the distance to the target (like the paper's Fig. 5)\n"
         "  --model FILE       HMM model (default %s)\n"
-        "  --debug-png DIR    write the pipeline's debug view (Fig. 3) every N-th frame of the first person\n"
-        "  --gestures-csv F   one CSV row per matched gesture (errors, tail class, border flags)\n",
+        "  --debug-png DIR    write the pipeline's debug view (Fig. 3) every N-th frame of the first person\n",
         ATT_POINTING_DEFAULT_MODEL);
 }
 
@@ -106,11 +118,19 @@ Args parse(int argc, char** argv, bool gestures) {
     else if (s == "--reject-border") a.reject_border = true;
     else if (s == "--keep-cut") a.keep_cut = true;
     else if (s == "--load-runs") a.load_runs = val();
+    else if (s == "--hold-posterior") a.hold_posterior = std::stod(val());
+    else if (gestures && s == "--on-train") a.on_train = true;
+    else if (gestures && s == "--still-speed") a.still_speed = std::stod(val());
+    else if (gestures && s == "--states") {
+      const std::string v = val();
+      if (std::sscanf(v.c_str(), "%d,%d,%d,%d", &a.states[0], &a.states[1], &a.states[2], &a.states[3]) != 4)
+        throw std::invalid_argument("--states needs R,P,H,T (states of rest, preparation, hold, retraction)");
+    }
     else if (!gestures && s == "--scenario") a.exp.scenario_file = val();
     else if (!gestures && s == "--plot") a.plot = val();
     else if (!gestures && s == "--model") a.model = val();
     else if (!gestures && s == "--debug-png") a.debug_dir = val();
-    else if (!gestures && s == "--gestures-csv") a.gestures_csv = val();
+    else if (s == "--gestures-csv") a.gestures_csv = val();
     else if (!gestures && s == "--debug-every") a.debug_every = std::max(1, std::stoi(val()));
     else throw std::invalid_argument("unknown option '" + s + "' (see --help)");
   }
@@ -261,20 +281,36 @@ int gestures(int argc, char** argv) {
   const std::size_t half = runs.size() / 2;
   const std::vector<pe::PersonRun> train(runs.begin(), runs.begin() + static_cast<std::ptrdiff_t>(half));
   const std::vector<pe::PersonRun> test(runs.begin() + static_cast<std::ptrdiff_t>(half), runs.end());
-  cp::PhaseHmm model;
-  model.train(pe::training_data(train));
-  const pe::RecognitionResult r = pe::recognition(test, params, model);
+  cp::PhaseHmm model = a.states[0] > 0 ? cp::PhaseHmm(a.states) : cp::PhaseHmm();
+  model.train(pe::training_data(train, a.still_speed));
+  const pe::RecognitionResult r = pe::recognition(a.on_train ? train : test, params, model);
+  if (!a.gestures_csv.empty()) {
+    std::FILE* f = std::fopen(a.gestures_csv.c_str(), "w");
+    if (!f) throw std::runtime_error("cannot write '" + a.gestures_csv + "'");
+    std::fprintf(f, "person,gesture,outcome,truth_hold_frames,hmm_hold_frames,hmm_hold_run_max,hold_arm_frames,"
+                    "hold_uncut_frames,first_hmm_hold,detection_delay,hold_posterior_max,arm_rate,cut_rate,r_m,phi_deg,"
+                    "v_m_s,max_still_window\n");
+    for (const auto& d : r.details)
+      std::fprintf(f, "%d,%d,%s,%d,%d,%d,%d,%d,%d,%d,%.3f,%.2f,%.2f,%.3f,%.1f,%.3f,%d\n", d.person, d.truth_index,
+                   d.outcome.c_str(), d.truth_hold_frames, d.hmm_hold_frames, d.hmm_hold_run_max, d.hold_arm_frames,
+                   d.hold_uncut_frames, d.first_hmm_hold, d.detection_delay, d.hold_posterior_max, d.arm_rate,
+                   d.cut_rate, d.r_m, d.phi_deg, d.v_m_s, d.max_still_window);
+    if (std::fclose(f) != 0) throw std::runtime_error("cannot write '" + a.gestures_csv + "'");
+  }
   int train_g = 0;
   for (const auto& run : train) train_g += static_cast<int>(run.gestures.size());
   if (a.json) {
-    std::printf("{\"test_gestures\": %d, \"detected\": %d, \"missed\": %d, \"too_short\": %d, \"false_detections\": %d, "
-                "\"train_gestures\": %d, \"tof\": \"%s\"}\n",
-                r.test_gestures, r.detected, r.missed, r.too_short, r.false_detections, train_g, a.exp.tof.c_str());
+    std::printf("{\"test_gestures\": %d, \"detected\": %d, \"missed\": %d, \"too_short\": %d, \"no_ray\": %d, "
+                "\"false_detections\": %d, \"too_short_old\": %d, \"train_gestures\": %d, \"on_train\": %s, \"tof\": \"%s\"}\n",
+                r.test_gestures, r.detected, r.missed, r.too_short, r.no_ray, r.false_detections, r.too_short_old,
+                train_g, a.on_train ? "true" : "false", a.exp.tof.c_str());
   } else {
     std::printf("gesture recognition (%s ToF): trained on %zu persons (%d gestures), tested on %zu persons\n",
                 a.exp.tof.c_str(), train.size(), train_g, test.size());
-    std::printf("test gestures %d: detected %d, missed %d, too short %d; false detections %d\n", r.test_gestures,
-                r.detected, r.missed, r.too_short, r.false_detections);
+    std::printf("%s gestures %d: detected %d, missed %d, too short %d, hold without a reliable ray %d; false "
+                "detections %d (old 'too short': %d)\n",
+                a.on_train ? "training" : "test", r.test_gestures, r.detected, r.missed, r.too_short, r.no_ray,
+                r.false_detections, r.too_short_old);
     std::printf("paper VI-B: 187 of 192 detected, 1 too short, 4 false detections\n");
   }
   return 0;
