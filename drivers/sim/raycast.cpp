@@ -3,6 +3,7 @@
 #include "hal/geometry.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -191,6 +192,13 @@ struct Frame {
   bool capsule = false;
   const Material* material = nullptr;
   const Ellipsoid* ellipsoid = nullptr;
+
+  Frame() = default;
+  Frame(PrimitiveKind k, const Eigen::Matrix3d& M_, const Eigen::Matrix3d& R_, const Eigen::Vector3d& c_,
+        const Eigen::Vector3d& half_, double radius_, bool capsule_, const Material* material_,
+        const Ellipsoid* ellipsoid_)
+      : kind(k), M(M_), R(R_), c(c_), half(half_), radius(radius_), capsule(capsule_), material(material_),
+        ellipsoid(ellipsoid_) {}
 };
 
 // An orthonormal basis with z along the (unit) axis; fixed rule, so an upright cylinder's
@@ -533,8 +541,12 @@ bool sample_texture_filtered(const Texture& tex, double u, double v, double texe
   if (!(texels_per_pixel >= 2.0)) return sample_texture(tex, u, v, b, g, r);
   const MipEntry& e = mips_of(tex);
   // floor(log2(tpp)) from the binary exponent (tpp >= 2): frexp gives tpp = m 2^k, m in [0.5, 1)
+  // (read from the bits: tpp is finite, normal and >= 2 here, so k = biased exponent - 1022)
   int k = 0;
-  if (texels_per_pixel < 1e300) std::frexp(texels_per_pixel, &k); else k = 1 << 20;
+  if (texels_per_pixel < 1e300)
+    k = static_cast<int>((std::bit_cast<std::uint64_t>(texels_per_pixel) >> 52) & 0x7FF) - 1022;
+  else
+    k = 1 << 20;
   const int level = std::min(static_cast<int>(e.levels.size()), k - 1);
   if (level <= 0) return sample_texture(tex, u, v, b, g, r);
   return sample_texture(e.levels[static_cast<std::size_t>(level - 1)], u, v, b, g, r);
@@ -1117,16 +1129,9 @@ Hit ImageCaster::hit(std::uint32_t slot, float x, float y, float depth, bool fac
     return h;
   }
   const Prim& p = prims_[slot >> 3];
-  Frame f;
-  f.kind = p.kind;
-  f.M = p.local_to_world;
-  f.R = p.rotation;
-  f.c = p.centre_world;
-  f.half = p.half.cast<double>();
-  f.radius = p.radius;
-  f.capsule = p.capsule;
-  f.material = p.material;
-  f.ellipsoid = p.ellipsoid;
+  // All members from the prepared primitive (no default Identity/Zero stores first).
+  const Frame f(p.kind, p.local_to_world, p.rotation, p.centre_world, p.half.cast<double>(), p.radius, p.capsule,
+                p.material, p.ellipsoid);
   const Eigen::Vector3d q = (p.o + depth * (p.base + x * p.ex + y * p.ey)).cast<double>();
   finish(f, q, static_cast<int>(slot & 7u), depth, h, face_uv);
   h.index = p.index;

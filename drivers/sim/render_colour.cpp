@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -48,10 +49,13 @@ const std::array<std::int8_t, kTableSize>& noise_table() {
   return table;
 }
 
+// 8 bytes, b g r first: a flat pixel is written with one 8-byte copy (the 4th value
+// lands on the next pixel's b, which that pixel overwrites; the row has one spare entry).
 struct FlatColour {
-  bool flat = false;  ///< colour below is the pixel's (untextured, constant normal)
   std::int16_t b = 0, g = 0, r = 0;
+  std::int16_t flat = 0;  ///< 1: the colour is the pixel's (untextured, constant normal)
 };
+static_assert(sizeof(FlatColour) == 4 * sizeof(std::int16_t));
 
 struct ColourScratch {
   ImageCaster caster;
@@ -126,14 +130,14 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
   auto lut_index = [n_prim_slots](std::uint32_t sl) -> std::size_t {
     return sl < ImageCaster::kFloorSlot ? sl : n_prim_slots + (sl - ImageCaster::kFloorSlot);
   };
-  s.flat[n_prim_slots + 1] = FlatColour{true, 0, 0, 0};  // no hit: black (round(0) = 0)
+  s.flat[n_prim_slots + 1] = FlatColour{0, 0, 0, 1};  // no hit: black (round(0) = 0)
   auto shade_flat = [&](std::uint32_t sl) {
     const Material* m = caster.material(sl);
     const Eigen::Vector3f nrm = caster.normal_world(sl, 0.f, 0.f, 0.f);
     const float shade = ambient + diffuse * std::max(0.f, nrm.dot(to_light));
     const float cb = m->colour.b * shade, cg = m->colour.g * shade, cr = m->colour.r * shade;
-    return FlatColour{true, to_i16(static_cast<int>(cb + 0.5f)), to_i16(static_cast<int>(cg + 0.5f)),
-                      to_i16(static_cast<int>(cr + 0.5f))};
+    return FlatColour{to_i16(static_cast<int>(cb + 0.5f)), to_i16(static_cast<int>(cg + 0.5f)),
+                      to_i16(static_cast<int>(cr + 0.5f)), 1};
   };
   s.flat[n_prim_slots] = shade_flat(ImageCaster::kFloorSlot);
   s.light_local.resize(caster.primitive_count());
@@ -144,7 +148,7 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
     for (std::uint32_t part = 0; part < 6; ++part) s.flat[sl0 | part] = shade_flat(sl0 | part);
   }
   const FlatColour* flat = s.flat.data();
-  s.row.resize(3 * static_cast<std::size_t>(W));
+  s.row.resize(3 * static_cast<std::size_t>(W) + 1);  // + 1: the last flat pixel's 8-byte copy
   std::int16_t* row = s.row.data();
 
   for (int y = 0; y < H; ++y) {
@@ -157,9 +161,7 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
       const std::uint32_t sl = srow[x];
       const FlatColour& fc = flat[lut_index(sl)];
       if (fc.flat) {
-        pr3[0] = fc.b;
-        pr3[1] = fc.g;
-        pr3[2] = fc.r;
+        std::memcpy(pr3, &fc, sizeof(FlatColour));
         continue;
       }
       float b = 0, g = 0, r = 0;
