@@ -442,12 +442,31 @@ bool sample_texture(const Texture& tex, double u, double v, float& b, float& g, 
   const std::uint8_t* p01 = &tex.bgr[(static_cast<std::size_t>(y0) * tex.width + x1) * 3];
   const std::uint8_t* p10 = &tex.bgr[(static_cast<std::size_t>(y1) * tex.width + x0) * 3];
   const std::uint8_t* p11 = &tex.bgr[(static_cast<std::size_t>(y1) * tex.width + x1) * 3];
-  float out[3];
+  float out[4];
+#if defined(__SSE2__)
+  // The three channels in SSE2 lanes 0-2 with exactly the scalar operations below
+  // (int difference, exact int -> float, then float mul/add/sub): the same bits.
+  {
+    const __m128i zero = _mm_setzero_si128();
+    auto texel = [zero](const std::uint8_t* q) {  // 3 bytes -> 4 x int32 (lane 3 = 0), no over-read
+      const int v = q[0] | (q[1] << 8) | (q[2] << 16);
+      return _mm_unpacklo_epi16(_mm_unpacklo_epi8(_mm_cvtsi32_si128(v), zero), zero);
+    };
+    const __m128i a00 = texel(p00), a01 = texel(p01), a10 = texel(p10), a11 = texel(p11);
+    const __m128 vfx = _mm_set1_ps(fx), vfy = _mm_set1_ps(fy);
+    const __m128 top =
+        _mm_add_ps(_mm_cvtepi32_ps(a00), _mm_mul_ps(vfx, _mm_cvtepi32_ps(_mm_sub_epi32(a01, a00))));
+    const __m128 bot =
+        _mm_add_ps(_mm_cvtepi32_ps(a10), _mm_mul_ps(vfx, _mm_cvtepi32_ps(_mm_sub_epi32(a11, a10))));
+    _mm_storeu_ps(out, _mm_add_ps(top, _mm_mul_ps(vfy, _mm_sub_ps(bot, top))));
+  }
+#else
   for (int c = 0; c < 3; ++c) {
     const float top = p00[c] + fx * (p01[c] - p00[c]);
     const float bot = p10[c] + fx * (p11[c] - p10[c]);
     out[c] = top + fy * (bot - top);
   }
+#endif
   b = out[0];
   g = out[1];
   r = out[2];
