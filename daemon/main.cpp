@@ -15,6 +15,7 @@
 #include "daemon/paths.hpp"
 #include "daemon/sdnotify.hpp"
 #include "drivers/registry.hpp"
+#include "hal/malloc_tuning.hpp"
 
 namespace {
 
@@ -101,6 +102,7 @@ int print_schema(const att::daemon::Options& base, bool as_json) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  att::hal::keep_frame_buffers_on_the_heap();  // before any thread: per-frame buffers are reused
   att::daemon::Options opt;
   bool check = false, schema = false, as_json = false;
   for (int i = 1; i < argc; ++i) {

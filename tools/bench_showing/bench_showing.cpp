@@ -7,11 +7,14 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <cstdlib>
+#include <string>
 
 #include "core/showing/recogniser.hpp"
 #include "core/showing/segmentation.hpp"
 #include "core/showing/synthetic.hpp"
 #include "core/showing/synthetic_colour.hpp"
+#include "hal/malloc_tuning.hpp"
 
 namespace cs = att::core::showing;
 
@@ -88,4 +91,14 @@ BENCHMARK(BM_RecognitionCylinder)->Arg(45)->Arg(90)->Unit(benchmark::kMillisecon
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// The daemon's allocator policy (hal/malloc_tuning.hpp), so recognition is measured as
+// the daemon runs it; ATT_BENCH_DEFAULT_MALLOC=1 measures glibc's defaults instead.
+int main(int argc, char** argv) {
+  const char* def = std::getenv("ATT_BENCH_DEFAULT_MALLOC");
+  if (def == nullptr || std::string(def) != "1") att::hal::keep_frame_buffers_on_the_heap();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
