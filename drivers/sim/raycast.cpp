@@ -201,11 +201,13 @@ struct Frame {
         ellipsoid(ellipsoid_) {}
 };
 
-// An orthonormal basis with z along the (unit) axis; fixed rule, so an upright cylinder's
-// texture centre (u = 0.5) faces world +x and its seam world -x.
-Eigen::Matrix3d basis_along(const Eigen::Vector3d& z) {
-  const Eigen::Vector3d ref = std::abs(z.x()) > 0.9 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitX();
-  const Eigen::Vector3d x = (ref - ref.dot(z) * z).normalized();  // upright axis: x = world x
+// An orthonormal basis with z along the (unit) axis and x towards `front` (projected
+// orthogonal to z; world y instead if front is nearly along the axis), so a cylinder's
+// texture centre (u = 0.5) faces `front` and its seam the other way.
+Eigen::Matrix3d basis_along(const Eigen::Vector3d& z, const Eigen::Vector3d& front = Eigen::Vector3d::UnitX()) {
+  const Eigen::Vector3d f = front.norm() > 1e-12 ? Eigen::Vector3d(front.normalized()) : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d ref = std::abs(f.dot(z)) > 0.9 ? Eigen::Vector3d::UnitY() : f;
+  const Eigen::Vector3d x = (ref - ref.dot(z) * z).normalized();  // upright axis, front +x: x = world x
   Eigen::Matrix3d B;
   B.col(0) = x;
   B.col(1) = z.cross(x);
@@ -230,7 +232,7 @@ Frame frame_of(const Cylinder& cy) {
   Eigen::Vector3d axis = cy.b_m - cy.a_m;
   const double len = axis.norm();
   axis = len > 1e-12 ? Eigen::Vector3d(axis / len) : Eigen::Vector3d::UnitZ();
-  f.R = basis_along(axis);
+  f.R = basis_along(axis, cy.texture_front);
   f.M = f.R;
   f.c = 0.5 * (cy.a_m + cy.b_m);
   f.radius = cy.radius_m;

@@ -98,6 +98,24 @@ TEST(Raycast, CylinderSideCapsAndCapsule) {
   EXPECT_NEAR((w - w.dot(ax) * ax).norm(), 0.05, 1e-9);
 }
 
+// The label's centre (u = 0.5) faces texture_front: by default world +x (seen from the
+// origin, a can at x = 2 shows its seam), turned towards the viewer it shows the centre.
+TEST(Raycast, CylinderLabelCentreFacesTextureFront) {
+  Cylinder c;
+  c.a_m = Eigen::Vector3d(2, 0, 0);
+  c.b_m = Eigen::Vector3d(2, 0, 0.12);
+  c.radius_m = 0.033;
+  Hit h;
+  ASSERT_TRUE(intersect(c, ray({0, 0, 0.06}, {1, 0, 0}), 0, kInf, h));
+  EXPECT_NEAR(std::min(h.u, 1.0 - h.u), 0.0, 1e-9);  // the seam faces the origin
+  c.texture_front = Eigen::Vector3d(-1, 0, 0);
+  ASSERT_TRUE(intersect(c, ray({0, 0, 0.06}, {1, 0, 0}), 0, kInf, h));
+  EXPECT_NEAR(h.u, 0.5, 1e-9);
+  c.texture_front = Eigen::Vector3d(0, -1, 0);  // a quarter turn: u moves by 0.25
+  ASSERT_TRUE(intersect(c, ray({0, 0, 0.06}, {1, 0, 0}), 0, kInf, h));
+  EXPECT_NEAR(std::abs(h.u - 0.5), 0.25, 1e-9);
+}
+
 TEST(Raycast, EllipsoidAlongAxesAndNormal) {
   Ellipsoid e;
   e.pose = Eigen::Translation3d(3, 0, 1) * Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitZ());

@@ -43,6 +43,9 @@ struct Cylinder {
   double radius_m = 0.05;
   bool capped_spheres = false;  ///< true = capsule (limbs, fingers)
   Material material;
+  /// Where the texture's centre (u = 0.5) faces, projected orthogonal to the axis; the
+  /// seam faces the other way. A held can turns its label with the hand.
+  Eigen::Vector3d texture_front{1, 0, 0};
 };
 
 /// Ellipsoid (torso, head). pose: ellipsoid frame -> world, radii along its x, y, z.

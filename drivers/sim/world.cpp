@@ -352,6 +352,7 @@ void World::Impl::add_objects(Scene& s, const std::vector<BodyPose>& poses) cons
       c.b_m = *pose * Eigen::Vector3d(0, 0, 0.5 * o.size_m.z());
       c.radius_m = 0.5 * o.size_m.x();
       c.material = m;
+      c.texture_front = pose->linear().col(0);  // the label's centre faces the object's +x
       s.cylinders.push_back(c);
     }
   }
