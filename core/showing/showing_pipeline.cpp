@@ -147,6 +147,11 @@ std::optional<ShowingGesture> ShowingPipeline::process(const hal::TofFrame& tof,
     pending_ = true;
     attempts_ = 0;
     best_attempt_.reset();
+    // the debug view shows this gesture only (not an earlier gesture's colour frame)
+    last_recognition_.reset();
+    dbg_->colour.release();
+    dbg_->roi = cv::Rect();
+    dbg_->mask.release();
   }
   if (!pending_) return std::nullopt;
   if (!tracker_.holding() || !cand || !associated) {
@@ -188,6 +193,16 @@ std::optional<ShowingGesture> ShowingPipeline::process(const hal::TofFrame& tof,
       dbg_->roi = roi;
       dbg_->mask = mask.clone();
     }
+  } else if (colour && !last_recognition_ && colour->intrinsics.width > 0 && colour->intrinsics.height > 0 &&
+             colour->bgr.size() >= static_cast<std::size_t>(colour->intrinsics.width) *
+                                       static_cast<std::size_t>(colour->intrinsics.height) * 3) {
+    // no region to recognise (the object's box does not project into the colour image):
+    // the debug view shows the frame as it is, without a region
+    dbg_->colour = cv::Mat(colour->intrinsics.height, colour->intrinsics.width, CV_8UC3,
+                           const_cast<std::uint8_t*>(colour->bgr.data()))
+                       .clone();
+    dbg_->roi = cv::Rect();
+    dbg_->mask.release();
   }
   ++attempts_;
   if (!best_attempt_ || g.score > best_attempt_->score || (g.known && !best_attempt_->known)) best_attempt_ = g;
