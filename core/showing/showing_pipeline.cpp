@@ -155,6 +155,10 @@ std::optional<ShowingGesture> ShowingPipeline::process(const hal::TofFrame& tof,
   }
   if (!pending_) return std::nullopt;
   if (!tracker_.holding() || !cand || !associated) {
+    // The hold broke off before any colour frame was tried (the hold's first frame comes
+    // without one: wants_colour() turns true with it): keep the recognition pending while
+    // the candidate is still tracked; the next hold of it gets the colour frames.
+    if (best_attempt_ && !best_attempt_->had_colour && tracker_.tracking()) return std::nullopt;
     // The hold ended before a confident recognition: report the best attempt.
     pending_ = false;
     auto g = best_attempt_;

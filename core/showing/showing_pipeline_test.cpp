@@ -51,7 +51,11 @@ struct ShowRun {
   bool gaze_seen = false;
 };
 
-ShowRun run(ShowingPipeline& pipe, const std::string& name, const Eigen::Vector3d& size, bool with_colour = true) {
+// colour_on_demand: colour only when wants_colour() (as attention-eval renders it);
+// dropout: the object vanishes from the depth image for one frame right after the hold
+// started (a flicker of the segmentation).
+ShowRun run(ShowingPipeline& pipe, const std::string& name, const Eigen::Vector3d& size, bool with_colour = true,
+            bool colour_on_demand = false, bool dropout = false) {
   const cv::Mat tex = cv::imread(kObjects + "/" + name + ".png");
   EXPECT_FALSE(tex.empty());
   const auto T = synthetic::camera_pose(1.4);
@@ -59,14 +63,19 @@ ShowRun run(ShowingPipeline& pipe, const std::string& name, const Eigen::Vector3
   ShowRun r;
   hal::TofFrame f;
   hal::ColourImage c;
+  bool dropped = false, drop_now = false;
   for (int k = 0; k < 75; ++k) {  // 2.5 s at 30 Hz: raise for 1 s, hold 1.5 s
     const double t = k / 30.0;
     const double y = t < 1.0 ? 0.45 - 0.3 * t : 0.15;  // object rises from hip to chest
     const Eigen::Vector3d centre(0.02, y, 1.0);
-    synthetic::render(synthetic::person_with_object(1.4, 2.6, centre, size), 1.4, 0.003, static_cast<unsigned>(k), f);
+    synthetic::render(synthetic::person_with_object(1.4, 2.6, centre, size, /*with_object=*/!drop_now), 1.4, 0.003,
+                      static_cast<unsigned>(k), f);
     f.header.stamp = hal::time_from_seconds(10.0 + t);
     render_colour(tex, centre, size, 1.0, c);
-    auto g = pipe.process(f, with_colour ? &c : nullptr, T, Eigen::Isometry3d::Identity(), head_odom);
+    const bool give = with_colour && (!colour_on_demand || pipe.wants_colour());
+    auto g = pipe.process(f, give ? &c : nullptr, T, Eigen::Isometry3d::Identity(), head_odom);
+    drop_now = dropout && !dropped && pipe.wants_colour();  // the frame after the hold started
+    dropped |= drop_now;
     r.gaze_seen |= pipe.gaze_points().size() == 2;
     if (g) {
       if (!r.first) r.first = g, r.first_t = t;
@@ -112,6 +121,21 @@ TEST(ShowingPipeline, UnknownObjectAndMissingColourGiveUnknown) {
   ASSERT_TRUE(r2.first);
   EXPECT_EQ(r2.first->object, "unknown");
   EXPECT_FALSE(r2.first->had_colour);
+}
+
+// A hold that breaks off for one frame right after it started, before any colour frame
+// was tried (attention-eval gives colour only on wants_colour()): the recognition stays
+// pending and the next hold gets the colour frames (it reported "unknown" without any
+// recognition, attention-eval showing seed 1's two colas).
+TEST(ShowingPipeline, AHoldBrokenBeforeAnyColourFrameIsRecognisedOnTheNextHold) {
+  ShowingParams p;
+  ShowingPipeline pipe(p, database());
+  const Eigen::Vector3d size(0.19, 0.28, 0.07);
+  const ShowRun r = run(pipe, "cornflakes", size, /*with_colour=*/true, /*colour_on_demand=*/true, /*dropout=*/true);
+  ASSERT_TRUE(r.first);
+  EXPECT_EQ(r.events, 1);
+  EXPECT_TRUE(r.first->had_colour);
+  EXPECT_EQ(r.first->object, "cornflakes");
 }
 
 // The colour mask is made of the object's points, not of the whole cluster: a can (front
