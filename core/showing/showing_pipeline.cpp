@@ -34,12 +34,22 @@ void ShowingPipeline::reset() {
   last_candidate_.reset();
 }
 
+namespace {
+// The colour image as a BGR cv::Mat over its buffer (no copy); empty if the buffer does
+// not hold width x height pixels.
+cv::Mat bgr_view(const hal::ColourImage& colour) {
+  const hal::Intrinsics& k = colour.intrinsics;
+  if (k.width <= 0 || k.height <= 0 ||
+      colour.bgr.size() < static_cast<std::size_t>(k.width) * static_cast<std::size_t>(k.height) * 3)
+    return {};
+  return cv::Mat(k.height, k.width, CV_8UC3, const_cast<std::uint8_t*>(colour.bgr.data()));
+}
+}  // namespace
+
 bool ShowingPipeline::project(const Cluster& c, const hal::ColourImage& colour, const Eigen::Isometry3d& tof_T_colour,
                               cv::Rect& roi, cv::Mat& mask) const {
   const hal::Intrinsics& k = colour.intrinsics;
-  if (k.width <= 0 || k.height <= 0 || k.fx <= 0 ||
-      colour.bgr.size() < static_cast<std::size_t>(k.width) * static_cast<std::size_t>(k.height) * 3)
-    return false;
+  if (k.fx <= 0 || bgr_view(colour).empty()) return false;
   if (c.points.size() < 3) return false;
   // The object's own points: the cluster is the object plus the hand and wrist behind it
   // (and a piece of forearm when it reaches into the front layer). The object's visible
@@ -174,9 +184,8 @@ std::optional<ShowingGesture> ShowingPipeline::process(const hal::TofFrame& tof,
   g.tracked_s = tracker_.tracked_s();
   cv::Rect roi;
   cv::Mat mask;
-  if (colour && project(*cand, *colour, tof_T_colour, roi, mask)) {
-    const cv::Mat img(colour->intrinsics.height, colour->intrinsics.width, CV_8UC3,
-                      const_cast<std::uint8_t*>(colour->bgr.data()));
+  const cv::Mat img = colour ? bgr_view(*colour) : cv::Mat();
+  if (!img.empty() && project(*cand, *colour, tof_T_colour, roi, mask)) {
     // Elevation of the colour camera's view onto the object (upright cylinder labels).
     const Eigen::Vector3d cam = (odom_T_tof * tof_T_colour).translation();
     const Eigen::Vector3d obj = g.position_odom_m;
@@ -197,14 +206,10 @@ std::optional<ShowingGesture> ShowingPipeline::process(const hal::TofFrame& tof,
       dbg_->roi = roi;
       dbg_->mask = mask.clone();
     }
-  } else if (colour && !last_recognition_ && colour->intrinsics.width > 0 && colour->intrinsics.height > 0 &&
-             colour->bgr.size() >= static_cast<std::size_t>(colour->intrinsics.width) *
-                                       static_cast<std::size_t>(colour->intrinsics.height) * 3) {
+  } else if (!img.empty() && !last_recognition_) {
     // no region to recognise (the object's box does not project into the colour image):
     // the debug view shows the frame as it is, without a region
-    dbg_->colour = cv::Mat(colour->intrinsics.height, colour->intrinsics.width, CV_8UC3,
-                           const_cast<std::uint8_t*>(colour->bgr.data()))
-                       .clone();
+    dbg_->colour = img.clone();
     dbg_->roi = cv::Rect();
     dbg_->mask.release();
   }
