@@ -842,6 +842,188 @@ inline void scan_rect(const ImageCaster::Prim& p, std::uint32_t idx, int xa, int
   }
 }
 
+#if defined(__SSE2__)
+// SSE2 versions of scan_rect for ellipsoids (unit sphere) and capsules: 4 pixels per step
+// with exactly the float operations of hit_sphere / hit_cylinder, in the same order
+// (Eigen's 3-term sums are x0 + (x1 + x2)), and the same comparisons (NaN lanes fail as
+// the scalar tests do), so depth and slot are bit for bit those of the scalar loop. The
+// row spans are the scalar ones; the last 1-3 pixels of a span use the scalar loop.
+struct Lanes3 {
+  __m128 x, y, z;
+};
+inline Lanes3 lane_dirs(const Eigen::Vector3f& drow, const Eigen::Vector3f& ex, __m128 vx) {
+  return {_mm_add_ps(_mm_set1_ps(drow.x()), _mm_mul_ps(vx, _mm_set1_ps(ex.x()))),
+          _mm_add_ps(_mm_set1_ps(drow.y()), _mm_mul_ps(vx, _mm_set1_ps(ex.y()))),
+          _mm_add_ps(_mm_set1_ps(drow.z()), _mm_mul_ps(vx, _mm_set1_ps(ex.z())))};
+}
+inline __m128 neg_ps(__m128 v) { return _mm_xor_ps(v, _mm_castsi128_ps(_mm_set1_epi32(static_cast<int>(0x80000000u)))); }
+inline __m128 select_ps(__m128 m, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b)); }
+
+// hit_sphere(o, d, cz, rad, near, tmax, t) for 4 directions; oc = (o.x, o.y, o.z - cz),
+// c = |oc|^2 - rad^2 (scalar, as hit_sphere computes it). Returns the lane mask of hits.
+inline __m128 sphere4(const Lanes3& d, float ocx, float ocy, float ocz, float c, __m128 tmax, __m128& t) {
+  const __m128 vnear = _mm_set1_ps(ImageCaster::kNearM);
+  const __m128 a = _mm_add_ps(_mm_mul_ps(d.x, d.x), _mm_add_ps(_mm_mul_ps(d.y, d.y), _mm_mul_ps(d.z, d.z)));
+  const __m128 b = _mm_add_ps(_mm_mul_ps(_mm_set1_ps(ocx), d.x),
+                              _mm_add_ps(_mm_mul_ps(_mm_set1_ps(ocy), d.y), _mm_mul_ps(_mm_set1_ps(ocz), d.z)));
+  const __m128 disc = _mm_sub_ps(_mm_mul_ps(b, b), _mm_mul_ps(a, _mm_set1_ps(c)));
+  __m128 ok = _mm_cmpnlt_ps(disc, _mm_setzero_ps());
+  if (_mm_movemask_ps(ok) == 0) return ok;
+  const __m128 s = _mm_sqrt_ps(disc);
+  const __m128 nb = neg_ps(b);
+  const __m128 t0 = _mm_div_ps(_mm_sub_ps(nb, s), a);
+  const __m128 t1 = _mm_div_ps(_mm_add_ps(nb, s), a);
+  const __m128 tt = select_ps(_mm_cmplt_ps(t0, vnear), t1, t0);
+  ok = _mm_and_ps(ok, _mm_and_ps(_mm_cmpnlt_ps(tt, vnear), _mm_cmpngt_ps(tt, tmax)));
+  t = tt;
+  return ok;
+}
+
+inline void store4(float* drow, std::uint32_t* srow, int x, __m128 ok, __m128 t, __m128i code) {
+  const __m128 dold = _mm_loadu_ps(drow + x);
+  _mm_storeu_ps(drow + x, select_ps(ok, t, dold));
+  const __m128i oki = _mm_castps_si128(ok);
+  const __m128i sold = _mm_loadu_si128(reinterpret_cast<const __m128i*>(srow + x));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(srow + x), _mm_or_si128(_mm_and_si128(oki, code), _mm_andnot_si128(oki, sold)));
+}
+
+template <class SpanFn, class HitFn>
+inline void scan_ellipsoid_sse(const ImageCaster::Prim& p, std::uint32_t idx, int xa, int xb, int ya, int yb, int width,
+                               float* depth, std::uint32_t* slot, SpanFn&& span, HitFn&& fn) {
+  const Eigen::Vector3f& o = p.o;
+  const float ocz = o.z() - 0.f;
+  const float c = (o.x() * o.x() + (o.y() * o.y() + ocz * ocz)) - 1.f * 1.f;
+  const __m128i vcode = _mm_set1_epi32(static_cast<int>(idx << 3));
+  for (int y = ya; y <= yb; ++y) {
+    const Eigen::Vector3f drow = p.base + static_cast<float>(y) * p.ey;
+    double lo = xa, hi = xb;
+    span(drow, lo, hi);
+    int sa, sb;
+    if (!to_int_span(lo, hi, xa, xb, sa, sb)) continue;
+    float* drow_depth = depth + static_cast<std::size_t>(y) * width;
+    std::uint32_t* drow_slot = slot + static_cast<std::size_t>(y) * width;
+    int x = sa;
+    for (; x + 3 <= sb; x += 4) {
+      const __m128 vx = _mm_setr_ps(static_cast<float>(x), static_cast<float>(x + 1), static_cast<float>(x + 2),
+                                    static_cast<float>(x + 3));
+      const Lanes3 d = lane_dirs(drow, p.ex, vx);
+      __m128 t = _mm_setzero_ps();
+      const __m128 ok = sphere4(d, o.x(), o.y(), ocz, c, _mm_loadu_ps(drow_depth + x), t);
+      if (_mm_movemask_ps(ok) == 0) continue;
+      store4(drow_depth, drow_slot, x, ok, t, vcode);
+    }
+    for (; x <= sb; ++x) {
+      const Eigen::Vector3f d = drow + static_cast<float>(x) * p.ex;
+      float t;
+      int part = 0;
+      if (fn(d, drow_depth[x], t, part)) {
+        drow_depth[x] = t;
+        drow_slot[x] = (idx << 3) | static_cast<std::uint32_t>(part);
+      }
+    }
+  }
+}
+
+// hit_cylinder<float>(o, d, r, hl, capsule = true, near, tmax) for 4 pixels per step.
+template <class SpanFn, class HitFn>
+inline void scan_capsule_sse(const ImageCaster::Prim& p, std::uint32_t idx, int xa, int xb, int ya, int yb, int width,
+                             float* depth, std::uint32_t* slot, SpanFn&& span, HitFn&& fn) {
+  const Eigen::Vector3f& o = p.o;
+  const float r = p.radius, hl = p.half.z();
+  const float c = o.x() * o.x() + o.y() * o.y() - r * r;  // hit_cylinder's c
+  const bool outside = c > 0.f;
+  // the end spheres: oc = (o.x, o.y, o.z - cz), c = |oc|^2 - r^2
+  const float ocza = o.z() - (-hl), oczb = o.z() - hl;
+  const float ca = (o.x() * o.x() + (o.y() * o.y() + ocza * ocza)) - r * r;
+  const float cb = (o.x() * o.x() + (o.y() * o.y() + oczb * oczb)) - r * r;
+  const __m128 vnear = _mm_set1_ps(ImageCaster::kNearM), vzero = _mm_setzero_ps();
+  const __m128 vox = _mm_set1_ps(o.x()), voy = _mm_set1_ps(o.y()), voz = _mm_set1_ps(o.z());
+  const __m128 vc = _mm_set1_ps(c), vhl = _mm_set1_ps(hl), vnhl = _mm_set1_ps(-hl);
+  const __m128i vside = _mm_set1_epi32(static_cast<int>((idx << 3) | kCylSide));
+  const __m128i vpa = _mm_set1_epi32(static_cast<int>((idx << 3) | kCylEndA));
+  const __m128i vpb = _mm_set1_epi32(static_cast<int>((idx << 3) | kCylEndB));
+  for (int y = ya; y <= yb; ++y) {
+    const Eigen::Vector3f drow = p.base + static_cast<float>(y) * p.ey;
+    double lo = xa, hi = xb;
+    span(drow, lo, hi);
+    int sa, sb;
+    if (!to_int_span(lo, hi, xa, xb, sa, sb)) continue;
+    float* drow_depth = depth + static_cast<std::size_t>(y) * width;
+    std::uint32_t* drow_slot = slot + static_cast<std::size_t>(y) * width;
+    int x = sa;
+    for (; x + 3 <= sb; x += 4) {
+      const __m128 vx = _mm_setr_ps(static_cast<float>(x), static_cast<float>(x + 1), static_cast<float>(x + 2),
+                                    static_cast<float>(x + 3));
+      const Lanes3 d = lane_dirs(drow, p.ex, vx);
+      const __m128 tmax = _mm_loadu_ps(drow_depth + x);
+      // side of the infinite cylinder
+      const __m128 a = _mm_add_ps(_mm_mul_ps(d.x, d.x), _mm_mul_ps(d.y, d.y));
+      const __m128 valid = _mm_cmpgt_ps(a, vzero);
+      const __m128 b = _mm_add_ps(_mm_mul_ps(vox, d.x), _mm_mul_ps(voy, d.y));
+      const __m128 disc = _mm_sub_ps(_mm_mul_ps(b, b), _mm_mul_ps(a, vc));
+      const __m128 rejected = _mm_and_ps(valid, _mm_cmplt_ps(disc, vzero));
+      const int live = ~_mm_movemask_ps(rejected) & 0xF;
+      if (live == 0) continue;
+      const __m128 s = _mm_sqrt_ps(disc);
+      const __m128 nb = neg_ps(b);
+      const __m128 tc0 = _mm_div_ps(_mm_sub_ps(nb, s), a);
+      const __m128 z0 = _mm_add_ps(voz, _mm_mul_ps(tc0, d.z));
+      const __m128 pass0 = _mm_and_ps(
+          valid, _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(tc0, vnear), _mm_cmple_ps(tc0, tmax)),
+                            _mm_and_ps(_mm_cmpge_ps(z0, vnhl), _mm_cmple_ps(z0, vhl))));
+      __m128 best, hit;
+      __m128i code = vside;
+      __m128 done = outside ? pass0 : vzero;  // entered through the side from outside: final
+      if (outside && ((_mm_movemask_ps(pass0) | ~live) & 0xF) == 0xF) {  // every live lane is final
+        store4(drow_depth, drow_slot, x, pass0, tc0, vside);
+        continue;
+      }
+      {
+        const __m128 tc1 = _mm_div_ps(_mm_add_ps(nb, s), a);
+        const __m128 z1 = _mm_add_ps(voz, _mm_mul_ps(tc1, d.z));
+        const __m128 pass1 = _mm_and_ps(
+            valid, _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(tc1, vnear), _mm_cmple_ps(tc1, tmax)),
+                              _mm_and_ps(_mm_cmpge_ps(z1, vnhl), _mm_cmple_ps(z1, vhl))));
+        best = select_ps(pass0, tc0, select_ps(pass1, tc1, tmax));
+        hit = _mm_or_ps(pass0, pass1);
+      }
+      // end spheres (only where not final)
+      __m128 ts = vzero;
+      __m128 okA = sphere4(d, o.x(), o.y(), ocza, ca, best, ts);
+      okA = _mm_and_ps(okA, _mm_cmple_ps(_mm_add_ps(voz, _mm_mul_ps(ts, d.z)), vnhl));
+      best = select_ps(okA, ts, best);
+      code = _mm_or_si128(_mm_and_si128(_mm_castps_si128(okA), vpa), _mm_andnot_si128(_mm_castps_si128(okA), code));
+      hit = _mm_or_ps(hit, okA);
+      __m128 okB = sphere4(d, o.x(), o.y(), oczb, cb, best, ts);
+      okB = _mm_and_ps(okB, _mm_cmpge_ps(_mm_add_ps(voz, _mm_mul_ps(ts, d.z)), vhl));
+      best = select_ps(okB, ts, best);
+      code = _mm_or_si128(_mm_and_si128(_mm_castps_si128(okB), vpb), _mm_andnot_si128(_mm_castps_si128(okB), code));
+      hit = _mm_or_ps(hit, okB);
+      // final lanes keep their side hit; rejected lanes nothing
+      best = select_ps(done, tc0, best);
+      code = _mm_or_si128(_mm_and_si128(_mm_castps_si128(done), vside), _mm_andnot_si128(_mm_castps_si128(done), code));
+      hit = _mm_andnot_ps(rejected, _mm_or_ps(done, hit));
+      if (_mm_movemask_ps(hit) == 0) continue;
+      const __m128 dold = _mm_loadu_ps(drow_depth + x);
+      _mm_storeu_ps(drow_depth + x, select_ps(hit, best, dold));
+      const __m128i hi4 = _mm_castps_si128(hit);
+      const __m128i sold = _mm_loadu_si128(reinterpret_cast<const __m128i*>(drow_slot + x));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(drow_slot + x),
+                       _mm_or_si128(_mm_and_si128(hi4, code), _mm_andnot_si128(hi4, sold)));
+    }
+    for (; x <= sb; ++x) {
+      const Eigen::Vector3f d = drow + static_cast<float>(x) * p.ex;
+      float t;
+      int part = 0;
+      if (fn(d, drow_depth[x], t, part)) {
+        drow_depth[x] = t;
+        drow_slot[x] = (idx << 3) | static_cast<std::uint32_t>(part);
+      }
+    }
+  }
+}
+#endif
+
 // Box seen from outside, rasteriser style: for a camera-facing face on axis i (x_i = s h_i)
 // and the other axes j, l, the quantities D = s d_i, P_j = o_j d_i + (s h_i - o_i) d_j and
 // P_l are linear in the pixel coordinates (d is). The ray hits the face iff D < 0,
@@ -1025,23 +1207,35 @@ void ImageCaster::cast_image(std::vector<float>& depth, std::vector<std::uint32_
             const bool cap = p.capsule;
             // The infinite cylinder's 2-D test rejects caps and capsule spheres too.
             const double c2 = double(o.x()) * o.x() + double(o.y()) * o.y() - double(r) * r;
-            scan_rect(
-                p, k, xa, xb, ya, yb, W, depth.data(), slot.data(),
-                [&](const Eigen::Vector3f& drow, double& lo, double& hi) { clip_round(o, drow, p.ex, 2, c2, lo, hi); },
-                [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
-                  return hit_cylinder<float>(o, d, r, hl, cap, near, tmax, t, part);
-                });
+            auto span = [&](const Eigen::Vector3f& drow, double& lo, double& hi) {
+              clip_round(o, drow, p.ex, 2, c2, lo, hi);
+            };
+            auto fn = [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
+              return hit_cylinder<float>(o, d, r, hl, cap, near, tmax, t, part);
+            };
+#if defined(__SSE2__)
+            if (cap) {
+              scan_capsule_sse(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(), span, fn);
+              break;
+            }
+#endif
+            scan_rect(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(), span, fn);
             break;
           }
           case PrimitiveKind::kEllipsoid: {
             const double c3 = double(o.x()) * o.x() + double(o.y()) * o.y() + double(o.z()) * o.z() - 1.0;
-            scan_rect(
-                p, k, xa, xb, ya, yb, W, depth.data(), slot.data(),
-                [&](const Eigen::Vector3f& drow, double& lo, double& hi) { clip_round(o, drow, p.ex, 3, c3, lo, hi); },
-                [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
-                  part = 0;
-                  return hit_sphere<float>(o, d, 0.f, 1.f, near, tmax, t);
-                });
+            auto span = [&](const Eigen::Vector3f& drow, double& lo, double& hi) {
+              clip_round(o, drow, p.ex, 3, c3, lo, hi);
+            };
+            auto fn = [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
+              part = 0;
+              return hit_sphere<float>(o, d, 0.f, 1.f, near, tmax, t);
+            };
+#if defined(__SSE2__)
+            scan_ellipsoid_sse(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(), span, fn);
+#else
+            scan_rect(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(), span, fn);
+#endif
             break;
           }
           default: break;
