@@ -7,6 +7,7 @@
 //   - false detections per scan on the negative bag.
 // Text or JSON (--json) on stdout; progress on stderr.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -54,7 +55,11 @@ void usage(FILE* f) {
                "legs (the shank's cut with the scan plane, >= 3 beams on it), precision over all detections,\n"
                "match within 0.15 m / 0.3 m; per-person recall (>= 1 leg of a visible person found).\n"
                "  --seconds N            simulated seconds (default: the scenario's duration)\n"
-               "  --every K              score every K-th scan of the 40 Hz laser (default 4)\n",
+               "  --every K              score every K-th scan of the 40 Hz laser (default 4)\n"
+               "  --own-beams            a leg is visible only with >= 3 beams nearer to it than to any other\n"
+               "                         leg (default: >= 3 beams within its radius + 3 cm, whoever they hit)\n"
+               "The JSON/text output breaks the visible legs down by cause (detected, rejected candidate,\n"
+               "merged with the other leg / another person / the room, too few points, no point) and range.\n",
                ATT_LEGS_DATA_DIR, ATT_LEGS_MODEL);
 }
 
@@ -134,10 +139,118 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
 
+struct VisibleLeg {
+  Eigen::Vector2d cut;
+  double radius_m;  ///< shank radius + 3 cm
+  int person;
+  bool own_beams;  ///< >= 3 beams nearer to it than to any other leg
+};
+
+/// Why each visible leg was or was not found, by range band (< 5 m, >= 5 m).
+struct Causes {
+  static constexpr int kN = 8;
+  static constexpr const char* kNames[kN] = {"detected", "rejected", "merged_other_leg", "merged_other_person",
+                                             "merged_room", "too_wide", "too_few_points", "no_reference_point"};
+  std::array<std::array<long, kN>, 2> n{};
+  // Scores of rejected candidates (for the report).
+};
+
+/// Classifies every visible leg of one scan: detected (a detection within 0.15 m); a
+/// candidate within 0.15 m scored below the threshold; else by the segment holding most
+/// of the leg's (reference-grid) points: it is wider than max_width_m, has fewer than
+/// min_points, or its centroid is > 0.15 m off because it also holds points of the
+/// person's other leg / another person's leg / the room; or no reference point lies on
+/// the leg at all (lost in resampling or occluded).
+void classify_misses(const core::people::LegDetectorParams& p, const hal::LaserScan& scan,
+                     const std::vector<VisibleLeg>& vis, const std::vector<Eigen::Vector2d>& all_legs,
+                     const std::vector<int>& all_person, const std::vector<core::people::LegCandidate>& cands,
+                     const std::vector<double>& scores, Causes& causes) {
+  thread_local core::people::ScanPoints pts;
+  thread_local std::vector<core::people::Segment> segs;
+  core::people::scan_to_reference_points(scan, pts, p.max_range_m);
+  core::people::segment_points(pts, p.segment_jump_m, segs);
+  for (const auto& v : vis) {
+    const int band = v.cut.norm() < 5.0 ? 0 : 1;
+    int cause = -1;
+    bool cand_near = false;
+    int shared = -1;  // a candidate within 0.15 m that is nearer to another leg: one segment for both
+    for (std::size_t i = 0; i < cands.size(); ++i) {
+      const double dv = (cands[i].centroid_m - v.cut).norm();
+      if (dv >= 0.15) continue;
+      std::size_t nearest = 0;
+      for (std::size_t o = 1; o < all_legs.size(); ++o)
+        if ((cands[i].centroid_m - all_legs[o]).norm() < (cands[i].centroid_m - all_legs[nearest]).norm()) nearest = o;
+      if ((all_legs[nearest] - v.cut).norm() > 1e-9) {
+        shared = all_person[nearest] == v.person ? 2 : 3;
+        continue;
+      }
+      cand_near = true;
+      if (scores[i] >= p.confidence_threshold) cause = 0;
+    }
+    if (cause < 0 && cand_near) cause = 1;
+    if (cause < 0 && shared >= 0) cause = shared;
+    if (cause < 0) {
+      // The segment with most of this leg's points.
+      std::size_t best = segs.size();
+      long best_n = 0;
+      for (std::size_t k = 0; k < segs.size(); ++k) {
+        long n = 0;
+        for (std::uint32_t i = segs[k].begin; i < segs[k].end; ++i) n += (pts.xy[i] - v.cut).norm() < v.radius_m ? 1 : 0;
+        if (n > best_n) {
+          best_n = n;
+          best = k;
+        }
+      }
+      if (best == segs.size()) {
+        cause = 7;
+      } else {
+        const auto& sg = segs[best];
+        if (static_cast<int>(sg.size()) < p.min_points) {
+          cause = 6;
+        } else if ((pts.xy[sg.end - 1] - pts.xy[sg.begin]).norm() > p.max_width_m) {
+          cause = 5;
+        } else {
+          // Which other thing do the segment's other points belong to?
+          bool other_leg = false, other_person = false, room = false;
+          for (std::uint32_t i = sg.begin; i < sg.end; ++i) {
+            if ((pts.xy[i] - v.cut).norm() < v.radius_m) continue;
+            bool leg = false;
+            for (std::size_t o = 0; o < all_legs.size(); ++o) {
+              if ((pts.xy[i] - all_legs[o]).norm() >= 0.13) continue;
+              leg = true;
+              (all_person[o] == v.person ? other_leg : other_person) = true;
+            }
+            room = room || !leg;
+          }
+          cause = room ? 4 : other_person ? 3 : other_leg ? 2 : 4;
+        }
+      }
+    }
+    causes.n[static_cast<std::size_t>(band)][static_cast<std::size_t>(cause)] += 1;
+  }
+}
+
+void print_causes_json(const Causes& c) {
+  for (int b = 0; b < 2; ++b) {
+    std::printf("%s\"%s\": {", b ? ", " : "", b ? "range_ge_5m" : "range_lt_5m");
+    for (int k = 0; k < Causes::kN; ++k)
+      std::printf("%s\"%s\": %ld", k ? ", " : "", Causes::kNames[k], c.n[static_cast<std::size_t>(b)][static_cast<std::size_t>(k)]);
+    std::printf("}");
+  }
+}
+void print_causes_text(const Causes& c) {
+  for (int b = 0; b < 2; ++b) {
+    std::printf("  visible legs %s:", b ? ">= 5 m" : "< 5 m ");
+    for (int k = 0; k < Causes::kN; ++k)
+      std::printf(" %s %ld", Causes::kNames[k], c.n[static_cast<std::size_t>(b)][static_cast<std::size_t>(k)]);
+    std::printf("\n");
+  }
+}
+
 /// The real-data leg model on simulated low-laser scans, scored against the simulator's
 /// own leg geometry (every shank's cut with the scan plane).
 int scenario_mode(const std::string& scenario, const core::people::LegDetector& det, double seconds, int every,
-                  const std::string& features_csv, bool json) {
+                  const std::string& features_csv, bool json, bool strict_visibility) {
   const std::string path = find_scenario(scenario);
   const sim::Scenario sc = sim::load_scenario(path);
   const hal::RobotGeometry geo;
@@ -158,7 +271,8 @@ int scenario_mode(const std::string& scenario, const core::people::LegDetector& 
   std::vector<core::people::ScoredFrame> scored;
   std::vector<core::people::LegCandidate> cands;
   hal::LaserScan scan;
-  long visible_legs = 0, person_scans = 0, persons_found = 0, hidden_legs = 0;
+  long visible_legs = 0, person_scans = 0, persons_found = 0, hidden_legs = 0, visible_other_def = 0;
+  Causes causes;
   std::vector<std::vector<double>> leg_features(core::people::kLegFeatureCount);
   tools::Progress prog("scoring " + sc.name, n_scans);
   for (std::size_t k = 0; k < n_scans; k += static_cast<std::size_t>(std::max(1, every))) {
@@ -177,27 +291,49 @@ int scenario_mode(const std::string& scenario, const core::people::LegDetector& 
       }
     core::people::ScoredFrame f;
     std::vector<Eigen::Vector2d> all_legs;
+    std::vector<double> all_radii;
+    std::vector<int> all_person;
     for (const auto& pm : people) {
       const sim::BodyPose b = pm.pose(s);
       if (!b.present) continue;
-      bool person_visible = false;
       for (int leg = 0; leg < 2; ++leg) {
         const auto at = shank_cut(b, leg, h, laser_T_world);
         if (!at) continue;
-        const Eigen::Vector2d cut = *at;
-        all_legs.push_back(cut);
-        int hits = 0;
-        const double r2 = std::pow(pm.dims().shank_radius + 0.03, 2);
-        for (const auto& q : pts) hits += (q - cut).squaredNorm() < r2 ? 1 : 0;
-        if (hits >= 3) {
-          f.annotations_m.push_back(cut);
-          person_visible = true;
-          ++visible_legs;
-        } else {
-          ++hidden_legs;
-        }
+        all_legs.push_back(*at);
+        all_radii.push_back(pm.dims().shank_radius + 0.03);
+        all_person.push_back(pm.id());
       }
-      if (person_visible) ++person_scans;
+    }
+    std::vector<VisibleLeg> vis;
+    for (std::size_t j = 0; j < all_legs.size(); ++j) {
+      // hits: beams within radius + 3 cm of the cut (the original definition); own: those
+      // of them not nearer (relative to its radius) to another leg's cut, so a leg hidden
+      // behind its neighbour does not count the neighbour's beams.
+      int hits = 0, own = 0;
+      for (const auto& q : pts) {
+        const double dq = (q - all_legs[j]).norm();
+        if (dq >= all_radii[j]) continue;
+        ++hits;
+        bool other = false;
+        for (std::size_t o = 0; o < all_legs.size(); ++o)
+          other = other || (o != j && (q - all_legs[o]).norm() - all_radii[o] < dq - all_radii[j]);
+        own += other ? 0 : 1;
+      }
+      const bool visible = strict_visibility ? own >= 3 : hits >= 3;
+      if (visible) {
+        f.annotations_m.push_back(all_legs[j]);
+        vis.push_back({all_legs[j], all_radii[j], all_person[j], own >= 3});
+        ++visible_legs;
+      } else {
+        ++hidden_legs;
+      }
+      visible_other_def += (strict_visibility ? hits >= 3 : own >= 3) ? 1 : 0;
+    }
+    {
+      std::vector<int> seen;
+      for (const auto& v : vis)
+        if (std::find(seen.begin(), seen.end(), v.person) == seen.end()) seen.push_back(v.person);
+      person_scans += static_cast<long>(seen.size());
     }
     core::people::extract_leg_candidates(p, scan, cands);
     for (const auto& c : cands) f.candidates_m.push_back(c.centroid_m);
@@ -212,6 +348,7 @@ int scenario_mode(const std::string& scenario, const core::people::LegDetector& 
         for (int j = 0; j < core::people::kLegFeatureCount; ++j)
           leg_features[static_cast<std::size_t>(j)].push_back(cands[i].features[static_cast<std::size_t>(j)]);
     }
+    classify_misses(p, scan, vis, all_legs, all_person, cands, f.scores, causes);
     // Persons with at least one leg detected (within 0.15 m of one of their legs).
     for (const auto& pm : people) {
       const sim::BodyPose b = pm.pose(s);
@@ -242,12 +379,18 @@ int scenario_mode(const std::string& scenario, const core::people::LegDetector& 
                 p.confidence_threshold);
     for (int j = 0; j < core::people::kLegFeatureCount; ++j)
       std::printf("%s\"%s\": %.4f", j ? ", " : "", kFeatureNames[j], median(leg_features[static_cast<std::size_t>(j)]));
+    std::printf("}, \"visibility\": \"%s\", \"visible_legs_other_definition\": %ld, \"causes\": {",
+                strict_visibility ? "own_beams" : "beams_within_radius", visible_other_def);
+    print_causes_json(causes);
     std::printf("}}\n");
   } else {
     std::printf("leg detector on scenario %s (%zu scans, %ld visible legs, %ld hidden), threshold %.2f\n",
                 sc.name.c_str(), scored.size(), visible_legs, hidden_legs, p.confidence_threshold);
     print_match_text(res);
     std::printf("  persons with >= 1 leg found: %.3f of %ld visible (scan, person) pairs\n", person_recall, person_scans);
+    std::printf("  visibility: %s (%ld legs visible by the other definition)\n",
+                strict_visibility ? "own beams" : "beams within radius", visible_other_def);
+    print_causes_text(causes);
     std::printf("  median features of simulated leg segments:");
     for (int j = 0; j < core::people::kLegFeatureCount; ++j)
       std::printf(" %s=%.4g", kFeatureNames[j], median(leg_features[static_cast<std::size_t>(j)]));
@@ -262,7 +405,7 @@ int legs(int argc, char** argv) {
   std::string data = ATT_LEGS_DATA_DIR, model = ATT_LEGS_MODEL, params_file;
   std::string val_bag = "positive_7_extracted.bag", neg_bag = "negative_2.bag";
   std::string scenario, features_csv;
-  bool json = false;
+  bool json = false, strict_visibility = false;
   double threshold = -1, seconds = 0;
   int every = 4;
   for (int i = 1; i < argc; ++i) {
@@ -294,6 +437,8 @@ int legs(int argc, char** argv) {
       seconds = std::stod(val());
     } else if (a == "--every") {
       every = std::stoi(val());
+    } else if (a == "--own-beams") {
+      strict_visibility = true;
     } else if (a == "--features-csv") {
       features_csv = val();
     } else {
@@ -309,7 +454,7 @@ int legs(int argc, char** argv) {
   }
   if (threshold >= 0) p.confidence_threshold = threshold;
   const core::people::LegDetector det(p, model);
-  if (!scenario.empty()) return scenario_mode(scenario, det, seconds, every, features_csv, json);
+  if (!scenario.empty()) return scenario_mode(scenario, det, seconds, every, features_csv, json, strict_visibility);
   std::ofstream fcsv;
   if (!features_csv.empty()) {
     fcsv.open(features_csv);
