@@ -281,13 +281,28 @@ bool hit_local(const Frame& f, const V3<T>& o, const V3<T>& d, T t_min, T t_max,
 // Fill the geometric part of a Hit from the local point p (canonical frame).
 // face_uv = false: for an ellipsoid with a face photo, u and v (longitude, colatitude)
 // are left at 0 (sample_surface maps the photo from hit.local and never reads them).
-void finish(const Frame& f, const Eigen::Vector3d& p, int part, double t, Hit& hit, bool face_uv = true) {
+// with_point = false leaves hit.point at zero (the renderers never read it).
+// F: Frame, or PrimFrame (an ImageCaster primitive's members by reference, no copies).
+struct PrimFrame {
+  PrimitiveKind kind;
+  const Eigen::Matrix3d& M;
+  const Eigen::Matrix3d& R;
+  const Eigen::Vector3d& c;
+  Eigen::Vector3d half;
+  double radius;
+  bool capsule;
+  const Material* material;
+  const Ellipsoid* ellipsoid;
+};
+template <class F>
+void finish(const F& f, const Eigen::Vector3d& p, int part, double t, Hit& hit, bool face_uv = true,
+            bool with_point = true) {
   hit.t = t;
   hit.kind = f.kind;
   hit.part = part;
   hit.material = f.material;
   hit.ellipsoid = f.ellipsoid;
-  hit.point = f.M * p + f.c;
+  if (with_point) hit.point = f.M * p + f.c;
   Eigen::Vector3d n_local = Eigen::Vector3d::UnitZ();
   switch (f.kind) {
     case PrimitiveKind::kBox: {
@@ -1210,7 +1225,7 @@ void ImageCaster::cast_image(std::vector<float>& depth, std::vector<std::uint32_
             auto span = [&](const Eigen::Vector3f& drow, double& lo, double& hi) {
               clip_round(o, drow, p.ex, 2, c2, lo, hi);
             };
-            auto fn = [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
+            auto fn = [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) __attribute__((always_inline)) {
               return hit_cylinder<float>(o, d, r, hl, cap, near, tmax, t, part);
             };
 #if defined(__SSE2__)
@@ -1227,7 +1242,7 @@ void ImageCaster::cast_image(std::vector<float>& depth, std::vector<std::uint32_
             auto span = [&](const Eigen::Vector3f& drow, double& lo, double& hi) {
               clip_round(o, drow, p.ex, 3, c3, lo, hi);
             };
-            auto fn = [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) {
+            auto fn = [&](const Eigen::Vector3f& d, float tmax, float& t, int& part) __attribute__((always_inline)) {
               part = 0;
               return hit_sphere<float>(o, d, 0.f, 1.f, near, tmax, t);
             };
@@ -1334,7 +1349,7 @@ const Material* ImageCaster::material(std::uint32_t slot) const {
   return prims_[slot >> 3].material;
 }
 
-Hit ImageCaster::hit(std::uint32_t slot, float x, float y, float depth, bool face_uv) const {
+Hit ImageCaster::hit(std::uint32_t slot, float x, float y, float depth, bool face_uv, bool with_point) const {
   Hit h;
   if (slot == kNoHit) return h;
   if (slot == kFloorSlot) {
@@ -1344,11 +1359,11 @@ Hit ImageCaster::hit(std::uint32_t slot, float x, float y, float depth, bool fac
     return h;
   }
   const Prim& p = prims_[slot >> 3];
-  // All members from the prepared primitive (no default Identity/Zero stores first).
-  const Frame f(p.kind, p.local_to_world, p.rotation, p.centre_world, p.half.cast<double>(), p.radius, p.capsule,
-                p.material, p.ellipsoid);
+  // The prepared primitive's members by reference (the same values a Frame would hold).
+  const PrimFrame f{p.kind,     p.local_to_world, p.rotation, p.centre_world, p.half.cast<double>(),
+                    p.radius,   p.capsule,        p.material, p.ellipsoid};
   const Eigen::Vector3d q = (p.o + depth * (p.base + x * p.ex + y * p.ey)).cast<double>();
-  finish(f, q, static_cast<int>(slot & 7u), depth, h, face_uv);
+  finish(f, q, static_cast<int>(slot & 7u), depth, h, face_uv, with_point);
   h.index = p.index;
   return h;
 }

@@ -177,7 +177,9 @@ class ImageCaster {
   /// Full hit (world point, normal, u, v, material) of slot at image point (x, y) and depth.
   /// face_uv = false leaves u, v at 0 on ellipsoids with a face photo (the renderers:
   /// sample_surface maps the photo from Hit::local, so longitude/colatitude are unused).
-  Hit hit(std::uint32_t slot, float x, float y, float depth, bool face_uv = true) const;
+  /// with_point = false leaves Hit::point at zero (the renderers: sample_surface never
+  /// reads it); every other member is the same.
+  Hit hit(std::uint32_t slot, float x, float y, float depth, bool face_uv = true, bool with_point = true) const;
 
   /// World-frame direction of the ray through (x, y), scaled so that its optical z is 1.
   Eigen::Vector3f direction_world(float x, float y) const;

@@ -156,14 +156,102 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
     std::uint8_t* px_row = out.bgr.data() + static_cast<std::size_t>(y) * W * 3;
     const std::uint32_t* srow = s.slot.data() + static_cast<std::size_t>(y) * W;
     const float* trow = s.t.data() + static_cast<std::size_t>(y) * W;
-    std::int16_t* pr3 = row;
-    for (int x = 0; x < W; ++x, pr3 += 3) {
+    for (int x = 0; x < W;) {
       const std::uint32_t sl = srow[x];
       const FlatColour& fc = flat[lut_index(sl)];
       if (fc.flat) {
-        std::memcpy(pr3, &fc, sizeof(FlatColour));
+        // A run of pixels of this slot: the same 8-byte copy per pixel, the slots
+        // compared 4 at a time.
+        std::memcpy(row + 3 * x, &fc, sizeof(FlatColour));
+        ++x;
+#if defined(__SSE2__)
+        const __m128i vsl = _mm_set1_epi32(static_cast<int>(sl));
+        while (x + 4 <= W &&
+               _mm_movemask_epi8(_mm_cmpeq_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(srow + x)), vsl)) ==
+                   0xFFFF) {
+          std::int16_t* q = row + 3 * x;
+          std::memcpy(q, &fc, sizeof(FlatColour));
+          std::memcpy(q + 3, &fc, sizeof(FlatColour));
+          std::memcpy(q + 6, &fc, sizeof(FlatColour));
+          std::memcpy(q + 9, &fc, sizeof(FlatColour));
+          x += 4;
+        }
+#endif
+        while (x < W && srow[x] == sl) {
+          std::memcpy(row + 3 * x, &fc, sizeof(FlatColour));
+          ++x;
+        }
         continue;
       }
+#if defined(__SSE2__)
+      // Four pixels of one untextured curved surface (ellipsoid, cylinder side, capsule
+      // end) in SSE2 lanes: the scalar shading below with the same float operations in
+      // the same order (Eigen's 3-term sums are x0 + (x1 + x2)), truncation and int16
+      // saturation, so the same bits.
+      if (x + 4 <= W && !caster.textured(sl) &&
+          _mm_movemask_epi8(_mm_cmpeq_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(srow + x)),
+                                            _mm_set1_epi32(static_cast<int>(sl)))) == 0xFFFF) {
+        const ImageCaster::Prim& pr = caster.prim(sl);
+        const int part = static_cast<int>(sl & 7u);
+        const bool ell = pr.kind == PrimitiveKind::kEllipsoid;
+        const bool side = pr.kind == PrimitiveKind::kCylinder && part == kCylSide;
+        const bool cap_end = pr.kind == PrimitiveKind::kCylinder && part != kCylSide && pr.capsule;
+        if (ell || side || cap_end) {
+          const __m128 vx = _mm_setr_ps(static_cast<float>(x), static_cast<float>(x + 1), static_cast<float>(x + 2),
+                                        static_cast<float>(x + 3));
+          const __m128 vy = _mm_set1_ps(static_cast<float>(y));
+          const __m128 t = _mm_loadu_ps(trow + x);
+          __m128 q[3];
+          for (int k = 0; k < 3; ++k) {
+            const __m128 dk = _mm_add_ps(_mm_add_ps(_mm_set1_ps(pr.base[k]), _mm_mul_ps(vx, _mm_set1_ps(pr.ex[k]))),
+                                         _mm_mul_ps(vy, _mm_set1_ps(pr.ey[k])));
+            q[k] = _mm_add_ps(_mm_set1_ps(pr.o[k]), _mm_mul_ps(t, dk));
+          }
+          __m128 g0, g1, g2;
+          if (ell) {
+            g0 = _mm_mul_ps(q[0], _mm_set1_ps(pr.inv_radii.x()));
+            g1 = _mm_mul_ps(q[1], _mm_set1_ps(pr.inv_radii.y()));
+            g2 = _mm_mul_ps(q[2], _mm_set1_ps(pr.inv_radii.z()));
+          } else if (side) {
+            g0 = q[0];
+            g1 = q[1];
+            g2 = _mm_setzero_ps();
+          } else {
+            g0 = q[0];
+            g1 = q[1];
+            g2 = _mm_sub_ps(q[2], _mm_set1_ps(part == kCylEndA ? -pr.half.z() : pr.half.z()));
+          }
+          const Eigen::Vector3f& l_local = s.light_local[sl >> 3];
+          const __m128 gn = _mm_sqrt_ps(
+              _mm_add_ps(_mm_mul_ps(g0, g0), _mm_add_ps(_mm_mul_ps(g1, g1), _mm_mul_ps(g2, g2))));
+          const __m128 dot =
+              _mm_add_ps(_mm_mul_ps(g0, _mm_set1_ps(l_local.x())),
+                         _mm_add_ps(_mm_mul_ps(g1, _mm_set1_ps(l_local.y())), _mm_mul_ps(g2, _mm_set1_ps(l_local.z()))));
+          const __m128 pos = _mm_cmpgt_ps(gn, _mm_setzero_ps());
+          const __m128 ndl = _mm_and_ps(pos, _mm_div_ps(dot, gn));
+          const __m128 shade =
+              _mm_add_ps(_mm_set1_ps(ambient), _mm_mul_ps(_mm_set1_ps(diffuse), _mm_max_ps(ndl, _mm_setzero_ps())));
+          const Material* m = pr.material;
+          const __m128 half = _mm_set1_ps(0.5f);
+          auto chan = [&](float c) {
+            return _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(c), shade), half));
+          };
+          alignas(16) std::int16_t bg[8], rr[8];
+          _mm_store_si128(reinterpret_cast<__m128i*>(bg), _mm_packs_epi32(chan(m->colour.b), chan(m->colour.g)));
+          const __m128i r4 = chan(m->colour.r);
+          _mm_store_si128(reinterpret_cast<__m128i*>(rr), _mm_packs_epi32(r4, r4));
+          std::int16_t* q3 = row + 3 * x;
+          for (int k = 0; k < 4; ++k) {
+            q3[3 * k] = bg[k];
+            q3[3 * k + 1] = bg[4 + k];
+            q3[3 * k + 2] = rr[k];
+          }
+          x += 4;
+          continue;
+        }
+      }
+#endif
+      std::int16_t* pr3 = row + 3 * x;
       float b = 0, g = 0, r = 0;
       {
         {
@@ -171,7 +259,7 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
           const float t = trow[x];
           float ndl;
           if (caster.textured(sl)) {
-            const Hit h = caster.hit(sl, fx, fy, t, false);
+            const Hit h = caster.hit(sl, fx, fy, t, false, false);
             const SurfaceSample ss = sample_surface(h, t * inv_f);
             b = ss.b;
             g = ss.g;
@@ -212,6 +300,7 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
       pr3[0] = to_i16(static_cast<int>(b + 0.5f));
       pr3[1] = to_i16(static_cast<int>(g + 0.5f));
       pr3[2] = to_i16(static_cast<int>(r + 0.5f));
+      ++x;
     }
     // Noise: the row reads 3 W consecutive table entries from row_off (mod table size).
     const std::size_t n3 = 3 * static_cast<std::size_t>(W);
