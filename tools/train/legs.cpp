@@ -6,12 +6,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "config/bind/people.hpp"
 #include "core/people/leg_detector.hpp"
+#include "core/people/leg_detector_augment.hpp"
 #include "core/people/leg_evaluation.hpp"
 #include "drivers/replay/annotated_scans.hpp"
 #include "tools/common/cli.hpp"
@@ -20,6 +22,9 @@
 namespace att::train {
 
 namespace {
+
+constexpr const char* kDefaultRecede = "";
+constexpr double kDefaultRecedeMinRange = 4.0;
 
 void usage(FILE* f) {
   std::fprintf(f,
@@ -41,9 +46,32 @@ void usage(FILE* f) {
                "  --positive-weight W   class prior of legs vs non-legs (default 3)\n"
                "  --train-bags LIST     which positive_N bags to train on (default 1,2,3,4,6)\n"
                "  --no-positive-bag-negatives  take negatives only from negative_2.bag, not from the\n"
-               "                        unannotated segments of the positive bags\n\n"
+               "                        unannotated segments of the positive bags\n"
+               "  --recede LIST         range augmentation: every training scan of the positive bags is\n"
+               "                        also re-sampled as seen from each of these offsets (m) behind the\n"
+               "                        scanner (core/people/leg_detector_augment.hpp); default %s, '' = off\n"
+               "  --recede-min-range M  of the re-sampled scans keep only segments at least M away (default %.1f)\n"
+               "  --recede-negatives    re-sample negative_2.bag's scans the same way\n"
+               "  --scales LIST         scale the recorded surfaces by each of these about the scanner before\n"
+               "                        re-sampling (every offset x every scale; default 1)\n"
+               "  --recede-increment-deg D  angular step of the re-sampled scans (default: the bag's 0.352;\n"
+               "                        0.25 = a UTM-30LX, then resampled to the reference grid as in use)\n"
+               "  --features-csv FILE   also write every training row (source real/receded, label, features,\n"
+               "                        training-set score)\n\n"
                "Prints a JSON summary on stdout, progress on stderr.\n",
-               ATT_LEGS_DATA_DIR, ATT_LEGS_MODEL);
+               ATT_LEGS_DATA_DIR, ATT_LEGS_MODEL, kDefaultRecede, kDefaultRecedeMinRange);
+}
+
+std::vector<double> parse_doubles(const std::string& s) {
+  std::vector<double> out;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    std::size_t j = s.find(',', i);
+    if (j == std::string::npos) j = s.size();
+    out.push_back(std::stod(s.substr(i, j - i)));
+    i = j + 1;
+  }
+  return out;
 }
 
 std::vector<int> parse_list(const std::string& s) {
@@ -61,11 +89,14 @@ std::vector<int> parse_list(const std::string& s) {
 }  // namespace
 
 int legs(int argc, char** argv) {
-  std::string data = ATT_LEGS_DATA_DIR, out = ATT_LEGS_MODEL, params_file;
+  std::string data = ATT_LEGS_DATA_DIR, out = ATT_LEGS_MODEL, params_file, features_csv;
   core::people::LegTrainParams tp;
   double pos_r = 0.15, ign_r = 0.3;
   std::vector<int> bags = {1, 2, 3, 4, 6};
-  bool positive_bag_negatives = true;
+  bool positive_bag_negatives = true, recede_negatives = false;
+  std::vector<double> recede = parse_doubles(kDefaultRecede);
+  double recede_min_range = kDefaultRecedeMinRange, recede_increment_deg = 0.0;
+  std::vector<double> scales = {1.0};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto val = [&]() -> std::string {
@@ -97,6 +128,18 @@ int legs(int argc, char** argv) {
       tp.positive_weight = std::stod(val());
     } else if (a == "--no-positive-bag-negatives") {
       positive_bag_negatives = false;
+    } else if (a == "--features-csv") {
+      features_csv = val();
+    } else if (a == "--recede") {
+      recede = parse_doubles(val());
+    } else if (a == "--scales") {
+      scales = parse_doubles(val());
+    } else if (a == "--recede-increment-deg") {
+      recede_increment_deg = std::stod(val());
+    } else if (a == "--recede-min-range") {
+      recede_min_range = std::stod(val());
+    } else if (a == "--recede-negatives") {
+      recede_negatives = true;
     } else if (a == "--train-bags") {
       bags = parse_list(val());
     } else {
@@ -116,9 +159,10 @@ int legs(int argc, char** argv) {
 
   std::vector<core::people::LegFeatures> x;
   std::vector<int> y;
+  std::vector<char> augmented;  // per row: 1 = from a re-sampled (receded) scan
   std::vector<core::people::LegCandidate> cands;
   std::vector<Eigen::Vector2d> centroids;
-  long pos = 0, neg_pos_bags = 0, ignored = 0, neg_bag = 0, scans = 0, annotations = 0;
+  long pos = 0, neg_pos_bags = 0, ignored = 0, neg_bag = 0, scans = 0, annotations = 0, aug_pos = 0, aug_neg = 0;
   for (int b : bags) {
     const std::string path = data + "/positive_" + std::to_string(b) + "_extracted.bag";
     const auto frames = drivers::replay::load_annotated_scans(path);
@@ -135,7 +179,33 @@ int legs(int argc, char** argv) {
         }
         x.push_back(cands[i].features);
         y.push_back(labels[i]);
+        augmented.push_back(0);
         (labels[i] ? pos : neg_pos_bags) += 1;
+      }
+      // Range augmentation: the same scan seen from farther back; annotations move with it.
+      for (std::size_t r = 0; r < recede.size() * scales.size(); ++r) {
+        core::people::RecedeParams rp;
+        rp.back_m = recede[r % recede.size()];
+        rp.scale = scales[r / recede.size()];
+        rp.link_m = p.segment_jump_m;
+        rp.increment_rad = recede_increment_deg * 3.14159265358979323846 / 180.0;
+        rp.seed = (static_cast<std::uint64_t>(b) << 40) ^ (static_cast<std::uint64_t>(k) << 8) ^ r;
+        const hal::LaserScan far = core::people::recede_scan(frames[k].scan, rp);
+        core::people::extract_leg_candidates(p, far, cands);
+        std::vector<Eigen::Vector2d> ann;
+        for (const auto& a : frames[k].annotations_m)
+          if (a.x() >= rp.min_x_m) ann.emplace_back(rp.scale * a.x() + rp.back_m, rp.scale * a.y());
+        centroids.clear();
+        for (const auto& c : cands) centroids.push_back(c.centroid_m);
+        const auto lab = core::people::label_points(centroids, ann, pos_r, ign_r);
+        for (std::size_t i = 0; i < cands.size(); ++i) {
+          if (lab[i] < 0 || cands[i].centroid_m.norm() < recede_min_range) continue;
+          if (lab[i] == 0 && !positive_bag_negatives) continue;
+          x.push_back(cands[i].features);
+          y.push_back(lab[i]);
+          augmented.push_back(1);
+          (lab[i] ? aug_pos : aug_neg) += 1;
+        }
       }
       annotations += static_cast<long>(frames[k].annotations_m.size());
       ++scans;
@@ -145,14 +215,34 @@ int legs(int argc, char** argv) {
   }
   const std::string negative = data + "/negative_2.bag";
   const auto neg_scans = drivers::replay::load_scans(negative);
-  for (const auto& s : neg_scans) {
+  for (std::size_t k = 0; k < neg_scans.size(); ++k) {
+    const auto& s = neg_scans[k];
     core::people::extract_leg_candidates(p, s, cands);
     for (const auto& c : cands) {
       x.push_back(c.features);
       y.push_back(0);
+      augmented.push_back(0);
       ++neg_bag;
     }
+    if (!recede_negatives) continue;
+    for (std::size_t r = 0; r < recede.size() * scales.size(); ++r) {
+      core::people::RecedeParams rp;
+      rp.back_m = recede[r % recede.size()];
+      rp.scale = scales[r / recede.size()];
+      rp.link_m = p.segment_jump_m;
+      rp.increment_rad = recede_increment_deg * 3.14159265358979323846 / 180.0;
+      rp.seed = (std::uint64_t{99} << 40) ^ (static_cast<std::uint64_t>(k) << 8) ^ r;
+      core::people::extract_leg_candidates(p, core::people::recede_scan(s, rp), cands);
+      for (const auto& c : cands) {
+        if (c.centroid_m.norm() < recede_min_range) continue;
+        x.push_back(c.features);
+        y.push_back(0);
+        augmented.push_back(1);
+        ++aug_neg;
+      }
+    }
   }
+  std::fprintf(stderr, "attention-train legs: range augmentation: %ld leg and %ld other segments\n", aug_pos, aug_neg);
   std::fprintf(stderr, "attention-train legs: %ld scans, %ld annotations; %ld leg segments, %ld other segments in "
                        "positive bags (%ld ambiguous left out), %ld segments from %zu negative scans; training...\n",
                scans, annotations, pos, neg_pos_bags, ignored, neg_bag, neg_scans.size());
@@ -171,6 +261,17 @@ int legs(int argc, char** argv) {
     fp_ += d && y[i] == 0;
     fn_ += !d && y[i] == 1;
   }
+  if (!features_csv.empty()) {
+    std::ofstream f(features_csv);
+    if (!f) throw std::runtime_error("cannot write '" + features_csv + "'");
+    f << "source,label,points,std_centroid,mean_dev_median,jump_prev,jump_next,width,linearity,circularity,radius,"
+         "boundary_length,boundary_regularity,mean_curvature,mean_angular_diff,range,score\n";
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      f << (augmented[i] ? "receded" : "real") << ',' << y[i];
+      for (float v : x[i]) f << ',' << v;
+      f << ',' << scores[i] << '\n';
+    }
+  }
   core::people::save_leg_model(*model, out);
   std::fprintf(stderr, "attention-train legs: wrote %s\n", out.c_str());
   std::printf("{\"model\": \"%s\", \"feature_version\": %d, \"trees\": %d, \"max_depth\": %d, \"seed\": %llu, "
@@ -179,8 +280,10 @@ int legs(int argc, char** argv) {
               static_cast<unsigned long long>(tp.seed));
   for (std::size_t i = 0; i < bags.size(); ++i) std::printf("%s%d", i ? ", " : "", bags[i]);
   std::printf("], \"scans\": %ld, \"annotations\": %ld, \"positives\": %ld, \"negatives\": %ld, \"ignored\": %ld, "
+              "\"augmented_positives\": %ld, \"augmented_negatives\": %ld, "
               "\"train_precision\": %.4f, \"train_recall\": %.4f}\n",
-              scans + static_cast<long>(neg_scans.size()), annotations, pos, neg_pos_bags + neg_bag, ignored,
+              scans + static_cast<long>(neg_scans.size()), annotations, pos, neg_pos_bags + neg_bag, ignored, aug_pos,
+              aug_neg,
               tp_ + fp_ ? static_cast<double>(tp_) / static_cast<double>(tp_ + fp_) : 1.0,
               tp_ + fn_ ? static_cast<double>(tp_) / static_cast<double>(tp_ + fn_) : 0.0);
   return 0;
