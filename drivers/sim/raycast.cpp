@@ -1229,7 +1229,7 @@ void ImageCaster::cast_image(std::vector<float>& depth, std::vector<std::uint32_
               return hit_cylinder<float>(o, d, r, hl, cap, near, tmax, t, part);
             };
 #if defined(__SSE2__)
-            if (cap) {
+            if (cap && simd_) {
               scan_capsule_sse(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(), span, fn);
               break;
             }
@@ -1247,10 +1247,12 @@ void ImageCaster::cast_image(std::vector<float>& depth, std::vector<std::uint32_
               return hit_sphere<float>(o, d, 0.f, 1.f, near, tmax, t);
             };
 #if defined(__SSE2__)
-            scan_ellipsoid_sse(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(), span, fn);
-#else
-            scan_rect(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(), span, fn);
+            if (simd_) {
+              scan_ellipsoid_sse(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(), span, fn);
+              break;
+            }
 #endif
+            scan_rect(p, k, xa, xb, ya, yb, W, depth.data(), slot.data(), span, fn);
             break;
           }
           default: break;

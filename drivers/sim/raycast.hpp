@@ -241,6 +241,10 @@ class ImageCaster {
     return slot >= kFloorSlot ? slot : slot >> 3;
   }
 
+  /// simd = false: the image pass tests every primitive with the scalar per-pixel loop
+  /// (tests compare it with the default SSE2 paths, which must give the same bits).
+  void set_simd(bool simd) { simd_ = simd; }
+
   /// The camera ray model of the prepared frame.
   const PixelRays& rays() const { return rays_; }
   int width() const { return K_.width; }
@@ -288,6 +292,7 @@ class ImageCaster {
   Eigen::Vector3f cam_w_ = Eigen::Vector3f::Zero();
   float floor_base_ = 0, floor_ex_ = 0, floor_ey_ = 0;  ///< world dz = base + x ex + y ey
   bool floor_ = false;
+  bool simd_ = true;
   int tiles_x_ = 0, tiles_y_ = 0;
   std::vector<Prim> prims_;
   std::vector<std::uint32_t> tile_start_;   ///< CSR offsets, tiles_x * tiles_y + 1

@@ -1,6 +1,7 @@
 // Ray-primitive intersection (reference API) and the tiled image caster against it.
 #include "drivers/sim/raycast.hpp"
 
+#include <cstring>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -358,6 +359,73 @@ TEST(ImageCaster, RowSpansLoseNoPixels) {
   }
   EXPECT_GT(total, 100000);
   EXPECT_LE(mismatch, total / 5000) << mismatch << " of " << total;  // float-rounding ties only
+}
+
+
+// The image pass tests ellipsoids and capsules 4 pixels at a time (SSE2) with the same
+// float operations as its scalar loop: on random scenes of round primitives (many
+// overlapping, grazing, camera inside some) every pixel's depth and slot equal the
+// scalar pass's (set_simd(false)) bit for bit.
+TEST(ImageCaster, SimdRoundPrimitivesBitIdenticalToScalar) {
+  std::uint64_t st = 777;
+  auto rnd = [&](double a, double b) {
+    st = st * 6364136223846793005ull + 1442695040888963407ull;
+    return a + (b - a) * static_cast<double>(st >> 11) * 0x1.0p-53;
+  };
+  hal::Intrinsics K = camera_intrinsics(203, 151, 75.0);
+  long differ = 0, hits = 0, total = 0;
+  for (int scene_no = 0; scene_no < 5; ++scene_no) {
+    Scene s;
+    s.has_floor = scene_no % 2 == 0;
+    for (int i = 0; i < 16; ++i) {
+      Cylinder c;
+      c.a_m = Eigen::Vector3d(rnd(0.05, 4), rnd(-2, 2), rnd(0.2, 2.2));
+      c.b_m = c.a_m + Eigen::Vector3d(rnd(-0.8, 0.8), rnd(-0.8, 0.8), rnd(-0.8, 0.8));
+      c.radius_m = rnd(0.01, 0.35);
+      c.capped_spheres = i % 4 != 0;
+      s.cylinders.push_back(c);
+      Ellipsoid e;
+      e.pose = Eigen::Isometry3d(Eigen::Translation3d(rnd(0.05, 4), rnd(-2, 2), rnd(0.2, 2.2))) *
+               Eigen::AngleAxisd(rnd(-3.2, 3.2), Eigen::Vector3d(rnd(-1, 1), rnd(-1, 1), rnd(-1, 1)).normalized());
+      e.radii_m = Eigen::Vector3d(rnd(0.02, 0.5), rnd(0.02, 0.5), rnd(0.02, 0.5));
+      s.ellipsoids.push_back(e);
+    }
+    if (scene_no == 4) {  // camera inside a capsule and an ellipsoid
+      Cylinder c;
+      c.a_m = Eigen::Vector3d(-0.3, 0, 1.2);
+      c.b_m = Eigen::Vector3d(0.3, 0.1, 1.3);
+      c.radius_m = 0.2;
+      c.capped_spheres = true;
+      s.cylinders.push_back(c);
+      Ellipsoid e;
+      e.pose = Eigen::Isometry3d(Eigen::Translation3d(0.1, 0, 1.2));
+      e.radii_m = Eigen::Vector3d(0.5, 0.4, 0.3);
+      s.ellipsoids.push_back(e);
+    }
+    Eigen::Matrix3d body_R_optical;
+    body_R_optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translate(Eigen::Vector3d(0, 0, 1.2));
+    T.rotate(Eigen::AngleAxisd(rnd(-0.4, 0.4), Eigen::Vector3d::UnitZ()));
+    T.rotate(Eigen::AngleAxisd(rnd(-0.3, 0.5), Eigen::Vector3d::UnitY()));
+    T.rotate(body_R_optical);
+    ImageCaster caster;
+    caster.prepare(s, T, K);
+    std::vector<float> depth;
+    std::vector<std::uint32_t> slot;
+    caster.cast_image(depth, slot);
+    std::vector<float> depth_ref;
+    std::vector<std::uint32_t> slot_ref;
+    caster.set_simd(false);
+    caster.cast_image(depth_ref, slot_ref);
+    for (std::size_t i = 0; i < depth.size(); ++i) {
+      ++total;
+      if (slot_ref[i] < ImageCaster::kFloorSlot) ++hits;
+      if (slot[i] != slot_ref[i] || std::memcmp(&depth[i], &depth_ref[i], sizeof(float)) != 0) ++differ;
+    }
+  }
+  EXPECT_GT(hits, total / 4);  // the primitives cover much of the images
+  EXPECT_EQ(differ, 0) << differ << " of " << total;
 }
 
 }  // namespace

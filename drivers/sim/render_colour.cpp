@@ -62,6 +62,7 @@ struct ColourScratch {
   std::vector<FlatColour> flat;   // per slot, see render_colour
   std::vector<std::int16_t> row;  // rounded colour of one row, 3 per pixel
   std::vector<Eigen::Vector3f> light_local;  // light direction in each primitive's frame
+  std::vector<float> box_ndl;  // textured box faces: normal . light per slot (constant per face)
   std::vector<float> t;
   std::vector<std::uint32_t> slot;
   double noise_sd = -1;                        // noise_sd the scaled table was built for
@@ -141,10 +142,18 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
   };
   s.flat[n_prim_slots] = shade_flat(ImageCaster::kFloorSlot);
   s.light_local.resize(caster.primitive_count());
+  s.box_ndl.resize(n_prim_slots);
   for (std::size_t k = 0; k < caster.primitive_count(); ++k) {
     const std::uint32_t sl0 = static_cast<std::uint32_t>(k) << 3;
     s.light_local[k] = caster.prim(sl0).rotation_f.transpose() * to_light;  // per primitive, not per pixel
-    if (caster.kind_of(sl0) != PrimitiveKind::kBox || caster.textured(sl0)) continue;
+    if (caster.kind_of(sl0) != PrimitiveKind::kBox) continue;
+    if (caster.textured(sl0)) {
+      // hit()'s normal of a box face does not depend on the pixel: the value the
+      // per-pixel hit() would give, once per face.
+      for (std::uint32_t part = 0; part < 6; ++part)
+        s.box_ndl[sl0 | part] = caster.hit(sl0 | part, 0.f, 0.f, 0.f, false, false).normal.cast<float>().dot(to_light);
+      continue;
+    }
     for (std::uint32_t part = 0; part < 6; ++part) s.flat[sl0 | part] = shade_flat(sl0 | part);
   }
   const FlatColour* flat = s.flat.data();
@@ -258,7 +267,34 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
           const float fx = static_cast<float>(x), fy = static_cast<float>(y);
           const float t = trow[x];
           float ndl;
-          if (caster.textured(sl)) {
+          const ImageCaster::Prim& pt = caster.prim(sl);
+          if (pt.textured && pt.kind == PrimitiveKind::kBox && pt.material->texture != nullptr) {
+            // Textured box face: hit()'s u, v and u_span_m and sample_surface's lookup
+            // with the same double operations, without the full Hit.
+            const Eigen::Vector3d q = (pt.o + t * (pt.base + fx * pt.ex + fy * pt.ey)).cast<double>();
+            const Eigen::Vector3d half = pt.half.cast<double>();
+            const Eigen::Vector3d qq = q.cwiseQuotient(half.cwiseMax(1e-12));
+            const double qx = qq.x(), qy = qq.y(), qz = qq.z();
+            const int part = static_cast<int>(sl & 7u);
+            double u, v;
+            switch (part) {
+              case kFacePosX: u = 0.5 + 0.5 * qy; v = 0.5 - 0.5 * qz; break;
+              case kFaceNegX: u = 0.5 - 0.5 * qy; v = 0.5 - 0.5 * qz; break;
+              case kFacePosY: u = 0.5 - 0.5 * qx; v = 0.5 - 0.5 * qz; break;
+              case kFaceNegY: u = 0.5 + 0.5 * qx; v = 0.5 - 0.5 * qz; break;
+              case kFacePosZ: u = 0.5 + 0.5 * qy; v = 0.5 + 0.5 * qx; break;
+              default: u = 0.5 + 0.5 * qy; v = 0.5 - 0.5 * qx; break;
+            }
+            const double u_span =
+                2.0 * ((part == kFacePosX || part == kFaceNegX || part >= kFacePosZ) ? half.y() : half.x());
+            const Material& m = *pt.material;
+            b = m.colour.b;
+            g = m.colour.g;
+            r = m.colour.r;
+            const double tpp = (t * inv_f) * m.texture->width / std::max(u_span, 1e-6);
+            sample_texture_filtered(*m.texture, std::clamp(u, 0.0, 1.0), std::clamp(v, 0.0, 1.0), tpp, b, g, r);
+            ndl = s.box_ndl[sl];
+          } else if (pt.textured) {
             const Hit h = caster.hit(sl, fx, fy, t, false, false);
             const SurfaceSample ss = sample_surface(h, t * inv_f);
             b = ss.b;
