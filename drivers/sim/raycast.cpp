@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -469,7 +470,16 @@ bool sample_texture(const Texture& tex, double u, double v, float& b, float& g, 
       const int v = q[0] | (q[1] << 8) | (q[2] << 16);
       return _mm_unpacklo_epi16(_mm_unpacklo_epi8(_mm_cvtsi32_si128(v), zero), zero);
     };
-    const __m128i a00 = texel(p00), a01 = texel(p01), a10 = texel(p10), a11 = texel(p11);
+    // 4-byte loads where they stay inside the image (p11 is the highest texel): lane 3
+    // then holds the next texel's first byte, which is never used.
+    auto texel4 = [zero](const std::uint8_t* q) {
+      int v;
+      std::memcpy(&v, q, sizeof v);
+      return _mm_unpacklo_epi16(_mm_unpacklo_epi8(_mm_cvtsi32_si128(v), zero), zero);
+    };
+    const bool inside = p11 + 4 <= tex.bgr.data() + tex.bgr.size();
+    const __m128i a00 = inside ? texel4(p00) : texel(p00), a01 = inside ? texel4(p01) : texel(p01),
+                  a10 = inside ? texel4(p10) : texel(p10), a11 = inside ? texel4(p11) : texel(p11);
     const __m128 vfx = _mm_set1_ps(fx), vfy = _mm_set1_ps(fy);
     const __m128 top =
         _mm_add_ps(_mm_cvtepi32_ps(a00), _mm_mul_ps(vfx, _mm_cvtepi32_ps(_mm_sub_epi32(a01, a00))));
@@ -596,8 +606,19 @@ SurfaceSample sample_surface(const Hit& hit, double footprint_m) {
   s.g = m.colour.g;
   s.r = m.colour.r;
   if (hit.kind == PrimitiveKind::kEllipsoid && hit.ellipsoid != nullptr && hit.ellipsoid->face_texture != nullptr) {
-    const Ellipsoid& e = *hit.ellipsoid;
-    const Eigen::Vector3d& q = hit.local;  // ellipsoid frame, metres
+    sample_face(*hit.ellipsoid, hit.local, footprint_m, s);
+    return s;
+  }
+  if (m.texture != nullptr && hit.kind != PrimitiveKind::kFloor) {
+    const double tpp = footprint_m * m.texture->width / std::max(hit.u_span_m, 1e-6);
+    if (sample_texture_filtered(*m.texture, hit.u, hit.v, tpp, s.b, s.g, s.r)) s.nir = nir_of(s.b, s.g, s.r);
+  }
+  return s;
+}
+
+void sample_face(const Ellipsoid& e, const Eigen::Vector3d& q, double footprint_m, SurfaceSample& s) {
+  {
+    // q: ellipsoid frame, metres
     const double fu = 0.5 + q.y() / std::max(e.face_width_m, 1e-6);
     const double fv = 0.5 - q.z() / std::max(e.face_height_m, 1e-6);
     const bool front = q.x() > 0.0;
@@ -612,13 +633,7 @@ SurfaceSample sample_surface(const Hit& hit, double footprint_m) {
       s.r = e.skin.r;
     }  // else hair = material colour
     s.nir = nir_of(s.b, s.g, s.r);
-    return s;
   }
-  if (m.texture != nullptr && hit.kind != PrimitiveKind::kFloor) {
-    const double tpp = footprint_m * m.texture->width / std::max(hit.u_span_m, 1e-6);
-    if (sample_texture_filtered(*m.texture, hit.u, hit.v, tpp, s.b, s.g, s.r)) s.nir = nir_of(s.b, s.g, s.r);
-  }
-  return s;
 }
 
 // ------------------------------------------------------------------- image caster ----

@@ -102,6 +102,9 @@ bool sample_texture_filtered(const Texture& tex, double u, double v, double texe
 /// footprint_m: width of the pixel's footprint on the surface (metres, e.g. depth / fx);
 /// 0 = no filtering (plain bilinear).
 SurfaceSample sample_surface(const Hit& hit, double footprint_m = 0.0);
+/// The face-photo part of sample_surface: s holds the material (hair) colour on entry;
+/// local = the hit point in the ellipsoid frame (Hit::local). Sets colour and nir.
+void sample_face(const Ellipsoid& e, const Eigen::Vector3d& local, double footprint_m, SurfaceSample& s);
 /// Starts a new frame for the mip cache: each cached texture's byte sample is compared
 /// again on its next use (a texture freed and another allocated at the same address is
 /// detected). ImageCaster::prepare() calls it.

@@ -294,6 +294,24 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
             const double tpp = (t * inv_f) * m.texture->width / std::max(u_span, 1e-6);
             sample_texture_filtered(*m.texture, std::clamp(u, 0.0, 1.0), std::clamp(v, 0.0, 1.0), tpp, b, g, r);
             ndl = s.box_ndl[sl];
+          } else if (pt.textured && pt.kind == PrimitiveKind::kEllipsoid && pt.ellipsoid != nullptr &&
+                     pt.ellipsoid->face_texture != nullptr) {
+            // Head with a face photo: hit()'s local point and normal, sample_surface's
+            // face lookup (the same double operations), without the full Hit.
+            const Eigen::Vector3d q = (pt.o + t * (pt.base + fx * pt.ex + fy * pt.ey)).cast<double>();
+            const Eigen::Vector3d half = pt.half.cast<double>();
+            const Eigen::Vector3d local = q.cwiseProduct(half);
+            const Eigen::Vector3d grad = q.cwiseQuotient(half);
+            const Eigen::Vector3d nrm = (pt.rotation * grad).normalized();
+            SurfaceSample ss;
+            ss.b = pt.material->colour.b;
+            ss.g = pt.material->colour.g;
+            ss.r = pt.material->colour.r;
+            sample_face(*pt.ellipsoid, local, t * inv_f, ss);
+            b = ss.b;
+            g = ss.g;
+            r = ss.r;
+            ndl = nrm.cast<float>().dot(to_light);
           } else if (pt.textured) {
             const Hit h = caster.hit(sl, fx, fy, t, false, false);
             const SurfaceSample ss = sample_surface(h, t * inv_f);
