@@ -1324,6 +1324,59 @@ std::uint32_t ImageCaster::cast_slot(std::uint32_t slot, float x, float y, float
   return cast_prim(prims_[k], k, x, y, std::numeric_limits<float>::infinity(), depth);
 }
 
+SurfaceSample ImageCaster::surface(std::uint32_t slot, float x, float y, float depth, double footprint_m,
+                                   Eigen::Vector3d* normal) const {
+  const Prim& p = prims_[slot >> 3];
+  const int part = static_cast<int>(slot & 7u);
+  if (p.kind == PrimitiveKind::kBox && p.material != nullptr && p.material->texture != nullptr) {
+    // finish()'s u, v, u_span_m and normal, sample_surface's lookup: the same operations
+    const Eigen::Vector3d q = (p.o + depth * (p.base + x * p.ex + y * p.ey)).cast<double>();
+    const Eigen::Vector3d half = p.half.cast<double>();
+    const Eigen::Vector3d qq = q.cwiseQuotient(half.cwiseMax(1e-12));
+    const double qx = qq.x(), qy = qq.y(), qz = qq.z();
+    double u, v;
+    switch (part) {
+      case kFacePosX: u = 0.5 + 0.5 * qy; v = 0.5 - 0.5 * qz; break;
+      case kFaceNegX: u = 0.5 - 0.5 * qy; v = 0.5 - 0.5 * qz; break;
+      case kFacePosY: u = 0.5 - 0.5 * qx; v = 0.5 - 0.5 * qz; break;
+      case kFaceNegY: u = 0.5 + 0.5 * qx; v = 0.5 - 0.5 * qz; break;
+      case kFacePosZ: u = 0.5 + 0.5 * qy; v = 0.5 + 0.5 * qx; break;
+      default: u = 0.5 + 0.5 * qy; v = 0.5 - 0.5 * qx; break;
+    }
+    const double u_span = 2.0 * ((part == kFacePosX || part == kFaceNegX || part >= kFacePosZ) ? half.y() : half.x());
+    if (normal != nullptr) {
+      Eigen::Vector3d n_local = Eigen::Vector3d::Zero();
+      n_local[part / 2] = (part % 2 == 0) ? 1.0 : -1.0;
+      *normal = p.rotation * n_local;
+    }
+    const Material& m = *p.material;
+    SurfaceSample s;
+    s.b = m.colour.b;
+    s.g = m.colour.g;
+    s.r = m.colour.r;
+    const double tpp = footprint_m * m.texture->width / std::max(u_span, 1e-6);
+    if (sample_texture_filtered(*m.texture, std::clamp(u, 0.0, 1.0), std::clamp(v, 0.0, 1.0), tpp, s.b, s.g, s.r))
+      s.nir = nir_of(s.b, s.g, s.r);
+    return s;
+  }
+  if (p.kind == PrimitiveKind::kEllipsoid && p.material != nullptr && p.ellipsoid != nullptr &&
+      p.ellipsoid->face_texture != nullptr) {
+    // finish()'s local point and normal, sample_surface's face lookup
+    const Eigen::Vector3d q = (p.o + depth * (p.base + x * p.ex + y * p.ey)).cast<double>();
+    const Eigen::Vector3d half = p.half.cast<double>();
+    if (normal != nullptr) *normal = (p.rotation * q.cwiseQuotient(half)).normalized();
+    SurfaceSample s;
+    s.b = p.material->colour.b;
+    s.g = p.material->colour.g;
+    s.r = p.material->colour.r;
+    sample_face(*p.ellipsoid, q.cwiseProduct(half), footprint_m, s);
+    return s;
+  }
+  const Hit h = hit(slot, x, y, depth, false, false);
+  if (normal != nullptr) *normal = h.normal;
+  return sample_surface(h, footprint_m);
+}
+
 Eigen::Vector3f ImageCaster::direction_world(float x, float y) const {
   const Eigen::Vector3f d = rays_.direction(x, y).cast<float>();
   return R_wo_ * d;

@@ -184,6 +184,12 @@ class ImageCaster {
   /// reads it); every other member is the same.
   Hit hit(std::uint32_t slot, float x, float y, float depth, bool face_uv = true, bool with_point = true) const;
 
+  /// sample_surface(hit(slot, x, y, depth, false, false), footprint_m) and, if normal is
+  /// not null, that hit's normal, bit for bit; textured box faces and face-photo heads
+  /// without building the full Hit (the renderers' textured pixels). slot: a primitive slot.
+  SurfaceSample surface(std::uint32_t slot, float x, float y, float depth, double footprint_m,
+                        Eigen::Vector3d* normal = nullptr) const;
+
   /// World-frame direction of the ray through (x, y), scaled so that its optical z is 1.
   Eigen::Vector3f direction_world(float x, float y) const;
   /// Unit world normal of slot at (x, y, depth) (cheaper than hit()).

@@ -268,57 +268,15 @@ void render_colour(const Scene& scene, const Eigen::Isometry3d& world_T_optical,
           const float t = trow[x];
           float ndl;
           const ImageCaster::Prim& pt = caster.prim(sl);
-          if (pt.textured && pt.kind == PrimitiveKind::kBox && pt.material->texture != nullptr) {
-            // Textured box face: hit()'s u, v and u_span_m and sample_surface's lookup
-            // with the same double operations, without the full Hit.
-            const Eigen::Vector3d q = (pt.o + t * (pt.base + fx * pt.ex + fy * pt.ey)).cast<double>();
-            const Eigen::Vector3d half = pt.half.cast<double>();
-            const Eigen::Vector3d qq = q.cwiseQuotient(half.cwiseMax(1e-12));
-            const double qx = qq.x(), qy = qq.y(), qz = qq.z();
-            const int part = static_cast<int>(sl & 7u);
-            double u, v;
-            switch (part) {
-              case kFacePosX: u = 0.5 + 0.5 * qy; v = 0.5 - 0.5 * qz; break;
-              case kFaceNegX: u = 0.5 - 0.5 * qy; v = 0.5 - 0.5 * qz; break;
-              case kFacePosY: u = 0.5 - 0.5 * qx; v = 0.5 - 0.5 * qz; break;
-              case kFaceNegY: u = 0.5 + 0.5 * qx; v = 0.5 - 0.5 * qz; break;
-              case kFacePosZ: u = 0.5 + 0.5 * qy; v = 0.5 + 0.5 * qx; break;
-              default: u = 0.5 + 0.5 * qy; v = 0.5 - 0.5 * qx; break;
-            }
-            const double u_span =
-                2.0 * ((part == kFacePosX || part == kFaceNegX || part >= kFacePosZ) ? half.y() : half.x());
-            const Material& m = *pt.material;
-            b = m.colour.b;
-            g = m.colour.g;
-            r = m.colour.r;
-            const double tpp = (t * inv_f) * m.texture->width / std::max(u_span, 1e-6);
-            sample_texture_filtered(*m.texture, std::clamp(u, 0.0, 1.0), std::clamp(v, 0.0, 1.0), tpp, b, g, r);
-            ndl = s.box_ndl[sl];
-          } else if (pt.textured && pt.kind == PrimitiveKind::kEllipsoid && pt.ellipsoid != nullptr &&
-                     pt.ellipsoid->face_texture != nullptr) {
-            // Head with a face photo: hit()'s local point and normal, sample_surface's
-            // face lookup (the same double operations), without the full Hit.
-            const Eigen::Vector3d q = (pt.o + t * (pt.base + fx * pt.ex + fy * pt.ey)).cast<double>();
-            const Eigen::Vector3d half = pt.half.cast<double>();
-            const Eigen::Vector3d local = q.cwiseProduct(half);
-            const Eigen::Vector3d grad = q.cwiseQuotient(half);
-            const Eigen::Vector3d nrm = (pt.rotation * grad).normalized();
-            SurfaceSample ss;
-            ss.b = pt.material->colour.b;
-            ss.g = pt.material->colour.g;
-            ss.r = pt.material->colour.r;
-            sample_face(*pt.ellipsoid, local, t * inv_f, ss);
+          if (pt.textured) {
+            // box faces: the normal is the face's (box_ndl); other surfaces: per pixel
+            const bool box = pt.kind == PrimitiveKind::kBox;
+            Eigen::Vector3d nrm;
+            const SurfaceSample ss = caster.surface(sl, fx, fy, t, t * inv_f, box ? nullptr : &nrm);
             b = ss.b;
             g = ss.g;
             r = ss.r;
-            ndl = nrm.cast<float>().dot(to_light);
-          } else if (pt.textured) {
-            const Hit h = caster.hit(sl, fx, fy, t, false, false);
-            const SurfaceSample ss = sample_surface(h, t * inv_f);
-            b = ss.b;
-            g = ss.g;
-            r = ss.r;
-            ndl = h.normal.cast<float>().dot(to_light);
+            ndl = box ? s.box_ndl[sl] : nrm.cast<float>().dot(to_light);
           } else {
             // Inline normal . light in the primitive's local frame (hot path).
             const ImageCaster::Prim& pr = caster.prim(sl);

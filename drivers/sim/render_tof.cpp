@@ -114,7 +114,7 @@ void render_tof(const Scene& scene, const Eigen::Isometry3d& world_T_optical, co
     if (m == nullptr || !(r > 0.f)) return 0.f;
     const float cosi = std::max(0.f, caster.cos_incidence(slot, x, y, t));
     float nir = 1.f;
-    if (caster.textured(slot)) nir = sample_surface(caster.hit(slot, x, y, t, false, false), t * footprint_per_m).nir;
+    if (caster.textured(slot)) nir = caster.surface(slot, x, y, t, t * footprint_per_m).nir;
     return kAmplitudeAt1m * m->reflectivity * nir * cosi / (r * r);
   };
   auto range_of = [&](float x, float y, float t) { return t * rays.length_f(x, y); };
