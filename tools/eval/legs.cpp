@@ -56,6 +56,8 @@ void usage(FILE* f) {
                "match within 0.15 m / 0.3 m; per-person recall (>= 1 leg of a visible person found).\n"
                "  --seconds N            simulated seconds (default: the scenario's duration)\n"
                "  --every K              score every K-th scan of the 40 Hz laser (default 4)\n"
+               "  --laser-height M       mount the low laser M above the floor instead of the robot's 0.24 m\n"
+               "                         (a diagnostic: the real training recordings' scanner height is unknown)\n"
                "  --own-beams            a leg is visible only with >= 3 beams nearer to it than to any other\n"
                "                         leg (default: >= 3 beams within its radius + 3 cm, whoever they hit)\n"
                "The JSON/text output breaks the visible legs down by cause (detected, rejected candidate,\n"
@@ -250,10 +252,11 @@ void print_causes_text(const Causes& c) {
 /// The real-data leg model on simulated low-laser scans, scored against the simulator's
 /// own leg geometry (every shank's cut with the scan plane).
 int scenario_mode(const std::string& scenario, const core::people::LegDetector& det, double seconds, int every,
-                  const std::string& features_csv, bool json, bool strict_visibility) {
+                  const std::string& features_csv, bool json, bool strict_visibility, double laser_height_m) {
   const std::string path = find_scenario(scenario);
   const sim::Scenario sc = sim::load_scenario(path);
-  const hal::RobotGeometry geo;
+  hal::RobotGeometry geo;
+  if (laser_height_m > 0) geo.laser_low.xyz_m.z() = laser_height_m;
   const sim::World world(sc, geo, sim::SensorProfiles{});
   const sim::RobotTrajectory robot(sc.robot_start, sc.robot_motion);
   std::vector<sim::PersonModel> people;
@@ -273,6 +276,7 @@ int scenario_mode(const std::string& scenario, const core::people::LegDetector& 
   hal::LaserScan scan;
   long visible_legs = 0, person_scans = 0, persons_found = 0, hidden_legs = 0, visible_other_def = 0;
   Causes causes;
+  double h_used = 0;
   std::vector<std::vector<double>> leg_features(core::people::kLegFeatureCount);
   tools::Progress prog("scoring " + sc.name, n_scans);
   for (std::size_t k = 0; k < n_scans; k += static_cast<std::size_t>(std::max(1, every))) {
@@ -282,6 +286,7 @@ int scenario_mode(const std::string& scenario, const core::people::LegDetector& 
     const Eigen::Isometry3d world_T_laser = world.base_pose(t) * geo.laser_low.transform();
     const Eigen::Isometry3d laser_T_world = world_T_laser.inverse();
     const double h = world_T_laser.translation().z();
+    h_used = h;
     // Scan points in the laser frame (for visibility).
     std::vector<Eigen::Vector2d> pts;
     for (std::size_t i = 0; i < scan.ranges_m.size(); ++i)
@@ -379,8 +384,8 @@ int scenario_mode(const std::string& scenario, const core::people::LegDetector& 
                 p.confidence_threshold);
     for (int j = 0; j < core::people::kLegFeatureCount; ++j)
       std::printf("%s\"%s\": %.4f", j ? ", " : "", kFeatureNames[j], median(leg_features[static_cast<std::size_t>(j)]));
-    std::printf("}, \"visibility\": \"%s\", \"visible_legs_other_definition\": %ld, \"causes\": {",
-                strict_visibility ? "own_beams" : "beams_within_radius", visible_other_def);
+    std::printf("}, \"laser_height_m\": %.3f, \"visibility\": \"%s\", \"visible_legs_other_definition\": %ld, \"causes\": {",
+                h_used, strict_visibility ? "own_beams" : "beams_within_radius", visible_other_def);
     print_causes_json(causes);
     std::printf("}}\n");
   } else {
@@ -406,7 +411,7 @@ int legs(int argc, char** argv) {
   std::string val_bag = "positive_7_extracted.bag", neg_bag = "negative_2.bag";
   std::string scenario, features_csv;
   bool json = false, strict_visibility = false;
-  double threshold = -1, seconds = 0;
+  double threshold = -1, seconds = 0, laser_height = 0;
   int every = 4;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -437,6 +442,8 @@ int legs(int argc, char** argv) {
       seconds = std::stod(val());
     } else if (a == "--every") {
       every = std::stoi(val());
+    } else if (a == "--laser-height") {
+      laser_height = std::stod(val());
     } else if (a == "--own-beams") {
       strict_visibility = true;
     } else if (a == "--features-csv") {
@@ -454,7 +461,7 @@ int legs(int argc, char** argv) {
   }
   if (threshold >= 0) p.confidence_threshold = threshold;
   const core::people::LegDetector det(p, model);
-  if (!scenario.empty()) return scenario_mode(scenario, det, seconds, every, features_csv, json, strict_visibility);
+  if (!scenario.empty()) return scenario_mode(scenario, det, seconds, every, features_csv, json, strict_visibility, laser_height);
   std::ofstream fcsv;
   if (!features_csv.empty()) {
     fcsv.open(features_csv);
