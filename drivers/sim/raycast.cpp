@@ -1324,24 +1324,36 @@ std::uint32_t ImageCaster::cast_slot(std::uint32_t slot, float x, float y, float
   return cast_prim(prims_[k], k, x, y, std::numeric_limits<float>::infinity(), depth);
 }
 
+namespace {
+// p.o + depth * (p.base + x p.ex + y p.ey) in float, per coefficient as Eigen evaluates
+// that expression (the same operations in the same order), then exactly to double.
+// Written out: g++ kept Eigen's cast assignment out of line in the renderers' hot path.
+inline Eigen::Vector3d local_point(const ImageCaster::Prim& p, float x, float y, float depth) {
+  Eigen::Vector3d q;
+  for (int k = 0; k < 3; ++k) q[k] = static_cast<double>(p.o[k] + depth * ((p.base[k] + x * p.ex[k]) + y * p.ey[k]));
+  return q;
+}
+}  // namespace
+
 SurfaceSample ImageCaster::surface(std::uint32_t slot, float x, float y, float depth, double footprint_m,
                                    Eigen::Vector3d* normal) const {
   const Prim& p = prims_[slot >> 3];
   const int part = static_cast<int>(slot & 7u);
   if (p.kind == PrimitiveKind::kBox && p.material != nullptr && p.material->texture != nullptr) {
     // finish()'s u, v, u_span_m and normal, sample_surface's lookup: the same operations
-    const Eigen::Vector3d q = (p.o + depth * (p.base + x * p.ex + y * p.ey)).cast<double>();
+    const Eigen::Vector3d q = local_point(p, x, y, depth);
     const Eigen::Vector3d half = p.half.cast<double>();
-    const Eigen::Vector3d qq = q.cwiseQuotient(half.cwiseMax(1e-12));
-    const double qx = qq.x(), qy = qq.y(), qz = qq.z();
+    // q / max(half, 1e-12) as finish() (Eigen's cwiseMax is std::max), only the two
+    // components the face's u, v use
+    auto qn = [&](int k) { return q[k] / std::max(half[k], 1e-12); };
     double u, v;
     switch (part) {
-      case kFacePosX: u = 0.5 + 0.5 * qy; v = 0.5 - 0.5 * qz; break;
-      case kFaceNegX: u = 0.5 - 0.5 * qy; v = 0.5 - 0.5 * qz; break;
-      case kFacePosY: u = 0.5 - 0.5 * qx; v = 0.5 - 0.5 * qz; break;
-      case kFaceNegY: u = 0.5 + 0.5 * qx; v = 0.5 - 0.5 * qz; break;
-      case kFacePosZ: u = 0.5 + 0.5 * qy; v = 0.5 + 0.5 * qx; break;
-      default: u = 0.5 + 0.5 * qy; v = 0.5 - 0.5 * qx; break;
+      case kFacePosX: u = 0.5 + 0.5 * qn(1); v = 0.5 - 0.5 * qn(2); break;
+      case kFaceNegX: u = 0.5 - 0.5 * qn(1); v = 0.5 - 0.5 * qn(2); break;
+      case kFacePosY: u = 0.5 - 0.5 * qn(0); v = 0.5 - 0.5 * qn(2); break;
+      case kFaceNegY: u = 0.5 + 0.5 * qn(0); v = 0.5 - 0.5 * qn(2); break;
+      case kFacePosZ: u = 0.5 + 0.5 * qn(1); v = 0.5 + 0.5 * qn(0); break;
+      default: u = 0.5 + 0.5 * qn(1); v = 0.5 - 0.5 * qn(0); break;
     }
     const double u_span = 2.0 * ((part == kFacePosX || part == kFaceNegX || part >= kFacePosZ) ? half.y() : half.x());
     if (normal != nullptr) {
@@ -1362,7 +1374,7 @@ SurfaceSample ImageCaster::surface(std::uint32_t slot, float x, float y, float d
   if (p.kind == PrimitiveKind::kEllipsoid && p.material != nullptr && p.ellipsoid != nullptr &&
       p.ellipsoid->face_texture != nullptr) {
     // finish()'s local point and normal, sample_surface's face lookup
-    const Eigen::Vector3d q = (p.o + depth * (p.base + x * p.ex + y * p.ey)).cast<double>();
+    const Eigen::Vector3d q = local_point(p, x, y, depth);
     const Eigen::Vector3d half = p.half.cast<double>();
     if (normal != nullptr) *normal = (p.rotation * q.cwiseQuotient(half)).normalized();
     SurfaceSample s;
@@ -1432,7 +1444,7 @@ Hit ImageCaster::hit(std::uint32_t slot, float x, float y, float depth, bool fac
   // The prepared primitive's members by reference (the same values a Frame would hold).
   const PrimFrame f{p.kind,     p.local_to_world, p.rotation, p.centre_world, p.half.cast<double>(),
                     p.radius,   p.capsule,        p.material, p.ellipsoid};
-  const Eigen::Vector3d q = (p.o + depth * (p.base + x * p.ex + y * p.ey)).cast<double>();
+  const Eigen::Vector3d q = local_point(p, x, y, depth);
   finish(f, q, static_cast<int>(slot & 7u), depth, h, face_uv, with_point);
   h.index = p.index;
   return h;
