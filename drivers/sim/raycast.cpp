@@ -1425,11 +1425,6 @@ Eigen::Vector3f ImageCaster::normal_world(std::uint32_t slot, float x, float y, 
   }
 }
 
-const Material* ImageCaster::material(std::uint32_t slot) const {
-  if (slot == kNoHit) return nullptr;
-  if (slot == kFloorSlot) return &scene_->floor_material;
-  return prims_[slot >> 3].material;
-}
 
 Hit ImageCaster::hit(std::uint32_t slot, float x, float y, float depth, bool face_uv, bool with_point) const {
   Hit h;

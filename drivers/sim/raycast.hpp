@@ -244,7 +244,11 @@ class ImageCaster {
     return prims_[slot >> 3].kind;
   }
   /// Material of a slot (floor included); nullptr for kNoHit.
-  const Material* material(std::uint32_t slot) const;
+  const Material* material(std::uint32_t slot) const {
+    if (slot == kNoHit) return nullptr;
+    if (slot == kFloorSlot) return &scene_->floor_material;
+    return prims_[slot >> 3].material;
+  }
   /// Primitive (without part) of a slot, for "same primitive" tests. kNoHit -> kNoHit.
   static std::uint32_t primitive_of(std::uint32_t slot) {
     return slot >= kFloorSlot ? slot : slot >> 3;
