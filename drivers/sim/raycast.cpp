@@ -1329,9 +1329,9 @@ namespace {
 // that expression (the same operations in the same order), then exactly to double.
 // Written out: g++ kept Eigen's cast assignment out of line in the renderers' hot path.
 inline Eigen::Vector3d local_point(const ImageCaster::Prim& p, float x, float y, float depth) {
-  Eigen::Vector3d q;
-  for (int k = 0; k < 3; ++k) q[k] = static_cast<double>(p.o[k] + depth * ((p.base[k] + x * p.ex[k]) + y * p.ey[k]));
-  return q;
+  return {static_cast<double>(p.o.x() + depth * ((p.base.x() + x * p.ex.x()) + y * p.ey.x())),
+          static_cast<double>(p.o.y() + depth * ((p.base.y() + x * p.ex.y()) + y * p.ey.y())),
+          static_cast<double>(p.o.z() + depth * ((p.base.z() + x * p.ex.z()) + y * p.ey.z()))};
 }
 }  // namespace
 

@@ -24,6 +24,9 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "drivers/sim/raycast.hpp"
 #include "drivers/sim/render.hpp"
@@ -72,6 +75,7 @@ struct TofScratch {
   std::vector<float> t;           // centre-ray depth (optical z), +inf = none
   std::vector<std::uint32_t> slot;
   std::vector<float> inv_norm;    // 1 / |(x', y', 1)| per pixel
+  std::vector<float> amp_row, depth_row;  // noiseless amplitude and depth of one row
   hal::Intrinsics K;
 };
 
@@ -104,6 +108,8 @@ void render_tof(const Scene& scene, const Eigen::Isometry3d& world_T_optical, co
     s.K = K;
   }
   caster.cast_image(s.t, s.slot);
+  s.amp_row.resize(static_cast<std::size_t>(W));
+  s.depth_row.resize(static_cast<std::size_t>(W));
 
   const float inf = std::numeric_limits<float>::infinity();
 
@@ -203,7 +209,55 @@ void render_tof(const Scene& scene, const Eigen::Isometry3d& world_T_optical, co
         depth = t;
       }
 
-      // Noise (table lookups selected by seed and row).
+      s.amp_row[static_cast<std::size_t>(x)] = amp;
+      s.depth_row[static_cast<std::size_t>(x)] = depth;
+    }
+    // Noise and validity of the row (table lookups selected by seed and row): 4 pixels
+    // per step in SSE2 with exactly the scalar operations below (std::max/min as the
+    // same-condition max/min instructions), then the scalar loop for the rest.
+    int x = 0;
+#if defined(__SSE2__)
+    {
+      const __m128 vzero = _mm_setzero_ps(), vrel = _mm_set1_ps(kAmplitudeNoiseRel),
+                   vabs = _mm_set1_ps(kAmplitudeNoiseAbs), vamin = _mm_set1_ps(amp_min),
+                   vrmax = _mm_set1_ps(range_max), vref = _mm_set1_ps(kAmplitudeAt1m * kReferenceReflectivity),
+                   vmaxf = _mm_set1_ps(kMaxNoiseFactor), vtiny = _mm_set1_ps(1e-9f), vsd1 = _mm_set1_ps(sd1);
+      for (; x + 4 <= W; x += 4) {
+        const std::size_t i = static_cast<std::size_t>(y) * W + x;
+        const std::size_t k0 = (row_off + 2 * static_cast<std::size_t>(x)) & (kTableSize - 1);
+        __m128 n1, n2;
+        if (k0 + 8 <= kTableSize) {
+          const __m128 v0 = _mm_loadu_ps(table.data() + k0), v1 = _mm_loadu_ps(table.data() + k0 + 4);
+          n1 = _mm_shuffle_ps(v0, v1, _MM_SHUFFLE(2, 0, 2, 0));
+          n2 = _mm_shuffle_ps(v0, v1, _MM_SHUFFLE(3, 1, 3, 1));
+        } else {
+          auto at = [&](std::size_t j) { return table[(k0 + j) & (kTableSize - 1)]; };
+          n1 = _mm_setr_ps(at(0), at(2), at(4), at(6));
+          n2 = _mm_setr_ps(at(1), at(3), at(5), at(7));
+        }
+        const __m128 amp = _mm_loadu_ps(s.amp_row.data() + x), depth = _mm_loadu_ps(s.depth_row.data() + x);
+        // amp > 0 ? max(0, amp + n2 (rel amp + abs)) : 0
+        const __m128 an = _mm_max_ps(_mm_add_ps(amp, _mm_mul_ps(n2, _mm_add_ps(_mm_mul_ps(vrel, amp), vabs))), vzero);
+        const __m128 a_noisy = _mm_and_ps(_mm_cmpgt_ps(amp, vzero), an);
+        _mm_storeu_ps(out.amplitude.data() + i, a_noisy);
+        const __m128 inv_norm = _mm_loadu_ps(s.inv_norm.data() + i);
+        const __m128 r = _mm_div_ps(depth, inv_norm);
+        // valid: !(depth <= 0 || a_noisy < amp_min) && !(r > range_max)
+        const __m128 valid = _mm_andnot_ps(
+            _mm_or_ps(_mm_or_ps(_mm_cmple_ps(depth, vzero), _mm_cmplt_ps(a_noisy, vamin)), _mm_cmpgt_ps(r, vrmax)),
+            _mm_castsi128_ps(_mm_set1_epi32(-1)));
+        const __m128 rr = _mm_mul_ps(r, r);
+        const __m128 a_ref = _mm_div_ps(vref, rr);
+        const __m128 factor = _mm_min_ps(_mm_sqrt_ps(_mm_div_ps(a_ref, _mm_max_ps(vtiny, amp))), vmaxf);
+        const __m128 sd_r = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(vsd1, r), r), factor);
+        const __m128 z = _mm_add_ps(depth, _mm_mul_ps(_mm_mul_ps(n1, sd_r), inv_norm));
+        _mm_storeu_ps(out.depth_m.data() + i, _mm_and_ps(valid, _mm_and_ps(_mm_cmpgt_ps(z, vzero), z)));
+      }
+    }
+#endif
+    for (; x < W; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * W + x;
+      const float amp = s.amp_row[static_cast<std::size_t>(x)], depth = s.depth_row[static_cast<std::size_t>(x)];
       const float n1 = table[(row_off + 2 * static_cast<std::size_t>(x)) & (kTableSize - 1)];
       const float n2 = table[(row_off + 2 * static_cast<std::size_t>(x) + 1) & (kTableSize - 1)];
       float a_noisy = amp > 0.f ? std::max(0.f, amp + n2 * (kAmplitudeNoiseRel * amp + kAmplitudeNoiseAbs)) : 0.f;
