@@ -56,6 +56,19 @@ hal::LaserScan recede_scan(const hal::LaserScan& scan, const RecedeParams& p) {
 
   ScanPoints pts;
   scan_to_points(scan, pts);
+  if (!p.moves.empty()) {
+    std::vector<Eigen::Vector2d> moved = pts.xy;
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      for (const auto& m : p.moves)
+        if ((pts.xy[i] - m.centre_m).norm() < m.radius_m) {
+          moved[i] = pts.xy[i] + m.offset_m;
+          break;
+        }
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      pts.xy[i] = moved[i];
+      pts.range_m[i] = static_cast<float>(moved[i].norm());
+    }
+  }
   const Eigen::Vector2d o(-p.back_m, 0.0);
   const double a0 = scan.angle_min_rad, inc = out.angle_increment_rad;
   for (std::size_t i = 0; i + 1 < pts.size(); ++i) {

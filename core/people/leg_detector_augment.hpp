@@ -15,7 +15,9 @@
 //
 // Pure function, deterministic for a given seed (std::mt19937_64 + Box-Muller, no
 // library distributions, so the same on every standard library).
+#include <Eigen/Core>
 #include <cstdint>
+#include <vector>
 
 #include "hal/types.hpp"
 
@@ -43,6 +45,15 @@ struct RecedeParams {
   /// grid (scan_to_reference_points) as a real or simulated UTM-30LX scan does.
   double increment_rad = 0.0;
   std::uint64_t seed = 1;
+  /// Recorded points within radius_m of centre_m (scan frame, before scaling) are moved
+  /// by offset_m before re-sampling: e.g. one leg of an annotated pair moved away from
+  /// the other, as a scan plane nearer the floor sees a walker's legs farther apart.
+  struct Move {
+    Eigen::Vector2d centre_m = Eigen::Vector2d::Zero();
+    double radius_m = 0.0;
+    Eigen::Vector2d offset_m = Eigen::Vector2d::Zero();
+  };
+  std::vector<Move> moves;
 };
 
 /// Range noise standard deviation at range r (m) for the model above.

@@ -126,5 +126,33 @@ TEST(LegAugment, NoiseGrowsWithRangeAndIsSeeded) {
   EXPECT_NEAR(std::sqrt(ss / n), expect, 0.35 * expect);
 }
 
+
+TEST(LegAugment, MovedLegIsReSampledAtItsNewPlace) {
+  synth::World w;
+  const Eigen::Vector2d a(2.0, 0.1), b(2.0, -0.15);
+  w.circles.push_back({a, 0.06});
+  w.circles.push_back({b, 0.06});
+  const auto s = reference_scan(w);
+  RecedeParams p;
+  p.back_m = 0.0;
+  p.noise_sd_m = 0.0;
+  p.min_x_m = -1e9;
+  RecedeParams::Move m;
+  m.centre_m = b;
+  m.radius_m = 0.12;
+  m.offset_m = Eigen::Vector2d(0.0, -0.25);
+  p.moves.push_back(m);
+  const auto moved = segments(recede_scan(s, p));
+  const auto orig = segments(s);
+  double d_moved = 0, d_kept = 0, d_old = 0;
+  nearest(moved, b + m.offset_m + Eigen::Vector2d(-0.03, 0.0), &d_moved);
+  nearest(moved, a + Eigen::Vector2d(-0.03, 0.0), &d_kept);
+  nearest(moved, b + Eigen::Vector2d(-0.03, 0.0), &d_old);
+  EXPECT_LT(d_moved, 0.03);  // the moved leg is where it was moved to
+  EXPECT_LT(d_kept, 0.03);   // the other one stays
+  EXPECT_GT(d_old, 0.1);     // nothing is left at the old place
+  EXPECT_EQ(moved.segs.size(), orig.segs.size());
+}
+
 }  // namespace
 }  // namespace att::core::people

@@ -54,6 +54,10 @@ void usage(FILE* f) {
                "  --recede-negatives    re-sample negative_2.bag's scans the same way\n"
                "  --scales LIST         scale the recorded surfaces by each of these about the scanner before\n"
                "                        re-sampling (every offset x every scale; default 1)\n"
+               "  --spread LIST         also add every positive-bag scan with, in each annotated leg pair\n"
+               "                        (< 0.45 m apart), the farther leg moved away from the other by each\n"
+               "                        of these (m), re-sampled (a lower scan plane sees walkers' legs\n"
+               "                        farther apart)\n"
                "  --recede-increment-deg D  angular step of the re-sampled scans (default: the bag's 0.352;\n"
                "                        0.25 = a UTM-30LX, then resampled to the reference grid as in use)\n"
                "  --features-csv FILE   also write every training row (source real/receded, label, features,\n"
@@ -96,7 +100,7 @@ int legs(int argc, char** argv) {
   bool positive_bag_negatives = true, recede_negatives = false;
   std::vector<double> recede = parse_doubles(kDefaultRecede);
   double recede_min_range = kDefaultRecedeMinRange, recede_increment_deg = 0.0;
-  std::vector<double> scales = {1.0};
+  std::vector<double> scales = {1.0}, spread;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto val = [&]() -> std::string {
@@ -132,6 +136,8 @@ int legs(int argc, char** argv) {
       features_csv = val();
     } else if (a == "--recede") {
       recede = parse_doubles(val());
+    } else if (a == "--spread") {
+      spread = parse_doubles(val());
     } else if (a == "--scales") {
       scales = parse_doubles(val());
     } else if (a == "--recede-increment-deg") {
@@ -207,6 +213,41 @@ int legs(int argc, char** argv) {
           (lab[i] ? aug_pos : aug_neg) += 1;
         }
       }
+      // Pair-spread augmentation: in each annotated pair (< 0.45 m apart) the leg farther
+      // from the scanner moves away from the other by each offset.
+      for (std::size_t r = 0; r < spread.size(); ++r) {
+        const auto& A = frames[k].annotations_m;
+        core::people::RecedeParams rp;
+        rp.back_m = 0.0;
+        rp.link_m = p.segment_jump_m;
+        rp.min_x_m = -1e9;
+        rp.seed = (std::uint64_t{77} << 48) ^ (static_cast<std::uint64_t>(b) << 40) ^ (static_cast<std::uint64_t>(k) << 8) ^ r;
+        std::vector<Eigen::Vector2d> ann = A;
+        for (std::size_t i = 0; i < A.size(); ++i)
+          for (std::size_t j = i + 1; j < A.size(); ++j) {
+            const double d = (A[i] - A[j]).norm();
+            if (d >= 0.45 || d < 1e-6) continue;
+            const std::size_t mv = A[j].norm() > A[i].norm() ? j : i, st = mv == j ? i : j;
+            core::people::RecedeParams::Move m;
+            m.centre_m = A[mv];
+            m.radius_m = std::min(0.15, 0.55 * d);
+            m.offset_m = spread[r] * (A[mv] - A[st]) / d;
+            rp.moves.push_back(m);
+            ann[mv] = A[mv] + m.offset_m;
+          }
+        if (rp.moves.empty()) continue;
+        core::people::extract_leg_candidates(p, core::people::recede_scan(frames[k].scan, rp), cands);
+        centroids.clear();
+        for (const auto& c : cands) centroids.push_back(c.centroid_m);
+        const auto lab = core::people::label_points(centroids, ann, pos_r, ign_r);
+        for (std::size_t i = 0; i < cands.size(); ++i) {
+          if (lab[i] < 0 || (lab[i] == 0 && !positive_bag_negatives)) continue;
+          x.push_back(cands[i].features);
+          y.push_back(lab[i]);
+          augmented.push_back(2);
+          (lab[i] ? aug_pos : aug_neg) += 1;
+        }
+      }
       annotations += static_cast<long>(frames[k].annotations_m.size());
       ++scans;
       prog.update(k + 1);
@@ -267,7 +308,7 @@ int legs(int argc, char** argv) {
     f << "source,label,points,std_centroid,mean_dev_median,jump_prev,jump_next,width,linearity,circularity,radius,"
          "boundary_length,boundary_regularity,mean_curvature,mean_angular_diff,range,score\n";
     for (std::size_t i = 0; i < x.size(); ++i) {
-      f << (augmented[i] ? "receded" : "real") << ',' << y[i];
+      f << (augmented[i] == 2 ? "spread" : augmented[i] ? "receded" : "real") << ',' << y[i];
       for (float v : x[i]) f << ',' << v;
       f << ',' << scores[i] << '\n';
     }
