@@ -52,6 +52,36 @@ void read(Reader& r, core::tracking::TrackerParams& p) {
                                      "tracks whose position sd exceeds this are removed");
   p.merge_distance_m = r.get_double("merge_distance_m", p.merge_distance_m, 0.0, 2.0, "m",
                                     "two tracks closer than this are merged (the younger is dropped)");
+  p.coast_velocity_tau_s = r.get_double("coast_velocity_tau_s", p.coast_velocity_tau_s, 0.0, 60.0, "s",
+                                        "velocity of an undetected track decays with this time constant (0 = off)");
+  p.seed_evidence_tau_s = r.get_double("seed_evidence_tau_s", p.seed_evidence_tau_s, 0.01, 60.0, "s",
+                                       "time constant of the decaying evidence sum of a leg seed");
+  p.seed_min_evidence = r.get_double("seed_min_evidence", p.seed_min_evidence, 0.0, 100.0, "",
+                                     "evidence (sum of leg confidences, pairs twice) a seed needs to become a track (0 = rule off)");
+  p.seed_min_hits = r.get_int("seed_min_hits", p.seed_min_hits, 1, 1000, "scans",
+                              "scans with a hit a seed needs for the evidence rule");
+  p.seed_speed_m_s = r.get_double("seed_speed_m_s", p.seed_speed_m_s, 0.0, 10.0, "m/s",
+                                  "a seed's gate grows by this times the time since its last hit");
+  p.min_detection_rate_legs = r.get_double("min_detection_rate_legs", p.min_detection_rate_legs, 0.0, 1.0, "",
+                                           "detection-rate floor while tracks start from legs (single-laser mode)");
+  p.use_scan_evidence = r.get_bool("use_scan_evidence", p.use_scan_evidence,
+                                   "use the leg scan for free-space / occupancy evidence at undetected tracks");
+  p.evidence_radius_m = r.get_double("evidence_radius_m", p.evidence_radius_m, 0.05, 2.0, "m",
+                                     "scan points this close to an undetected track support it");
+  p.evidence_ring_m = r.get_double("evidence_ring_m", p.evidence_ring_m, 0.05, 3.0, "m",
+                                   "isolation test: beams on both sides within this must pass behind the track");
+  p.evidence_min_width_m = r.get_double("evidence_min_width_m", p.evidence_min_width_m, 0.0, 1.0, "m",
+                                        "supporting points must span at least this (furniture legs are thinner)");
+  p.free_space_remove_s = r.get_double("free_space_remove_s", p.free_space_remove_s, 0.0, 60.0, "s",
+                                       "a track whose place the laser sees through this long is removed (0 = off)");
+  p.max_coast_supported_candidate_s =
+      r.get_double("max_coast_supported_candidate_s", p.max_coast_supported_candidate_s, 0.05, 600.0, "s",
+                   "coast limit of a candidate still supported by scan points at its place");
+  p.max_coast_supported_verified_s =
+      r.get_double("max_coast_supported_verified_s", p.max_coast_supported_verified_s, 0.05, 600.0, "s",
+                   "coast limit of a verified person still supported by scan points at its place");
+  p.support_sd_m = r.get_double("support_sd_m", p.support_sd_m, 0.01, 2.0, "m",
+                                "noise of the supporting scan points' mean used as a weak measurement");
 }
 
 }  // namespace att::config

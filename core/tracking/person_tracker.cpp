@@ -52,6 +52,12 @@ void PersonTracker::predict(Hyp& h, double dt) const {
   Eigen::Matrix4d F = Eigen::Matrix4d::Identity();
   F(0, 2) = dt;
   F(1, 3) = dt;
+  if (!h.was_detected && p_.coast_velocity_tau_s > 0 && seeding()) {
+    // coasting: velocity decays towards zero (exact integral of v0 exp(-t/tau))
+    const double a = std::exp(-dt / p_.coast_velocity_tau_s);
+    F(2, 2) = F(3, 3) = a;
+    F(0, 2) = F(1, 3) = p_.coast_velocity_tau_s * (1.0 - a);
+  }
   const double q = p_.accel_noise_m_s2 * p_.accel_noise_m_s2;
   const double dt2 = dt * dt, dt3 = dt2 * dt, dt4 = dt3 * dt;
   Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();
@@ -108,6 +114,74 @@ void PersonTracker::create(const Eigen::Vector2d& pos, const Eigen::Matrix2d& R,
   tracks_.push_back(h);
 }
 
+void PersonTracker::set_leg_scan(const hal::LaserScan* scan, const Eigen::Isometry3d& base_T_laser) {
+  scan_ = scan;
+  base_T_laser_ = base_T_laser;
+}
+
+PersonTracker::Evidence PersonTracker::scan_evidence(const Hyp& h, Eigen::Vector2d& support_odom) const {
+  const hal::LaserScan& sc = *scan_;
+  const std::size_t n = sc.ranges_m.size();
+  if (n < 2 || !(sc.angle_increment_rad > 0)) return Evidence::kUnknown;
+  // odom <- laser (planar)
+  const Eigen::Matrix2d Rob = yaw_of(odom_T_base_), Rbl = yaw_of(base_T_laser_);
+  const Eigen::Matrix2d R = Rob * Rbl;
+  const Eigen::Vector2d tr = Rob * base_T_laser_.translation().head<2>() + odom_T_base_.translation().head<2>();
+  const Eigen::Vector2d pl = R.transpose() * (h.x.head<2>() - tr);
+  const double r = pl.norm();
+  if (r < 0.1 || r > sc.range_max_m) return Evidence::kUnknown;
+  const double b = std::atan2(pl.y(), pl.x());
+  const double inc = sc.angle_increment_rad;
+  const double c = (b - sc.angle_min_rad) / inc;
+  if (c < 0 || c > static_cast<double>(n - 1)) return Evidence::kUnknown;
+  const double rad = p_.evidence_radius_m;
+  const double a_in = std::atan2(rad, r), a_out = std::atan2(std::max(p_.evidence_ring_m, rad), r);
+  const long lo = std::max(0L, static_cast<long>(std::floor(c - a_out / inc)));
+  const long hi = std::min(static_cast<long>(n) - 1, static_cast<long>(std::ceil(c + a_out / inc)));
+  int occ = 0, n_in = 0, through_in = 0;
+  bool through_left = false, through_right = false;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero(), occ_first = Eigen::Vector2d::Zero(), occ_last = occ_first;
+  for (long i = lo; i <= hi; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    const double ang = sc.angle(k);
+    const double da = ang - b;
+    const bool inner = std::abs(da) <= a_in;
+    double ri = sc.ranges_m[k];
+    if (!sc.valid(k)) {
+      if (std::isinf(ri) || ri > sc.range_max_m) ri = std::numeric_limits<double>::infinity();
+      else continue;  // NaN or below the minimum range: no information
+    }
+    if (inner) ++n_in;
+    if (std::isfinite(ri)) {
+      const Eigen::Vector2d q(ri * std::cos(ang), ri * std::sin(ang));
+      if ((q - pl).norm() < rad) {
+        if (occ == 0) occ_first = q;
+        occ_last = q;
+        ++occ;
+        sum += q;
+        continue;
+      }
+    }
+    if (ri > r + rad) {
+      if (inner) ++through_in;
+      else if (da < 0) through_right = true;
+      else through_left = true;
+    }
+  }
+  // the supporting points must be at least leg-wide (a table or chair leg is thinner)
+  const double width = occ >= 2 ? (occ_last - occ_first).norm() : 0.0;
+  if (occ >= 2 && width >= p_.evidence_min_width_m && through_left && through_right) {
+    const Eigen::Vector2d m = sum / occ;
+    const double mr = m.norm();
+    // the scanner sees the front of the legs; the body centre is a little behind
+    const Eigen::Vector2d centre = mr > 1e-6 ? Eigen::Vector2d(m * ((mr + 0.1) / mr)) : m;
+    support_odom = R * centre + tr;
+    return Evidence::kOccupied;
+  }
+  if (occ == 0 && n_in >= 3 && through_in * 5 >= n_in * 4) return Evidence::kFree;
+  return Evidence::kUnknown;
+}
+
 void PersonTracker::update(hal::Time t, const Eigen::Isometry3d& odom_T_base, const Detections& legs_base,
                            const Detections& torsos_base) {
   if (have_time_ && t < last_t_) {
@@ -115,6 +189,7 @@ void PersonTracker::update(hal::Time t, const Eigen::Isometry3d& odom_T_base, co
     return;
   }
   const double dt = have_time_ ? hal::to_seconds(t - last_t_) : 0.0;
+  const hal::Time prev_t = last_t_;
   have_time_ = true;
   last_t_ = t;
   odom_T_base_ = odom_T_base;
@@ -123,7 +198,10 @@ void PersonTracker::update(hal::Time t, const Eigen::Isometry3d& odom_T_base, co
   transform_into(legs_base, odom_T_base, legs_odom_);
   transform_into(torsos_base, odom_T_base, torsos_odom_);
 
+  last_dt_ = dt;
   for (Hyp& h : tracks_) {
+    h.was_detected = h.detected;
+    h.was_supported = h.ever_supported && h.last_supported == prev_t;
     predict(h, dt);
     h.detected = false;
     h.legs = 0;
@@ -193,6 +271,34 @@ void PersonTracker::update(hal::Time t, const Eigen::Isometry3d& odom_T_base, co
     h.detected = true;
   }
 
+  // ---- free-space / occupancy evidence at the undetected tracks ----
+  const bool evidence = scan_ && p_.use_scan_evidence;
+  for (Hyp& h : tracks_) {
+    if (h.detected) {
+      h.free_s = 0;
+      continue;
+    }
+    if (!evidence) continue;
+    Eigen::Vector2d support;
+    switch (scan_evidence(h, support)) {
+      case Evidence::kOccupied:
+        h.free_s = 0;
+        // (candidates only while tracks start from legs: with a torso laser a standing
+        // person keeps giving torso detections, and a torso track on furniture must die)
+        if (h.track.state != people::TrackState::kVerified && !seeding()) break;
+        correct(h, support, Eigen::Matrix2d::Identity() * (p_.support_sd_m * p_.support_sd_m));
+        h.last_supported = t;
+        h.ever_supported = true;
+        break;
+      case Evidence::kFree:
+        h.free_s += dt;
+        break;
+      case Evidence::kUnknown:
+        break;
+    }
+  }
+  scan_ = nullptr;
+
   // ---- detection rate bookkeeping ----
   for (Hyp& h : tracks_) {
     h.track.detection_rate =
@@ -207,7 +313,7 @@ void PersonTracker::update(hal::Time t, const Eigen::Isometry3d& odom_T_base, co
     if (!clear_of_tracks(z.position_m)) continue;
     create(z.position_m, z.covariance_m2 + torso_extra, t);
   }
-  if (p_.single_laser || (p_.auto_single_laser && !torso_seen_)) update_seeds(t);
+  if (seeding()) update_seeds(t);
 
   prune(t);
 }
@@ -240,14 +346,20 @@ void PersonTracker::update_seeds(hal::Time t) {
       obs.push_back({legs_odom_[a].position_m, legs_odom_[a].confidence, false});
     }
   }
-  for (Seed& s : seeds_) s.hit = false;
+  const double decay = p_.seed_evidence_tau_s > 0 ? std::exp(-last_dt_ / p_.seed_evidence_tau_s) : 0.0;
+  for (Seed& s : seeds_) {
+    s.hit = false;
+    s.evidence *= decay;
+  }
   for (const SeedObs& o : obs) {
-    double best = p_.seed_gate_m;
+    double best = std::numeric_limits<double>::infinity();
     Seed* bs = nullptr;
     for (Seed& s : seeds_) {
       if (s.hit) continue;
+      // the gate grows with the time since the seed's last hit (a walking person)
+      const double gate = std::min(p_.max_gate_m, p_.seed_gate_m + p_.seed_speed_m_s * hal::to_seconds(t - s.last_hit));
       const double d = (s.pos - o.pos).norm();
-      if (d < best) {
+      if (d < gate && d < best) {
         best = d;
         bs = &s;
       }
@@ -261,6 +373,9 @@ void PersonTracker::update_seeds(hal::Time t) {
     bs->conf_sum += o.conf;
     ++bs->conf_n;
     if (o.pair) ++bs->pair_hits;
+    bs->evidence += o.conf * (o.pair ? 2.0 : 1.0);
+    ++bs->total_hits;
+    bs->last_hit = t;
   }
   const std::uint32_t window = (p_.seed_window_scans >= 32) ? 0xffffffffu : ((1u << p_.seed_window_scans) - 1u);
   for (Seed& s : seeds_) {
@@ -272,9 +387,11 @@ void PersonTracker::update_seeds(hal::Time t) {
     Seed& s = seeds_[i];
     const int hits = std::popcount(s.hits_mask);
     const double conf = s.conf_n ? s.conf_sum / s.conf_n : 0.0;
-    bool erase = s.hits_mask == 0 || !clear_of_tracks(s.pos);
+    const bool ev_rule = p_.seed_min_evidence > 0;
+    bool erase = (s.hits_mask == 0 && (!ev_rule || s.evidence < 0.1 * p_.seed_min_evidence)) || !clear_of_tracks(s.pos);
+    const bool by_evidence = ev_rule && s.evidence >= p_.seed_min_evidence && s.total_hits >= p_.seed_min_hits;
     if (!erase && conf >= p_.seed_min_confidence &&
-        ((hits >= p_.seed_pair_hits && s.pair_hits >= p_.seed_pair_hits) || hits >= p_.seed_single_hits)) {
+        ((hits >= p_.seed_pair_hits && s.pair_hits >= p_.seed_pair_hits) || hits >= p_.seed_single_hits || by_evidence)) {
       const double sd = s.pair_hits >= p_.seed_pair_hits ? p_.leg_pair_offset_sd_m : p_.leg_offset_sd_m;
       create(s.pos, Eigen::Matrix2d::Identity() * (sd * sd + 0.01 * 0.01), t);
       erase = true;
@@ -297,8 +414,14 @@ void PersonTracker::prune(hal::Time t) {
     // largest eigenvalue of the 2x2 position covariance (closed form)
     const double a = h.P(0, 0), b = h.P(0, 1), c = h.P(1, 1);
     const double max_var = 0.5 * (a + c) + std::sqrt(0.25 * (a - c) * (a - c) + b * b);
-    bool remove = coast > (verified ? p_.max_coast_verified_s : p_.max_coast_candidate_s);
-    remove = remove || (!verified && age > p_.removal_grace_s && h.track.detection_rate < p_.min_detection_rate);
+    // supported recently by scan points at the track's place (set_leg_scan())
+    const bool supported = h.ever_supported && hal::to_seconds(t - h.last_supported) <= p_.max_coast_candidate_s;
+    const double coast_limit = supported ? (verified ? p_.max_coast_supported_verified_s : p_.max_coast_supported_candidate_s)
+                                         : (verified ? p_.max_coast_verified_s : p_.max_coast_candidate_s);
+    const double min_rate = seeding() ? std::min(p_.min_detection_rate, p_.min_detection_rate_legs) : p_.min_detection_rate;
+    bool remove = coast > std::max(coast_limit, verified ? p_.max_coast_verified_s : p_.max_coast_candidate_s);
+    remove = remove || (!verified && !supported && age > p_.removal_grace_s && h.track.detection_rate < min_rate);
+    remove = remove || (p_.free_space_remove_s > 0 && h.free_s >= p_.free_space_remove_s);
     remove = remove || max_var > p_.max_position_sd_m * p_.max_position_sd_m;
     if (remove) {
       tracks_.erase(tracks_.begin() + static_cast<std::ptrdiff_t>(i));

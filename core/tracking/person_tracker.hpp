@@ -31,6 +31,7 @@
 #include "core/people/track.hpp"
 #include "core/tracking/hungarian.hpp"
 #include "hal/time.hpp"
+#include "hal/types.hpp"
 
 namespace att::core::tracking {
 
@@ -64,6 +65,34 @@ struct TrackerParams {
   double max_coast_verified_s = 3.0;    ///< verified persons are kept longer (occlusions)
   double max_position_sd_m = 1.0;       ///< sqrt of the largest position eigenvalue
   double merge_distance_m = 0.3;        ///< two tracks this close: the younger is dropped
+  // --- legs-only additions (low-recall, high-precision leg detector; issue 4) ---
+  /// Velocity of a track that was not detected in the previous scan decays with this time
+  /// constant (zero-velocity prior while coasting: a person who stops is not carried
+  /// away by the last walking velocity). 0 = off (pure constant velocity). Only while
+  /// tracks start from legs (single-laser mode): with a torso laser, gaps are occlusions
+  /// of walking people and constant velocity measured better (demo MOTA 0.86 vs 0.77).
+  double coast_velocity_tau_s = 0.5;
+  /// Seeds also accumulate evidence over time: every hit adds the leg confidence (a pair
+  /// twice), the sum decays with this time constant; a seed with at least
+  /// seed_min_evidence and seed_min_hits hits becomes a track (in addition to N-in-M).
+  double seed_evidence_tau_s = 1.0;
+  double seed_min_evidence = 3.0;       ///< 0 = evidence rule off
+  int seed_min_hits = 4;                ///< scans with a hit a seed needs for the evidence rule
+  double seed_speed_m_s = 1.5;          ///< seed gate grows by this x time since its last hit
+  /// Detection-rate floor while new tracks come from legs (single-laser mode): a leg
+  /// detector with low recall re-detects a standing person in only a few scans (at 40 Hz
+  /// the per-scan EMA falls below 0.03 after a 0.75 s gap; 0.01 takes 1.1 s, beyond
+  /// max_coast_candidate_s, so in legs-only mode the coast limit decides).
+  double min_detection_rate_legs = 0.01;
+  // --- free-space / occupancy evidence from the leg scan (set_leg_scan(); optional) ---
+  bool use_scan_evidence = true;        ///< use the scan given with set_leg_scan()
+  double evidence_radius_m = 0.3;       ///< scan points this close to a track support it
+  double evidence_ring_m = 0.6;         ///< isolation test: beams on both sides must pass behind within this
+  double evidence_min_width_m = 0.08;   ///< supporting points must span this (thinner: furniture legs)
+  double free_space_remove_s = 0.3;     ///< a track seen through (free space) this long is removed
+  double max_coast_supported_candidate_s = 8.0;  ///< coast limit of a candidate still supported by scan points
+  double max_coast_supported_verified_s = 30.0;  ///< same for verified persons
+  double support_sd_m = 0.15;           ///< noise of the supporting points' mean as a measurement
 };
 
 /// Transforms detections from a scan frame into the base frame (2D: uses the mount's
@@ -83,6 +112,15 @@ class PersonTracker {
   /// torsos_base empty = no torso laser / nothing seen.
   void update(hal::Time t, const Eigen::Isometry3d& odom_T_base, const people::Detections& legs_base,
               const people::Detections& torsos_base);
+
+  /// Optional: the leg (low) laser scan the leg detections of the NEXT update() came
+  /// from, with the laser's mount (base_T_laser). update() then uses it for free-space
+  /// and occupancy evidence at undetected tracks: a track whose place the laser sees
+  /// through is removed after free_space_remove_s; a track with unclassified scan points
+  /// at its place (an isolated object, not a wall) is kept up to max_coast_supported_*
+  /// and corrected weakly towards them (a standing person whose legs the classifier
+  /// misses). The pointer is used by the next update() only, then forgotten.
+  void set_leg_scan(const hal::LaserScan* scan, const Eigen::Isometry3d& base_T_laser);
 
   /// Current hypotheses, in odom and base (the latest odom_T_base) with covariance.
   people::Tracks tracks() const;
@@ -109,7 +147,13 @@ class PersonTracker {
     int legs = 0;
     double leg_cov = 0;
     bool detected = false;
+    bool was_detected = false;   // in the previous scan
+    hal::Time last_supported{};  // last scan with supporting scan points (set_leg_scan())
+    bool ever_supported = false;
+    bool was_supported = false;  // supported by scan points in the previous scan
+    double free_s = 0;           // time seen through (free space) without a detection
   };
+  enum class Evidence { kUnknown, kOccupied, kFree };
   struct SeedObs {
     Eigen::Vector2d pos = Eigen::Vector2d::Zero();
     double conf = 0;
@@ -123,6 +167,9 @@ class PersonTracker {
     double conf_sum = 0;
     int conf_n = 0;
     bool hit = false;
+    double evidence = 0;
+    int total_hits = 0;
+    hal::Time last_hit{};
   };
 
   void predict(Hyp& h, double dt) const;
@@ -132,7 +179,9 @@ class PersonTracker {
   bool clear_of_tracks(const Eigen::Vector2d& pos_odom) const;
   void update_seeds(hal::Time t);
   void prune(hal::Time t);
+  bool seeding() const { return p_.single_laser || (p_.auto_single_laser && !torso_seen_); }
   void fill(const Hyp& h, people::Track& out) const;
+  Evidence scan_evidence(const Hyp& h, Eigen::Vector2d& support_odom) const;
 
   TrackerParams p_;
   std::vector<Hyp> tracks_;
@@ -143,6 +192,9 @@ class PersonTracker {
   hal::Time last_t_{};
   Eigen::Isometry3d odom_T_base_ = Eigen::Isometry3d::Identity();
   std::uint64_t stale_updates_ = 0;
+  double last_dt_ = 0;
+  const hal::LaserScan* scan_ = nullptr;
+  Eigen::Isometry3d base_T_laser_ = Eigen::Isometry3d::Identity();
   // scratch (reused between scans)
   people::Detections legs_odom_, torsos_odom_;
   std::vector<char> leg_used_, torso_used_, grouped_;

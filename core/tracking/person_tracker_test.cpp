@@ -242,3 +242,174 @@ TEST(ToBase, AppliesLaserMount) {
   EXPECT_NEAR(out[0].covariance_m2(1, 1), 0.04, 1e-12);
   EXPECT_NEAR(out[0].covariance_m2(0, 0), 0.01, 1e-12);
 }
+
+// ---------------------------------------------------------------------------------
+// Legs only with a low-recall, high-precision leg detector (issue 4).
+namespace {
+// A 1081-beam, 270 deg scan (laser at the base origin) of a wall at x = wall_x and of
+// circular objects (legs, posts): {x, y, radius}.
+hal::LaserScan scan_of(const std::vector<Eigen::Vector3d>& circles, double wall_x = 6.0) {
+  hal::LaserScan s;
+  s.angle_min_rad = static_cast<float>(-135.0 * M_PI / 180.0);
+  s.angle_increment_rad = static_cast<float>(0.25 * M_PI / 180.0);
+  s.range_min_m = 0.05f;
+  s.range_max_m = 30.f;
+  s.ranges_m.resize(1081);
+  for (std::size_t i = 0; i < s.ranges_m.size(); ++i) {
+    const double a = s.angle(i);
+    const Eigen::Vector2d d(std::cos(a), std::sin(a));
+    double r = d.x() > 0.05 ? wall_x / d.x() : 1e9;
+    for (const auto& c : circles) {
+      const Eigen::Vector2d o = c.head<2>();
+      const double b = d.dot(o), disc = b * b - (o.squaredNorm() - c.z() * c.z());
+      if (disc >= 0 && b - std::sqrt(disc) > 0) r = std::min(r, b - std::sqrt(disc));
+    }
+    s.ranges_m[i] = r > 29.0 ? std::numeric_limits<float>::infinity() : static_cast<float>(r);
+  }
+  return s;
+}
+}  // namespace
+
+// A person standing still whose legs the detector finds in only ~20 % of the scans
+// (each leg with p = 0.1): the old 6-of-8 / 3-of-8 seeds never fired on this.
+TEST(PersonTracker, SingleLaserSparseStandingPersonGetsTrackQuicklyAndKeepsIt) {
+  TrackerParams p;
+  p.single_laser = true;
+  PersonTracker tr(p);
+  const auto I = Eigen::Isometry3d::Identity();
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n(0, 0.015);
+  std::bernoulli_distribution seen(0.1);
+  int first = -1;
+  std::uint32_t id = 0;
+  int scans_with_legs = 0, lost = 0;
+  const int kScans = 40 * 20;  // 20 s
+  for (int k = 0; k < kScans; ++k) {
+    Detections legs;
+    if (seen(rng)) legs.push_back(leg(2.5 + n(rng), 0.4 + n(rng), 0.7));
+    if (seen(rng)) legs.push_back(leg(2.5 + n(rng), 0.62 + n(rng), 0.7));
+    scans_with_legs += !legs.empty();
+    tr.update(at(k), I, legs, {});
+    if (first < 0 && tr.size() > 0) {
+      first = k;
+      id = tr.tracks()[0].id;
+    }
+    if (first >= 0) {
+      const auto t = tr.tracks();
+      const bool ok = t.size() == 1 && t[0].id == id && (t[0].position_odom_m - Eigen::Vector2d(2.5, 0.51)).norm() < 0.2;
+      lost += !ok;
+    }
+  }
+  EXPECT_NEAR(scans_with_legs / static_cast<double>(kScans), 0.19, 0.04);
+  ASSERT_GE(first, 0);
+  EXPECT_LT(first, 2 * 40);  // a track within 2 s
+  EXPECT_EQ(lost, 0);        // and the same one, on the person, for the whole stand
+}
+
+// A drop-out of 4 s without any leg detection: the scan still shows the legs at the
+// track's place (the classifier misses them), so the track keeps its id.
+TEST(PersonTracker, SingleLaserDropOutWithScanSupportKeepsId) {
+  TrackerParams p;
+  p.single_laser = true;
+  PersonTracker tr(p);
+  const auto I = Eigen::Isometry3d::Identity();
+  const hal::LaserScan sc = scan_of({{2.0, 0.4, 0.06}, {2.0, 0.62, 0.06}});
+  std::uint32_t id = 0;
+  for (int k = 0; k < 40 * 10; ++k) {
+    const bool dropout = k >= 40 * 3 && k < 40 * 7;
+    Detections legs;
+    if (!dropout && k % 3 == 0) legs = {leg(1.95, 0.4), leg(1.95, 0.62)};
+    tr.set_leg_scan(&sc, I);
+    tr.update(at(k), I, legs, {});
+    if (k == 40 * 3 - 1) {
+      ASSERT_EQ(tr.size(), 1u);
+      id = tr.tracks()[0].id;
+    }
+    if (dropout) {
+      ASSERT_EQ(tr.size(), 1u) << "lost at scan " << k;
+      EXPECT_EQ(tr.tracks()[0].id, id);
+    }
+  }
+  const auto t = tr.tracks();
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0].id, id);
+  EXPECT_NEAR((t[0].position_odom_m - Eigen::Vector2d(2.0, 0.51)).norm(), 0.0, 0.15);
+}
+
+// Without the scan the same drop-out ends the candidate after max_coast_candidate_s:
+// the support above is what kept it.
+TEST(PersonTracker, SingleLaserDropOutWithoutScanEndsCandidate) {
+  TrackerParams p;
+  p.single_laser = true;
+  PersonTracker tr(p);
+  const auto I = Eigen::Isometry3d::Identity();
+  for (int k = 0; k < 40 * 3; ++k) tr.update(at(k), I, k % 3 == 0 ? Detections{leg(1.95, 0.4), leg(1.95, 0.62)} : Detections{}, {});
+  ASSERT_EQ(tr.size(), 1u);
+  for (int k = 40 * 3; k < 40 * 5; ++k) tr.update(at(k), I, {}, {});
+  EXPECT_EQ(tr.size(), 0u);
+}
+
+// A verified person leaves; the laser now sees the wall through the track's place: the
+// track goes within ~free_space_remove_s instead of coasting max_coast_verified_s.
+TEST(PersonTracker, FreeSpaceRemovesTrackOfPersonWhoLeft) {
+  TrackerParams p;
+  p.single_laser = true;
+  PersonTracker tr(p);
+  const auto I = Eigen::Isometry3d::Identity();
+  const hal::LaserScan with = scan_of({{2.0, 0.4, 0.06}, {2.0, 0.62, 0.06}}), without = scan_of({});
+  for (int k = 0; k < 40 * 2; ++k) {
+    tr.set_leg_scan(&with, I);
+    tr.update(at(k), I, {leg(1.95, 0.4), leg(1.95, 0.62)}, {});
+  }
+  ASSERT_EQ(tr.size(), 1u);
+  ASSERT_TRUE(tr.on_verified(tr.tracks()[0].id, at(80), 1.6));
+  int gone = -1;
+  for (int k = 80; k < 80 + 40 * 4 && gone < 0; ++k) {
+    tr.set_leg_scan(&without, I);
+    tr.update(at(k), I, {}, {});
+    if (tr.size() == 0) gone = k - 80;
+  }
+  ASSERT_GE(gone, 0);
+  EXPECT_LE(gone, static_cast<int>(std::ceil((p.free_space_remove_s + 0.1) * 40)));
+}
+
+// Scan points that are not a person do not support a track: a thin post (a table leg)
+// at the place of a candidate, and a wall.
+TEST(PersonTracker, ThinPostOrWallDoesNotSupportTrack) {
+  for (int variant = 0; variant < 2; ++variant) {
+    TrackerParams p;
+    p.single_laser = true;
+    PersonTracker tr(p);
+    const auto I = Eigen::Isometry3d::Identity();
+    // variant 0: a 4 cm post at (2, 0.5); variant 1: the track lies on a wall at x = 2.1
+    const hal::LaserScan sc = variant == 0 ? scan_of({{2.0, 0.5, 0.02}}) : scan_of({}, 2.1);
+    for (int k = 0; k < 40 * 2; ++k)
+      tr.update(at(k), I, k % 3 == 0 ? Detections{leg(2.0, 0.4), leg(2.0, 0.62)} : Detections{}, {});
+    ASSERT_EQ(tr.size(), 1u) << variant;
+    for (int k = 80; k < 80 + 40 * 3; ++k) {
+      tr.set_leg_scan(&sc, I);
+      tr.update(at(k), I, {}, {});
+    }
+    EXPECT_EQ(tr.size(), 0u) << "variant " << variant;
+  }
+}
+
+// A person walks, stops and stands with sparse leg detections: the coasting velocity
+// decays, so the track stays on the person instead of drifting on (was: 1 m/s drift).
+TEST(PersonTracker, SingleLaserCoastingTrackDoesNotDriftAway) {
+  TrackerParams p;
+  p.single_laser = true;
+  PersonTracker tr(p);
+  const auto I = Eigen::Isometry3d::Identity();
+  const Eigen::Vector2d v(1.0, 0.0);
+  Eigen::Vector2d c(0.5, 0.0);
+  for (int k = 0; k < 80; ++k) {  // 2 s walking, detected every scan
+    c = Eigen::Vector2d(0.5, 0.0) + v * (k * kDt);
+    tr.update(at(k), I, legs_of(c, v, k), {});
+  }
+  ASSERT_EQ(tr.size(), 1u);
+  // stops at c; the next detection comes 0.9 s later
+  for (int k = 80; k < 80 + 36; ++k) tr.update(at(k), I, {}, {});
+  ASSERT_EQ(tr.size(), 1u);
+  EXPECT_LT((tr.tracks()[0].position_odom_m - c).norm(), 0.6);
+}

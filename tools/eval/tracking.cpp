@@ -124,7 +124,8 @@ void usage_bag(FILE* f) {
                "  --leg-model FILE     leg classifier (default %s)\n"
                "  --params YAML        tracker parameters (keys of the `tracking` config section)\n"
                "  --match-distance M   CLEAR-MOT match distance (default 0.75)\n"
-               "  --leg-threshold P    leg detector confidence threshold (default: the detector's)\n",
+               "  --leg-threshold P    leg detector confidence threshold (default: the detector's)\n"
+               "  --no-scan-evidence   do not give the tracker the scan (free-space / occupancy evidence)\n",
                default_model().c_str());
 }
 
@@ -132,7 +133,7 @@ void usage_bag(FILE* f) {
 
 int track_bag(int argc, char** argv) {
   std::string bag_path, scan_topic, odom_topic, gt_path, out_path, model = default_model(), params_file;
-  bool json = false;
+  bool json = false, scan_evidence = true;
   double match = 0.75, leg_threshold = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -153,6 +154,7 @@ int track_bag(int argc, char** argv) {
     else if (a == "--params") params_file = val();
     else if (a == "--match-distance") match = std::stod(val());
     else if (a == "--leg-threshold") leg_threshold = std::stod(val());
+    else if (a == "--no-scan-evidence") scan_evidence = false;
     else {
       usage_bag(stderr);
       throw std::runtime_error("unknown option " + a);
@@ -224,6 +226,7 @@ int track_bag(int argc, char** argv) {
     // The scan frame is the tracking "base" frame: the output is in the scan's frame.
     const core::people::Detections d = legs.detect(scan);
     leg_count += d.size();
+    if (scan_evidence) tracker.set_leg_scan(&scan, Eigen::Isometry3d::Identity());
     tracker.update(scan.header.stamp, odom_T_base, d, {});
     tracker.tracks(tracks);
     const double stamp_s = ros_scan.header.stamp.seconds();
@@ -277,7 +280,11 @@ void usage_sim(FILE* f) {
                "  --leg-model FILE  leg classifier (default %s)\n"
                "  --params YAML     tracker parameters (keys of the `tracking` config section)\n"
                "  --single-laser    ignore the torso laser (legs only)\n"
-               "  --verify-rate HZ  colour frames given to the verifier per second (default 5)\n",
+               "  --verify-rate HZ  colour frames given to the verifier per second (default 5)\n"
+               "  --frames-csv FILE per tracker update: ground truth, leg detections and tracks (base frame)\n"
+               "                    as CSV t_s,kind,id,x_m,y_m,extra (kind gt|leg|torso|track; extra = leg\n"
+               "                    confidence, or the track's detection rate, negative if verified)\n"
+               "  --no-scan-evidence do not give the tracker the low scan (free-space / occupancy evidence)\n",
                default_model().c_str());
 }
 
@@ -313,6 +320,8 @@ class Loop : public sim::LockstepVisitor {
   void on_laser(int which, const hal::LaserScan& scan) override {
     if (which == 0) {
       core::tracking::to_base(legs_.detect(scan), geo_.laser_low.transform(), legs_base_);
+      low_scan_ = scan;
+      have_low_scan_ = true;
       leg_detections_ += legs_base_.size();
       have_legs_ = true;
       if (single_laser_) step(scan.header.stamp);
@@ -367,6 +376,7 @@ class Loop : public sim::LockstepVisitor {
   }
 
   bool keep_running(hal::Time) override { return true; }
+  void set_frames_csv(FILE* f) { frames_ = f; }
 
   ClearMotResult mot() const { return mot_.result(); }
   ClearMotResult mot_verified() const { return mot_verified_.result(); }
@@ -388,6 +398,7 @@ class Loop : public sim::LockstepVisitor {
 
   void step(hal::Time t) {
     if (!have_legs_) return;
+    if (scan_evidence_ && have_low_scan_) tracker_.set_leg_scan(&low_scan_, geo_.laser_low.transform());
     tracker_.update(t, odom_T_base_, legs_base_, single_laser_ ? kEmpty : torsos_base_);
     tracker_.tracks(tracks_);
     ++updates_;
@@ -424,6 +435,15 @@ class Loop : public sim::LockstepVisitor {
     }
     mot_.add_frame(gt_, hyp_);
     mot_verified_.add_frame(gt_, hyp_verified_);
+    if (frames_) {
+      for (const auto& g : gt_) std::fprintf(frames_, "%.4f,gt,%lld,%.3f,%.3f,0\n", s, static_cast<long long>(g.id), g.position_m.x(), g.position_m.y());
+      for (const auto& l : legs_base_) std::fprintf(frames_, "%.4f,leg,0,%.3f,%.3f,%.3f\n", s, l.position_m.x(), l.position_m.y(), l.confidence);
+      if (!single_laser_)
+        for (const auto& l : torsos_base_) std::fprintf(frames_, "%.4f,torso,0,%.3f,%.3f,%.3f\n", s, l.position_m.x(), l.position_m.y(), l.confidence);
+      for (const auto& tr : tracks_)
+        std::fprintf(frames_, "%.4f,track,%u,%.3f,%.3f,%.3f\n", s, tr.id, tr.position_base_m.x(), tr.position_base_m.y(),
+                     tr.state == core::people::TrackState::kVerified ? -tr.detection_rate - 1e-3 : tr.detection_rate);
+    }
   }
 
   static constexpr double kMaxGtRangeM = 8.0;
@@ -452,13 +472,20 @@ class Loop : public sim::LockstepVisitor {
   std::set<std::uint32_t> false_verified_;
   std::size_t verification_events_ = 0, updates_ = 0, colour_frames_ = 0, max_tracks_ = 0;
   std::size_t leg_detections_ = 0, torso_detections_ = 0;
+  FILE* frames_ = nullptr;
+  hal::LaserScan low_scan_;
+  bool have_low_scan_ = false;
+  bool scan_evidence_ = true;
+
+ public:
+  void set_scan_evidence(bool on) { scan_evidence_ = on; }
 };
 
 }  // namespace
 
 int tracking(int argc, char** argv) {
-  std::string scenario, model = default_model(), params_file;
-  bool json = false, single_laser = false;
+  std::string scenario, model = default_model(), params_file, frames_path;
+  bool json = false, single_laser = false, scan_evidence = true;
   double duration = -1, verify_rate = 5.0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -476,6 +503,8 @@ int tracking(int argc, char** argv) {
     else if (a == "--params") params_file = val();
     else if (a == "--single-laser") single_laser = true;
     else if (a == "--verify-rate") verify_rate = std::stod(val());
+    else if (a == "--frames-csv") frames_path = val();
+    else if (a == "--no-scan-evidence") scan_evidence = false;
     else {
       usage_sim(stderr);
       throw std::runtime_error("unknown option " + a);
@@ -493,6 +522,14 @@ int tracking(int argc, char** argv) {
   sim::Lockstep ls(world, lo);
   if (!(verify_rate > 0)) throw std::runtime_error("--verify-rate must be > 0");
   Loop loop(world, ls, model, load_tracker_params(params_file, single_laser), single_laser, verify_rate);
+  std::unique_ptr<FILE, int (*)(FILE*)> frames(nullptr, &std::fclose);
+  if (!frames_path.empty()) {
+    frames.reset(std::fopen(frames_path.c_str(), "w"));
+    if (!frames) throw std::runtime_error("cannot write '" + frames_path + "'");
+    std::fprintf(frames.get(), "t_s,kind,id,x_m,y_m,extra\n");
+    loop.set_frames_csv(frames.get());
+  }
+  loop.set_scan_evidence(scan_evidence);
   ls.run(loop);
 
   const auto r = loop.mot();
