@@ -126,6 +126,7 @@ void BM_DetectAndTrack(benchmark::State& state) {
     const auto& hi = seq.high[k % seq.high.size()];
     tracking::to_base(legs.detect(lo), low_T, lb);
     tracking::to_base(torso.detect(hi), high_T, tb);
+    tracker.set_leg_scan(&lo, low_T);  // free-space / occupancy evidence, as attention-eval does
     tracker.update(hal::time_from_seconds(k * 0.025), Eigen::Isometry3d::Identity(), lb, tb);
     benchmark::DoNotOptimize(tracker.size());
     ++k;
