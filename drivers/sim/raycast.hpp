@@ -8,7 +8,7 @@
 //  2. ImageCaster: the renderers' accelerated path. It prepares every primitive once per
 //     frame in float (camera origin and the pixel->direction map expressed in the
 //     primitive's canonical frame), projects each primitive's bounding box into the
-//     image, builds per-tile (64 x 16 px) candidate lists and tests each pixel only
+//     image, builds per-tile (16-row bands) candidate lists and tests each pixel only
 //     against its tile's candidates. Both layers share the same local-frame
 //     intersection code (templates below), so they agree.
 //
@@ -155,9 +155,11 @@ hal::Intrinsics camera_intrinsics(int width, int height, double hfov_deg, double
 /// ImageCaster per thread to avoid allocations).
 class ImageCaster {
  public:
-  /// Tile size, pixels: wide tiles, because the per-row spans of a primitive are
-  /// computed once per tile it overlaps (candidate lists stay short).
-  static constexpr int kTileW = 64, kTileH = 16;
+  /// Tile size, pixels: bands of 16 rows as wide as the image (up to 1024 px), because
+  /// the per-row spans of a primitive are computed once per tile it overlaps and reject
+  /// its misses cheaply (measured: 64-px tiles cost 3.7 % more instructions per lockstep
+  /// run, 128 and 256 px in between; the output does not depend on the tile size).
+  static constexpr int kTileW = 1024, kTileH = 16;
   static constexpr std::uint32_t kNoHit = 0xFFFFFFFFu;
   static constexpr std::uint32_t kFloorSlot = 0xFFFFFFFEu;
   static constexpr float kNearM = 0.02f;  ///< nearest depth seen (optical z, metres)
