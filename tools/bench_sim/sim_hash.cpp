@@ -2,8 +2,10 @@
 // bit identical. Prints (stdout) one line per set:
 //   room colour H tof H modern H   colour, SR4000 and modern ToF frames of the bench room
 //                                 (63 primitives, three people) over 36 camera poses
-//   lockstep H                    every sample (lasers, ToF depth + amplitude, colour) of a
-//                                 3 s lockstep run of SCENARIO (only with a SCENARIO argument)
+//   lockstep H laser H tof H colour H
+//                                 every sample (lasers, ToF depth + amplitude, colour) of a
+//                                 3 s lockstep run of SCENARIO (only with a SCENARIO
+//                                 argument), then each sensor's samples alone
 // Usage: sim_hash [SCENARIO.yaml [--lockstep-only]]
 // Compare the lines before and after a change built against the same world code.
 #include <cstdio>
@@ -28,11 +30,22 @@ std::uint64_t fnv(const void* p, std::size_t n, std::uint64_t h) {
   return h;
 }
 }  // namespace
+// h: every sample in order (the figure in docs/eval/sim.md); hl, ht, hc: lasers, ToF,
+// colour alone (which sensor changed: laser/people code vs the image renderers).
 struct V : att::sim::LockstepVisitor {
-  std::uint64_t h = 1469598103934665603ull;
-  void on_tof(const att::hal::TofFrame& f) override { h = fnv(f.depth_m.data(), f.depth_m.size()*4, h); h = fnv(f.amplitude.data(), f.amplitude.size()*4, h); }
-  void on_colour(const att::hal::ColourImage& f) override { h = fnv(f.bgr.data(), f.bgr.size(), h); }
-  void on_laser(int, const att::hal::LaserScan& s) override { h = fnv(s.ranges_m.data(), s.ranges_m.size()*4, h); }
+  std::uint64_t h = 1469598103934665603ull, hl = h, ht = h, hc = h;
+  void on_tof(const att::hal::TofFrame& f) override {
+    h = fnv(f.depth_m.data(), f.depth_m.size()*4, h); h = fnv(f.amplitude.data(), f.amplitude.size()*4, h);
+    ht = fnv(f.depth_m.data(), f.depth_m.size()*4, ht); ht = fnv(f.amplitude.data(), f.amplitude.size()*4, ht);
+  }
+  void on_colour(const att::hal::ColourImage& f) override {
+    h = fnv(f.bgr.data(), f.bgr.size(), h);
+    hc = fnv(f.bgr.data(), f.bgr.size(), hc);
+  }
+  void on_laser(int, const att::hal::LaserScan& s) override {
+    h = fnv(s.ranges_m.data(), s.ranges_m.size()*4, h);
+    hl = fnv(s.ranges_m.data(), s.ranges_m.size()*4, hl);
+  }
 };
 int main(int argc, char** argv) {
   if (argc > 1 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
@@ -63,6 +76,7 @@ int main(int argc, char** argv) {
     att::sim::World w(att::sim::load_scenario(argv[1]), att::hal::RobotGeometry{}, att::sim::SensorProfiles{});
     att::sim::LockstepOptions o; o.duration_s = 3.0;
     att::sim::Lockstep ls(w, o); V v; ls.run(v);
-    std::printf("lockstep %016llx\n", (unsigned long long)v.h);
+    std::printf("lockstep %016llx laser %016llx tof %016llx colour %016llx\n", (unsigned long long)v.h,
+                (unsigned long long)v.hl, (unsigned long long)v.ht, (unsigned long long)v.hc);
   }
 }
