@@ -630,6 +630,9 @@ struct Daemon::Impl : public ServerBackend {
         torsos = torso_detector.detect(*hi);
         core::tracking::to_base(torsos, base_T_high, torsos_base);
       }
+      // The leg scan itself is evidence too: a standing person whose legs the
+      // classifier misses still returns points, and free space removes a stale track.
+      tracker.set_leg_scan(lo, base_T_low);
       tracker.update(t, odom_T_base, legs_base, torsos_base);
       VerifiedTrack v;
       while (verification_ring->pop(v)) tracker.on_verified(v.id, v.stamp, v.face_height_m);
