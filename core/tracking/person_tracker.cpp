@@ -272,7 +272,10 @@ void PersonTracker::update(hal::Time t, const Eigen::Isometry3d& odom_T_base, co
   }
 
   // ---- free-space / occupancy evidence at the undetected tracks ----
-  const bool evidence = scan_ && p_.use_scan_evidence;
+  // Only while tracks start from legs: with the torso laser the torso detections carry
+  // standing people, and the evidence changed the two-laser demo for the worse (MOTA
+  // 0.847 -> 0.757, docs/eval/tracking.md).
+  const bool evidence = scan_ && p_.use_scan_evidence && seeding();
   for (Hyp& h : tracks_) {
     if (h.detected) {
       h.free_s = 0;

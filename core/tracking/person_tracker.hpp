@@ -71,7 +71,7 @@ struct TrackerParams {
   /// away by the last walking velocity). 0 = off (pure constant velocity). Only while
   /// tracks start from legs (single-laser mode): with a torso laser, gaps are occlusions
   /// of walking people and constant velocity measured better (demo MOTA 0.86 vs 0.77).
-  double coast_velocity_tau_s = 0.5;
+  double coast_velocity_tau_s = 1.0;
   /// Seeds also accumulate evidence over time: every hit adds the leg confidence (a pair
   /// twice), the sum decays with this time constant; a seed with at least
   /// seed_min_evidence and seed_min_hits hits becomes a track (in addition to N-in-M).
@@ -85,7 +85,7 @@ struct TrackerParams {
   /// max_coast_candidate_s, so in legs-only mode the coast limit decides).
   double min_detection_rate_legs = 0.01;
   // --- free-space / occupancy evidence from the leg scan (set_leg_scan(); optional) ---
-  bool use_scan_evidence = true;        ///< use the scan given with set_leg_scan()
+  bool use_scan_evidence = true;        ///< use the scan given with set_leg_scan() (legs-only mode only)
   double evidence_radius_m = 0.3;       ///< scan points this close to a track support it
   double evidence_ring_m = 0.6;         ///< isolation test: beams on both sides must pass behind within this
   double evidence_min_width_m = 0.08;   ///< supporting points must span this (thinner: furniture legs)

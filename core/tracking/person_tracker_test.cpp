@@ -411,5 +411,6 @@ TEST(PersonTracker, SingleLaserCoastingTrackDoesNotDriftAway) {
   // stops at c; the next detection comes 0.9 s later
   for (int k = 80; k < 80 + 36; ++k) tr.update(at(k), I, {}, {});
   ASSERT_EQ(tr.size(), 1u);
-  EXPECT_LT((tr.tracks()[0].position_odom_m - c).norm(), 0.6);
+  // constant velocity would put it 0.9 m on; within CLEAR-MOT's 0.75 m with the decay
+  EXPECT_LT((tr.tracks()[0].position_odom_m - c).norm(), 0.7);
 }
