@@ -2,10 +2,17 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
 #include <vector>
+
+#include "drivers/sim/people.hpp"
+#include "drivers/sim/world.hpp"
 
 namespace att::sim {
 namespace {
@@ -401,6 +408,103 @@ TEST(SimLaserTrousers, SameSeedSameBytesAndTiltedLaserSeesACapsule) {
   // A laser pitched down by 2 deg still sees the leg (as the mean capsule).
   render_laser_scan(Scene{}, {t}, laser_at(0, 0, 0.24, 0, 2 * kPi / 180), p, 9, a);
   EXPECT_GT(points_near(a, 1.5, -0.2, 0.15).size(), 5u);
+}
+
+
+// People standing at ease have their feet apart (leg_tracker's annotated real scans: the
+// legs of people standing still are 0.20-0.35 m apart, median 0.29 m; docs/eval/legs.md),
+// so the robot's 0.24 m laser sees a standing person's two trouser legs as two segments,
+// not as one merged blob; walking legs still swing below the hips.
+Scenario stance_scenario() {
+  const auto dir = std::filesystem::temp_directory_path() / "att_sim_laser_test";
+  std::filesystem::create_directories(dir);
+  const auto p = dir / "stance.yaml";
+  std::ofstream(p) << R"(name: stance
+seed: 3
+duration_s: 12
+people:
+  - {name: alice, height_m: 1.62, start_m: [2.0, 0.0], start_yaw_rad: 3.14159265,
+     script: [{stand: {duration_s: 4}}, {walk: {to_m: [[2.0, 3.0]], speed_m_s: 1.0}}, {stand: {duration_s: 4}}]}
+  - {name: bob, height_m: 1.90, start_m: [2.5, -1.0], start_yaw_rad: 2.8, script: [{stand: {duration_s: 12}}]}
+)";
+  return load_scenario(p.string());
+}
+
+double cut_distance(const BodyPose& b, double h) {
+  auto cut = [&](int k) {
+    const Eigen::Vector3d a = b.knee[static_cast<std::size_t>(k)], c = b.ankle[static_cast<std::size_t>(k)];
+    const double u = (h - a.z()) / (c.z() - a.z());
+    return Eigen::Vector3d(a + u * (c - a));
+  };
+  return (cut(0) - cut(1)).head<2>().norm();
+}
+
+TEST(SimLaserPeople, StandingLegsAreApartAsInTheRealScans) {
+  const Scenario sc = stance_scenario();
+  const RobotTrajectory robot(sc.robot_start, sc.robot_motion);
+  for (int i = 0; i < 2; ++i) {
+    const PersonModel pm(sc, i, robot);
+    const double d = cut_distance(pm.pose(1.0), 0.24);
+    const double k = pm.spec().height_m / 1.75;
+    EXPECT_GE(d, 0.22 * k - 0.01) << pm.spec().name;
+    EXPECT_LE(d, 0.32 * k + 0.01) << pm.spec().name;
+    EXPECT_GT(d, 2 * pm.dims().hip_half_width + 0.01) << pm.spec().name;  // wider than the hips
+    EXPECT_DOUBLE_EQ(d, cut_distance(PersonModel(sc, i, robot).pose(1.0), 0.24));  // deterministic
+  }
+  // Walking (mid-walk, gait ramp complete): the legs' lateral offset is the hips' again.
+  const PersonModel alice(sc, 0, robot);
+  const BodyPose w = alice.pose(5.5);
+  const Eigen::Vector3d left(-std::sin(w.yaw), std::cos(w.yaw), 0);
+  EXPECT_NEAR((w.ankle[0] - w.ankle[1]).dot(left), 2 * alice.dims().hip_half_width, 1e-9);
+}
+
+TEST(SimLaserPeople, StandingPeoplesTrouserLegsDoNotTouch) {
+  // Eight people of different heights standing 2.2 m from the robot, facing it.
+  const auto dir = std::filesystem::temp_directory_path() / "att_sim_laser_test";
+  std::filesystem::create_directories(dir);
+  const auto file = dir / "standing.yaml";
+  std::ofstream(file) << "name: standing\nseed: 4\nduration_s: 4\npeople:\n"
+                       "  - {name: ann, height_m: 1.55, start_m: [0.752, -2.067], start_yaw_rad: 1.9199, script: [{stand: {duration_s: 4}}]}\n"
+                       "  - {name: ben, height_m: 1.70, start_m: [1.414, -1.685], start_yaw_rad: 2.2689, script: [{stand: {duration_s: 4}}]}\n"
+                       "  - {name: cleo, height_m: 1.62, start_m: [1.905, -1.100], start_yaw_rad: 2.6180, script: [{stand: {duration_s: 4}}]}\n"
+                       "  - {name: dev, height_m: 1.88, start_m: [2.167, -0.382], start_yaw_rad: 2.9671, script: [{stand: {duration_s: 4}}]}\n"
+                       "  - {name: eva, height_m: 1.75, start_m: [2.167, 0.382], start_yaw_rad: 3.3161, script: [{stand: {duration_s: 4}}]}\n"
+                       "  - {name: finn, height_m: 1.95, start_m: [1.905, 1.100], start_yaw_rad: 3.6652, script: [{stand: {duration_s: 4}}]}\n"
+                       "  - {name: gus, height_m: 1.66, start_m: [1.414, 1.685], start_yaw_rad: 4.0143, script: [{stand: {duration_s: 4}}]}\n"
+                       "  - {name: hana, height_m: 1.80, start_m: [0.752, 2.067], start_yaw_rad: 4.3633, script: [{stand: {duration_s: 4}}]}";
+  const Scenario sc = load_scenario(file.string());
+  const World w(sc, hal::RobotGeometry{}, SensorProfiles{});
+  const RobotTrajectory robot(sc.robot_start, sc.robot_motion);
+  const Eigen::Isometry3d laser_T_world = (w.base_pose(w.stamp_at(1.0)) * hal::RobotGeometry{}.laser_low.transform()).inverse();
+  hal::LaserScan scan;
+  w.render_laser(w.stamp_at(1.0), 0, 40, scan);
+  std::vector<double> gaps;
+  for (int i = 0; i < static_cast<int>(sc.people.size()); ++i) {
+    const BodyPose b = PersonModel(sc, i, robot).pose(1.0);
+    const Eigen::Vector2d at = (laser_T_world * b.root).head<2>();
+    const Eigen::Vector2d left = (laser_T_world.linear() * Eigen::Vector3d(-std::sin(b.yaw), std::cos(b.yaw), 0)).head<2>();
+    // The points on the person's left and right leg (within 0.3 m of the root), and the
+    // smallest distance between the two sets: ~0 where the trouser legs touch.
+    std::vector<Eigen::Vector2d> l, r;
+    for (std::size_t k = 0; k < scan.ranges_m.size(); ++k) {
+      if (!scan.valid(k)) continue;
+      const double a = scan.angle(k);
+      const Eigen::Vector2d q(scan.ranges_m[k] * std::cos(a), scan.ranges_m[k] * std::sin(a));
+      if ((q - at).norm() > 0.3) continue;
+      ((q - at).dot(left) > 0 ? l : r).push_back(q);
+    }
+    ASSERT_GE(l.size(), 3u);
+    ASSERT_GE(r.size(), 3u);
+    double gap = 1e9;
+    for (const auto& p : l)
+      for (const auto& q : r) gap = std::min(gap, (p - q).norm());
+    gaps.push_back(gap);
+  }
+  std::sort(gaps.begin(), gaps.end());
+  // Apart as in the real scans: the hems of a standing person's trouser legs do not touch
+  // (at hip width, 0.16-0.20 m between the shanks, they do: gaps of one beam spacing).
+  EXPECT_GT(gaps.front(), 0.03);
+  EXPECT_GT(gaps[gaps.size() / 2], 0.05);
 }
 
 }  // namespace

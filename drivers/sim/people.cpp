@@ -32,6 +32,20 @@ Eigen::Vector3d safe_normal(const Eigen::Vector3d& v, const Eigen::Vector3d& fal
 }
 Eigen::Vector3d lerp(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double s) { return a + s * (b - a); }
 
+/// Half the distance between the ankles of a person standing at ease (m). People stand
+/// with their feet apart, wider than their hip joints: in leg_tracker's annotated real
+/// scans, the legs of people standing still (leg-pair midpoint moving < 0.15 m/s) are
+/// 0.20-0.35 m apart (median 0.29 m), never the hip-joint width of 0.16-0.20 m that
+/// vertical legs give (docs/eval/legs.md). Drawn per person from the name (0.22-0.32 m
+/// between the ankles, x height / 1.75; deterministic, independent of the seed), and
+/// never narrower than the hips.
+double stance_half_width(const PersonSpec& p, const BodyDims& d) {
+  std::uint32_t h = 2166136261u;  // FNV-1a of the name, salted so it is not the trouser cut's
+  for (const char c : p.name + "/stance") h = (h ^ static_cast<unsigned char>(c)) * 16777619u;
+  const double u = static_cast<double>(h % 1001u) / 1000.0;
+  return std::max(d.hip_half_width, 0.5 * (0.22 + 0.10 * u) * p.height_m / 1.75);
+}
+
 /// Two-link IK: elbow for shoulder S, wrist W, link lengths, elbow bending towards pole.
 Eigen::Vector3d solve_elbow(const Eigen::Vector3d& S, Eigen::Vector3d& W, double lu, double lf,
                             const Eigen::Vector3d& pole) {
@@ -371,6 +385,9 @@ BodyPose PersonModel::neutral(const Segment& seg, double s) const {
   // its knee. The pelvis drops so that the lower foot stays on the floor.
   const double ramp = total > 0 ? std::clamp(std::min(dist, total - dist) / kGaitRampM, 0.0, 1.0) : 0.0;
   const double phi = 2 * kPi * dist / dims_.stride + gait_offset_;
+  // Standing, the feet are apart (stance_half_width); walking, the legs swing below the
+  // hips; the stance fades with the gait ramp.
+  const double splay = (1.0 - ramp) * (stance_half_width(spec_, dims_) - dims_.hip_half_width);
   double min_ankle = 1e9;
   for (int side = 0; side < 2; ++side) {
     const auto k = static_cast<std::size_t>(side);
@@ -381,6 +398,10 @@ BodyPose PersonModel::neutral(const Segment& seg, double s) const {
     b.hip[k] = b.root + z * dims_.hip_z + l * (sgn * dims_.hip_half_width);
     b.knee[k] = b.hip[k] + dims_.thigh * (f * std::sin(th) - z * std::cos(th));
     b.ankle[k] = b.knee[k] + dims_.shank * (f * std::sin(th - flex) - z * std::cos(th - flex));
+    if (splay > 0) {
+      b.knee[k] += l * (sgn * splay * dims_.thigh / (dims_.thigh + dims_.shank));
+      b.ankle[k] += l * (sgn * splay);
+    }
     min_ankle = std::min(min_ankle, b.ankle[k].z());
   }
   const Eigen::Vector3d drop = z * (min_ankle - dims_.ankle_z);
