@@ -917,13 +917,12 @@ inline void store4(float* drow, std::uint32_t* srow, int x, __m128 ok, __m128 t,
   _mm_storeu_si128(reinterpret_cast<__m128i*>(srow + x), _mm_or_si128(_mm_and_si128(oki, code), _mm_andnot_si128(oki, sold)));
 }
 
-template <class SpanFn, class HitFn>
-inline void scan_ellipsoid_sse(const ImageCaster::Prim& p, std::uint32_t idx, int xa, int xb, int ya, int yb, int width,
-                               float* depth, std::uint32_t* slot, SpanFn&& span, HitFn&& fn) {
-  const Eigen::Vector3f& o = p.o;
-  const float ocz = o.z() - 0.f;
-  const float c = (o.x() * o.x() + (o.y() * o.y() + ocz * ocz)) - 1.f * 1.f;
-  const __m128i vcode = _mm_set1_epi32(static_cast<int>(idx << 3));
+// The rows ya..yb of one round primitive: per row its x span (span), then 4 pixels per
+// step with quad(d, depth_row, slot_row, x) on the lanes' ray directions, and the last
+// 1-3 pixels of the span with the scalar test fn.
+template <class SpanFn, class QuadFn, class HitFn>
+inline void scan_rows_sse(const ImageCaster::Prim& p, std::uint32_t idx, int xa, int xb, int ya, int yb, int width,
+                          float* depth, std::uint32_t* slot, SpanFn&& span, QuadFn&& quad, HitFn&& fn) {
   for (int y = ya; y <= yb; ++y) {
     const Eigen::Vector3f drow = p.base + static_cast<float>(y) * p.ey;
     double lo = xa, hi = xb;
@@ -936,11 +935,7 @@ inline void scan_ellipsoid_sse(const ImageCaster::Prim& p, std::uint32_t idx, in
     for (; x + 3 <= sb; x += 4) {
       const __m128 vx = _mm_setr_ps(static_cast<float>(x), static_cast<float>(x + 1), static_cast<float>(x + 2),
                                     static_cast<float>(x + 3));
-      const Lanes3 d = lane_dirs(drow, p.ex, vx);
-      __m128 t = _mm_setzero_ps();
-      const __m128 ok = sphere4(d, o.x(), o.y(), ocz, c, _mm_loadu_ps(drow_depth + x), t);
-      if (_mm_movemask_ps(ok) == 0) continue;
-      store4(drow_depth, drow_slot, x, ok, t, vcode);
+      quad(lane_dirs(drow, p.ex, vx), drow_depth, drow_slot, x);
     }
     for (; x <= sb; ++x) {
       const Eigen::Vector3f d = drow + static_cast<float>(x) * p.ex;
@@ -952,6 +947,22 @@ inline void scan_ellipsoid_sse(const ImageCaster::Prim& p, std::uint32_t idx, in
       }
     }
   }
+}
+
+template <class SpanFn, class HitFn>
+inline void scan_ellipsoid_sse(const ImageCaster::Prim& p, std::uint32_t idx, int xa, int xb, int ya, int yb, int width,
+                               float* depth, std::uint32_t* slot, SpanFn&& span, HitFn&& fn) {
+  const Eigen::Vector3f& o = p.o;
+  const float ocz = o.z() - 0.f;
+  const float c = (o.x() * o.x() + (o.y() * o.y() + ocz * ocz)) - 1.f * 1.f;
+  const __m128i vcode = _mm_set1_epi32(static_cast<int>(idx << 3));
+  scan_rows_sse(p, idx, xa, xb, ya, yb, width, depth, slot, span,
+                [&](const Lanes3& d, float* drow_depth, std::uint32_t* drow_slot, int x) {
+                  __m128 t = _mm_setzero_ps();
+                  const __m128 ok = sphere4(d, o.x(), o.y(), ocz, c, _mm_loadu_ps(drow_depth + x), t);
+                  if (_mm_movemask_ps(ok) == 0) return;
+                  store4(drow_depth, drow_slot, x, ok, t, vcode);
+                }, fn);
 }
 
 // hit_cylinder<float>(o, d, r, hl, capsule = true, near, tmax) for 4 pixels per step.
@@ -972,85 +983,59 @@ inline void scan_capsule_sse(const ImageCaster::Prim& p, std::uint32_t idx, int 
   const __m128i vside = _mm_set1_epi32(static_cast<int>((idx << 3) | kCylSide));
   const __m128i vpa = _mm_set1_epi32(static_cast<int>((idx << 3) | kCylEndA));
   const __m128i vpb = _mm_set1_epi32(static_cast<int>((idx << 3) | kCylEndB));
-  for (int y = ya; y <= yb; ++y) {
-    const Eigen::Vector3f drow = p.base + static_cast<float>(y) * p.ey;
-    double lo = xa, hi = xb;
-    span(drow, lo, hi);
-    int sa, sb;
-    if (!to_int_span(lo, hi, xa, xb, sa, sb)) continue;
-    float* drow_depth = depth + static_cast<std::size_t>(y) * width;
-    std::uint32_t* drow_slot = slot + static_cast<std::size_t>(y) * width;
-    int x = sa;
-    for (; x + 3 <= sb; x += 4) {
-      const __m128 vx = _mm_setr_ps(static_cast<float>(x), static_cast<float>(x + 1), static_cast<float>(x + 2),
-                                    static_cast<float>(x + 3));
-      const Lanes3 d = lane_dirs(drow, p.ex, vx);
-      const __m128 tmax = _mm_loadu_ps(drow_depth + x);
-      // side of the infinite cylinder
-      const __m128 a = _mm_add_ps(_mm_mul_ps(d.x, d.x), _mm_mul_ps(d.y, d.y));
-      const __m128 valid = _mm_cmpgt_ps(a, vzero);
-      const __m128 b = _mm_add_ps(_mm_mul_ps(vox, d.x), _mm_mul_ps(voy, d.y));
-      const __m128 disc = _mm_sub_ps(_mm_mul_ps(b, b), _mm_mul_ps(a, vc));
-      const __m128 rejected = _mm_and_ps(valid, _mm_cmplt_ps(disc, vzero));
-      const int live = ~_mm_movemask_ps(rejected) & 0xF;
-      if (live == 0) continue;
-      const __m128 s = _mm_sqrt_ps(disc);
-      const __m128 nb = neg_ps(b);
-      const __m128 tc0 = _mm_div_ps(_mm_sub_ps(nb, s), a);
-      const __m128 z0 = _mm_add_ps(voz, _mm_mul_ps(tc0, d.z));
-      const __m128 pass0 = _mm_and_ps(
-          valid, _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(tc0, vnear), _mm_cmple_ps(tc0, tmax)),
-                            _mm_and_ps(_mm_cmpge_ps(z0, vnhl), _mm_cmple_ps(z0, vhl))));
-      __m128 best, hit;
-      __m128i code = vside;
-      __m128 done = outside ? pass0 : vzero;  // entered through the side from outside: final
-      if (outside && ((_mm_movemask_ps(pass0) | ~live) & 0xF) == 0xF) {  // every live lane is final
-        store4(drow_depth, drow_slot, x, pass0, tc0, vside);
-        continue;
-      }
-      {
-        const __m128 tc1 = _mm_div_ps(_mm_add_ps(nb, s), a);
-        const __m128 z1 = _mm_add_ps(voz, _mm_mul_ps(tc1, d.z));
-        const __m128 pass1 = _mm_and_ps(
-            valid, _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(tc1, vnear), _mm_cmple_ps(tc1, tmax)),
-                              _mm_and_ps(_mm_cmpge_ps(z1, vnhl), _mm_cmple_ps(z1, vhl))));
-        best = select_ps(pass0, tc0, select_ps(pass1, tc1, tmax));
-        hit = _mm_or_ps(pass0, pass1);
-      }
-      // end spheres (only where not final)
-      __m128 ts = vzero;
-      __m128 okA = sphere4(d, o.x(), o.y(), ocza, ca, best, ts);
-      okA = _mm_and_ps(okA, _mm_cmple_ps(_mm_add_ps(voz, _mm_mul_ps(ts, d.z)), vnhl));
-      best = select_ps(okA, ts, best);
-      code = _mm_or_si128(_mm_and_si128(_mm_castps_si128(okA), vpa), _mm_andnot_si128(_mm_castps_si128(okA), code));
-      hit = _mm_or_ps(hit, okA);
-      __m128 okB = sphere4(d, o.x(), o.y(), oczb, cb, best, ts);
-      okB = _mm_and_ps(okB, _mm_cmpge_ps(_mm_add_ps(voz, _mm_mul_ps(ts, d.z)), vhl));
-      best = select_ps(okB, ts, best);
-      code = _mm_or_si128(_mm_and_si128(_mm_castps_si128(okB), vpb), _mm_andnot_si128(_mm_castps_si128(okB), code));
-      hit = _mm_or_ps(hit, okB);
-      // final lanes keep their side hit; rejected lanes nothing
-      best = select_ps(done, tc0, best);
-      code = _mm_or_si128(_mm_and_si128(_mm_castps_si128(done), vside), _mm_andnot_si128(_mm_castps_si128(done), code));
-      hit = _mm_andnot_ps(rejected, _mm_or_ps(done, hit));
-      if (_mm_movemask_ps(hit) == 0) continue;
-      const __m128 dold = _mm_loadu_ps(drow_depth + x);
-      _mm_storeu_ps(drow_depth + x, select_ps(hit, best, dold));
-      const __m128i hi4 = _mm_castps_si128(hit);
-      const __m128i sold = _mm_loadu_si128(reinterpret_cast<const __m128i*>(drow_slot + x));
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(drow_slot + x),
-                       _mm_or_si128(_mm_and_si128(hi4, code), _mm_andnot_si128(hi4, sold)));
+  auto quad = [&](const Lanes3& d, float* drow_depth, std::uint32_t* drow_slot, int x) {
+    const __m128 tmax = _mm_loadu_ps(drow_depth + x);
+    // side of the infinite cylinder
+    const __m128 a = _mm_add_ps(_mm_mul_ps(d.x, d.x), _mm_mul_ps(d.y, d.y));
+    const __m128 valid = _mm_cmpgt_ps(a, vzero);
+    const __m128 b = _mm_add_ps(_mm_mul_ps(vox, d.x), _mm_mul_ps(voy, d.y));
+    const __m128 disc = _mm_sub_ps(_mm_mul_ps(b, b), _mm_mul_ps(a, vc));
+    const __m128 rejected = _mm_and_ps(valid, _mm_cmplt_ps(disc, vzero));
+    const int live = ~_mm_movemask_ps(rejected) & 0xF;
+    if (live == 0) return;
+    const __m128 s = _mm_sqrt_ps(disc);
+    const __m128 nb = neg_ps(b);
+    const __m128 tc0 = _mm_div_ps(_mm_sub_ps(nb, s), a);
+    const __m128 z0 = _mm_add_ps(voz, _mm_mul_ps(tc0, d.z));
+    const __m128 pass0 = _mm_and_ps(
+        valid, _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(tc0, vnear), _mm_cmple_ps(tc0, tmax)),
+                          _mm_and_ps(_mm_cmpge_ps(z0, vnhl), _mm_cmple_ps(z0, vhl))));
+    __m128 best, hit;
+    __m128i code = vside;
+    __m128 done = outside ? pass0 : vzero;  // entered through the side from outside: final
+    if (outside && ((_mm_movemask_ps(pass0) | ~live) & 0xF) == 0xF) {  // every live lane is final
+      store4(drow_depth, drow_slot, x, pass0, tc0, vside);
+      return;
     }
-    for (; x <= sb; ++x) {
-      const Eigen::Vector3f d = drow + static_cast<float>(x) * p.ex;
-      float t;
-      int part = 0;
-      if (fn(d, drow_depth[x], t, part)) {
-        drow_depth[x] = t;
-        drow_slot[x] = (idx << 3) | static_cast<std::uint32_t>(part);
-      }
+    {
+      const __m128 tc1 = _mm_div_ps(_mm_add_ps(nb, s), a);
+      const __m128 z1 = _mm_add_ps(voz, _mm_mul_ps(tc1, d.z));
+      const __m128 pass1 = _mm_and_ps(
+          valid, _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(tc1, vnear), _mm_cmple_ps(tc1, tmax)),
+                            _mm_and_ps(_mm_cmpge_ps(z1, vnhl), _mm_cmple_ps(z1, vhl))));
+      best = select_ps(pass0, tc0, select_ps(pass1, tc1, tmax));
+      hit = _mm_or_ps(pass0, pass1);
     }
-  }
+    // end spheres (only where not final)
+    __m128 ts = vzero;
+    __m128 okA = sphere4(d, o.x(), o.y(), ocza, ca, best, ts);
+    okA = _mm_and_ps(okA, _mm_cmple_ps(_mm_add_ps(voz, _mm_mul_ps(ts, d.z)), vnhl));
+    best = select_ps(okA, ts, best);
+    code = _mm_or_si128(_mm_and_si128(_mm_castps_si128(okA), vpa), _mm_andnot_si128(_mm_castps_si128(okA), code));
+    hit = _mm_or_ps(hit, okA);
+    __m128 okB = sphere4(d, o.x(), o.y(), oczb, cb, best, ts);
+    okB = _mm_and_ps(okB, _mm_cmpge_ps(_mm_add_ps(voz, _mm_mul_ps(ts, d.z)), vhl));
+    best = select_ps(okB, ts, best);
+    code = _mm_or_si128(_mm_and_si128(_mm_castps_si128(okB), vpb), _mm_andnot_si128(_mm_castps_si128(okB), code));
+    hit = _mm_or_ps(hit, okB);
+    // final lanes keep their side hit; rejected lanes nothing
+    best = select_ps(done, tc0, best);
+    code = _mm_or_si128(_mm_and_si128(_mm_castps_si128(done), vside), _mm_andnot_si128(_mm_castps_si128(done), code));
+    hit = _mm_andnot_ps(rejected, _mm_or_ps(done, hit));
+    if (_mm_movemask_ps(hit) == 0) return;
+    store4(drow_depth, drow_slot, x, hit, best, code);
+  };
+  scan_rows_sse(p, idx, xa, xb, ya, yb, width, depth, slot, span, quad, fn);
 }
 #endif
 
