@@ -48,6 +48,16 @@ Detections TorsoDetector::detect(const hal::LaserScan& scan) const {
     const double width = (p[n - 1] - p[0]).norm();
     if (width < P.min_width_m || width > P.max_width_m) continue;
     if (fit_line(p, n).rms_m < P.min_line_rms_m) continue;
+    // The same straightness test without the end points: the UTM-30's mixed returns at
+    // a flat board's edges (a chair's back rest, 0.45 m wide: a torso's width) bend its
+    // ends away from the sensor, which made the board look curved and convex
+    // (RejectsChairBackRest: 1 of 160 scans before; the likely source of the empty
+    // room's 6 torso detections). A torso stays curved in its middle; at half the
+    // threshold no simulated torso is lost (demo 907, crowd 1872, three_people 1617,
+    // pointing_lab 4901, showing 954 detections before and after; the full threshold lost
+    // 18 % on demo and 95 % on showing).
+    const std::size_t trim = std::max<std::size_t>(1, n / 10);
+    if (n >= 2 * trim + 3 && fit_line(p + trim, n - 2 * trim).rms_m < 0.5 * P.min_line_rms_m) continue;
     std::size_t split = 0;
     if (corner_rms(p, n, split) < P.min_corner_rms_m) continue;
     // Convex towards the sensor: the point farthest from the chord lies on the sensor's

@@ -2,7 +2,9 @@
 // Torso detection in the upper (~80 cm) laser scan (paper Sec. III-A): segments of
 // torso width whose shape is elliptical. A segment is a torso if
 //   - its width (first to last point) is within [min_width_m, max_width_m],
-//   - it is not straight: line-fit RMS >= min_line_rms_m (rejects walls, doors),
+//   - it is not straight: line-fit RMS >= min_line_rms_m (rejects walls, doors), and
+//     >= min_line_rms_m / 2 without its first and last 10 % of points (mixed edge
+//     returns bend a flat board's ends: chair back rests),
 //   - it is not a corner: the best two-line (polyline split at the point farthest from
 //     the chord) fit RMS >= min_corner_rms_m (rejects box and furniture corners),
 //   - it bulges towards the sensor (the middle is nearer than the chord: convex),

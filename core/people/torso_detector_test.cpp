@@ -91,5 +91,28 @@ TEST(TorsoDetector, RejectsConcaveArc) {
   EXPECT_TRUE(run(w).empty());
 }
 
+// A chair's back rest seen by the torso laser at 80 cm: a 0.45 m wide, 3 cm thick flat
+// board (drivers/sim/scenario.cpp chairs), with a wall behind, at any range and turn.
+// Its width is a torso's; only its flatness tells it apart.
+TEST(TorsoDetector, RejectsChairBackRest) {
+  int detections = 0, scans = 0;
+  for (double range : {1.5, 2.5, 3.5, 5.0}) {
+    for (double yaw_deg : {0.0, 20.0, 40.0, 60.0}) {
+      for (unsigned seed = 1; seed <= 10; ++seed) {
+        synth::World w;
+        const double yaw = yaw_deg * 3.14159265358979323846 / 180.0;
+        const Eigen::Vector2d c(range, 0.3);
+        const Eigen::Vector2d u(-std::sin(yaw), std::cos(yaw)), v(std::cos(yaw), std::sin(yaw));
+        const Eigen::Vector2d a = c - 0.225 * u - 0.015 * v, b = c + 0.225 * u - 0.015 * v;
+        const Eigen::Vector2d a2 = a + 0.03 * v, b2 = b + 0.03 * v;
+        w.lines = {{a, b}, {a2, b2}, {a, a2}, {b, b2}, {{range + 1.5, -4}, {range + 1.5, 4}}};
+        detections += static_cast<int>(TorsoDetector{}.detect(synth::render_utm30(w, 0.01, seed)).size());
+        ++scans;
+      }
+    }
+  }
+  EXPECT_EQ(detections, 0) << "of " << scans << " scans";
+}
+
 }  // namespace
 }  // namespace att::core::people
