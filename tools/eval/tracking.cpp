@@ -19,6 +19,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -104,6 +105,59 @@ std::map<std::int64_t, std::vector<MotObject>> load_gt(const std::string& path) 
 
 // ------------------------------------------------------------------ track-bag ----
 
+// Person ground truth derived from hand-annotated LEG positions (leg_tracker's
+// positive_*_extracted bags, geometry_msgs/PoseArray per scan, scan frame). NOT Leigh et
+// al.'s person ground truth: per scan, annotated legs are paired greedily (closest pair
+// first) when within pair_m; a pair is one person at the legs' midpoint, an unpaired leg
+// one person at the leg. Identities link persons scan to scan: greedy nearest within
+// link_m of a person of the previous annotated scan, else a new id.
+class LegGtBuilder {
+ public:
+  LegGtBuilder(double pair_m, double link_m) : pair_m_(pair_m), link_m_(link_m) {}
+  std::vector<MotObject> persons(const std::vector<Eigen::Vector2d>& legs) {
+    std::vector<Eigen::Vector2d> people;
+    std::vector<char> used(legs.size(), 0);
+    std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
+    for (std::size_t a = 0; a < legs.size(); ++a)
+      for (std::size_t b = a + 1; b < legs.size(); ++b) {
+        const double d = (legs[a] - legs[b]).norm();
+        if (d <= pair_m_) pairs.emplace_back(d, a, b);
+      }
+    std::sort(pairs.begin(), pairs.end());
+    for (const auto& [d, a, b] : pairs) {
+      if (used[a] || used[b]) continue;
+      used[a] = used[b] = 1;
+      people.push_back(0.5 * (legs[a] + legs[b]));
+    }
+    for (std::size_t a = 0; a < legs.size(); ++a)
+      if (!used[a]) people.push_back(legs[a]);
+    // link to the previous scan's persons
+    std::vector<std::tuple<double, std::size_t, std::size_t>> links;
+    for (std::size_t i = 0; i < people.size(); ++i)
+      for (std::size_t j = 0; j < prev_.size(); ++j) {
+        const double d = (people[i] - prev_[j].position_m).norm();
+        if (d <= link_m_) links.emplace_back(d, i, j);
+      }
+    std::sort(links.begin(), links.end());
+    std::vector<std::int64_t> id(people.size(), -1);
+    std::vector<char> taken(prev_.size(), 0);
+    for (const auto& [d, i, j] : links) {
+      if (id[i] >= 0 || taken[j]) continue;
+      id[i] = prev_[j].id;
+      taken[j] = 1;
+    }
+    std::vector<MotObject> out;
+    for (std::size_t i = 0; i < people.size(); ++i) out.push_back({id[i] >= 0 ? id[i] : next_id_++, people[i]});
+    prev_ = out;
+    return out;
+  }
+
+ private:
+  double pair_m_, link_m_;
+  std::int64_t next_id_ = 1;
+  std::vector<MotObject> prev_;
+};
+
 void usage_bag(FILE* f) {
   std::fprintf(f,
                "usage: attention-eval track-bag --bag FILE --scan-topic T [--odom-topic O] [--gt CSV]\n"
@@ -125,7 +179,14 @@ void usage_bag(FILE* f) {
                "  --params YAML        tracker parameters (keys of the `tracking` config section)\n"
                "  --match-distance M   CLEAR-MOT match distance (default 0.75)\n"
                "  --leg-threshold P    leg detector confidence threshold (default: the detector's)\n"
-               "  --no-scan-evidence   do not give the tracker the scan (free-space / occupancy evidence)\n",
+               "  --no-scan-evidence   do not give the tracker the scan (free-space / occupancy evidence)\n"
+               "  --gt-legs-topic T    person ground truth from hand-annotated LEGS (geometry_msgs/PoseArray per\n"
+               "                       scan, as in leg_tracker's positive_*_extracted bags): legs within\n"
+               "                       --gt-pair-distance (0.6 m) are one person at their midpoint, an unpaired\n"
+               "                       leg one person at the leg; ids linked scan to scan within 0.5 m; the\n"
+               "                       k-th annotation message belongs to the k-th scan. NOT Leigh et al.'s person GT\n"
+               "  --gt-pair-distance M pairing distance for --gt-legs-topic (default 0.6)\n"
+               "  --gt-out FILE        write the derived person ground truth (stamp_s,id,x_m,y_m)\n",
                default_model().c_str());
 }
 
@@ -134,7 +195,8 @@ void usage_bag(FILE* f) {
 int track_bag(int argc, char** argv) {
   std::string bag_path, scan_topic, odom_topic, gt_path, out_path, model = default_model(), params_file;
   bool json = false, scan_evidence = true;
-  double match = 0.75, leg_threshold = -1;
+  double match = 0.75, leg_threshold = -1, gt_pair = 0.6;
+  std::string gt_legs_topic, gt_out_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto val = [&]() -> std::string {
@@ -155,6 +217,9 @@ int track_bag(int argc, char** argv) {
     else if (a == "--match-distance") match = std::stod(val());
     else if (a == "--leg-threshold") leg_threshold = std::stod(val());
     else if (a == "--no-scan-evidence") scan_evidence = false;
+    else if (a == "--gt-legs-topic") gt_legs_topic = val();
+    else if (a == "--gt-pair-distance") gt_pair = std::stod(val());
+    else if (a == "--gt-out") gt_out_path = val();
     else {
       usage_bag(stderr);
       throw std::runtime_error("unknown option " + a);
@@ -164,7 +229,9 @@ int track_bag(int argc, char** argv) {
     usage_bag(stderr);
     throw std::runtime_error("--bag and --scan-topic are required");
   }
-  if (json && gt_path.empty()) throw std::runtime_error("--json needs --gt (it prints CLEAR-MOT)");
+  if (!gt_path.empty() && !gt_legs_topic.empty()) throw std::runtime_error("--gt and --gt-legs-topic exclude each other");
+  const bool have_gt = !gt_path.empty() || !gt_legs_topic.empty();
+  if (json && !have_gt) throw std::runtime_error("--json needs --gt or --gt-legs-topic (it prints CLEAR-MOT)");
   if (json && out_path.empty()) throw std::runtime_error("--json needs --out for the track CSV");
 
   replay::BagReader bag(bag_path);
@@ -177,6 +244,33 @@ int track_bag(int argc, char** argv) {
   }
   if (!odom_topic.empty() && !replay::is_odometry_type(bag.topic_type(odom_topic)))
     throw std::runtime_error("topic '" + odom_topic + "' is not a nav_msgs/Odometry topic in " + bag_path);
+  // annotated legs, one message per scan in file order (as drivers/replay/annotated_scans.cpp:
+  // the extracted bags' annotation headers do not carry the scan's stamp)
+  std::vector<std::vector<Eigen::Vector2d>> gt_legs;
+  if (!gt_legs_topic.empty()) {
+    if (!replay::is_pose_array_type(bag.topic_type(gt_legs_topic)))
+      throw std::runtime_error("topic '" + gt_legs_topic + "' is not a geometry_msgs/PoseArray topic in " + bag_path);
+    std::vector<std::uint8_t> b;
+    replay::RosPoseArray pa;
+    for (const auto& m : bag.messages()) {  // file order
+      if (bag.connection(m).topic != gt_legs_topic) continue;
+      bag.read(m, b);
+      replay::deserialize(b.data(), b.size(), pa);
+      auto& v = gt_legs.emplace_back();
+      for (const auto& p : pa.poses) v.push_back(p.position.head<2>());
+    }
+    if (gt_legs.size() != bag.message_count(scan_topic))
+      throw std::runtime_error(bag_path + ": " + std::to_string(bag.message_count(scan_topic)) + " scans but " +
+                               std::to_string(gt_legs.size()) + " annotation messages on " + gt_legs_topic);
+  }
+  LegGtBuilder leg_gt(gt_pair, 0.5);
+  std::unique_ptr<FILE, int (*)(FILE*)> gt_out(nullptr, &std::fclose);
+  if (!gt_out_path.empty()) {
+    if (gt_legs_topic.empty()) throw std::runtime_error("--gt-out needs --gt-legs-topic");
+    gt_out.reset(std::fopen(gt_out_path.c_str(), "w"));
+    if (!gt_out) throw std::runtime_error("cannot write '" + gt_out_path + "'");
+    std::fprintf(gt_out.get(), "stamp_s,id,x_m,y_m\n");
+  }
 
   core::people::LegDetectorParams lp;
   if (leg_threshold >= 0) lp.confidence_threshold = leg_threshold;
@@ -238,6 +332,14 @@ int track_bag(int argc, char** argv) {
       ids.insert(t.id);
       ++track_rows;
     }
+    if (!gt_legs.empty()) {
+      {
+        const auto persons = leg_gt.persons(gt_legs[scans - 1]);
+        for (const auto& g : persons)
+          if (gt_out) std::fprintf(gt_out.get(), "%.6f,%lld,%.4f,%.4f\n", stamp_s, static_cast<long long>(g.id), g.position_m.x(), g.position_m.y());
+        mot.add_frame(persons, hyp);
+      }
+    }
     if (gt && !gt->empty()) {
       const std::int64_t us = std::llround(stamp_s * 1e6);
       if (us >= gt->begin()->first - 500 && us <= gt->rbegin()->first + 500) {
@@ -251,7 +353,7 @@ int track_bag(int argc, char** argv) {
   progress.done();
   std::fprintf(stderr, "track-bag: %zu scans, %zu leg detections (%.2f per scan), %zu track rows, %zu distinct tracks\n",
                scans, leg_count, scans ? static_cast<double>(leg_count) / scans : 0.0, track_rows, ids.size());
-  if (gt) {
+  if (have_gt) {
     const auto r = mot.result();
     if (json) {
       std::printf("%s\n", mot_json(r).dump().c_str());
