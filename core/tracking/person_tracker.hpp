@@ -89,7 +89,7 @@ struct TrackerParams {
   double evidence_radius_m = 0.3;       ///< scan points this close to a track support it
   double evidence_ring_m = 0.6;         ///< isolation test: beams on both sides must pass behind within this
   double evidence_min_width_m = 0.08;   ///< supporting points must span this (thinner: furniture legs)
-  double free_space_remove_s = 0.3;     ///< a track seen through (free space) this long is removed
+  double free_space_remove_s = 0.6;     ///< a track seen through (free space) this long is removed
   double max_coast_supported_candidate_s = 8.0;  ///< coast limit of a candidate still supported by scan points
   double max_coast_supported_verified_s = 30.0;  ///< same for verified persons
   double support_sd_m = 0.15;           ///< noise of the supporting points' mean as a measurement
