@@ -847,29 +847,46 @@ inline bool to_int_span(double lo, double hi, int xa, int xb, int& a, int& b) {
   return a <= b;
 }
 
-// Pixel loop of one primitive over a rectangle of one tile, with the intersection
-// routine inlined per kind; span(drow, lo, hi) narrows each row.
-template <class SpanFn, class HitFn>
-inline void scan_rect(const ImageCaster::Prim& p, std::uint32_t idx, int xa, int xb, int ya, int yb, int width,
-                      float* depth, std::uint32_t* slot, SpanFn&& span, HitFn&& fn) {
+// The rows ya..yb of one primitive over a rectangle of one tile: span(drow, lo, hi)
+// narrows each row to the pixels [sa, sb] that can hit, then row(drow, depth_row,
+// slot_row, sa, sb) tests them.
+template <class SpanFn, class RowFn>
+inline void for_each_span(const ImageCaster::Prim& p, int xa, int xb, int ya, int yb, int width, float* depth,
+                          std::uint32_t* slot, SpanFn&& span, RowFn&& row) {
   for (int y = ya; y <= yb; ++y) {
     const Eigen::Vector3f drow = p.base + static_cast<float>(y) * p.ey;
     double lo = xa, hi = xb;
     span(drow, lo, hi);
     int sa, sb;
     if (!to_int_span(lo, hi, xa, xb, sa, sb)) continue;
-    float* drow_depth = depth + static_cast<std::size_t>(y) * width;
-    std::uint32_t* drow_slot = slot + static_cast<std::size_t>(y) * width;
-    for (int x = sa; x <= sb; ++x) {
-      const Eigen::Vector3f d = drow + static_cast<float>(x) * p.ex;
-      float t;
-      int part = 0;
-      if (fn(d, drow_depth[x], t, part)) {
-        drow_depth[x] = t;
-        drow_slot[x] = (idx << 3) | static_cast<std::uint32_t>(part);
-      }
+    row(drow, depth + static_cast<std::size_t>(y) * width, slot + static_cast<std::size_t>(y) * width, sa, sb);
+  }
+}
+
+// The pixels x = from..to of one row, with the primitive's intersection routine fn.
+template <class HitFn>
+inline void scalar_pixels(const ImageCaster::Prim& p, std::uint32_t idx, const Eigen::Vector3f& drow,
+                          float* drow_depth, std::uint32_t* drow_slot, int from, int to, HitFn&& fn) {
+  for (int x = from; x <= to; ++x) {
+    const Eigen::Vector3f d = drow + static_cast<float>(x) * p.ex;
+    float t;
+    int part = 0;
+    if (fn(d, drow_depth[x], t, part)) {
+      drow_depth[x] = t;
+      drow_slot[x] = (idx << 3) | static_cast<std::uint32_t>(part);
     }
   }
+}
+
+// Pixel loop of one primitive over a rectangle of one tile, with the intersection
+// routine inlined per kind; span(drow, lo, hi) narrows each row.
+template <class SpanFn, class HitFn>
+inline void scan_rect(const ImageCaster::Prim& p, std::uint32_t idx, int xa, int xb, int ya, int yb, int width,
+                      float* depth, std::uint32_t* slot, SpanFn&& span, HitFn&& fn) {
+  for_each_span(p, xa, xb, ya, yb, width, depth, slot, span,
+                [&](const Eigen::Vector3f& drow, float* drow_depth, std::uint32_t* drow_slot, int sa, int sb) {
+                  scalar_pixels(p, idx, drow, drow_depth, drow_slot, sa, sb, fn);
+                });
 }
 
 #if defined(__SSE2__)
@@ -923,30 +940,16 @@ inline void store4(float* drow, std::uint32_t* srow, int x, __m128 ok, __m128 t,
 template <class SpanFn, class QuadFn, class HitFn>
 inline void scan_rows_sse(const ImageCaster::Prim& p, std::uint32_t idx, int xa, int xb, int ya, int yb, int width,
                           float* depth, std::uint32_t* slot, SpanFn&& span, QuadFn&& quad, HitFn&& fn) {
-  for (int y = ya; y <= yb; ++y) {
-    const Eigen::Vector3f drow = p.base + static_cast<float>(y) * p.ey;
-    double lo = xa, hi = xb;
-    span(drow, lo, hi);
-    int sa, sb;
-    if (!to_int_span(lo, hi, xa, xb, sa, sb)) continue;
-    float* drow_depth = depth + static_cast<std::size_t>(y) * width;
-    std::uint32_t* drow_slot = slot + static_cast<std::size_t>(y) * width;
-    int x = sa;
-    for (; x + 3 <= sb; x += 4) {
-      const __m128 vx = _mm_setr_ps(static_cast<float>(x), static_cast<float>(x + 1), static_cast<float>(x + 2),
-                                    static_cast<float>(x + 3));
-      quad(lane_dirs(drow, p.ex, vx), drow_depth, drow_slot, x);
-    }
-    for (; x <= sb; ++x) {
-      const Eigen::Vector3f d = drow + static_cast<float>(x) * p.ex;
-      float t;
-      int part = 0;
-      if (fn(d, drow_depth[x], t, part)) {
-        drow_depth[x] = t;
-        drow_slot[x] = (idx << 3) | static_cast<std::uint32_t>(part);
-      }
-    }
-  }
+  for_each_span(p, xa, xb, ya, yb, width, depth, slot, span,
+                [&](const Eigen::Vector3f& drow, float* drow_depth, std::uint32_t* drow_slot, int sa, int sb) {
+                  int x = sa;
+                  for (; x + 3 <= sb; x += 4) {
+                    const __m128 vx = _mm_setr_ps(static_cast<float>(x), static_cast<float>(x + 1),
+                                                  static_cast<float>(x + 2), static_cast<float>(x + 3));
+                    quad(lane_dirs(drow, p.ex, vx), drow_depth, drow_slot, x);
+                  }
+                  scalar_pixels(p, idx, drow, drow_depth, drow_slot, x, sb, fn);
+                });
 }
 
 template <class SpanFn, class HitFn>

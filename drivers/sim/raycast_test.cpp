@@ -302,15 +302,32 @@ TEST(PixelRays, OneRayModelForBothRenderers) {
     }
 }
 
+// Random numbers for the randomised image-pass tests (an LCG: the same scenes on every run).
+struct Lcg {
+  std::uint64_t st;
+  double operator()(double a, double b) {
+    st = st * 6364136223846793005ull + 1442695040888963407ull;
+    return a + (b - a) * static_cast<double>(st >> 11) * 0x1.0p-53;
+  }
+};
+
+// A camera 1.2 m above the floor, turned by a random pan and tilt (optical frame).
+Eigen::Isometry3d random_head_view(Lcg& rnd) {
+  Eigen::Matrix3d body_R_optical;
+  body_R_optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translate(Eigen::Vector3d(0, 0, 1.2));
+  T.rotate(Eigen::AngleAxisd(rnd(-0.4, 0.4), Eigen::Vector3d::UnitZ()));
+  T.rotate(Eigen::AngleAxisd(rnd(-0.3, 0.5), Eigen::Vector3d::UnitY()));
+  T.rotate(body_R_optical);
+  return T;
+}
+
 // The image pass skips, per row, the pixels that provably miss a primitive (spans).
 // Against single rays through the tile lists (no spans) on random scenes with many
 // slanted, grazing and partly visible primitives, no primitive may lose pixels.
 TEST(ImageCaster, RowSpansLoseNoPixels) {
-  std::uint64_t st = 12345;
-  auto rnd = [&](double a, double b) {
-    st = st * 6364136223846793005ull + 1442695040888963407ull;
-    return a + (b - a) * static_cast<double>(st >> 11) * 0x1.0p-53;
-  };
+  Lcg rnd{12345};
   auto rot = [&]() {
     return Eigen::AngleAxisd(rnd(-3.2, 3.2), Eigen::Vector3d(rnd(-1, 1), rnd(-1, 1), rnd(-1, 1)).normalized());
   };
@@ -335,15 +352,8 @@ TEST(ImageCaster, RowSpansLoseNoPixels) {
       e.radii_m = Eigen::Vector3d(rnd(0.02, 0.6), rnd(0.02, 0.6), rnd(0.02, 0.6));
       s.ellipsoids.push_back(e);
     }
-    Eigen::Matrix3d body_R_optical;
-    body_R_optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.translate(Eigen::Vector3d(0, 0, 1.2));
-    T.rotate(Eigen::AngleAxisd(rnd(-0.4, 0.4), Eigen::Vector3d::UnitZ()));
-    T.rotate(Eigen::AngleAxisd(rnd(-0.3, 0.5), Eigen::Vector3d::UnitY()));
-    T.rotate(body_R_optical);
     ImageCaster caster;
-    caster.prepare(s, T, K);
+    caster.prepare(s, random_head_view(rnd), K);
     std::vector<float> depth;
     std::vector<std::uint32_t> slot;
     caster.cast_image(depth, slot);
@@ -367,11 +377,7 @@ TEST(ImageCaster, RowSpansLoseNoPixels) {
 // overlapping, grazing, camera inside some) every pixel's depth and slot equal the
 // scalar pass's (set_simd(false)) bit for bit.
 TEST(ImageCaster, SimdRoundPrimitivesBitIdenticalToScalar) {
-  std::uint64_t st = 777;
-  auto rnd = [&](double a, double b) {
-    st = st * 6364136223846793005ull + 1442695040888963407ull;
-    return a + (b - a) * static_cast<double>(st >> 11) * 0x1.0p-53;
-  };
+  Lcg rnd{777};
   hal::Intrinsics K = camera_intrinsics(203, 151, 75.0);
   long differ = 0, hits = 0, total = 0;
   for (int scene_no = 0; scene_no < 5; ++scene_no) {
@@ -402,15 +408,8 @@ TEST(ImageCaster, SimdRoundPrimitivesBitIdenticalToScalar) {
       e.radii_m = Eigen::Vector3d(0.5, 0.4, 0.3);
       s.ellipsoids.push_back(e);
     }
-    Eigen::Matrix3d body_R_optical;
-    body_R_optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.translate(Eigen::Vector3d(0, 0, 1.2));
-    T.rotate(Eigen::AngleAxisd(rnd(-0.4, 0.4), Eigen::Vector3d::UnitZ()));
-    T.rotate(Eigen::AngleAxisd(rnd(-0.3, 0.5), Eigen::Vector3d::UnitY()));
-    T.rotate(body_R_optical);
     ImageCaster caster;
-    caster.prepare(s, T, K);
+    caster.prepare(s, random_head_view(rnd), K);
     std::vector<float> depth;
     std::vector<std::uint32_t> slot;
     caster.cast_image(depth, slot);
