@@ -66,28 +66,26 @@ void usage(FILE* f) {
                ATT_LEGS_DATA_DIR, ATT_LEGS_MODEL, kDefaultRecede, kDefaultRecedeMinRange);
 }
 
-std::vector<double> parse_doubles(const std::string& s) {
-  std::vector<double> out;
+// "a,b,c" -> {a, b, c}; parse(text) converts one item (std::stod, std::stoi).
+template <class T, class Parse>
+std::vector<T> parse_csv_items(const std::string& s, Parse parse) {
+  std::vector<T> out;
   std::size_t i = 0;
   while (i < s.size()) {
     std::size_t j = s.find(',', i);
     if (j == std::string::npos) j = s.size();
-    out.push_back(std::stod(s.substr(i, j - i)));
+    out.push_back(parse(s.substr(i, j - i)));
     i = j + 1;
   }
   return out;
 }
 
+std::vector<double> parse_doubles(const std::string& s) {
+  return parse_csv_items<double>(s, [](const std::string& x) { return std::stod(x); });
+}
+
 std::vector<int> parse_list(const std::string& s) {
-  std::vector<int> out;
-  std::size_t i = 0;
-  while (i < s.size()) {
-    std::size_t j = s.find(',', i);
-    if (j == std::string::npos) j = s.size();
-    out.push_back(std::stoi(s.substr(i, j - i)));
-    i = j + 1;
-  }
-  return out;
+  return parse_csv_items<int>(s, [](const std::string& x) { return std::stoi(x); });
 }
 
 }  // namespace
