@@ -161,6 +161,17 @@ int legs(int argc, char** argv) {
     r.finish();
   }
 
+  // The r-th range / scale combination of the augmentation (r < recede.size() * scales.size()).
+  auto recede_params = [&](std::size_t r, std::uint64_t seed) {
+    core::people::RecedeParams rp;
+    rp.back_m = recede[r % recede.size()];
+    rp.scale = scales[r / recede.size()];
+    rp.link_m = p.segment_jump_m;
+    rp.increment_rad = recede_increment_deg * 3.14159265358979323846 / 180.0;
+    rp.seed = seed;
+    return rp;
+  };
+
   std::vector<core::people::LegFeatures> x;
   std::vector<int> y;
   std::vector<char> augmented;  // per row: 1 = from a re-sampled (receded) scan
@@ -188,12 +199,8 @@ int legs(int argc, char** argv) {
       }
       // Range augmentation: the same scan seen from farther back; annotations move with it.
       for (std::size_t r = 0; r < recede.size() * scales.size(); ++r) {
-        core::people::RecedeParams rp;
-        rp.back_m = recede[r % recede.size()];
-        rp.scale = scales[r / recede.size()];
-        rp.link_m = p.segment_jump_m;
-        rp.increment_rad = recede_increment_deg * 3.14159265358979323846 / 180.0;
-        rp.seed = (static_cast<std::uint64_t>(b) << 40) ^ (static_cast<std::uint64_t>(k) << 8) ^ r;
+        const core::people::RecedeParams rp =
+            recede_params(r, (static_cast<std::uint64_t>(b) << 40) ^ (static_cast<std::uint64_t>(k) << 8) ^ r);
         const hal::LaserScan far = core::people::recede_scan(frames[k].scan, rp);
         core::people::extract_leg_candidates(p, far, cands);
         std::vector<Eigen::Vector2d> ann;
@@ -265,12 +272,8 @@ int legs(int argc, char** argv) {
     }
     if (!recede_negatives) continue;
     for (std::size_t r = 0; r < recede.size() * scales.size(); ++r) {
-      core::people::RecedeParams rp;
-      rp.back_m = recede[r % recede.size()];
-      rp.scale = scales[r / recede.size()];
-      rp.link_m = p.segment_jump_m;
-      rp.increment_rad = recede_increment_deg * 3.14159265358979323846 / 180.0;
-      rp.seed = (std::uint64_t{99} << 40) ^ (static_cast<std::uint64_t>(k) << 8) ^ r;
+      const core::people::RecedeParams rp =
+          recede_params(r, (std::uint64_t{99} << 40) ^ (static_cast<std::uint64_t>(k) << 8) ^ r);
       core::people::extract_leg_candidates(p, core::people::recede_scan(s, rp), cands);
       for (const auto& c : cands) {
         if (c.centroid_m.norm() < recede_min_range) continue;
