@@ -14,7 +14,38 @@ hal::Time stamp_of(const RosHeader& h, const BagMessageRef& m) {
 std::string context(const BagReader& b, const BagMessageRef& m, const std::exception& e) {
   return b.path() + ": topic " + b.connection(m).topic + ": " + e.what();
 }
+
+std::vector<Eigen::Vector2d> points_of(const RosPoseArray& poses) {
+  std::vector<Eigen::Vector2d> v;
+  v.reserve(poses.poses.size());
+  for (const auto& p : poses.poses) v.emplace_back(p.position.x(), p.position.y());
+  return v;
+}
+
+void require_pose_array(const BagReader& bag, const std::string& topic) {
+  if (!is_pose_array_type(bag.topic_type(topic)))
+    throw std::runtime_error(bag.path() + ": no geometry_msgs/PoseArray topic '" + topic + "'");
+}
 }  // namespace
+
+std::vector<std::vector<Eigen::Vector2d>> load_annotations(const std::string& bag_path, const std::string& topic) {
+  BagReader bag(bag_path);
+  require_pose_array(bag, topic);
+  std::vector<std::vector<Eigen::Vector2d>> out;
+  std::vector<std::uint8_t> buf;
+  RosPoseArray poses;
+  for (const auto& m : bag.messages()) {  // file order
+    if (bag.connection(m).topic != topic) continue;
+    bag.read(m, buf);
+    try {
+      deserialize(buf.data(), buf.size(), poses);
+    } catch (const MessageError& e) {
+      throw MessageError(context(bag, m, e));
+    }
+    out.push_back(points_of(poses));
+  }
+  return out;
+}
 
 std::vector<hal::LaserScan> load_scans(const std::string& bag_path, const std::vector<std::string>& topics) {
   BagReader bag(bag_path);
@@ -49,8 +80,7 @@ std::vector<AnnotatedScan> load_annotated_scans(const std::string& bag_path, con
   BagReader bag(bag_path);
   if (!is_laser_scan_type(bag.topic_type(scan_topic)))
     throw std::runtime_error(bag_path + ": no sensor_msgs/LaserScan topic '" + scan_topic + "'");
-  if (!is_pose_array_type(bag.topic_type(annotation_topic)))
-    throw std::runtime_error(bag_path + ": no geometry_msgs/PoseArray topic '" + annotation_topic + "'");
+  require_pose_array(bag, annotation_topic);
   std::vector<AnnotatedScan> out;
   std::vector<std::vector<Eigen::Vector2d>> ann;
   std::vector<std::uint8_t> buf;
@@ -69,9 +99,7 @@ std::vector<AnnotatedScan> load_annotated_scans(const std::string& bag_path, con
         out.push_back(std::move(a));
       } else {
         deserialize(buf.data(), buf.size(), poses);
-        std::vector<Eigen::Vector2d> v;
-        for (const auto& p : poses.poses) v.emplace_back(p.position.x(), p.position.y());
-        ann.push_back(std::move(v));
+        ann.push_back(points_of(poses));
       }
     } catch (const MessageError& e) {
       throw MessageError(context(bag, m, e));

@@ -21,6 +21,10 @@ struct AnnotatedScan {
 /// Throws BagError / MessageError / std::runtime_error with the file name.
 std::vector<hal::LaserScan> load_scans(const std::string& bag_path, const std::vector<std::string>& topics = {});
 
+/// Every geometry_msgs/PoseArray message on `topic`, in file order, as its poses' (x, y).
+/// Throws (with the file and topic) if the topic is missing or a message is malformed.
+std::vector<std::vector<Eigen::Vector2d>> load_annotations(const std::string& bag_path, const std::string& topic);
+
 /// Pairs the k-th scan with the k-th annotation message (file order; leg_tracker writes
 /// them in lock step). Throws if the counts differ or a topic is missing.
 std::vector<AnnotatedScan> load_annotated_scans(const std::string& bag_path,

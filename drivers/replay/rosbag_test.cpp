@@ -119,6 +119,19 @@ TEST(RosBag, AnnotatedScansPairUp) {
   EXPECT_EQ(legs, 1852u);
 }
 
+// load_annotations reads the same annotation messages alone (track-bag's --gt-legs-topic).
+TEST(RosBag, AnnotationsAloneMatchThePairedScans) {
+  const std::string bag = kData + "positive_7_extracted.bag";
+  const auto paired = load_annotated_scans(bag);
+  const auto alone = load_annotations(bag, "/leg_cluster_positions");
+  ASSERT_EQ(alone.size(), paired.size());
+  for (std::size_t i = 0; i < alone.size(); ++i) {
+    ASSERT_EQ(alone[i].size(), paired[i].annotations_m.size()) << "message " << i;
+    for (std::size_t j = 0; j < alone[i].size(); ++j) EXPECT_EQ(alone[i][j], paired[i].annotations_m[j]);
+  }
+  EXPECT_THROW(load_annotations(bag, "/training_scan"), std::runtime_error);  // not a PoseArray topic
+}
+
 TEST(RosBag, LoadScansOfAllTopics) {
   const auto s = load_scans(kData + "negative_2.bag");
   EXPECT_EQ(s.size(), 1304u);

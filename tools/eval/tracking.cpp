@@ -31,6 +31,7 @@
 #include "core/tracking/clear_mot.hpp"
 #include "core/tracking/person_tracker.hpp"
 #include "core/verify/verifier.hpp"
+#include "drivers/replay/annotated_scans.hpp"
 #include "drivers/replay/rosbag.hpp"
 #include "drivers/sim/lockstep.hpp"
 #include "drivers/sim/world.hpp"
@@ -244,21 +245,11 @@ int track_bag(int argc, char** argv) {
   }
   if (!odom_topic.empty() && !replay::is_odometry_type(bag.topic_type(odom_topic)))
     throw std::runtime_error("topic '" + odom_topic + "' is not a nav_msgs/Odometry topic in " + bag_path);
-  // annotated legs, one message per scan in file order (as drivers/replay/annotated_scans.cpp:
+  // annotated legs, one message per scan in file order (as load_annotated_scans pairs them:
   // the extracted bags' annotation headers do not carry the scan's stamp)
   std::vector<std::vector<Eigen::Vector2d>> gt_legs;
   if (!gt_legs_topic.empty()) {
-    if (!replay::is_pose_array_type(bag.topic_type(gt_legs_topic)))
-      throw std::runtime_error("topic '" + gt_legs_topic + "' is not a geometry_msgs/PoseArray topic in " + bag_path);
-    std::vector<std::uint8_t> b;
-    replay::RosPoseArray pa;
-    for (const auto& m : bag.messages()) {  // file order
-      if (bag.connection(m).topic != gt_legs_topic) continue;
-      bag.read(m, b);
-      replay::deserialize(b.data(), b.size(), pa);
-      auto& v = gt_legs.emplace_back();
-      for (const auto& p : pa.poses) v.push_back(p.position.head<2>());
-    }
+    gt_legs = replay::load_annotations(bag_path, gt_legs_topic);
     if (gt_legs.size() != bag.message_count(scan_topic))
       throw std::runtime_error(bag_path + ": " + std::to_string(bag.message_count(scan_topic)) + " scans but " +
                                std::to_string(gt_legs.size()) + " annotation messages on " + gt_legs_topic);
@@ -333,12 +324,10 @@ int track_bag(int argc, char** argv) {
       ++track_rows;
     }
     if (!gt_legs.empty()) {
-      {
-        const auto persons = leg_gt.persons(gt_legs[scans - 1]);
-        for (const auto& g : persons)
-          if (gt_out) std::fprintf(gt_out.get(), "%.6f,%lld,%.4f,%.4f\n", stamp_s, static_cast<long long>(g.id), g.position_m.x(), g.position_m.y());
-        mot.add_frame(persons, hyp);
-      }
+      const auto persons = leg_gt.persons(gt_legs[scans - 1]);
+      for (const auto& g : persons)
+        if (gt_out) std::fprintf(gt_out.get(), "%.6f,%lld,%.4f,%.4f\n", stamp_s, static_cast<long long>(g.id), g.position_m.x(), g.position_m.y());
+      mot.add_frame(persons, hyp);
     }
     if (gt && !gt->empty()) {
       const std::int64_t us = std::llround(stamp_s * 1e6);
