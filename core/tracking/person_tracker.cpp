@@ -286,9 +286,6 @@ void PersonTracker::update(hal::Time t, const Eigen::Isometry3d& odom_T_base, co
     switch (scan_evidence(h, support)) {
       case Evidence::kOccupied:
         h.free_s = 0;
-        // (candidates only while tracks start from legs: with a torso laser a standing
-        // person keeps giving torso detections, and a torso track on furniture must die)
-        if (h.track.state != people::TrackState::kVerified && !seeding()) break;
         correct(h, support, Eigen::Matrix2d::Identity() * (p_.support_sd_m * p_.support_sd_m));
         h.last_supported = t;
         h.ever_supported = true;
