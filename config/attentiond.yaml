@@ -7,6 +7,7 @@ daemon:
   socket_mode: 0660
   max_clients: 32
   client_buffer_bytes: 1048576
+  client_idle_timeout_s: 5      # a connection that sends no request is closed
   watchdog_period_ms: 500
   stall_timeout_ms: 2000
   stale_after_ms: 500

@@ -1095,6 +1095,8 @@ struct Daemon::Impl : public ServerBackend {
     server = std::make_unique<CommandServer>(*this, settings.daemon.socket_path, settings.daemon.socket_mode,
                                              listen_fds(), static_cast<std::size_t>(settings.daemon.client_buffer_bytes),
                                              settings.daemon.max_clients, server_bell);
+    server->set_idle_timeout(std::chrono::duration_cast<hal::Duration>(
+        std::chrono::duration<double>(settings.daemon.client_idle_timeout_s)));
     server->set_console([this](const Event& e) {
       if (!live.print_events.load()) return;
       std::printf("%s\n", to_line(e, origin_t).c_str());
@@ -1276,7 +1278,9 @@ struct Daemon::Impl : public ServerBackend {
           {"requests", ss.requests.load()},
           {"errors", ss.errors.load()},
           {"events_sent", ss.events_sent.load()},
-          {"slow_disconnects", ss.slow_disconnects.load()}}},
+          {"slow_disconnects", ss.slow_disconnects.load()},
+          {"idle_disconnects", ss.idle_disconnects.load()},
+          {"refused", ss.refused.load()}}},
     };
   }
 

@@ -22,6 +22,8 @@ struct CommandServer::Client {
   std::bitset<kTopics.size()> topics;
   bool dead = false;
   bool want_write = false;
+  bool requested = false;  ///< has sent at least one line
+  hal::Time connected{};
 };
 
 namespace {
@@ -72,6 +74,58 @@ int make_listener(const std::string& path, int mode) {
 }
 
 }  // namespace
+
+std::string dump_line(const nlohmann::json& j) {
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+std::string error_response(const nlohmann::json& id, const std::string& code, const std::string& message) {
+  return dump_line({{"id", id}, {"ok", false}, {"error", {{"code", code}, {"message", message}}}});
+}
+
+namespace {
+/// One error line without a request id (for connection-level errors).
+std::string error_line(const char* code, const std::string& message) { return error_response(nullptr, code, message); }
+}  // namespace
+
+ParsedRequest parse_request(std::string_view line) {
+  ParsedRequest r;
+  r.id = nullptr;
+  auto fail = [&](const char* code, std::string msg) {
+    r.op.clear();
+    r.error_code = code;
+    r.error_message = std::move(msg);
+    return r;
+  };
+  try {
+    r.body = nlohmann::json::parse(line);
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e400
+    return fail("parse_error", std::string("malformed JSON: ") + e.what());
+  }
+  if (!r.body.is_object()) return fail("bad_request", "a request is a JSON object {\"id\":..,\"op\":..}");
+  if (auto it = r.body.find("id"); it != r.body.end()) r.id = *it;
+  auto op = r.body.find("op");
+  if (op == r.body.end() || !op->is_string()) return fail("bad_request", "missing string field 'op'");
+  r.op = op->get<std::string>();
+  return r;
+}
+
+std::vector<std::size_t> requested_topics(const nlohmann::json& request) {
+  std::vector<std::size_t> out;
+  auto it = request.find("topics");
+  if (it == request.end()) {
+    for (std::size_t i = 0; i < kTopics.size(); ++i) out.push_back(i);
+    return out;
+  }
+  if (!it->is_array()) throw ApiError("bad_args", "'topics' must be a list of strings");
+  for (const auto& t : *it) {
+    if (!t.is_string()) throw ApiError("bad_args", "'topics' must be a list of strings");
+    const int i = topic_index(t.get<std::string>());
+    if (i < 0) throw ApiError("bad_args", "unknown topic '" + t.get<std::string>() + "'");
+    out.push_back(static_cast<std::size_t>(i));
+  }
+  return out;
+}
 
 CommandServer::CommandServer(ServerBackend& backend, std::string path, int mode, std::vector<int> inherited_fds,
                              std::size_t client_buffer_bytes, int max_clients, Doorbell& events_bell)
@@ -149,6 +203,7 @@ void CommandServer::run(const std::atomic<bool>& stop, LoopStats& stats) {
     if (events_rung) bell_.wait(std::chrono::milliseconds(0));
     // Events are drained every pass (also on timeout) so a missed ring costs <= 100 ms.
     backend_.drain_events([this](const Event& e) { broadcast(e); });
+    close_idle(t0);
     reap();
     stats.loop_done(hal::Clock::now() - t0);
   }
@@ -161,9 +216,10 @@ void CommandServer::accept_clients() {
     ucred cred{};
     socklen_t len = sizeof cred;
     ::getsockopt(fd, SOL_SOCKET, SO_PEERCRED, &cred, &len);
-    if (static_cast<int>(clients_.size()) >= max_clients_) {
-      spdlog::warn("server: refusing client pid={} uid={}: {} clients already connected", cred.pid, cred.uid,
-                   clients_.size());
+    if (static_cast<int>(clients_.size()) >= max_clients_ && !evict_idle()) {
+      stats_.refused++;
+      spdlog::warn("server: refusing client pid={} uid={}: {} clients already connected, all active", cred.pid,
+                   cred.uid, clients_.size());
       const std::string msg =
           R"({"ok":false,"error":{"code":"busy","message":"too many clients"}})"
           "\n";
@@ -173,6 +229,7 @@ void CommandServer::accept_clients() {
     }
     auto c = std::make_unique<Client>();
     c->info = {fd, cred.pid, static_cast<int>(cred.uid), static_cast<int>(cred.gid), next_client_++ + 1};
+    c->connected = hal::Clock::now();
     epoll_event ev{};
     ev.events = EPOLLIN;
     ev.data.u64 = c->info.id;
@@ -187,7 +244,7 @@ void CommandServer::accept_clients() {
     Client& ref = *c;
     clients_.push_back(std::move(c));
     stats_.clients = static_cast<int>(clients_.size());
-    send(ref, hello.dump());
+    send(ref, dump_line(hello));
   }
 }
 
@@ -204,15 +261,13 @@ void CommandServer::on_readable(Client& c) {
         std::string line = c.in.substr(start, nl - start);
         start = nl + 1;
         if (!line.empty() && line.back() == '\r') line.pop_back();
+        c.requested = true;
         if (!line.empty()) handle_line(c, line);
         if (c.dead) return;
       }
       c.in.erase(0, start);
       if (c.in.size() > kMaxLineBytes) {
-        send(c, nlohmann::json{{"id", nullptr},
-                               {"ok", false},
-                               {"error", {{"code", "line_too_long"}, {"message", "request line over 64 KiB"}}}}
-                    .dump());
+        send(c, error_line("line_too_long", "request line over 64 KiB"));
         flush(c);
         drop(c, "request line over 64 KiB");
         return;
@@ -232,57 +287,30 @@ void CommandServer::on_readable(Client& c) {
 
 void CommandServer::handle_line(Client& c, const std::string& line) {
   stats_.requests++;
-  nlohmann::json id = nullptr;
+  const ParsedRequest req = parse_request(line);
   auto error = [&](const std::string& code, const std::string& msg) {
     stats_.errors++;
-    send(c, nlohmann::json{{"id", id}, {"ok", false}, {"error", {{"code", code}, {"message", msg}}}}.dump());
+    send(c, error_response(req.id, code, msg));
   };
-  nlohmann::json req;
-  try {
-    req = nlohmann::json::parse(line);
-  } catch (const nlohmann::json::parse_error& e) {
-    error("parse_error", std::string("malformed JSON: ") + e.what());
+  if (!req.error_code.empty()) {
+    error(req.error_code, req.error_message);
     return;
   }
-  if (!req.is_object()) {
-    error("bad_request", "a request is a JSON object {\"id\":..,\"op\":..}");
-    return;
-  }
-  if (req.contains("id")) id = req["id"];
-  if (!req.contains("op") || !req["op"].is_string()) {
-    error("bad_request", "missing string field 'op'");
-    return;
-  }
-  const std::string op = req["op"].get<std::string>();
   try {
     nlohmann::json result;
-    if (op == "ping") {
+    if (req.op == "ping") {
       result = {{"pong", true}};
-    } else if (op == "subscribe" || op == "unsubscribe") {
-      std::vector<std::string> topics;
-      if (req.contains("topics")) {
-        if (!req["topics"].is_array()) throw ApiError("bad_args", "'topics' must be a list of strings");
-        for (const auto& t : req["topics"]) {
-          if (!t.is_string()) throw ApiError("bad_args", "'topics' must be a list of strings");
-          topics.push_back(t.get<std::string>());
-        }
-      } else {
-        topics.assign(kTopics.begin(), kTopics.end());
-      }
-      for (const auto& t : topics) {
-        const int i = topic_index(t);
-        if (i < 0) throw ApiError("bad_args", "unknown topic '" + t + "'");
-        c.topics.set(static_cast<std::size_t>(i), op == "subscribe");
-      }
+    } else if (req.op == "subscribe" || req.op == "unsubscribe") {
+      for (const std::size_t i : requested_topics(req.body)) c.topics.set(i, req.op == "subscribe");
       nlohmann::json now = nlohmann::json::array();
       for (std::size_t i = 0; i < kTopics.size(); ++i) {
         if (c.topics.test(i)) now.push_back(kTopics[i]);
       }
       result = {{"topics", now}};
     } else {
-      result = backend_.handle(op, req);
+      result = backend_.handle(req.op, req.body);
     }
-    send(c, nlohmann::json{{"id", id}, {"ok", true}, {"result", result}}.dump());
+    send(c, dump_line({{"id", req.id}, {"ok", true}, {"result", result}}));
   } catch (const ApiError& e) {
     error(e.code(), e.what());
   } catch (const nlohmann::json::exception& e) {
@@ -354,10 +382,36 @@ void CommandServer::broadcast(const Event& e) {
   std::string line;
   for (auto& c : clients_) {
     if (c->dead || t < 0 || !c->topics.test(static_cast<std::size_t>(t))) continue;
-    if (line.empty()) line = to_json(e, backend_.origin()).dump();
+    if (line.empty()) line = dump_line(to_json(e, backend_.origin()));
     send(*c, line);
     stats_.events_sent++;
   }
+}
+
+void CommandServer::close_idle(hal::Time now) {
+  for (auto& c : clients_) {
+    if (c->dead || c->requested || now - c->connected < idle_timeout_) continue;
+    const double s = std::chrono::duration<double>(idle_timeout_).count();
+    send(*c, error_line("idle_timeout", fmt::format("no request within {:g} s", s)));
+    flush(*c);
+    stats_.idle_disconnects++;
+    drop(*c, fmt::format("idle: no request within {:g} s", s));
+  }
+}
+
+bool CommandServer::evict_idle() {
+  Client* oldest = nullptr;
+  for (auto& c : clients_) {
+    if (c->dead || c->requested) continue;
+    if (!oldest || c->connected < oldest->connected) oldest = c.get();
+  }
+  if (!oldest) return false;
+  send(*oldest, error_line("evicted", "server full: an idle connection gives its slot to a new client"));
+  flush(*oldest);
+  stats_.idle_disconnects++;
+  drop(*oldest, "evicted: server full and this connection never sent a request");
+  reap();
+  return true;
 }
 
 void CommandServer::reap() {

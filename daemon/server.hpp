@@ -12,6 +12,12 @@
 //    that stops reading is disconnected when it fills, with a logged reason; nothing
 //    else ever waits for a client. Request lines longer than kMaxLineBytes are refused
 //    and the client disconnected.
+//  * A connection that has sent no request within the idle timeout
+//    (daemon.client_idle_timeout_s) is closed with an "idle_timeout" error line; when
+//    all max_clients slots are taken, a new client takes the slot of the oldest
+//    connection that has never sent a request (it gets an "evicted" error line), and is
+//    refused ("busy") only when every connected client has sent requests. So idle
+//    connections cannot lock the behaviour layer out.
 //  * Peer credentials (SO_PEERCRED: pid, uid, gid) are logged on connect.
 //  * The listening socket is either inherited (systemd socket activation) or created at
 //    `path` (a stale socket file is replaced; a live one is an error) and removed at stop.
@@ -21,6 +27,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -44,6 +51,26 @@ class ApiError : public std::runtime_error {
   std::string code_;
 };
 
+/// One request line, parsed (parse_request). Pure: no I/O, no state; fuzzed
+/// (tests/fuzz/fuzz_request.cpp).
+struct ParsedRequest {
+  nlohmann::json id;         ///< the request's "id" (null if absent or unparsable)
+  std::string op;            ///< empty when error_code is set
+  nlohmann::json body;       ///< the whole request object
+  std::string error_code;    ///< "" = ok; else parse_error / bad_request
+  std::string error_message;
+};
+ParsedRequest parse_request(std::string_view line);
+/// One JSON line as the server sends it: never throws; bytes that are not UTF-8 (a bad
+/// request quoted in a parse error, a name from a config file) become U+FFFD.
+std::string dump_line(const nlohmann::json& j);
+/// The response line for an error (what the client gets for a bad request).
+std::string error_response(const nlohmann::json& id, const std::string& code, const std::string& message);
+
+/// The topics a subscribe/unsubscribe request names (all if it has no "topics"), as
+/// indices into kTopics. Throws ApiError("bad_args") for anything else.
+std::vector<std::size_t> requested_topics(const nlohmann::json& request);
+
 struct ClientInfo {
   int fd = -1;
   int pid = -1, uid = -1, gid = -1;
@@ -66,6 +93,8 @@ class ServerBackend {
 
 struct ServerStats {
   std::atomic<std::uint64_t> connections{0}, requests{0}, errors{0}, events_sent{0}, slow_disconnects{0};
+  std::atomic<std::uint64_t> idle_disconnects{0};  ///< closed or evicted before any request
+  std::atomic<std::uint64_t> refused{0};           ///< refused "busy": every slot held by an active client
   std::atomic<int> clients{0};
 };
 
@@ -83,6 +112,8 @@ class CommandServer {
   /// Closes every client and the listening socket; removes the socket file if we made it.
   void close_all();
 
+  /// Closes connections that sent no request within d (default 5 s); set before run().
+  void set_idle_timeout(hal::Duration d) { idle_timeout_ = d; }
   /// Lines printed to stdout for every event (the --fake console); set before run().
   void set_console(std::function<void(const Event&)> f) { console_ = std::move(f); }
   const ServerStats& stats() const { return stats_; }
@@ -100,6 +131,8 @@ class CommandServer {
   void drop(Client& c, const std::string& reason);
   void broadcast(const Event& e);
   void reap();
+  void close_idle(hal::Time now);
+  bool evict_idle();
 
   ServerBackend& backend_;
   std::string path_;
@@ -113,6 +146,7 @@ class CommandServer {
   std::vector<std::unique_ptr<Client>> clients_;
   std::uint64_t next_client_ = 1;
   std::function<void(const Event&)> console_;
+  hal::Duration idle_timeout_ = std::chrono::seconds(5);
   ServerStats stats_;
 };
 

@@ -66,6 +66,9 @@ void read(Reader& r, DaemonParams& p) {
   p.max_clients = r.get_int("max_clients", p.max_clients, 1, 1024, "", "simultaneous command clients");
   p.client_buffer_bytes = r.get_int("client_buffer_bytes", p.client_buffer_bytes, 4096, 64 << 20, "B",
                                     "per-client output buffer; a client that lets it fill is disconnected");
+  p.client_idle_timeout_s =
+      r.get_double("client_idle_timeout_s", p.client_idle_timeout_s, 0.1, 3600, "s",
+                    "a connection that sends no request this long is closed (and idle ones give way when full)");
   p.watchdog_period_ms =
       r.get_int("watchdog_period_ms", p.watchdog_period_ms, 10, 10000, "ms", "liveness check and WATCHDOG=1 period");
   p.stall_timeout_ms = r.get_int("stall_timeout_ms", p.stall_timeout_ms, 50, 60000, "ms",

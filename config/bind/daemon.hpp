@@ -36,6 +36,7 @@ struct DaemonParams {
   int socket_mode = 0660;            ///< octal permissions of the socket file
   int max_clients = 32;
   int client_buffer_bytes = 1 << 20;  ///< bounded output buffer per client
+  double client_idle_timeout_s = 5.0;  ///< a connection without any request is closed after this
   int watchdog_period_ms = 500;       ///< liveness check period; sd_notify WATCHDOG=1 cadence
   int stall_timeout_ms = 2000;        ///< a real-time loop silent longer than this = stalled
   int stale_after_ms = 500;           ///< a driver without samples this long is degraded
