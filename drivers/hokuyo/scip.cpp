@@ -286,7 +286,10 @@ std::optional<SensorParams> parse_params(const std::map<std::string, std::string
     if (it == pp.end()) return false;
     int x = 0;
     std::size_t i = 0;
-    while (i < it->second.size() && it->second[i] >= '0' && it->second[i] <= '9') x = x * 10 + (it->second[i++] - '0');
+    while (i < it->second.size() && it->second[i] >= '0' && it->second[i] <= '9') {
+      if (x > 99999999) return false;  // no sensor parameter has 10 digits: garbage (and int overflow)
+      x = x * 10 + (it->second[i++] - '0');
+    }
     if (i == 0) return false;
     v = x;
     return true;

@@ -189,6 +189,15 @@ TEST(ScipEmulator, AnswersTheHandshakeAndStreams) {
   EXPECT_EQ(s.intensities[7], 500u);
 }
 
+TEST(ScipParams, AValueTooLongForAnIntIsRejectedNotOverflowed) {
+  // found by fuzz_scip (UBSan: signed overflow in parse_params on a garbage PP reply)
+  std::map<std::string, std::string> pp = {{"DMIN", "23"},   {"DMAX", "60000"}, {"ARES", "1440"}, {"AMIN", "0"},
+                                           {"AMAX", "1080"}, {"AFRT", "540"},   {"SCAN", "2400"}};
+  ASSERT_TRUE(parse_params(pp));
+  pp["ARES"] = "99999999999999999999";
+  EXPECT_FALSE(parse_params(pp));
+}
+
 TEST(ScipEmulator, ParameterErrorsAndFaultSpec) {
   ScipEmulator emu(emulator_model("urg04lx"), [](std::uint64_t, double, auto&, auto&) {});
   ScipReplyParser parser;
