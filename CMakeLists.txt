@@ -10,6 +10,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(ATT_WERROR "Treat warnings as errors (CI)" OFF)
 option(ATT_BUILD_TESTS "Build unit and integration tests" ON)
 option(ATT_BUILD_BENCHMARKS "Build Google Benchmark suites" ON)
+option(ATT_FUZZ "Build the fuzz harnesses as libFuzzer binaries (clang; the fuzz preset)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)

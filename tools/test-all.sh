@@ -3,7 +3,9 @@
 #   1. the ci preset (RelWithDebInfo, -Werror): build everything, ctest;
 #   2. the asan preset (ASan + UBSan, -Werror, no benchmarks): build, ctest without the
 #      heavy evaluation tests (ctest label "heavy" or "eval");
-#   3. the tsan preset: only the tests labelled "tsan" (the threaded queue code).
+#   3. the tsan preset: only the tests labelled "tsan" (the threaded queue code);
+#   4. the fuzz preset (clang, libFuzzer, ASan+UBSan): every harness for
+#      ATT_FUZZ_SECONDS (default 60) seconds (tools/fuzz.sh; its CSV goes to stderr here).
 # 2 cores, ccache, ninja -j2. Set ATT_SKIP_SANITIZERS=1 to run only step 1.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -35,5 +37,8 @@ if [[ "${ATT_SKIP_SANITIZERS:-0}" != 1 ]]; then
     cmake --build --preset tsan -j"$jobs" --target "${tsan_tests[@]}"
     TSAN_OPTIONS=halt_on_error=1 ctest --preset tsan -L tsan --timeout 600
   fi
+
+  echo "== fuzz preset (libFuzzer, ${ATT_FUZZ_SECONDS:-60} s per harness) ==" >&2
+  tools/fuzz.sh --seconds "${ATT_FUZZ_SECONDS:-60}" >&2
 fi
 echo "test-all: every test passed" >&2

@@ -1,0 +1,96 @@
+#!/usr/bin/env bash
+# Runs the libFuzzer harnesses (tests/fuzz/, docs/fuzzing.md) for a bounded time each,
+# under ASan + UBSan (clang, the `fuzz` preset), and prints one CSV line per harness:
+#   harness,seconds,executions,exec_per_s,edges,features,corpus,result
+# on stdout; libFuzzer's own output goes to build/fuzz/logs/<harness>.log, progress to
+# stderr. Exits non-zero, naming the harness and the input, if any harness finds a crash,
+# a leak, a hang (> 10 s on one input) or runs out of memory (2 GiB).
+#
+#   tools/fuzz.sh [--seconds N] [--parallel P] [HARNESS...]
+#     --seconds N    time per harness (default 60: the CI stage; hours for a campaign)
+#     --parallel P   harnesses at once (default 2, the machine's cores)
+#     HARNESS        scip canopen request rosbag config scenario (default: all)
+#
+# The growing corpus of each harness is kept in build/fuzz/corpus/<harness> (seeded from
+# the tree's seeds on the first run), findings in build/fuzz/findings/<harness>/. A
+# finding becomes a regression test by copying its input to
+# tests/fuzz/regressions/<harness>/ (ctest then runs it in every build).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+seconds=60
+parallel=2
+want=()
+while (($#)); do
+  case "$1" in
+    --seconds) seconds=$2; shift 2 ;;
+    --parallel) parallel=$2; shift 2 ;;
+    --help | -h) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -*) echo "fuzz.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
+    *) want+=("$1"); shift ;;
+  esac
+done
+[[ "$seconds" =~ ^[0-9]+$ && "$seconds" -gt 0 ]] || { echo "fuzz.sh: --seconds needs a positive integer" >&2; exit 2; }
+
+tools/setup.sh
+export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=true
+cmake --preset fuzz >/dev/null
+list=build/fuzz/fuzz_harnesses.txt
+mapfile -t all < <(cut -d' ' -f1 "$list")
+((${#want[@]})) || want=("${all[@]}")
+for h in "${want[@]}"; do
+  grep -q "^$h " "$list" || { echo "fuzz.sh: no harness '$h' (have: ${all[*]})" >&2; exit 2; }
+done
+echo "fuzz.sh: building ${want[*]/#/fuzz_}" >&2
+cmake --build --preset fuzz -j"${ATT_JOBS:-2}" --target "${want[@]/#/fuzz_}" >&2
+
+mkdir -p build/fuzz/logs
+run_one() {
+  local h=$1 seeds corpus findings log rc
+  seeds=$(grep "^$h " "$list" | cut -d' ' -f2-)
+  corpus=build/fuzz/corpus/$h
+  findings=build/fuzz/findings/$h
+  log=build/fuzz/logs/$h.log
+  mkdir -p "$corpus" "$findings"
+  for s in $seeds; do
+    if [[ -d "$s" ]]; then cp -n "$s"/* "$corpus"/ 2>/dev/null || true; else cp -n "$s" "$corpus"/; fi
+  done
+  rc=0
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    "build/fuzz/tests/fuzz_$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+    -print_final_stats=1 -artifact_prefix="$findings/" "$corpus" >"$log" 2>&1 || rc=$?
+  local execs edges ft units
+  execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  edges=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
+  ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
+  units=$(find "$corpus" -type f | wc -l)
+  local result=ok
+  if ((rc != 0)); then
+    result="FINDING $(ls -t "$findings" 2>/dev/null | head -1)"
+  fi
+  echo "$h,$seconds,${execs:-0},$(( ${execs:-0} / seconds )),${edges:-0},${ft:-0},$units,$result"
+  echo "fuzz.sh: $h done: ${execs:-0} executions, $result (log $log)" >&2
+  return $rc
+}
+
+echo "harness,seconds,executions,exec_per_s,edges,features,corpus,result"
+failed=()
+pids=()
+names=()
+for h in "${want[@]}"; do
+  echo "fuzz.sh: fuzzing $h for $seconds s" >&2
+  run_one "$h" &
+  pids+=($!)
+  names+=("$h")
+  if ((${#pids[@]} >= parallel)); then
+    wait "${pids[0]}" || failed+=("${names[0]}")
+    pids=("${pids[@]:1}")
+    names=("${names[@]:1}")
+  fi
+done
+for i in "${!pids[@]}"; do wait "${pids[$i]}" || failed+=("${names[$i]}"); done
+if ((${#failed[@]})); then
+  echo "fuzz.sh: findings in ${failed[*]}: inputs in build/fuzz/findings/, logs in build/fuzz/logs/" >&2
+  exit 1
+fi
+echo "fuzz.sh: no finding in ${want[*]}" >&2
