@@ -14,6 +14,16 @@ Reader::Reader(YAML::Node node, std::string file, std::string prefix, SchemaLog*
     : node_(std::move(node)), file_(std::move(file)), prefix_(std::move(prefix)), log_(log),
       used_(std::make_shared<std::set<std::string>>()) {
   if (node_ && !node_.IsNull() && !node_.IsMap()) fail("", "expected a map");
+  if (node_ && node_.IsMap()) {
+    // a key that is no plain name (null, a list, an anchor alone: `{&x: 1}`) would make
+    // yaml-cpp throw a BadConversion without the file name below (found by fuzz_scenario)
+    for (auto it = node_.begin(); it != node_.end(); ++it) {
+      if (!it->first.IsScalar()) {
+        throw ConfigError(config::where(file_, it->first) + ": " + (prefix_.empty() ? "" : "in '" + prefix_ + "': ") +
+                          "a key must be a plain name");
+      }
+    }
+  }
 }
 
 std::string where(const std::string& file, const YAML::Node& node) {

@@ -25,6 +25,25 @@ TEST(Reader, UnknownKeyNamesFileLineAndKey) {
   }
 }
 
+TEST(Reader, AKeyThatIsNoNameIsAConfigErrorWithItsLine) {
+  // found by fuzz_scenario: a key that is null or a list used to escape as yaml-cpp's
+  // BadConversion, which does not name the file
+  for (const char* text : {"a: 1\nb: {[1]: 2}\n", "a: 1\n[1, 2]: 3\n", "? \n: 4\n", "b: {? : 1}\n"}) {
+    try {
+      YAML::Node doc = YAML::Load(text);
+      Reader r(doc, "test.yaml");
+      for (auto it = doc.begin(); it != doc.end(); ++it) {
+        if (it->second.IsMap()) (void)r.child("b", "b");
+      }
+      r.finish();
+      FAIL() << "no error for " << text;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("test.yaml:"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("a key must be a plain name"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Reader, OutOfRangeAndWrongType) {
   auto r = make("tracker:\n  gate_m: 9\n  name: [1]\n");
   auto t = r.child("tracker", "tracker");
