@@ -12,7 +12,10 @@ target_compile_definitions(att_daemon_core PUBLIC ${ATT_DAEMON_DEFS})
 set(_att_daemon_deps att_daemon_core att_drivers_registry att_config att_core_people att_core_tracking
     att_core_gaze att_config_people att_config_tracking att_config_gaze
     att_core_pointing att_config_pointing att_core_showing att_config_showing att_core_verify att_config_verify)
-att_library(att_daemon SOURCES server.cpp settings.cpp daemon.cpp DEPS ${_att_daemon_deps})
+att_library(att_daemon
+  SOURCES server.cpp settings.cpp live_settings.cpp operations.cpp output.cpp daemon.cpp
+          stages/tracker.cpp stages/gaze.cpp stages/gesture.cpp stages/vision.cpp stages/watchdog.cpp stages/setup.cpp
+  DEPS ${_att_daemon_deps})
 if(TARGET att_sim)
   target_compile_definitions(att_daemon PRIVATE ATT_HAVE_SIM_WORLD=1)
 endif()
@@ -24,3 +27,6 @@ install(TARGETS attentiond RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 att_test(daemon_queue_test SOURCES queue_test.cpp DEPS att_daemon_core LABELS daemon tsan)
 att_test(daemon_unit_test SOURCES threads_test.cpp sdnotify_test.cpp events_test.cpp DEPS att_daemon_core LABELS daemon)
+att_test(daemon_stages_test
+  SOURCES stages/tracker_test.cpp stages/gaze_test.cpp stages/gesture_test.cpp output_test.cpp
+  DEPS att_daemon LABELS daemon)

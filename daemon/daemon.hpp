@@ -12,6 +12,7 @@
 #include <atomic>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "config/src/reader.hpp"
 
@@ -28,6 +29,13 @@ struct Options {
   std::string log_level;     ///< "" = config
   std::string debug_dir;     ///< --debug-dir: a PNG debug view per gesture event ("" = off)
   config::SchemaLog* schema = nullptr;  ///< records every key (--print-schema)
+};
+
+/// One edge of the wiring (docs/architecture.md, "Thread edges"): what the daemon built.
+struct WiringEdge {
+  std::string from, to;  ///< thread / stage names ("output": the output stream)
+  std::string primitive;
+  std::string policy;
 };
 
 class Daemon {
@@ -47,6 +55,8 @@ class Daemon {
   int exit_code() const;
   /// The socket path in use.
   std::string socket_path() const;
+  /// Every edge between the threads, in the order it was built (--print-wiring).
+  const std::vector<WiringEdge>& wiring() const;
 
  private:
   struct Impl;

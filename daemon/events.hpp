@@ -44,6 +44,7 @@ struct FixedText {
 
 struct Event {
   EventKind kind = EventKind::kPersonAppeared;
+  std::uint64_t seq = 0;        ///< output stream sequence number (1, 2, ...; daemon/output.hpp)
   hal::Time stamp{};            ///< sample time the event refers to (steady clock)
   std::uint32_t person_id = 0;  ///< track id (persons, gestures: the gesturing person if known)
   FixedText<48> name;           ///< target (pointing), object (showing), device role (faults)

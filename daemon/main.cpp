@@ -46,6 +46,8 @@ void usage(FILE* f) {
                "  --check-config     load and validate the config (and the devices it selects), then exit\n"
                "  --print-schema     print every config key (type, unit, range, default, description) as\n"
                "                     Markdown; with --json as JSON. Without --config: both shipped configs\n"
+               "  --print-wiring     print every edge between the threads (from, to, primitive, overflow\n"
+               "                     policy) as a Markdown table, for the devices the config selects\n"
                "  --version          print the version and exit\n"
                "  --help             this text\n"
                "\n"
@@ -104,7 +106,7 @@ int print_schema(const att::daemon::Options& base, bool as_json) {
 int main(int argc, char** argv) {
   att::hal::keep_frame_buffers_on_the_heap();  // before any thread: per-frame buffers are reused
   att::daemon::Options opt;
-  bool check = false, schema = false, as_json = false;
+  bool check = false, schema = false, as_json = false, wiring = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* what) -> std::string {
@@ -152,6 +154,8 @@ int main(int argc, char** argv) {
       check = true;
     } else if (a == "--print-schema") {
       schema = true;
+    } else if (a == "--print-wiring") {
+      wiring = true;
     } else if (a == "--json") {
       as_json = true;
     } else {
@@ -179,6 +183,13 @@ int main(int argc, char** argv) {
   try {
     if (schema) return print_schema(opt, as_json);
     att::daemon::Daemon d(opt);
+    if (wiring) {
+      std::printf("| from | to | primitive | overflow |\n|---|---|---|---|\n");
+      for (const auto& e : d.wiring())
+        std::printf("| %s | %s | %s | %s |\n", e.from.c_str(), e.to.c_str(), e.primitive.c_str(), e.policy.c_str());
+      att::daemon::shutdown_logging();
+      return 0;
+    }
     if (check) {
       std::printf("%s: ok\n", opt.config_path.empty() ? att::daemon::default_config(opt.fake).c_str()
                                                         : opt.config_path.c_str());

@@ -10,3 +10,10 @@ if(TARGET attentiond)
                              ATT_SOURCE_ROOT="${ATT_SOURCE_ROOT}")
   att_warnings(bench_daemon_idle)
 endif()
+# The stages in lockstep with the simulator: the event sequence of a scenario, for
+# comparing two builds event for event (not a ctest).
+if(TARGET att_daemon AND TARGET att_sim)
+  add_executable(daemon_lockstep_events lockstep_events.cpp)
+  target_link_libraries(daemon_lockstep_events PRIVATE att_daemon att_sim)
+  att_warnings(daemon_lockstep_events)
+endif()
