@@ -117,6 +117,7 @@ struct Daemon::Impl {
     build_devices();
     build_edges();
     build_stages();
+    record_output_edges();
 #ifdef ATT_HAVE_SIM_WORLD
     if (ctx.world) {
       for (const std::string& name : ctx.world->label_textured_objects()) {
@@ -146,10 +147,28 @@ struct Daemon::Impl {
     // sinks first (each event source then gets a ring per sink); the command socket is
     // the first, on the server thread
     socket_sink = &output->add_sink("server", Operations::consumes());
-    for (std::size_t i = 0; i < kTopicCount; ++i) {
-      if (socket_sink->consumes().test(i))
-        edge("output", "server", to_string(static_cast<Topic>(i)),
-             static_cast<Topic>(i) == Topic::kEvents ? "drop-newest" : "latest wins");
+  }
+
+  /// The output stream's edges: what the producers publish, what each sink consumes.
+  void record_output_edges() {
+    const char* per_sink = "drop-newest, per sink";
+    const char* latest = "latest wins, per sink";
+    edge("tracker", "output", "tracks", latest);
+    edge("tracker", "output", "person events", per_sink);
+    edge("gesture", "output", "gesture events", per_sink);
+    edge("watchdog", "output", "lifecycle events", per_sink);
+    for (const auto& d : slots) edge(d.role, "output", "health events", per_sink);
+    if (odometry) edge("odometry", "output", "odometry", latest);
+    if (joints) edge("joints", "output", "joints", latest);
+    for (const auto& d : slots) {
+      if (d.role != "odometry" && d.role != "joints") edge(d.role, "output", "samples (if a sink asks)", per_sink);
+    }
+    for (const auto& sink : output->sinks()) {
+      for (std::size_t i = 0; i < kTopicCount; ++i) {
+        const auto t = static_cast<Topic>(i);
+        if (sink->consumes().test(i))
+          edge("output", sink->name(), to_string(t), t == Topic::kEvents || t >= Topic::kScanLow ? per_sink : latest);
+      }
     }
   }
 
@@ -194,7 +213,6 @@ struct Daemon::Impl {
         s.dev = out.get();
         s.events = &output->event_source(role);
         slot_by_role[role] = &s;
-        edge(role, "output", "events", "drop-newest");
       }
     };
     make("laser_low", laser_low);
@@ -236,35 +254,15 @@ struct Daemon::Impl {
     }
     Tracks empty;
     empty.reserve(kMaxTracks);
-    for (auto [box, to] : {std::pair{&tracks_for_gaze, "gaze"}, {&tracks_for_vision, "vision"},
-                           {&tracks_for_gesture, "gesture"}}) {
+    for (auto* box : {&tracks_for_gaze, &tracks_for_vision, &tracks_for_gesture})
       *box = std::make_unique<LatestBox<Tracks>>(empty);
-      edge("tracker", to, "LatestBox<Tracks>", "latest wins");
-    }
-    edge("tracker", "output", "tracks, events", "latest wins / drop-newest");
-    if (odometry) {
-      edge("odometry", "gaze", "LatestBox<Odometry>", "latest wins");
-      edge("odometry", "gesture", "LatestBox<Odometry>", "latest wins");
-      edge("odometry", "output", "odometry", "latest wins");
-    }
-    if (joints) {
-      edge("joints", "gaze", "LatestBox<JointStates>", "latest wins");
-      edge("joints", "gesture, vision, sim", "JointHistory", "mutex, 512 samples");
-      edge("gaze", "joints", "LatestBox<JointCommand>", "latest wins");
-    }
-    edge("vision", "tracker", "EventRing<VerifiedTrack>", "drop-newest");
-    edge("gaze", "tracker", "LatestBox<viewed id>", "latest wins");
-    edge("gesture", "gaze", "LatestBox<GestureFocus>", "latest wins");
-    edge("gesture", "output", "events", "drop-newest");
-    edge("server", "gaze", "EventRing<LookAt>", "refused with busy");
-    edge("server", "gesture", "Mailbox<targets>", "latest wins");
-    edge("settings", "gaze", "LatestBox<GazeParams>", "latest wins");
-    edge("settings", "gesture", "LatestBox<GestureParams>, Mailbox<ShowingPipeline>", "latest wins");
-    edge("settings", "vision", "LatestBox<VisionParams>", "latest wins");
-    edge("watchdog", "output", "events", "drop-newest");
   }
 
   void build_stages() {
+    // Each edge is recorded once, at the stage that reads it (the SampleQueues in
+    // build_edges, the output stream's sinks in build_output).
+    edge("vision", "tracker", "EventRing<VerifiedTrack>", "drop-newest");
+    edge("gaze", "tracker", "LatestBox<viewed id>", "latest wins");
     tracker = std::make_unique<TrackerStage>(
         TrackerStage::Edges{tracker_bell, q_low.get(), q_high.get(), q_odom.get(), verification_ring,
                             viewed_for_tracker, {tracks_for_gaze.get(), tracks_for_vision.get(),
@@ -272,6 +270,12 @@ struct Daemon::Impl {
                             &output->tracks(), output->event_source("tracker")},
         tracker_algorithms(settings));
 
+    edge("tracker", "gaze", "LatestBox<Tracks>", "latest wins");
+    if (odometry) edge("odometry", "gaze", "LatestBox<Odometry>", "latest wins");
+    if (joints) edge("joints", "gaze", "LatestBox<JointStates>", "latest wins");
+    edge("gesture", "gaze", "LatestBox<GestureFocus>", "latest wins");
+    edge("server", "gaze", "EventRing<LookAt>", "refused with busy");
+    edge("settings", "gaze", "LatestBox<GazeParams>", "latest wins");
     gaze = std::make_unique<GazeStage>(
         GazeStage::Edges{*tracks_for_gaze, odom_for_gaze, joints_for_gaze, focus_for_gaze, look_at_ring, gaze_command,
                          viewed_for_tracker},
@@ -295,17 +299,28 @@ struct Daemon::Impl {
     GestureStage::Config gc{settings.geometry, settings.pointing.target.use_eye_hand,
                             settings.gaze.default_head_height_m,
                             static_cast<std::size_t>(settings.daemon.queues.max_image_pixels), targets, opt.debug_dir};
+    edge("tracker", "gesture", "LatestBox<Tracks>", "latest wins");
+    if (odometry) edge("odometry", "gesture", "LatestBox<Odometry>", "latest wins");
+    if (joints) edge("joints", "gesture", "JointHistory", "mutex, last 512");
+    edge("server", "gesture", "Mailbox<targets>", "latest wins");
+    edge("settings", "gesture", "LatestBox<GestureParams>", "latest wins");
+    edge("settings", "gesture", "Mailbox<ShowingPipeline>", "latest wins");
     gesture = std::make_unique<GestureStage>(
         GestureStage::Edges{gesture_bell, q_tof.get(), q_colour_gesture.get(), *tracks_for_gesture, odom_for_gesture,
                             joint_history, targets_for_gesture, params.showing, output->event_source("gesture"),
                             focus_for_gaze},
         params.gesture, std::move(gc), std::move(pointing), std::move(showing));
 
+    edge("tracker", "vision", "LatestBox<Tracks>", "latest wins");
+    if (joints) edge("joints", "vision", "JointHistory", "mutex, last 512");
+    if (joints && ctx.world) edge("joints", "sim cameras", "JointHistory", "mutex, last 512");
+    edge("settings", "vision", "LatestBox<VisionParams>", "latest wins");
     vision = std::make_unique<VisionStage>(
         VisionStage::Edges{vision_bell, q_colour_vision.get(), *tracks_for_vision, joint_history, verification_ring},
         params.vision, make_verifier(settings), settings.geometry);
 
     if (joints) {
+      edge("gaze", "joints", "LatestBox<JointCommand>", "latest wins");
       joints_stage = std::make_unique<JointsStage>(
           JointsStage::Edges{*joints, *slot_by_role["joints"], gaze_command, joint_history, {&joints_for_gaze},
                              &output->joints()},

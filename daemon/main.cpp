@@ -186,7 +186,7 @@ int main(int argc, char** argv) {
     if (wiring) {
       std::printf("| from | to | primitive | overflow |\n|---|---|---|---|\n");
       for (const auto& e : d.wiring())
-        std::printf("| %s | %s | %s | %s |\n", e.from.c_str(), e.to.c_str(), e.primitive.c_str(), e.policy.c_str());
+        std::printf("| %s | %s | `%s` | %s |\n", e.from.c_str(), e.to.c_str(), e.primitive.c_str(), e.policy.c_str());
       att::daemon::shutdown_logging();
       return 0;
     }

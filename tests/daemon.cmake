@@ -20,6 +20,11 @@ if(TARGET attentiond)
             -DFAKE_CONFIG=${ATT_SOURCE_ROOT}/config/attentiond-fake.yaml -P ${CMAKE_CURRENT_LIST_DIR}/daemon/config_doc_check.cmake)
   set_tests_properties(config_doc_current PROPERTIES LABELS "daemon;docs" TIMEOUT 60)
 
+  add_test(NAME wiring_doc_current
+    COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:attentiond> -DDOC=${ATT_SOURCE_ROOT}/docs/architecture.md
+            -P ${CMAKE_CURRENT_LIST_DIR}/daemon/wiring_doc_check.cmake)
+  set_tests_properties(wiring_doc_current PROPERTIES LABELS "daemon;docs" TIMEOUT 60)
+
   find_program(SYSTEMD_ANALYZE systemd-analyze)
   if(SYSTEMD_ANALYZE)
     add_test(NAME systemd_verify
