@@ -1,10 +1,11 @@
-# daemon: att_daemon (threads, queues, config, command server, sd_notify, logging; the
-# wiring of drivers and algorithms) and the attentiond executable.
+# daemon: att_daemon_core (threads, queues, the output stream, sd_notify, logging),
+# att_daemon (the stages, the command server and its operations, the wiring) and the
+# attentiond executable.
 set(ATT_DAEMON_DEFS ATT_VERSION="${PROJECT_VERSION}" ATT_SOURCE_ROOT="${PROJECT_SOURCE_DIR}"
     ATT_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 att_library(att_daemon_core
-  SOURCES threads.cpp sdnotify.cpp log.cpp events.cpp paths.cpp
+  SOURCES threads.cpp sdnotify.cpp log.cpp events.cpp paths.cpp output.cpp
   DEPS att_hal att_config_daemon spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(att_daemon_core SYSTEM PUBLIC ${Boost_INCLUDE_DIRS})
 target_compile_definitions(att_daemon_core PUBLIC ${ATT_DAEMON_DEFS})
@@ -13,7 +14,7 @@ set(_att_daemon_deps att_daemon_core att_drivers_registry att_config att_core_pe
     att_core_gaze att_config_people att_config_tracking att_config_gaze
     att_core_pointing att_config_pointing att_core_showing att_config_showing att_core_verify att_config_verify)
 att_library(att_daemon
-  SOURCES server.cpp settings.cpp live_settings.cpp operations.cpp output.cpp daemon.cpp
+  SOURCES server.cpp settings.cpp live_settings.cpp operations.cpp daemon.cpp
           stages/tracker.cpp stages/gaze.cpp stages/gesture.cpp stages/vision.cpp stages/watchdog.cpp stages/setup.cpp
   DEPS ${_att_daemon_deps})
 if(TARGET att_sim)
@@ -28,5 +29,6 @@ install(TARGETS attentiond RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 att_test(daemon_queue_test SOURCES queue_test.cpp DEPS att_daemon_core LABELS daemon tsan)
 att_test(daemon_unit_test SOURCES threads_test.cpp sdnotify_test.cpp events_test.cpp DEPS att_daemon_core LABELS daemon)
 att_test(daemon_stages_test
-  SOURCES stages/tracker_test.cpp stages/gaze_test.cpp stages/gesture_test.cpp output_test.cpp
+  SOURCES stages/tracker_test.cpp stages/gaze_test.cpp stages/gesture_test.cpp
   DEPS att_daemon LABELS daemon)
+att_test(daemon_output_test SOURCES output_test.cpp DEPS att_daemon_core LABELS daemon tsan)

@@ -414,9 +414,7 @@ struct Daemon::Impl {
     }
     const std::string memory_lock_error = lock_memory(settings.daemon.realtime);
     status.memory_locked = memory_lock_error.empty() && settings.daemon.realtime == config::RealtimeMode::kEnforce;
-    status.realtime = settings.daemon.realtime == config::RealtimeMode::kEnforce ? "enforce"
-                      : settings.daemon.realtime == config::RealtimeMode::kWarn  ? "warn"
-                                                                                 : "off";
+    status.realtime = settings.daemon.realtime;
     if (!memory_lock_error.empty()) spdlog::warn("realtime: {}; continuing without", memory_lock_error);
     for (auto& d : slots) {
       try {
@@ -441,14 +439,12 @@ struct Daemon::Impl {
       std::printf("%s\n", to_line(e, origin_t).c_str());
       std::fflush(stdout);
     });
-    WatchdogStage::Config wc;
-    wc.period = std::chrono::milliseconds(settings.daemon.watchdog_period_ms);
-    wc.stall_timeout = std::chrono::milliseconds(settings.daemon.stall_timeout_ms);
-    wc.started_at = started_at;
-    wc.duration_s = opt.duration_s;
-    if (ctx.scenario_duration_s > 0) wc.scenario_end = ctx.world_t0 + hal::from_seconds(ctx.scenario_duration_s);
-    wc.scenario_name = std::filesystem::path(ctx.scenario_path).stem().string();
-    wc.exit_at_scenario_end = opt.exit_at_scenario_end;
+    const hal::Time scenario_end =
+        ctx.scenario_duration_s > 0 ? ctx.world_t0 + hal::from_seconds(ctx.scenario_duration_s) : hal::Time{};
+    const WatchdogStage::Config wc{std::chrono::milliseconds(settings.daemon.watchdog_period_ms),
+                                   std::chrono::milliseconds(settings.daemon.stall_timeout_ms), started_at,
+                                   opt.duration_s, scenario_end,
+                                   std::filesystem::path(ctx.scenario_path).stem().string(), opt.exit_at_scenario_end};
     watchdog = std::make_unique<WatchdogStage>(
         WatchdogStage::Edges{watchdog_bell, slots, threads, notifier, [this] { return operations->status_line(); },
                              output->event_source("watchdog"), finished},

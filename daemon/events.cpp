@@ -38,6 +38,7 @@ static double round3(double v) { return std::round(v * 1000.0) / 1000.0; }
 nlohmann::json to_json(const Event& e, hal::Time origin) {
   nlohmann::json j;
   j["event"] = to_string(e.kind);
+  j["seq"] = e.seq;
   j["t"] = round3(hal::to_seconds(e.stamp - origin));
   switch (e.kind) {
     case EventKind::kPersonAppeared:

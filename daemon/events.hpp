@@ -59,7 +59,7 @@ struct Event {
   double ray_dir[3] = {0, 0, 0};      ///< pointing: unit direction, odom
 };
 
-/// JSON object {"event": kind, "t": seconds since `origin`, ...} (protocol.md).
+/// JSON object {"event": kind, "seq": n, "t": seconds since `origin`, ...} (protocol.md).
 nlohmann::json to_json(const Event& e, hal::Time origin);
 /// One readable line for the --fake console.
 std::string to_line(const Event& e, hal::Time origin);

@@ -13,8 +13,10 @@ TEST(Events, PointingJson) {
   e.name.set("shelf");
   e.x_m = 1.0, e.y_m = 2.0, e.z_m = 0.8;
   e.angle_rad = 0.1;
+  e.seq = 42;
   const auto j = to_json(e, t0);
   EXPECT_EQ(j["event"], "pointing");
+  EXPECT_EQ(j["seq"], 42);
   EXPECT_EQ(j["target"], "shelf");
   EXPECT_DOUBLE_EQ(j["t"].get<double>(), 1.5);
   EXPECT_NEAR(j["angle_deg"].get<double>(), 5.73, 0.01);

@@ -132,7 +132,11 @@ json Operations::op_status() {
       {"mode", view_.mode},
       {"config", view_.config},
       {"scenario", view_.scenario},
-      {"realtime", {{"mode", view_.realtime}, {"memory_locked", view_.memory_locked}}},
+      {"realtime",
+       {{"mode", view_.realtime == config::RealtimeMode::kEnforce ? "enforce"
+                 : view_.realtime == config::RealtimeMode::kWarn  ? "warn"
+                                                                  : "off"},
+        {"memory_locked", view_.memory_locked}}},
       {"persons", persons},
       {"stages", stages},
       {"drivers", drivers},

@@ -38,7 +38,7 @@ struct StatusView {
   std::string mode, config;
   nlohmann::json scenario;  ///< path (fake mode) or null
   hal::Time started_at{};
-  std::string realtime;
+  config::RealtimeMode realtime = config::RealtimeMode::kOff;
   bool memory_locked = false;
   const std::list<DriverSlot>* drivers = nullptr;
   std::vector<Queue> queues;

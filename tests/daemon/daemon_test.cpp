@@ -498,6 +498,32 @@ TEST(Daemon, FakeModeOnTheSimulatorPrintsAndPublishesPersons) {
   EXPECT_NE(out.find("person "), std::string::npos) << out;
 }
 
+TEST(Daemon, EventsCarrySequenceNumbersAndStatusCountsThemPerSink) {
+  TempDir dir;
+  const std::string sock = (dir.path / "seq.sock").string();
+  Daemon d({"--fake", "--quiet", "--socket", sock, "--scenario", source("config/scenarios/demo.yaml")}, dir);
+  ASSERT_TRUE(d.wait_socket(sock, 60s)) << d.err();
+  att::ctl::Client c(sock);
+  ASSERT_TRUE(c.request("subscribe", {{"topics", {"persons"}}})["ok"].get<bool>());
+  std::vector<std::uint64_t> seqs;  // person events come from one thread (the tracker)
+  const auto end = std::chrono::steady_clock::now() + 20s;
+  while (seqs.size() < 2 && std::chrono::steady_clock::now() < end) {
+    auto j = c.next(200ms);
+    if (j && j->contains("event")) seqs.push_back((*j)["seq"].get<std::uint64_t>());
+  }
+  ASSERT_GE(seqs.size(), 2u);
+  EXPECT_GE(seqs[0], 1u);
+  EXPECT_GT(seqs[1], seqs[0]);
+  const json s = c.request("status")["result"];
+  EXPECT_GE(s["events_published"].get<std::uint64_t>(), seqs[1]);
+  ASSERT_EQ(s["sinks"].size(), 1u);
+  EXPECT_EQ(s["sinks"][0]["name"], "server");
+  EXPECT_EQ(s["sinks"][0]["topics"]["events"]["dropped"], 0);
+  EXPECT_GE(s["sinks"][0]["topics"]["events"]["published"].get<std::uint64_t>(), seqs[1]);
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait_exit(3s).value_or(-1), 0);
+}
+
 TEST(Daemon, DebugDirThatCannotBeWrittenIsAOneLineError) {
   TempDir dir;
   const std::string file = dir.file("not-a-dir", "x");
