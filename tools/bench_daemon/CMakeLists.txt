@@ -11,9 +11,15 @@ if(TARGET attentiond)
   att_warnings(bench_daemon_idle)
 endif()
 # The stages in lockstep with the simulator: the event sequence of a scenario, for
-# comparing two builds event for event (not a ctest).
+# comparing two builds event for event; the test daemon_lockstep_demo checks the demo.
 if(TARGET att_daemon AND TARGET att_sim)
   add_executable(daemon_lockstep_events lockstep_events.cpp)
   target_link_libraries(daemon_lockstep_events PRIVATE att_daemon att_sim)
   att_warnings(daemon_lockstep_events)
+endif()
+if(TARGET daemon_lockstep_events AND ATT_BUILD_TESTS)
+  add_test(NAME daemon_lockstep_demo
+    COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:daemon_lockstep_events> -DROOT=${ATT_SOURCE_ROOT}
+            -P ${ATT_SOURCE_ROOT}/tests/daemon/lockstep_demo_check.cmake)
+  set_tests_properties(daemon_lockstep_demo PROPERTIES LABELS "daemon;sim;heavy" TIMEOUT 240)
 endif()
