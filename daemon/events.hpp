@@ -44,6 +44,7 @@ struct FixedText {
 
 struct Event {
   EventKind kind = EventKind::kPersonAppeared;
+  std::uint64_t seq = 0;        ///< output stream sequence number (1, 2, ...; daemon/output.hpp)
   hal::Time stamp{};            ///< sample time the event refers to (steady clock)
   std::uint32_t person_id = 0;  ///< track id (persons, gestures: the gesturing person if known)
   FixedText<48> name;           ///< target (pointing), object (showing), device role (faults)
@@ -58,7 +59,7 @@ struct Event {
   double ray_dir[3] = {0, 0, 0};      ///< pointing: unit direction, odom
 };
 
-/// JSON object {"event": kind, "t": seconds since `origin`, ...} (protocol.md).
+/// JSON object {"event": kind, "seq": n, "t": seconds since `origin`, ...} (protocol.md).
 nlohmann::json to_json(const Event& e, hal::Time origin);
 /// One readable line for the --fake console.
 std::string to_line(const Event& e, hal::Time origin);
