@@ -10,4 +10,4 @@ att_test(core_people_evaluation_test SOURCES leg_evaluation_test.cpp DEPS att_co
 # The shipped model on real held-out data; floors from docs/eval/legs.md minus a margin.
 att_test(core_people_leg_data_test SOURCES leg_detector_data_test.cpp DEPS att_core_people att_replay LABELS people)
 target_compile_definitions(core_people_leg_data_test PRIVATE
-  ATT_LEGS_MIN_RECALL=0.55 ATT_LEGS_MIN_PRECISION=0.80 ATT_LEGS_MIN_AP=0.85 ATT_LEGS_MAX_FALSE_PER_SCAN=0.4)
+  ATT_LEGS_MIN_RECALL=0.55 ATT_LEGS_MIN_PRECISION=0.80 ATT_LEGS_MIN_AP=0.85 ATT_LEGS_MAX_FALSE_PER_SCAN=0.4 ATT_LEGS_TWO_LEG_CLASS=0)

@@ -15,6 +15,9 @@ struct Detection {
   Eigen::Matrix2d covariance_m2 = Eigen::Matrix2d::Identity() * 0.01;
   double confidence = 1.0;  ///< classifier score in [0, 1]
   double width_m = 0.0;
+  /// Legs only: the segment is a whole person's lower body (both legs in one segment,
+  /// or a coat over both; LegClass::kTwoLegs), so the position is the person's centre.
+  bool two_leg_segment = false;
 };
 
 using Detections = std::vector<Detection>;

@@ -37,18 +37,27 @@ class LegClassifier {
       if (f.var >= kLegFeatureCount || (f.var >= 0 && (f.left < 0 || f.right < 0)))
         throw std::runtime_error("leg model: unsupported tree structure");
   }
-  /// Fraction of trees voting class 1 ("leg").
-  double vote(const LegFeatures& x) const {
-    int yes = 0;
+  /// Fractions of trees voting kLeg and kTwoLegs.
+  LegVotes vote(const LegFeatures& x) const {
+    int leg = 0, two = 0;
     for (int r : roots) {
       int i = r;
       while (flat[static_cast<std::size_t>(i)].var >= 0) {
         const FlatNode& n = flat[static_cast<std::size_t>(i)];
         i = x[static_cast<std::size_t>(n.var)] <= n.threshold ? n.left : n.right;
       }
-      yes += flat[static_cast<std::size_t>(i)].value == 1.f ? 1 : 0;
+      const float v = flat[static_cast<std::size_t>(i)].value;
+      leg += v == 1.f ? 1 : 0;
+      two += v == 2.f ? 1 : 0;
     }
-    return roots.empty() ? 0.0 : static_cast<double>(yes) / static_cast<double>(roots.size());
+    if (roots.empty()) return {};
+    const double n = static_cast<double>(roots.size());
+    return {static_cast<double>(leg) / n, static_cast<double>(two) / n};
+  }
+  bool two_leg_class() const {
+    for (const auto& f : flat)
+      if (f.var < 0 && f.value == 2.f) return true;
+    return false;
   }
 
   struct FlatNode {
@@ -111,8 +120,15 @@ LegDetector::~LegDetector() = default;
 
 void LegDetector::score(const std::vector<LegCandidate>& c, std::vector<double>& out) const {
   out.resize(c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) out[i] = model_->vote(c[i].features).person();
+}
+
+void LegDetector::votes(const std::vector<LegCandidate>& c, std::vector<LegVotes>& out) const {
+  out.resize(c.size());
   for (std::size_t i = 0; i < c.size(); ++i) out[i] = model_->vote(c[i].features);
 }
+
+bool LegDetector::has_two_leg_class() const { return model_->two_leg_class(); }
 
 Detections LegDetector::detect(const hal::LaserScan& scan) const {
   // extract_leg_candidates + score + threshold in one pass, without the candidate copies.
@@ -127,14 +143,15 @@ Detections LegDetector::detect(const hal::LaserScan& scan) const {
     if (static_cast<int>(s.size()) < params_.min_points) continue;
     if ((pts.xy[s.end - 1] - pts.xy[s.begin]).norm() > params_.max_width_m) continue;
     const SegmentDescription desc = describe_segment(pts, segs, i);
-    const double score = model_->vote(desc.features);
-    if (score < params_.confidence_threshold) continue;
+    const LegVotes v = model_->vote(desc.features);
+    if (v.person() < params_.confidence_threshold) continue;
     Detection d;
     d.kind = Detection::Kind::kLeg;
     d.position_m = desc.centroid_m;
     d.covariance_m2 = cov;
-    d.confidence = score;
+    d.confidence = v.person();
     d.width_m = desc.width_m;
+    d.two_leg_segment = v.is_two_legs();
     out.push_back(d);
   }
   return out;
@@ -144,8 +161,11 @@ std::shared_ptr<const LegClassifier> train_leg_model(const std::vector<LegFeatur
                                                      const std::vector<int>& labels, const LegTrainParams& tp) {
   if (features.size() != labels.size() || features.empty())
     throw std::invalid_argument("train_leg_model: need equally many (non-zero) feature rows and labels");
-  std::size_t pos = 0;
-  for (int l : labels) pos += l == 1 ? 1 : 0;
+  std::size_t pos = 0, two = 0;
+  for (int l : labels) {
+    pos += l == kLeg || l == kTwoLegs ? 1 : 0;
+    two += l == kTwoLegs ? 1 : 0;
+  }
   if (pos == 0 || pos == labels.size()) throw std::invalid_argument("train_leg_model: both classes are needed");
 
   cv::Mat x(static_cast<int>(features.size()), kLegFeatureCount, CV_32F);
@@ -153,7 +173,7 @@ std::shared_ptr<const LegClassifier> train_leg_model(const std::vector<LegFeatur
   for (std::size_t i = 0; i < features.size(); ++i) {
     for (int k = 0; k < kLegFeatureCount; ++k)
       x.at<float>(static_cast<int>(i), k) = features[i][static_cast<std::size_t>(k)];
-    y.at<int>(static_cast<int>(i)) = labels[i] == 1 ? 1 : 0;
+    y.at<int>(static_cast<int>(i)) = labels[i] == kLeg ? kLeg : labels[i] == kTwoLegs ? kTwoLegs : kNotLeg;
   }
   cv::theRNG().state = tp.seed;  // RTrees draws bootstrap samples and split variables from it
   cv::setRNGSeed(static_cast<int>(tp.seed));
@@ -162,14 +182,15 @@ std::shared_ptr<const LegClassifier> train_leg_model(const std::vector<LegFeatur
   rt->setMinSampleCount(tp.min_sample_count);
   rt->setRegressionAccuracy(0.f);
   rt->setUseSurrogates(false);
-  rt->setMaxCategories(2);
+  rt->setMaxCategories(two ? 3 : 2);
   rt->setCVFolds(0);
   rt->setCalculateVarImportance(false);
   rt->setActiveVarCount(tp.active_vars);
   rt->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER, tp.trees, 0.0));
-  cv::Mat priors(1, 2, CV_32F);
+  cv::Mat priors(1, two ? 3 : 2, CV_32F);
   priors.at<float>(0) = 1.f;
   priors.at<float>(1) = static_cast<float>(tp.positive_weight);
+  if (two) priors.at<float>(2) = static_cast<float>(tp.two_leg_weight);
   rt->setPriors(priors);
   cv::Mat var_type(kLegFeatureCount + 1, 1, CV_8U, cv::Scalar(cv::ml::VAR_ORDERED));
   var_type.at<unsigned char>(kLegFeatureCount) = cv::ml::VAR_CATEGORICAL;

@@ -47,6 +47,23 @@ struct LegCandidate {
   LegFeatures features{};
 };
 
+/// Class labels of the leg model. kTwoLegs: one segment that is a whole person's lower
+/// body -- both legs touching (feet together, one leg just behind the other), or a coat
+/// or skirt over both; the annotations of the real recordings mark such a cluster once,
+/// like a leg. A model trained with kNotLeg / kLeg only (the feature-version-2 model
+/// before the two-leg class) is still accepted: it never votes kTwoLegs.
+enum LegClass : int { kNotLeg = 0, kLeg = 1, kTwoLegs = 2 };
+
+/// Vote fractions of a segment: one leg, or both legs of a person in one segment.
+struct LegVotes {
+  double leg = 0.0;
+  double two_legs = 0.0;
+  /// "Part of a person": what the detection threshold applies to.
+  double person() const { return leg + two_legs; }
+  /// The segment is reported as both legs of one person (Detection::two_leg_segment).
+  bool is_two_legs() const { return two_legs > leg; }
+};
+
 /// Segmentation + pre-filter + features; no model needed (used by training and eval).
 void extract_leg_candidates(const LegDetectorParams& p, const hal::LaserScan& scan, std::vector<LegCandidate>& out);
 
@@ -59,6 +76,8 @@ struct LegTrainParams {
   int active_vars = 0;  ///< features tried per split; 0 = sqrt(feature count)
   /// Class prior of legs relative to non-legs (there are ~37 non-leg segments per leg).
   double positive_weight = 3.0;
+  /// Class prior of two-leg segments relative to non-legs (labels kTwoLegs).
+  double two_leg_weight = 3.0;
   std::uint64_t seed = 42;
 };
 
@@ -78,10 +97,18 @@ class LegDetector {
   LegDetector(LegDetector&&) noexcept = default;
   LegDetector& operator=(LegDetector&&) noexcept = default;
 
-  /// Legs in `scan`, positions in the scan frame, Kind::kLeg, confidence in [0, 1].
+  /// Legs in `scan`, positions in the scan frame, Kind::kLeg, confidence in [0, 1]
+  /// (LegVotes::person); two_leg_segment set where the model votes kTwoLegs more than
+  /// kLeg (the detection is then the centre of both legs).
   Detections detect(const hal::LaserScan& scan) const;
-  /// Vote fraction "leg" for each candidate (for evaluation sweeps over the threshold).
+  /// Vote fraction "part of a person" (LegVotes::person) for each candidate (for
+  /// evaluation sweeps over the threshold): detect() reports exactly the candidates
+  /// scoring at least the threshold, at their centroids.
   void score(const std::vector<LegCandidate>& candidates, std::vector<double>& out) const;
+  /// Both vote fractions of each candidate.
+  void votes(const std::vector<LegCandidate>& candidates, std::vector<LegVotes>& out) const;
+  /// True if the model has the two-leg class.
+  bool has_two_leg_class() const;
 
   const LegDetectorParams& params() const { return params_; }
   const std::shared_ptr<const LegClassifier>& model() const { return model_; }
@@ -91,8 +118,9 @@ class LegDetector {
   std::shared_ptr<const LegClassifier> model_;
 };
 
-/// Trains a random forest on feature rows with labels (1 = leg, 0 = not). Throws
-/// std::invalid_argument if either class is missing.
+/// Trains a random forest on feature rows with labels (LegClass: 0 = not a leg, 1 = leg,
+/// 2 = two legs in one segment; class 2 is optional). Throws std::invalid_argument if
+/// class 0 or classes 1-2 are missing.
 std::shared_ptr<const LegClassifier> train_leg_model(const std::vector<LegFeatures>& features,
                                                      const std::vector<int>& labels, const LegTrainParams& tp);
 /// Saves a model (format chosen by extension, as OpenCV FileStorage). Throws on failure.

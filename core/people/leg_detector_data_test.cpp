@@ -51,7 +51,7 @@ TEST(LegDetectorData, DetectEqualsScoredCandidates) {
   for (auto& f : drivers::replay::load_annotated_scans(kData + "positive_7_extracted.bag")) scans.push_back(f.scan);
   std::vector<LegCandidate> c;
   std::vector<double> sc;
-  std::size_t total = 0;
+  std::size_t total = 0, two = 0;
   for (const auto& s : scans) {
     extract_leg_candidates(det.params(), s, c);
     det.score(c, sc);
@@ -65,8 +65,16 @@ TEST(LegDetectorData, DetectEqualsScoredCandidates) {
       EXPECT_EQ(d[i].confidence, expect[i].second);
     }
     total += d.size();
+    for (const auto& x : d) two += x.two_leg_segment ? 1 : 0;
   }
   EXPECT_GT(total, 250u);
+  // the shipped model has the two-leg class, and uses it on real scans
+  EXPECT_EQ(det.has_two_leg_class(), ATT_LEGS_TWO_LEG_CLASS != 0);
+  if (det.has_two_leg_class()) {
+    EXPECT_GT(two, 20u);
+  } else {
+    EXPECT_EQ(two, 0u);
+  }
 }
 
 TEST(LegDetectorData, FewFalseDetectionsWithoutPeople) {

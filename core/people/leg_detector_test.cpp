@@ -131,6 +131,70 @@ TEST(LegDetector, FastVotesEqualOpenCvVotes) {
   EXPECT_GT(mixed, 0);  // some split votes, so the comparison is not trivially 0/1
 }
 
+// The two-leg class: pairs of touching legs (one segment, ~0.26 m wide) are labelled
+// kTwoLegs, single legs kLeg; a model trained on them reports a touching pair as one
+// detection flagged two_leg_segment at the pair's centre, and a lone leg as a leg.
+TEST(LegDetector, TwoLegClassReportsATouchingPairAsOnePerson) {
+  LegDetectorParams p;
+  std::vector<LegFeatures> x;
+  std::vector<int> y;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<LegCandidate> c;
+  for (int i = 0; i < 80; ++i) {
+    synth::World w;
+    w.lines.push_back({{6, -8}, {6, 8}});
+    const double r = 1.2 + 2.0 * u(rng), a = -1 + 2 * u(rng), rad = 0.055 + 0.02 * u(rng);
+    const Eigen::Vector2d centre(r * std::cos(a), r * std::sin(a)), side(-std::sin(a), std::cos(a));
+    w.circles.push_back({centre + side * rad, rad});  // touching pair
+    w.circles.push_back({centre - side * rad, rad});
+    const Eigen::Vector2d lone(r * std::cos(a + 0.6), r * std::sin(a + 0.6));
+    w.circles.push_back({lone, rad});
+    extract_leg_candidates(p, synth::render_utm30(w, 0.005, 500 + static_cast<unsigned>(i)), c);
+    for (const auto& cand : c) {
+      int label = 0;
+      if ((cand.centroid_m - lone).norm() < 0.15) label = kLeg;
+      if ((cand.centroid_m - centre).norm() < 0.15) label = cand.width_m >= 0.15 ? kTwoLegs : -1;
+      if (label < 0) continue;
+      x.push_back(cand.features);
+      y.push_back(label);
+    }
+  }
+  int twos = 0;
+  for (int l : y) twos += l == kTwoLegs ? 1 : 0;
+  ASSERT_GT(twos, 40);
+  LegTrainParams tp;
+  tp.trees = 20;
+  const LegDetector det(p, train_leg_model(x, y, tp));
+  EXPECT_TRUE(det.has_two_leg_class());
+  synth::World w;
+  w.lines.push_back({{6, -8}, {6, 8}});
+  w.circles.push_back({{2.0, 0.065}, 0.065});
+  w.circles.push_back({{2.0, -0.065}, 0.065});
+  w.circles.push_back({{2.2, 1.4}, 0.065});
+  const auto d = det.detect(synth::render_utm30(w, 0.005, 9999));
+  int pair = 0, lone = 0;
+  for (const auto& leg : d) {
+    if ((leg.position_m - Eigen::Vector2d(1.95, 0.0)).norm() < 0.08) {
+      ++pair;
+      EXPECT_TRUE(leg.two_leg_segment);
+    } else if ((leg.position_m - Eigen::Vector2d(2.2, 1.4)).norm() < 0.15) {
+      ++lone;
+      EXPECT_FALSE(leg.two_leg_segment);
+    }
+  }
+  EXPECT_EQ(pair, 1);
+  EXPECT_EQ(lone, 1);
+  // a two-class model never reports a two-leg segment
+  std::vector<LegFeatures> x2;
+  std::vector<int> y2;
+  collect(p, 20, 3, x2, y2);
+  tp.trees = 10;
+  const LegDetector two_class(p, train_leg_model(x2, y2, tp));
+  EXPECT_FALSE(two_class.has_two_leg_class());
+  for (const auto& leg : two_class.detect(synth::render_utm30(w, 0.005, 9999))) EXPECT_FALSE(leg.two_leg_segment);
+}
+
 TEST(LegDetector, TrainingNeedsBothClasses) {
   std::vector<LegFeatures> x(4);
   std::vector<int> y(4, 0);

@@ -37,6 +37,15 @@ std::vector<int> label_points(const std::vector<Eigen::Vector2d>& pts, const std
   return out;
 }
 
+std::vector<int> label_two_leg_segments(const std::vector<Eigen::Vector2d>& centroids,
+                                        const std::vector<double>& widths_m, const std::vector<Eigen::Vector2d>& ann,
+                                        double positive_radius_m, double ignore_radius_m, double two_leg_min_width_m) {
+  std::vector<int> out = label_points(centroids, ann, positive_radius_m, ignore_radius_m);
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (out[i] == 1 && two_leg_min_width_m > 0 && widths_m[i] >= two_leg_min_width_m) out[i] = 2;
+  return out;
+}
+
 PrPoint evaluate_at(const std::vector<ScoredFrame>& frames, double threshold, double max_dist_m) {
   PrPoint p;
   p.threshold = threshold;

@@ -21,6 +21,15 @@ std::vector<std::pair<int, int>> greedy_match(const std::vector<Eigen::Vector2d>
 std::vector<int> label_points(const std::vector<Eigen::Vector2d>& points, const std::vector<Eigen::Vector2d>& annotations,
                               double positive_radius_m, double ignore_radius_m);
 
+/// Labels with the two-leg class (LegClass in leg_detector.hpp): label_points' rule on
+/// the centroids, then a leg (1) whose segment is at least two_leg_min_width_m wide is
+/// 2, a whole person's lower body in one segment (both legs, or a coat over both).
+/// two_leg_min_width_m <= 0: no class 2.
+std::vector<int> label_two_leg_segments(const std::vector<Eigen::Vector2d>& centroids,
+                                        const std::vector<double>& widths_m,
+                                        const std::vector<Eigen::Vector2d>& annotations, double positive_radius_m,
+                                        double ignore_radius_m, double two_leg_min_width_m);
+
 /// One evaluated frame: every candidate with its score, and the annotations.
 struct ScoredFrame {
   std::vector<Eigen::Vector2d> candidates_m;

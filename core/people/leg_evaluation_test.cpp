@@ -24,6 +24,16 @@ TEST(LegEvaluation, LabelsWithAmbiguousBand) {
   EXPECT_EQ(label_points(pts, ann, 0.15, 0.0), (std::vector<int>{1, 0, 0}));
 }
 
+TEST(LegEvaluation, TwoLegSegmentLabels) {
+  const std::vector<Eigen::Vector2d> ann = {{2.0, 0.0}, {3.0, 1.0}};
+  // a 0.3 m wide annotated cluster (both legs), a 0.12 m leg, a wide segment far from any
+  // annotation (a wall), and one in the ambiguous band
+  const std::vector<Eigen::Vector2d> cen = {{2.02, 0.0}, {3.0, 1.02}, {5.0, 5.0}, {2.2, 0.0}};
+  const std::vector<double> w = {0.30, 0.12, 0.50, 0.30};
+  EXPECT_EQ(label_two_leg_segments(cen, w, ann, 0.15, 0.3, 0.25), (std::vector<int>{2, 1, 0, -1}));
+  EXPECT_EQ(label_two_leg_segments(cen, w, ann, 0.15, 0.3, 0.0), (std::vector<int>{1, 1, 0, -1}));
+}
+
 TEST(LegEvaluation, PrecisionRecallAndAp) {
   // Two frames, three annotations. Scores: a true leg at 0.9, a false one at 0.8,
   // a true one at 0.6, a false one at 0.3; one annotation never detected.

@@ -65,6 +65,10 @@ void usage(FILE* f) {
                ATT_LEGS_DATA_DIR, ATT_LEGS_MODEL);
 }
 
+/// Annotated legs in a segment at least this wide are "two legs in one segment"
+/// (attention-train legs' default --two-leg-width).
+constexpr double kTwoLegMinWidth_m = 0.25;
+
 struct Match {
   core::people::PrPoint at;
   double ap = 0;
@@ -249,6 +253,139 @@ void print_causes_text(const Causes& c) {
   }
 }
 
+/// Why each annotated leg of a real scan was or was not found, by range band (< 2 m,
+/// 2-4 m, >= 4 m). Not found: no reference point within 0.12 m of it (occluded or out of
+/// range; "invalid_beams" if a NaN / inf / out-of-limits beam lies on it); else by the
+/// segment holding its nearest point: fewer than min_points, wider than max_width_m,
+/// shared with another annotated leg (one segment for both legs), holding the first or
+/// last point of the scan (cut by the scan's edge), a centroid more than 0.15 m off (a
+/// wide segment: coat, skirt, a leg merged with something), a detection there that was
+/// matched to another leg, or scored below the threshold.
+struct RealCauses {
+  static constexpr int kN = 11;
+  static constexpr const char* kNames[kN] = {"detected", "rejected", "shared_segment", "centroid_off", "scan_edge",
+                                             "too_wide", "too_few_points", "no_point", "invalid_beams",
+                                             "matched_other_leg", "person_found"};
+  static constexpr const char* kBands[3] = {"range_lt_2m", "range_2_4m", "range_ge_4m"};
+  std::array<std::array<long, kN>, 3> n{};
+  long persons = 0, persons_found = 0;
+};
+
+void classify_real(const core::people::LegDetectorParams& p, const hal::LaserScan& scan,
+                   const std::vector<Eigen::Vector2d>& ann, const std::vector<Eigen::Vector2d>& cand_m,
+                   const std::vector<double>& scores, RealCauses& causes) {
+  thread_local core::people::ScanPoints pts;
+  thread_local std::vector<core::people::Segment> segs;
+  core::people::scan_to_reference_points(scan, pts, p.max_range_m);
+  core::people::segment_points(pts, p.segment_jump_m, segs);
+  std::vector<std::size_t> seg_of(pts.size(), 0);
+  for (std::size_t k = 0; k < segs.size(); ++k)
+    for (std::uint32_t i = segs[k].begin; i < segs[k].end; ++i) seg_of[i] = k;
+  std::vector<Eigen::Vector2d> det;
+  for (std::size_t i = 0; i < cand_m.size(); ++i)
+    if (scores[i] >= p.confidence_threshold) det.push_back(cand_m[i]);
+  std::vector<char> matched(ann.size(), 0);
+  for (const auto& [i, j] : core::people::greedy_match(det, ann, 0.15)) matched[static_cast<std::size_t>(j)] = 1;
+  // nearest reference point of each annotation
+  std::vector<long> near(ann.size(), -1);
+  for (std::size_t a = 0; a < ann.size(); ++a) {
+    double best = 0.12;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const double d = (pts.xy[i] - ann[a]).norm();
+      if (d < best) {
+        best = d;
+        near[a] = static_cast<long>(i);
+      }
+    }
+  }
+  for (std::size_t a = 0; a < ann.size(); ++a) {
+    const double r = ann[a].norm();
+    const int band = r < 2.0 ? 0 : r < 4.0 ? 1 : 2;
+    int cause = 0;
+    if (!matched[a]) {
+      if (near[a] < 0) {
+        // beams on the leg's bearing (+-0.1 m) that carry no valid range
+        cause = 7;
+        const double b = std::atan2(ann[a].y(), ann[a].x()), w = std::atan2(0.1, std::max(r, 0.1));
+        for (std::size_t i = 0; i < scan.ranges_m.size(); ++i)
+          if (std::abs(scan.angle(i) - b) <= w && !scan.valid(i)) cause = 8;
+      } else {
+        const std::size_t k = seg_of[static_cast<std::size_t>(near[a])];
+        const auto& sg = segs[k];
+        bool shared = false;
+        for (std::size_t o = 0; o < ann.size(); ++o)
+          shared = shared || (o != a && near[o] >= 0 && seg_of[static_cast<std::size_t>(near[o])] == k);
+        Eigen::Vector2d c = Eigen::Vector2d::Zero();
+        for (std::uint32_t i = sg.begin; i < sg.end; ++i) c += pts.xy[i];
+        c /= static_cast<double>(sg.size());
+        if (static_cast<int>(sg.size()) < p.min_points) {
+          cause = 6;
+        } else if ((pts.xy[sg.end - 1] - pts.xy[sg.begin]).norm() > p.max_width_m) {
+          cause = 5;
+        } else if (shared) {
+          cause = 2;
+        } else if (sg.begin == 0 || sg.end == pts.size()) {
+          cause = 4;
+        } else if ((c - ann[a]).norm() > 0.15) {
+          cause = 3;
+        } else {
+          bool above = false;
+          for (const auto& x : det) above = above || (x - c).norm() < 1e-6;
+          cause = above ? 9 : 1;
+        }
+      }
+    }
+    causes.n[static_cast<std::size_t>(band)][static_cast<std::size_t>(cause)] += 1;
+  }
+  // persons: annotated legs within 0.6 m paired greedily, as track-bag's derived ground truth
+  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
+  for (std::size_t a = 0; a < ann.size(); ++a)
+    for (std::size_t b = a + 1; b < ann.size(); ++b)
+      if ((ann[a] - ann[b]).norm() <= 0.6) pairs.emplace_back((ann[a] - ann[b]).norm(), a, b);
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<char> used(ann.size(), 0);
+  auto found_near = [&](const Eigen::Vector2d& q, double d) {
+    for (const auto& x : det)
+      if ((x - q).norm() <= d) return true;
+    return false;
+  };
+  for (const auto& [d, a, b] : pairs) {
+    if (used[a] || used[b]) continue;
+    used[a] = used[b] = 1;
+    ++causes.persons;
+    const bool f = found_near(ann[a], 0.15) || found_near(ann[b], 0.15) || found_near(0.5 * (ann[a] + ann[b]), 0.3);
+    causes.persons_found += f ? 1 : 0;
+  }
+  for (std::size_t a = 0; a < ann.size(); ++a)
+    if (!used[a]) {
+      ++causes.persons;
+      causes.persons_found += found_near(ann[a], 0.15) ? 1 : 0;
+    }
+}
+
+void print_real_causes_json(const RealCauses& c) {
+  std::printf("\"causes\": {");
+  for (int b = 0; b < 3; ++b) {
+    std::printf("%s\"%s\": {", b ? ", " : "", RealCauses::kBands[b]);
+    for (int k = 0; k + 1 < RealCauses::kN; ++k)
+      std::printf("%s\"%s\": %ld", k ? ", " : "", RealCauses::kNames[k],
+                  c.n[static_cast<std::size_t>(b)][static_cast<std::size_t>(k)]);
+    std::printf("}");
+  }
+  std::printf("}, \"persons\": %ld, \"person_recall\": %.4f, ", c.persons,
+              c.persons ? static_cast<double>(c.persons_found) / static_cast<double>(c.persons) : 0.0);
+}
+void print_real_causes_text(const RealCauses& c) {
+  for (int b = 0; b < 3; ++b) {
+    std::printf("  annotated legs %-11s:", RealCauses::kBands[b]);
+    for (int k = 0; k + 1 < RealCauses::kN; ++k)
+      std::printf(" %s %ld", RealCauses::kNames[k], c.n[static_cast<std::size_t>(b)][static_cast<std::size_t>(k)]);
+    std::printf("\n");
+  }
+  std::printf("  persons (legs paired within 0.6 m) with a detection on them: %.3f of %ld\n",
+              c.persons ? static_cast<double>(c.persons_found) / static_cast<double>(c.persons) : 0.0, c.persons);
+}
+
 /// The real-data leg model on simulated low-laser scans, scored against the simulator's
 /// own leg geometry (every shank's cut with the scan plane).
 int scenario_mode(const std::string& scenario, const core::people::LegDetector& det, double seconds, int every,
@@ -343,17 +480,18 @@ int scenario_mode(const std::string& scenario, const core::people::LegDetector& 
     core::people::extract_leg_candidates(p, scan, cands);
     for (const auto& c : cands) f.candidates_m.push_back(c.centroid_m);
     det.score(cands, f.scores);
+    const std::vector<double>& cand_scores = f.scores;
     for (std::size_t i = 0; i < cands.size(); ++i) {
       double dmin = 1e9;
       for (const auto& l : f.annotations_m) dmin = std::min(dmin, (cands[i].centroid_m - l).norm());
       int label = dmin < 0.15 ? 1 : 0;
       for (const auto& l : all_legs) label = label == 0 && (cands[i].centroid_m - l).norm() < 0.3 ? -1 : label;
-      if (fcsv) write_features(fcsv, "sim", label, cands[i].features, f.scores[i]);
+      if (fcsv) write_features(fcsv, "sim", label, cands[i].features, cand_scores[i]);
       if (label == 1)
         for (int j = 0; j < core::people::kLegFeatureCount; ++j)
           leg_features[static_cast<std::size_t>(j)].push_back(cands[i].features[static_cast<std::size_t>(j)]);
     }
-    classify_misses(p, scan, vis, all_legs, all_person, cands, f.scores, causes);
+    classify_misses(p, scan, vis, all_legs, all_person, cands, cand_scores, causes);
     // Persons with at least one leg detected (within 0.15 m of one of their legs).
     for (const auto& pm : people) {
       const sim::BodyPose b = pm.pose(s);
@@ -473,6 +611,9 @@ int legs(int argc, char** argv) {
   const auto frames = drivers::replay::load_annotated_scans(data + "/" + val_bag);
   std::vector<core::people::ScoredFrame> scored(frames.size());
   std::vector<core::people::LegCandidate> cands;
+  std::vector<core::people::LegVotes> votes;
+  RealCauses causes;
+  long two_leg_detections = 0, two_leg_labels = 0;
   long annotations = 0;
   double detect_s = 0;
   tools::Progress prog("scoring " + val_bag, frames.size());
@@ -480,12 +621,20 @@ int legs(int argc, char** argv) {
     core::people::extract_leg_candidates(p, frames[k].scan, cands);
     auto& f = scored[k];
     for (const auto& c : cands) f.candidates_m.push_back(c.centroid_m);
-    det.score(cands, f.scores);
-    f.annotations_m = frames[k].annotations_m;
-    if (fcsv) {
-      const auto labels = core::people::label_points(f.candidates_m, f.annotations_m, 0.15, 0.3);
-      for (std::size_t i = 0; i < cands.size(); ++i) write_features(fcsv, "real", labels[i], cands[i].features, f.scores[i]);
+    det.votes(cands, votes);
+    for (const auto& v : votes) {
+      f.scores.push_back(v.person());
+      two_leg_detections += v.person() >= p.confidence_threshold && v.is_two_legs() ? 1 : 0;
     }
+    f.annotations_m = frames[k].annotations_m;
+    classify_real(p, frames[k].scan, f.annotations_m, f.candidates_m, f.scores, causes);
+    std::vector<double> widths;
+    for (const auto& c : cands) widths.push_back(c.width_m);
+    const auto labels =
+        core::people::label_two_leg_segments(f.candidates_m, widths, f.annotations_m, 0.15, 0.3, kTwoLegMinWidth_m);
+    for (int l : labels) two_leg_labels += l == 2 ? 1 : 0;
+    if (fcsv)
+      for (std::size_t i = 0; i < cands.size(); ++i) write_features(fcsv, "real", labels[i], cands[i].features, f.scores[i]);
     annotations += static_cast<long>(f.annotations_m.size());
     const auto t0 = std::chrono::steady_clock::now();
     (void)det.detect(frames[k].scan);
@@ -529,6 +678,7 @@ int legs(int argc, char** argv) {
   if (json) {
     std::printf("{");
     print_match_json(res);
+    print_real_causes_json(causes);
     std::printf("\"negatives\": {\"false_per_scan\": %.4f, \"scans\": %ld, \"false_detections\": %ld, \"per_topic\": {",
                 fps, neg_scans, neg_det);
     bool first = true;
@@ -538,12 +688,18 @@ int legs(int argc, char** argv) {
       first = false;
     }
     std::printf("}}, \"validation\": {\"bag\": \"%s\", \"scans\": %zu, \"annotations\": %ld}, \"threshold\": %.3f, "
-                "\"model\": \"%s\", \"detect_us_per_scan\": %.1f}\n",
-                val_bag.c_str(), frames.size(), annotations, p.confidence_threshold, model.c_str(), us_per_scan);
+                "\"model\": \"%s\", \"two_leg_class\": %s, \"two_leg_detections\": %ld, "
+                "\"two_leg_labels\": %ld, \"detect_us_per_scan\": %.1f}\n",
+                val_bag.c_str(), frames.size(), annotations, p.confidence_threshold, model.c_str(),
+                det.has_two_leg_class() ? "true" : "false", two_leg_detections, two_leg_labels, us_per_scan);
   } else {
     std::printf("leg detector on %s (%zu scans, %ld annotated legs), threshold %.2f, model %s\n", val_bag.c_str(),
                 frames.size(), annotations, p.confidence_threshold, model.c_str());
     print_match_text(res);
+    print_real_causes_text(causes);
+    std::printf("  two-leg class: %s; %ld detections reported as a whole person's legs (%ld annotated legs in a "
+                "segment >= %.2f m wide)\n",
+                det.has_two_leg_class() ? "yes" : "no", two_leg_detections, two_leg_labels, kTwoLegMinWidth_m);
     std::printf("negatives %s: %.3f false detections per scan (%ld in %ld scans)\n", neg_bag.c_str(), fps, neg_det,
                 neg_scans);
     for (const auto& [t, e] : per_topic)

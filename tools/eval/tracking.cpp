@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -115,7 +116,11 @@ std::map<std::int64_t, std::vector<MotObject>> load_gt(const std::string& path) 
 class LegGtBuilder {
  public:
   LegGtBuilder(double pair_m, double link_m) : pair_m_(pair_m), link_m_(link_m) {}
-  std::vector<MotObject> persons(const std::vector<Eigen::Vector2d>& legs) {
+  /// A gap of more than 1 s between annotated scans (the extracted bags are cut into
+  /// separate walks) starts new identities: nobody is linked across it.
+  std::vector<MotObject> persons(double stamp_s, const std::vector<Eigen::Vector2d>& legs) {
+    if (stamp_s - last_s_ > 1.0) prev_.clear();
+    last_s_ = stamp_s;
     std::vector<Eigen::Vector2d> people;
     std::vector<char> used(legs.size(), 0);
     std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
@@ -155,8 +160,144 @@ class LegGtBuilder {
 
  private:
   double pair_m_, link_m_;
+  double last_s_ = -1e18;
   std::int64_t next_id_ = 1;
   std::vector<MotObject> prev_;
+};
+
+// Track life against a person ground truth (issue 16): is a person in view covered by a
+// track (any track within the match distance, not one-to-one), how long after appearing,
+// and how long are the runs of frames in which a present person has none. Ground-truth
+// ids are chained: an id that appears within 1 s and the match distance of where another
+// id was last seen (which is gone) continues that person, so a flickering derived
+// ground truth does not count as new people.
+class TrackLife {
+ public:
+  explicit TrackLife(double match_m) : match_m_(match_m) {}
+  void add_frame(double t, const std::vector<MotObject>& gt, const std::vector<MotObject>& hyp) {
+    if (frames_ > 0 && t > prev_t_) period_ = std::min(period_, t - prev_t_);
+    // a gap of more than 1 s between scored scans (the extracted bags are separate walks)
+    // starts a new sequence: every person's run ends, and who is there in its first scan
+    // is "present at the start"
+    const bool start = frames_ == 0 || t - prev_t_ > 1.0;
+    if (start && frames_ > 0) {
+      for (Chain& h : chains_)
+        if (h.run_open) close_run(h);
+      chain_of_.clear();
+      for (Chain& h : chains_) h.last_t = -1e18;
+    }
+    ++frames_;
+    for (const MotObject& g : gt) {
+      auto it = chain_of_.find(g.id);
+      std::size_t c;
+      if (it != chain_of_.end()) {
+        c = it->second;
+      } else {
+        c = chains_.size();
+        for (std::size_t k = 0; k < chains_.size(); ++k) {
+          const Chain& h = chains_[k];
+          if (h.last_t < t && h.last_t >= t - 1.0 && (h.last_pos - g.position_m).norm() <= match_m_ && !h.taken_at(t)) {
+            c = k;
+            break;
+          }
+        }
+        if (c == chains_.size()) {
+          Chain n;
+          n.first_t = t;
+          n.at_start = start;
+          chains_.push_back(n);
+        }
+        chain_of_[g.id] = c;
+      }
+      Chain& h = chains_[c];
+      if (h.run_open && h.last_t < prev_t_ - 1e-6) close_run(h);  // absent meanwhile: that run ended
+      h.seen_t = t;
+      h.last_t = t;
+      h.last_pos = g.position_m;
+      bool covered = false;
+      for (const MotObject& o : hyp) covered = covered || (o.position_m - g.position_m).norm() <= match_m_;
+      ++h.frames;
+      if (covered) {
+        if (!h.covered_ever) h.first_cov_t = t;
+        h.covered_ever = true;
+        if (h.run_open) close_run(h);
+      } else {
+        ++h.uncovered;
+        if (!h.run_open) {
+          h.run_open = true;
+          h.run_start = t;
+        }
+        h.run_last = t;
+      }
+    }
+    prev_t_ = t;
+  }
+  nlohmann::json json() {
+    for (Chain& h : chains_)
+      if (h.run_open) close_run(h);
+    std::vector<double> lat_new, lat_start;
+    long never_new = 0, never_start = 0, new_late = 0, frames = 0, uncovered = 0, runs = 0;
+    double longest = 0, in_long_runs = 0;
+    for (const Chain& h : chains_) {
+      frames += h.frames;
+      uncovered += h.uncovered;
+      runs += h.runs_over_1s;
+      longest = std::max(longest, h.longest);
+      in_long_runs += h.in_long_runs;
+      if (h.frames < 3) continue;  // a person in 1-2 annotated scans: no appearance to time
+      if (h.covered_ever) {
+        const double l = h.first_cov_t - h.first_t;
+        (h.at_start ? lat_start : lat_new).push_back(l);
+        new_late += !h.at_start && l > 0.5 + 1e-6 ? 1 : 0;
+      } else {
+        (h.at_start ? never_start : never_new) += 1;
+        new_late += h.at_start ? 0 : 1;
+      }
+    }
+    auto stats = [](std::vector<double> v) {
+      nlohmann::json j = {{"n", v.size()}};
+      if (v.empty()) return j;
+      std::sort(v.begin(), v.end());
+      j["median_s"] = v[v.size() / 2];
+      j["max_s"] = v.back();
+      return j;
+    };
+    return {{"persons", chains_.size()},
+            {"person_frames", frames},
+            {"uncovered_person_frames", uncovered},
+            {"uncovered_runs_over_1s", runs},
+            {"seconds_in_uncovered_runs_over_1s", in_long_runs},
+            {"longest_uncovered_run_s", longest},
+            {"first_track_latency_new", stats(lat_new)},
+            {"first_track_latency_at_start", stats(lat_start)},
+            {"new_persons_never_tracked", never_new},
+            {"persons_at_start_never_tracked", never_start},
+            {"new_persons_first_track_after_0.5s", new_late}};
+  }
+
+ private:
+  struct Chain {
+    double first_t = 0, last_t = -1e18, seen_t = -1e18, first_cov_t = 0, run_start = 0, run_last = 0;
+    Eigen::Vector2d last_pos = Eigen::Vector2d::Zero();
+    bool at_start = false, covered_ever = false, run_open = false;
+    long frames = 0, uncovered = 0, runs_over_1s = 0;
+    double longest = 0, in_long_runs = 0;
+    bool taken_at(double t) const { return seen_t == t; }
+  };
+  void close_run(Chain& h) const {
+    const double len = h.run_last - h.run_start + (std::isfinite(period_) ? period_ : 0.0);
+    h.longest = std::max(h.longest, len);
+    if (len > 1.0 + 1e-6) {
+      ++h.runs_over_1s;
+      h.in_long_runs += len;
+    }
+    h.run_open = false;
+  }
+  double match_m_;
+  std::map<std::int64_t, std::size_t> chain_of_;
+  std::vector<Chain> chains_;
+  long frames_ = 0;
+  double prev_t_ = 0, period_ = std::numeric_limits<double>::infinity();
 };
 
 void usage_bag(FILE* f) {
@@ -270,6 +411,7 @@ int track_bag(int argc, char** argv) {
   std::optional<std::map<std::int64_t, std::vector<MotObject>>> gt;
   if (!gt_path.empty()) gt = load_gt(gt_path);
   ClearMot mot(match);
+  TrackLife life(match);
 
   FILE* out = stdout;
   std::unique_ptr<FILE, int (*)(FILE*)> out_file(nullptr, &std::fclose);
@@ -324,10 +466,11 @@ int track_bag(int argc, char** argv) {
       ++track_rows;
     }
     if (!gt_legs.empty()) {
-      const auto persons = leg_gt.persons(gt_legs[scans - 1]);
+      const auto persons = leg_gt.persons(stamp_s, gt_legs[scans - 1]);
       for (const auto& g : persons)
         if (gt_out) std::fprintf(gt_out.get(), "%.6f,%lld,%.4f,%.4f\n", stamp_s, static_cast<long long>(g.id), g.position_m.x(), g.position_m.y());
       mot.add_frame(persons, hyp);
+      life.add_frame(stamp_s, persons, hyp);
     }
     if (gt && !gt->empty()) {
       const std::int64_t us = std::llround(stamp_s * 1e6);
@@ -336,6 +479,7 @@ int track_bag(int argc, char** argv) {
         static const std::vector<MotObject> kNone;
         const bool hit = it != gt->end() && std::llabs(it->first - us) <= 500;
         mot.add_frame(hit ? it->second : kNone, hyp);
+        life.add_frame(stamp_s, hit ? it->second : kNone, hyp);
       }
     }
   }
@@ -344,10 +488,14 @@ int track_bag(int argc, char** argv) {
                scans, leg_count, scans ? static_cast<double>(leg_count) / scans : 0.0, track_rows, ids.size());
   if (have_gt) {
     const auto r = mot.result();
+    nlohmann::json j = mot_json(r);
+    j["track_life"] = life.json();
+    j["leg_detections_per_scan"] = scans ? static_cast<double>(leg_count) / static_cast<double>(scans) : 0.0;
     if (json) {
-      std::printf("%s\n", mot_json(r).dump().c_str());
+      std::printf("%s\n", j.dump().c_str());
     } else {
       print_mot_text(out_path.empty() ? stderr : stdout, "track-bag", r, match);
+      std::fprintf(out_path.empty() ? stderr : stdout, "  track life       %s\n", j["track_life"].dump().c_str());
     }
   }
   return 0;

@@ -25,6 +25,7 @@ namespace {
 
 constexpr const char* kDefaultRecede = "";
 constexpr double kDefaultRecedeMinRange = 4.0;
+constexpr double kDefaultTwoLegWidth = 0.25;
 
 void usage(FILE* f) {
   std::fprintf(f,
@@ -60,10 +61,14 @@ void usage(FILE* f) {
                "                        farther apart)\n"
                "  --recede-increment-deg D  angular step of the re-sampled scans (default: the bag's 0.352;\n"
                "                        0.25 = a UTM-30LX, then resampled to the reference grid as in use)\n"
+               "  --two-leg-width M     a third class: an annotated leg whose segment is at least M wide is\n"
+               "                        \"two legs in one segment\" (both legs touching, or a coat over both;\n"
+               "                        default %.2f; 0 = the two-class model of feature version 2)\n"
+               "  --two-leg-weight W    class prior of two-leg segments vs non-legs (default 3)\n"
                "  --features-csv FILE   also write every training row (source real/receded, label, features,\n"
                "                        training-set score)\n\n"
                "Prints a JSON summary on stdout, progress on stderr.\n",
-               ATT_LEGS_DATA_DIR, ATT_LEGS_MODEL, kDefaultRecede, kDefaultRecedeMinRange);
+               ATT_LEGS_DATA_DIR, ATT_LEGS_MODEL, kDefaultRecede, kDefaultRecedeMinRange, kDefaultTwoLegWidth);
 }
 
 // "a,b,c" -> {a, b, c}; parse(text) converts one item (std::stod, std::stoi).
@@ -96,6 +101,7 @@ int legs(int argc, char** argv) {
   double pos_r = 0.15, ign_r = 0.3;
   std::vector<int> bags = {1, 2, 3, 4, 6};
   bool positive_bag_negatives = true, recede_negatives = false;
+  double two_leg_width = kDefaultTwoLegWidth;
   std::vector<double> recede = parse_doubles(kDefaultRecede);
   double recede_min_range = kDefaultRecedeMinRange, recede_increment_deg = 0.0;
   std::vector<double> scales = {1.0}, spread;
@@ -130,6 +136,10 @@ int legs(int argc, char** argv) {
       tp.positive_weight = std::stod(val());
     } else if (a == "--no-positive-bag-negatives") {
       positive_bag_negatives = false;
+    } else if (a == "--two-leg-width") {
+      two_leg_width = std::stod(val());
+    } else if (a == "--two-leg-weight") {
+      tp.two_leg_weight = std::stod(val());
     } else if (a == "--features-csv") {
       features_csv = val();
     } else if (a == "--recede") {
@@ -172,11 +182,22 @@ int legs(int argc, char** argv) {
     return rp;
   };
 
+  // Labels of one scan's candidates: not a leg, leg, two legs in one segment, ambiguous.
+  auto label_candidates = [&](const std::vector<core::people::LegCandidate>& cs,
+                              const std::vector<Eigen::Vector2d>& ann) {
+    std::vector<Eigen::Vector2d> cen;
+    std::vector<double> w;
+    for (const auto& c : cs) {
+      cen.push_back(c.centroid_m);
+      w.push_back(c.width_m);
+    }
+    return core::people::label_two_leg_segments(cen, w, ann, pos_r, ign_r, two_leg_width);
+  };
   std::vector<core::people::LegFeatures> x;
   std::vector<int> y;
   std::vector<char> augmented;  // per row: 1 = from a re-sampled (receded) scan
   std::vector<core::people::LegCandidate> cands;
-  std::vector<Eigen::Vector2d> centroids;
+  long two_legs = 0;
   long pos = 0, neg_pos_bags = 0, ignored = 0, neg_bag = 0, scans = 0, annotations = 0, aug_pos = 0, aug_neg = 0;
   for (int b : bags) {
     const std::string path = data + "/positive_" + std::to_string(b) + "_extracted.bag";
@@ -184,9 +205,7 @@ int legs(int argc, char** argv) {
     tools::Progress prog("features " + path, frames.size());
     for (std::size_t k = 0; k < frames.size(); ++k) {
       core::people::extract_leg_candidates(p, frames[k].scan, cands);
-      centroids.clear();
-      for (const auto& c : cands) centroids.push_back(c.centroid_m);
-      const auto labels = core::people::label_points(centroids, frames[k].annotations_m, pos_r, ign_r);
+      const auto labels = label_candidates(cands, frames[k].annotations_m);
       for (std::size_t i = 0; i < cands.size(); ++i) {
         if (labels[i] < 0 || (labels[i] == 0 && !positive_bag_negatives)) {
           ++ignored;
@@ -195,7 +214,7 @@ int legs(int argc, char** argv) {
         x.push_back(cands[i].features);
         y.push_back(labels[i]);
         augmented.push_back(0);
-        (labels[i] ? pos : neg_pos_bags) += 1;
+        (labels[i] == 2 ? two_legs : labels[i] ? pos : neg_pos_bags) += 1;
       }
       // Range augmentation: the same scan seen from farther back; annotations move with it.
       for (std::size_t r = 0; r < recede.size() * scales.size(); ++r) {
@@ -206,9 +225,7 @@ int legs(int argc, char** argv) {
         std::vector<Eigen::Vector2d> ann;
         for (const auto& a : frames[k].annotations_m)
           if (a.x() >= rp.min_x_m) ann.emplace_back(rp.scale * a.x() + rp.back_m, rp.scale * a.y());
-        centroids.clear();
-        for (const auto& c : cands) centroids.push_back(c.centroid_m);
-        const auto lab = core::people::label_points(centroids, ann, pos_r, ign_r);
+        const auto lab = label_candidates(cands, ann);
         for (std::size_t i = 0; i < cands.size(); ++i) {
           if (lab[i] < 0 || cands[i].centroid_m.norm() < recede_min_range) continue;
           if (lab[i] == 0 && !positive_bag_negatives) continue;
@@ -242,9 +259,7 @@ int legs(int argc, char** argv) {
           }
         if (rp.moves.empty()) continue;
         core::people::extract_leg_candidates(p, core::people::recede_scan(frames[k].scan, rp), cands);
-        centroids.clear();
-        for (const auto& c : cands) centroids.push_back(c.centroid_m);
-        const auto lab = core::people::label_points(centroids, ann, pos_r, ign_r);
+        const auto lab = label_candidates(cands, ann);
         for (std::size_t i = 0; i < cands.size(); ++i) {
           if (lab[i] < 0 || (lab[i] == 0 && !positive_bag_negatives)) continue;
           x.push_back(cands[i].features);
@@ -285,9 +300,10 @@ int legs(int argc, char** argv) {
     }
   }
   std::fprintf(stderr, "attention-train legs: range augmentation: %ld leg and %ld other segments\n", aug_pos, aug_neg);
-  std::fprintf(stderr, "attention-train legs: %ld scans, %ld annotations; %ld leg segments, %ld other segments in "
-                       "positive bags (%ld ambiguous left out), %ld segments from %zu negative scans; training...\n",
-               scans, annotations, pos, neg_pos_bags, ignored, neg_bag, neg_scans.size());
+  std::fprintf(stderr, "attention-train legs: %ld scans, %ld annotations; %ld leg segments, %ld two-leg segments, %ld "
+                       "other segments in positive bags (%ld ambiguous left out), %ld segments from %zu negative scans; "
+                       "training...\n",
+               scans, annotations, pos, two_legs, neg_pos_bags, ignored, neg_bag, neg_scans.size());
   const auto model = core::people::train_leg_model(x, y, tp);
 
   // Training-set fit (optimistic by construction; the held-out figures come from eval).
@@ -299,9 +315,9 @@ int legs(int argc, char** argv) {
   long tp_ = 0, fp_ = 0, fn_ = 0;
   for (std::size_t i = 0; i < x.size(); ++i) {
     const bool d = scores[i] >= p.confidence_threshold;
-    tp_ += d && y[i] == 1;
+    tp_ += d && y[i] >= 1;
     fp_ += d && y[i] == 0;
-    fn_ += !d && y[i] == 1;
+    fn_ += !d && y[i] >= 1;
   }
   if (!features_csv.empty()) {
     std::ofstream f(features_csv);
@@ -317,9 +333,9 @@ int legs(int argc, char** argv) {
   core::people::save_leg_model(*model, out);
   std::fprintf(stderr, "attention-train legs: wrote %s\n", out.c_str());
   std::printf("{\"model\": \"%s\", \"feature_version\": %d, \"trees\": %d, \"max_depth\": %d, \"seed\": %llu, "
-              "\"train_bags\": [",
+              "\"two_leg_class\": %s, \"two_leg_segments\": %ld, \"train_bags\": [",
               out.c_str(), core::people::kLegFeatureVersion, tp.trees, tp.max_depth,
-              static_cast<unsigned long long>(tp.seed));
+              static_cast<unsigned long long>(tp.seed), two_leg_width > 0 ? "true" : "false", two_legs);
   for (std::size_t i = 0; i < bags.size(); ++i) std::printf("%s%d", i ? ", " : "", bags[i]);
   std::printf("], \"scans\": %ld, \"annotations\": %ld, \"positives\": %ld, \"negatives\": %ld, \"ignored\": %ld, "
               "\"augmented_positives\": %ld, \"augmented_negatives\": %ld, "
