@@ -36,6 +36,14 @@ void read(Reader& r, core::tracking::TrackerParams& p) {
     r.fail("seed_window_scans", "must be >= seed_pair_hits and seed_single_hits");
   p.seed_min_confidence = r.get_double("seed_min_confidence", p.seed_min_confidence, 0.0, 1.0, "",
                                        "mean leg confidence a seed needs to become a track");
+  p.seed_window_s = r.get_double("seed_window_s", p.seed_window_s, 0.0, 2.0, "s",
+                                 "time-window seed rule: the window (0 = rule off)");
+  p.seed_window_hit_fraction = r.get_double("seed_window_hit_fraction", p.seed_window_hit_fraction, 0.0, 1.0, "",
+                                            "share of the window's scans a seed must be hit in");
+  p.seed_window_min_hits = r.get_int("seed_window_min_hits", p.seed_window_min_hits, 1, 32, "scans",
+                                     "hits in the window a seed needs at least");
+  p.seed_window_min_pair_hits = r.get_int("seed_window_min_pair_hits", p.seed_window_min_pair_hits, 0, 32, "scans",
+                                          "of the window's hits, at least this many saw two legs");
   p.new_track_clearance_m = r.get_double("new_track_clearance_m", p.new_track_clearance_m, 0.0, 3.0, "m",
                                          "no new track closer than this to an existing one");
   p.detection_rate_alpha = r.get_double("detection_rate_alpha", p.detection_rate_alpha, 0.001, 1.0, "",

@@ -254,10 +254,12 @@ void PersonTracker::update(hal::Time t, const Eigen::Isometry3d& odom_T_base, co
     }
     if (best_i < 0) continue;
     Hyp& h = tracks_[static_cast<std::size_t>(best_i)];
-    h.leg_sum_x += z.position_m.x();
-    h.leg_sum_y += z.position_m.y();
-    h.leg_cov += 0.5 * z.covariance_m2.trace();
-    ++h.legs;
+    // a two-leg segment is both legs at once: it weighs as two legs at its centre
+    const int w = z.two_leg_segment ? 2 : 1;
+    h.leg_sum_x += w * z.position_m.x();
+    h.leg_sum_y += w * z.position_m.y();
+    h.leg_cov += w * 0.5 * z.covariance_m2.trace();
+    h.legs += w;
     leg_used_[j] = 1;
   }
   for (Hyp& h : tracks_) {
@@ -327,10 +329,15 @@ void PersonTracker::update_seeds(hal::Time t) {
   grouped.assign(nl, 0);
   for (std::size_t a = 0; a < nl; ++a) {
     if (leg_used_[a] || grouped[a]) continue;
+    if (legs_odom_[a].two_leg_segment) {  // a whole person in one segment: a pair on its own
+      grouped[a] = 1;
+      obs.push_back({legs_odom_[a].position_m, legs_odom_[a].confidence, true});
+      continue;
+    }
     double best = p_.seed_pair_max_distance_m;
     std::size_t best_b = nl;
     for (std::size_t b = a + 1; b < nl; ++b) {
-      if (leg_used_[b] || grouped[b]) continue;
+      if (leg_used_[b] || grouped[b] || legs_odom_[b].two_leg_segment) continue;
       const double d = (legs_odom_[a].position_m - legs_odom_[b].position_m).norm();
       if (d < best) {
         best = d;
@@ -349,6 +356,7 @@ void PersonTracker::update_seeds(hal::Time t) {
   const double decay = p_.seed_evidence_tau_s > 0 ? std::exp(-last_dt_ / p_.seed_evidence_tau_s) : 0.0;
   for (Seed& s : seeds_) {
     s.hit = false;
+    s.hit_pair = false;
     s.evidence *= decay;
   }
   for (const SeedObs& o : obs) {
@@ -373,13 +381,24 @@ void PersonTracker::update_seeds(hal::Time t) {
     bs->conf_sum += o.conf;
     ++bs->conf_n;
     if (o.pair) ++bs->pair_hits;
+    bs->hit_pair = o.pair;
     bs->evidence += o.conf * (o.pair ? 2.0 : 1.0);
     ++bs->total_hits;
     bs->last_hit = t;
   }
+  // scans of the last seed_window_s (this one included), for the time-window rule
+  std::copy_backward(scan_times_.begin(), scan_times_.end() - 1, scan_times_.end());
+  scan_times_[0] = t;
+  scan_times_n_ = std::min<int>(scan_times_n_ + 1, static_cast<int>(scan_times_.size()));
+  int window_scans = 0;
+  while (window_scans < scan_times_n_ && hal::to_seconds(t - scan_times_[static_cast<std::size_t>(window_scans)]) <
+                                             p_.seed_window_s - 1e-6)
+    ++window_scans;
   const std::uint32_t window = (p_.seed_window_scans >= 32) ? 0xffffffffu : ((1u << p_.seed_window_scans) - 1u);
   for (Seed& s : seeds_) {
     s.hits_mask = ((s.hits_mask << 1) | (s.hit ? 1u : 0u)) & window;
+    s.recent_mask = (s.recent_mask << 1) | (s.hit ? 1u : 0u);
+    s.recent_pair_mask = (s.recent_pair_mask << 1) | (s.hit_pair ? 1u : 0u);
     ++s.scans;
   }
   // Promote or drop.
@@ -390,8 +409,18 @@ void PersonTracker::update_seeds(hal::Time t) {
     const bool ev_rule = p_.seed_min_evidence > 0;
     bool erase = (s.hits_mask == 0 && (!ev_rule || s.evidence < 0.1 * p_.seed_min_evidence)) || !clear_of_tracks(s.pos);
     const bool by_evidence = ev_rule && s.evidence >= p_.seed_min_evidence && s.total_hits >= p_.seed_min_hits;
+    bool by_window = false;
+    if (p_.seed_window_s > 0 && window_scans > 0) {
+      const int k = std::min(window_scans, std::min(s.scans, 32));
+      const std::uint32_t m = k >= 32 ? 0xffffffffu : ((1u << k) - 1u);
+      const int recent = std::popcount(s.recent_mask & m);
+      by_window = recent >= p_.seed_window_min_hits &&
+                  std::popcount(s.recent_pair_mask & m) >= p_.seed_window_min_pair_hits &&
+                  recent >= p_.seed_window_hit_fraction * static_cast<double>(window_scans) - 1e-9;
+    }
     if (!erase && conf >= p_.seed_min_confidence &&
-        ((hits >= p_.seed_pair_hits && s.pair_hits >= p_.seed_pair_hits) || hits >= p_.seed_single_hits || by_evidence)) {
+        ((hits >= p_.seed_pair_hits && s.pair_hits >= p_.seed_pair_hits) || hits >= p_.seed_single_hits || by_evidence ||
+         by_window)) {
       const double sd = s.pair_hits >= p_.seed_pair_hits ? p_.leg_pair_offset_sd_m : p_.leg_offset_sd_m;
       create(s.pos, Eigen::Matrix2d::Identity() * (sd * sd + 0.01 * 0.01), t);
       erase = true;

@@ -24,6 +24,7 @@
 // Units: metres, seconds. Thread safety: none (one owner thread). Real-time: update()
 // does not allocate once its buffers have grown to the scene size (no I/O, no clocks).
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -55,7 +56,20 @@ struct TrackerParams {
   int seed_window_scans = 8;            ///< M of "N in M"
   int seed_pair_hits = 3;               ///< N for pair seeds (two legs moving together)
   int seed_single_hits = 6;             ///< N for a single persistent leg
-  double seed_min_confidence = 0.5;     ///< mean leg confidence a seed needs to be promoted
+  /// Mean leg confidence a seed needs to be promoted. 0.3 = the leg detector's own
+  /// threshold: on real scans most detections of a present person score 0.3-0.5, and
+  /// with 0.5 (until issue 16) their seeds never became tracks (docs/eval/tracking.md).
+  double seed_min_confidence = 0.3;
+  /// Time-window rule, independent of the scan rate: a seed hit in at least
+  /// seed_window_min_hits scans and in seed_window_hit_fraction of the scans of the last
+  /// seed_window_s becomes a track (at 7.5-10 Hz: 3 of the last 4-5 scans, a walker seen
+  /// in most scans is reported within 0.4-0.6 s; the scan-count rules above needed 6 of
+  /// 8). 0 = off.
+  double seed_window_s = 0.5;
+  double seed_window_hit_fraction = 0.6;
+  int seed_window_min_hits = 3;
+  /// ... of which at least this many saw two legs (a pair, or one two-leg segment).
+  int seed_window_min_pair_hits = 1;
   double new_track_clearance_m = 0.45;  ///< no new track this close to an existing one
   // --- track removal ---
   double detection_rate_alpha = 0.1;    ///< EMA weight of the newest scan in detection_rate
@@ -162,11 +176,14 @@ class PersonTracker {
   struct Seed {
     Eigen::Vector2d pos = Eigen::Vector2d::Zero();
     std::uint32_t hits_mask = 0;  // bit 0 = latest scan
+    std::uint32_t recent_mask = 0;  // same, the last 32 scans (time-window rule)
+    std::uint32_t recent_pair_mask = 0;  // scans whose hit was a pair
     int scans = 0;
     int pair_hits = 0;
     double conf_sum = 0;
     int conf_n = 0;
     bool hit = false;
+    bool hit_pair = false;
     double evidence = 0;
     int total_hits = 0;
     hal::Time last_hit{};
@@ -186,6 +203,8 @@ class PersonTracker {
   TrackerParams p_;
   std::vector<Hyp> tracks_;
   std::vector<Seed> seeds_;
+  std::array<hal::Time, 32> scan_times_{};  // stamps of the last 32 updates, [0] = latest
+  int scan_times_n_ = 0;
   std::uint32_t next_id_ = 1;
   bool have_time_ = false;
   bool torso_seen_ = false;

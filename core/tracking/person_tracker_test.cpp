@@ -172,12 +172,16 @@ TEST(PersonTracker, SingleLaserStandingPersonGetsAndKeepsTrack) {
   EXPECT_NEAR(t[0].position_odom_m.y(), 0.6, 0.12);
 }
 
+// Seeds need a mean leg confidence of seed_min_confidence (0.3, the leg detector's own
+// threshold); legs the tracker accepts (min_leg_confidence lowered here) but scored below
+// it never start a track, however persistent.
 TEST(PersonTracker, SingleLaserLowConfidenceClutterDoesNotStartTracks) {
   TrackerParams p;
   p.single_laser = true;
+  p.min_leg_confidence = 0.1;
   PersonTracker tr(p);
   const auto I = Eigen::Isometry3d::Identity();
-  for (int k = 0; k < 100; ++k) tr.update(at(k), I, {leg(1, 2, 0.35)}, {});
+  for (int k = 0; k < 100; ++k) tr.update(at(k), I, {leg(1, 2, 0.28)}, {});
   EXPECT_EQ(tr.size(), 0u);
 }
 

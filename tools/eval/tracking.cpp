@@ -328,7 +328,8 @@ void usage_bag(FILE* f) {
                "                       leg one person at the leg; ids linked scan to scan within 0.5 m; the\n"
                "                       k-th annotation message belongs to the k-th scan. NOT Leigh et al.'s person GT\n"
                "  --gt-pair-distance M pairing distance for --gt-legs-topic (default 0.6)\n"
-               "  --gt-out FILE        write the derived person ground truth (stamp_s,id,x_m,y_m)\n",
+               "  --gt-out FILE        write the derived person ground truth (stamp_s,id,x_m,y_m)\n"
+               "  --detections-out FILE  write every leg detection (stamp_s,x_m,y_m,confidence,two_legs)\n",
                default_model().c_str());
 }
 
@@ -338,7 +339,7 @@ int track_bag(int argc, char** argv) {
   std::string bag_path, scan_topic, odom_topic, gt_path, out_path, model = default_model(), params_file;
   bool json = false, scan_evidence = true;
   double match = 0.75, leg_threshold = -1, gt_pair = 0.6;
-  std::string gt_legs_topic, gt_out_path;
+  std::string gt_legs_topic, gt_out_path, det_out_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto val = [&]() -> std::string {
@@ -362,6 +363,7 @@ int track_bag(int argc, char** argv) {
     else if (a == "--gt-legs-topic") gt_legs_topic = val();
     else if (a == "--gt-pair-distance") gt_pair = std::stod(val());
     else if (a == "--gt-out") gt_out_path = val();
+    else if (a == "--detections-out") det_out_path = val();
     else {
       usage_bag(stderr);
       throw std::runtime_error("unknown option " + a);
@@ -404,6 +406,12 @@ int track_bag(int argc, char** argv) {
     std::fprintf(gt_out.get(), "stamp_s,id,x_m,y_m\n");
   }
 
+  std::unique_ptr<FILE, int (*)(FILE*)> det_out(nullptr, &std::fclose);
+  if (!det_out_path.empty()) {
+    det_out.reset(std::fopen(det_out_path.c_str(), "w"));
+    if (!det_out) throw std::runtime_error("cannot write '" + det_out_path + "'");
+    std::fprintf(det_out.get(), "stamp_s,x_m,y_m,confidence,two_legs\n");
+  }
   core::people::LegDetectorParams lp;
   if (leg_threshold >= 0) lp.confidence_threshold = leg_threshold;
   const core::people::LegDetector legs(lp, model);
@@ -453,6 +461,10 @@ int track_bag(int argc, char** argv) {
     // The scan frame is the tracking "base" frame: the output is in the scan's frame.
     const core::people::Detections d = legs.detect(scan);
     leg_count += d.size();
+    if (det_out)
+      for (const auto& x : d)
+        std::fprintf(det_out.get(), "%.6f,%.4f,%.4f,%.3f,%d\n", ros_scan.header.stamp.seconds(), x.position_m.x(),
+                     x.position_m.y(), x.confidence, x.two_leg_segment ? 1 : 0);
     if (scan_evidence) tracker.set_leg_scan(&scan, Eigen::Isometry3d::Identity());
     tracker.update(scan.header.stamp, odom_T_base, d, {});
     tracker.tracks(tracks);

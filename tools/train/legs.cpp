@@ -3,6 +3,7 @@
 // (segments near an annotation = legs, segments far from every annotation = not legs)
 // and every scan of negative_2.bag (all segments = not legs). positive_7 is held out
 // for `attention-eval legs` and never read here. Deterministic for a given --seed.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -23,8 +24,12 @@ namespace att::train {
 
 namespace {
 
-constexpr const char* kDefaultRecede = "";
-constexpr double kDefaultRecedeMinRange = 4.0;
+// Shipped model (docs/eval/legs.md): the positive scans also as seen from 0.5 m and 1 m
+// nearer (legs at 0.4-1 m, which the recordings hardly have) and re-sampled in place (0),
+// negatives likewise; both leg classes at prior 1.5. Chosen on positives 1-4 -> positive_6.
+constexpr const char* kDefaultRecede = "0,-0.5,-1";
+constexpr double kDefaultRecedeMinRange = 0.0;
+constexpr double kDefaultPositiveWeight = 1.5;
 constexpr double kDefaultTwoLegWidth = 0.25;
 
 void usage(FILE* f) {
@@ -44,15 +49,16 @@ void usage(FILE* f) {
                "  --seed N              random seed (default 42)\n"
                "  --positive-radius M   segments within M of an annotation are legs (default 0.15)\n"
                "  --ignore-radius M     segments between the two radii are left out (default 0.3)\n"
-               "  --positive-weight W   class prior of legs vs non-legs (default 3)\n"
+               "  --positive-weight W   class prior of legs vs non-legs (default %.1f)\n"
                "  --train-bags LIST     which positive_N bags to train on (default 1,2,3,4,6)\n"
                "  --no-positive-bag-negatives  take negatives only from negative_2.bag, not from the\n"
                "                        unannotated segments of the positive bags\n"
                "  --recede LIST         range augmentation: every training scan of the positive bags is\n"
                "                        also re-sampled as seen from each of these offsets (m) behind the\n"
-               "                        scanner (core/people/leg_detector_augment.hpp); default %s, '' = off\n"
+               "                        scanner (negative: nearer; core/people/leg_detector_augment.hpp);\n"
+               "                        default %s, '' = off\n"
                "  --recede-min-range M  of the re-sampled scans keep only segments at least M away (default %.1f)\n"
-               "  --recede-negatives    re-sample negative_2.bag's scans the same way\n"
+               "  --no-recede-negatives  do not re-sample negative_2.bag's scans the same way (default: do)\n"
                "  --scales LIST         scale the recorded surfaces by each of these about the scanner before\n"
                "                        re-sampling (every offset x every scale; default 1)\n"
                "  --spread LIST         also add every positive-bag scan with, in each annotated leg pair\n"
@@ -64,11 +70,12 @@ void usage(FILE* f) {
                "  --two-leg-width M     a third class: an annotated leg whose segment is at least M wide is\n"
                "                        \"two legs in one segment\" (both legs touching, or a coat over both;\n"
                "                        default %.2f; 0 = the two-class model of feature version 2)\n"
-               "  --two-leg-weight W    class prior of two-leg segments vs non-legs (default 3)\n"
+               "  --two-leg-weight W    class prior of two-leg segments vs non-legs (default %.1f)\n"
                "  --features-csv FILE   also write every training row (source real/receded, label, features,\n"
                "                        training-set score)\n\n"
                "Prints a JSON summary on stdout, progress on stderr.\n",
-               ATT_LEGS_DATA_DIR, ATT_LEGS_MODEL, kDefaultRecede, kDefaultRecedeMinRange, kDefaultTwoLegWidth);
+               ATT_LEGS_DATA_DIR, ATT_LEGS_MODEL, kDefaultPositiveWeight, kDefaultRecede, kDefaultRecedeMinRange,
+               kDefaultTwoLegWidth, kDefaultPositiveWeight);
 }
 
 // "a,b,c" -> {a, b, c}; parse(text) converts one item (std::stod, std::stoi).
@@ -98,9 +105,10 @@ std::vector<int> parse_list(const std::string& s) {
 int legs(int argc, char** argv) {
   std::string data = ATT_LEGS_DATA_DIR, out = ATT_LEGS_MODEL, params_file, features_csv;
   core::people::LegTrainParams tp;
+  tp.positive_weight = tp.two_leg_weight = kDefaultPositiveWeight;
   double pos_r = 0.15, ign_r = 0.3;
   std::vector<int> bags = {1, 2, 3, 4, 6};
-  bool positive_bag_negatives = true, recede_negatives = false;
+  bool positive_bag_negatives = true, recede_negatives = true;
   double two_leg_width = kDefaultTwoLegWidth;
   std::vector<double> recede = parse_doubles(kDefaultRecede);
   double recede_min_range = kDefaultRecedeMinRange, recede_increment_deg = 0.0;
@@ -154,6 +162,8 @@ int legs(int argc, char** argv) {
       recede_min_range = std::stod(val());
     } else if (a == "--recede-negatives") {
       recede_negatives = true;
+    } else if (a == "--no-recede-negatives") {
+      recede_negatives = false;
     } else if (a == "--train-bags") {
       bags = parse_list(val());
     } else {
@@ -175,6 +185,8 @@ int legs(int argc, char** argv) {
   auto recede_params = [&](std::size_t r, std::uint64_t seed) {
     core::people::RecedeParams rp;
     rp.back_m = recede[r % recede.size()];
+    // a negative offset moves the scanner forward: only what stays in front of it is seen
+    rp.min_x_m = std::max(rp.min_x_m, rp.min_x_m - rp.back_m);
     rp.scale = scales[r / recede.size()];
     rp.link_m = p.segment_jump_m;
     rp.increment_rad = recede_increment_deg * 3.14159265358979323846 / 180.0;
