@@ -24,13 +24,15 @@ namespace att::train {
 
 namespace {
 
-// Shipped model (docs/eval/legs.md): the positive scans also as seen from 0.5 m and 1 m
-// nearer (legs at 0.4-1 m, which the recordings hardly have) and re-sampled in place (0),
-// negatives likewise; both leg classes at prior 1.5. Chosen on positives 1-4 -> positive_6.
-constexpr const char* kDefaultRecede = "0,-0.5,-1";
-constexpr double kDefaultRecedeMinRange = 0.0;
-constexpr double kDefaultPositiveWeight = 1.5;
-constexpr double kDefaultTwoLegWidth = 0.25;
+// Defaults = the shipped model (two classes, no augmentation). The two-leg class with
+// near-range augmentation (--two-leg-width 0.25 --recede 0,-0.5,-1 --recede-min-range 0
+// --positive-weight 1.5 --recede-negatives) validated better (positives 1-4 -> positive_6)
+// but not on held-out positive_7, and it doubled the model: tried and dropped
+// (docs/eval/legs.md).
+constexpr const char* kDefaultRecede = "";
+constexpr double kDefaultRecedeMinRange = 4.0;
+constexpr double kDefaultPositiveWeight = 3.0;
+constexpr double kDefaultTwoLegWidth = 0.0;
 
 void usage(FILE* f) {
   std::fprintf(f,
@@ -58,7 +60,7 @@ void usage(FILE* f) {
                "                        scanner (negative: nearer; core/people/leg_detector_augment.hpp);\n"
                "                        default %s, '' = off\n"
                "  --recede-min-range M  of the re-sampled scans keep only segments at least M away (default %.1f)\n"
-               "  --no-recede-negatives  do not re-sample negative_2.bag's scans the same way (default: do)\n"
+               "  --recede-negatives    re-sample negative_2.bag's scans the same way\n"
                "  --scales LIST         scale the recorded surfaces by each of these about the scanner before\n"
                "                        re-sampling (every offset x every scale; default 1)\n"
                "  --spread LIST         also add every positive-bag scan with, in each annotated leg pair\n"
@@ -69,7 +71,7 @@ void usage(FILE* f) {
                "                        0.25 = a UTM-30LX, then resampled to the reference grid as in use)\n"
                "  --two-leg-width M     a third class: an annotated leg whose segment is at least M wide is\n"
                "                        \"two legs in one segment\" (both legs touching, or a coat over both;\n"
-               "                        default %.2f; 0 = the two-class model of feature version 2)\n"
+               "                        default %.2f = off, the two-class model)\n"
                "  --two-leg-weight W    class prior of two-leg segments vs non-legs (default %.1f)\n"
                "  --features-csv FILE   also write every training row (source real/receded, label, features,\n"
                "                        training-set score)\n\n"
@@ -108,7 +110,7 @@ int legs(int argc, char** argv) {
   tp.positive_weight = tp.two_leg_weight = kDefaultPositiveWeight;
   double pos_r = 0.15, ign_r = 0.3;
   std::vector<int> bags = {1, 2, 3, 4, 6};
-  bool positive_bag_negatives = true, recede_negatives = true;
+  bool positive_bag_negatives = true, recede_negatives = false;
   double two_leg_width = kDefaultTwoLegWidth;
   std::vector<double> recede = parse_doubles(kDefaultRecede);
   double recede_min_range = kDefaultRecedeMinRange, recede_increment_deg = 0.0;
@@ -162,8 +164,6 @@ int legs(int argc, char** argv) {
       recede_min_range = std::stod(val());
     } else if (a == "--recede-negatives") {
       recede_negatives = true;
-    } else if (a == "--no-recede-negatives") {
-      recede_negatives = false;
     } else if (a == "--train-bags") {
       bags = parse_list(val());
     } else {
