@@ -165,6 +165,101 @@ class LegGtBuilder {
   std::vector<MotObject> prev_;
 };
 
+// Person ground truth for a STATIONARY scanner without annotations (issue 16: walkers
+// passing the robot): a beam's background is the 90th percentile of its ranges over the
+// whole recording (a beam that returns nothing counts as far); a return more than
+// margin_m nearer than its background is foreground (something that moved there: in
+// demo_stationary_simple_environment, people). Foreground points are segmented at 0.13 m
+// jumps, segments of >= 3 points whose centroids lie within 0.6 m of each other are one
+// person (both legs) at the mean of their centroids, a person wider than 1 m is dropped
+// (a door, a moved object); ids are linked scan to scan within 0.5 m. Not hand-made:
+// a person who stands at one place for more than a tenth of the recording becomes
+// background, and a moved chair would be a "person".
+class ForegroundGt {
+ public:
+  ForegroundGt(const std::vector<hal::LaserScan>& scans, double margin_m) : margin_m_(margin_m) {
+    if (scans.empty()) return;
+    const std::size_t n = scans.front().ranges_m.size();
+    bg_.assign(n, 0.f);
+    std::vector<float> col(scans.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t k = 0; k < scans.size(); ++k) {
+        const auto& sc = scans[k];
+        col[k] = i < sc.ranges_m.size() && sc.valid(i) ? sc.ranges_m[i] : std::numeric_limits<float>::infinity();
+      }
+      const std::size_t q = col.size() * 9 / 10;
+      std::nth_element(col.begin(), col.begin() + static_cast<std::ptrdiff_t>(q), col.end());
+      bg_[i] = col[q];
+    }
+  }
+  std::vector<MotObject> persons(const hal::LaserScan& sc) {
+    struct Seg {
+      Eigen::Vector2d c = Eigen::Vector2d::Zero(), first, last;
+      int n = 0;
+    };
+    std::vector<Seg> segs;
+    Eigen::Vector2d prev(1e9, 1e9);
+    for (std::size_t i = 0; i < sc.ranges_m.size() && i < bg_.size(); ++i) {
+      if (!sc.valid(i) || !(sc.ranges_m[i] < bg_[i] - margin_m_) || sc.ranges_m[i] > 8.f) continue;
+      const double a = sc.angle(i);
+      const Eigen::Vector2d q(sc.ranges_m[i] * std::cos(a), sc.ranges_m[i] * std::sin(a));
+      if (segs.empty() || (q - prev).norm() > 0.13) segs.push_back({Eigen::Vector2d::Zero(), q, q, 0});
+      segs.back().c += q;
+      segs.back().last = q;
+      ++segs.back().n;
+      prev = q;
+    }
+    std::vector<Eigen::Vector2d> cs;
+    std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> ends;
+    for (auto& g : segs)
+      if (g.n >= 3) {
+        cs.push_back(g.c / g.n);
+        ends.emplace_back(g.first, g.last);
+      }
+    std::vector<int> group(cs.size(), -1);
+    std::vector<MotObject> out;
+    std::vector<Eigen::Vector2d> people;
+    for (std::size_t a = 0; a < cs.size(); ++a) {
+      if (group[a] >= 0) continue;
+      group[a] = static_cast<int>(people.size());
+      Eigen::Vector2d sum = cs[a], lo = ends[a].first, hi = ends[a].second;
+      int m = 1;
+      for (std::size_t b = a + 1; b < cs.size(); ++b)
+        if (group[b] < 0 && (cs[b] - cs[a]).norm() <= 0.6) {
+          group[b] = group[a];
+          sum += cs[b];
+          hi = ends[b].second;
+          ++m;
+        }
+      if ((hi - lo).norm() <= 1.0) people.push_back(sum / m);
+    }
+    // link to the previous scan
+    std::vector<std::tuple<double, std::size_t, std::size_t>> links;
+    for (std::size_t i = 0; i < people.size(); ++i)
+      for (std::size_t j = 0; j < prev_.size(); ++j) {
+        const double d = (people[i] - prev_[j].position_m).norm();
+        if (d <= 0.5) links.emplace_back(d, i, j);
+      }
+    std::sort(links.begin(), links.end());
+    std::vector<std::int64_t> id(people.size(), -1);
+    std::vector<char> taken(prev_.size(), 0);
+    for (const auto& [d, i, j] : links) {
+      if (id[i] >= 0 || taken[j]) continue;
+      id[i] = prev_[j].id;
+      taken[j] = 1;
+    }
+    for (std::size_t i = 0; i < people.size(); ++i) out.push_back({id[i] >= 0 ? id[i] : next_id_++, people[i]});
+    prev_ = out;
+    return out;
+  }
+
+ private:
+  double margin_m_;
+  std::vector<float> bg_;
+  std::vector<MotObject> prev_;
+  std::int64_t next_id_ = 1;
+};
+
 // Track life against a person ground truth (issue 16): is a person in view covered by a
 // track (any track within the match distance, not one-to-one), how long after appearing,
 // and how long are the runs of frames in which a present person has none. Ground-truth
@@ -329,7 +424,10 @@ void usage_bag(FILE* f) {
                "                       k-th annotation message belongs to the k-th scan. NOT Leigh et al.'s person GT\n"
                "  --gt-pair-distance M pairing distance for --gt-legs-topic (default 0.6)\n"
                "  --gt-out FILE        write the derived person ground truth (stamp_s,id,x_m,y_m)\n"
-               "  --detections-out FILE  write every leg detection (stamp_s,x_m,y_m,confidence,two_legs)\n",
+               "  --detections-out FILE  write every leg detection (stamp_s,x_m,y_m,confidence,two_legs)\n"
+               "  --gt-foreground      person ground truth for a STATIONARY scanner without annotations:\n"
+               "                       returns > 0.3 m nearer than the beam's background (90th percentile of\n"
+               "                       its ranges over the recording), grouped within 0.6 m; not hand-made\n",
                default_model().c_str());
 }
 
@@ -337,7 +435,7 @@ void usage_bag(FILE* f) {
 
 int track_bag(int argc, char** argv) {
   std::string bag_path, scan_topic, odom_topic, gt_path, out_path, model = default_model(), params_file;
-  bool json = false, scan_evidence = true;
+  bool json = false, scan_evidence = true, gt_foreground = false;
   double match = 0.75, leg_threshold = -1, gt_pair = 0.6;
   std::string gt_legs_topic, gt_out_path, det_out_path;
   for (int i = 1; i < argc; ++i) {
@@ -364,6 +462,7 @@ int track_bag(int argc, char** argv) {
     else if (a == "--gt-pair-distance") gt_pair = std::stod(val());
     else if (a == "--gt-out") gt_out_path = val();
     else if (a == "--detections-out") det_out_path = val();
+    else if (a == "--gt-foreground") gt_foreground = true;
     else {
       usage_bag(stderr);
       throw std::runtime_error("unknown option " + a);
@@ -374,7 +473,9 @@ int track_bag(int argc, char** argv) {
     throw std::runtime_error("--bag and --scan-topic are required");
   }
   if (!gt_path.empty() && !gt_legs_topic.empty()) throw std::runtime_error("--gt and --gt-legs-topic exclude each other");
-  const bool have_gt = !gt_path.empty() || !gt_legs_topic.empty();
+  if (gt_foreground && (!gt_path.empty() || !gt_legs_topic.empty()))
+    throw std::runtime_error("--gt-foreground excludes --gt and --gt-legs-topic");
+  const bool have_gt = !gt_path.empty() || !gt_legs_topic.empty() || gt_foreground;
   if (json && !have_gt) throw std::runtime_error("--json needs --gt or --gt-legs-topic (it prints CLEAR-MOT)");
   if (json && out_path.empty()) throw std::runtime_error("--json needs --out for the track CSV");
 
@@ -398,9 +499,11 @@ int track_bag(int argc, char** argv) {
                                std::to_string(gt_legs.size()) + " annotation messages on " + gt_legs_topic);
   }
   LegGtBuilder leg_gt(gt_pair, 0.5);
+  std::optional<ForegroundGt> fg_gt;
+  if (gt_foreground) fg_gt.emplace(replay::load_scans(bag_path, {scan_topic}), 0.3);
   std::unique_ptr<FILE, int (*)(FILE*)> gt_out(nullptr, &std::fclose);
   if (!gt_out_path.empty()) {
-    if (gt_legs_topic.empty()) throw std::runtime_error("--gt-out needs --gt-legs-topic");
+    if (gt_legs_topic.empty() && !gt_foreground) throw std::runtime_error("--gt-out needs --gt-legs-topic or --gt-foreground");
     gt_out.reset(std::fopen(gt_out_path.c_str(), "w"));
     if (!gt_out) throw std::runtime_error("cannot write '" + gt_out_path + "'");
     std::fprintf(gt_out.get(), "stamp_s,id,x_m,y_m\n");
@@ -481,6 +584,15 @@ int track_bag(int argc, char** argv) {
       const auto persons = leg_gt.persons(stamp_s, gt_legs[scans - 1]);
       for (const auto& g : persons)
         if (gt_out) std::fprintf(gt_out.get(), "%.6f,%lld,%.4f,%.4f\n", stamp_s, static_cast<long long>(g.id), g.position_m.x(), g.position_m.y());
+      mot.add_frame(persons, hyp);
+      life.add_frame(stamp_s, persons, hyp);
+    }
+    if (fg_gt) {
+      const auto persons = fg_gt->persons(scan);
+      if (gt_out)
+        for (const auto& g : persons)
+          std::fprintf(gt_out.get(), "%.6f,%lld,%.4f,%.4f\n", stamp_s, static_cast<long long>(g.id), g.position_m.x(),
+                       g.position_m.y());
       mot.add_frame(persons, hyp);
       life.add_frame(stamp_s, persons, hyp);
     }
