@@ -4,7 +4,7 @@
 //
 // The annotated real recordings have almost no leg beyond 5 m (p90 4.3 m), so a model
 // trained on them alone never accepts a far leg, although a scanner sees legs out to its
-// 10 m cut-off (docs/eval/legs.md, "Range augmentation"). recede_scan moves the scanner
+// 10 m cut-off (docs/eval/legs.md, "Tried and dropped"). recede_scan moves the scanner
 // back along its own -x axis and re-samples the recorded surfaces: each segment of the
 // real scan (consecutive points closer than link_m) is a polyline, every beam of the
 // original angular grid is intersected with those polylines from the new origin, the
@@ -38,7 +38,7 @@ struct RecedeParams {
   /// The recorded surfaces are first scaled by this about the real scanner (1 = as
   /// recorded): 1.3 turns a leg 0.11 m across at 2 m into one 0.14 m across at 2.6 m
   /// (the people of the training bags have narrower legs than those of the held-out
-  /// bag; docs/eval/legs.md, "Range and size augmentation").
+  /// bag; docs/eval/legs.md, "Tried and dropped").
   double scale = 1.0;
   /// Angular step of the virtual scanner (rad); 0 = the input scan's. With e.g. 0.25 deg
   /// (a UTM-30LX) the output goes through the detector's resampling to the reference

@@ -102,7 +102,7 @@ LineFit fit_line(const Eigen::Vector2d* p, std::size_t n);
 /// leg, an occluder, clutter at the same depth) still counts; beyond 1.5 m every
 /// neighbour looks alike.
 /// Version 1 used the adjacent segment whatever its depth, and the real-data model
-/// rejected legs in front of walls (docs/eval/legs.md, "context features").
+/// rejected legs in front of walls (docs/eval/legs.md, "Tried and dropped").
 enum LegFeature : int {
   kFeatPointCount = 0,     ///< number of points
   kFeatStdCentroid,        ///< std of point distances from the centroid (m)
@@ -131,7 +131,7 @@ inline constexpr double kJumpCap_m = 1.5;
 /// A neighbouring segment whose middle point is more than this farther from the sensor
 /// than a segment's middle point is background for that segment's jump features (m).
 /// Margin and cap were chosen together among 0.2-0.8 m and 0.6-5 m (docs/eval/legs.md,
-/// "Context features"): with 0.5 / 1.5 m the simulated recall is as high as for any
+/// "Tried and dropped"): with 0.5 / 1.5 m the simulated recall is as high as for any
 /// variant that keeps the real floors of LegDetectorData.*, and the real validation AP
 /// (train on positives 1-4, test on positive_6) is above version 1's.
 inline constexpr double kBackgroundMargin_m = 0.5;
