@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -115,7 +116,11 @@ std::map<std::int64_t, std::vector<MotObject>> load_gt(const std::string& path) 
 class LegGtBuilder {
  public:
   LegGtBuilder(double pair_m, double link_m) : pair_m_(pair_m), link_m_(link_m) {}
-  std::vector<MotObject> persons(const std::vector<Eigen::Vector2d>& legs) {
+  /// A gap of more than 1 s between annotated scans (the extracted bags are cut into
+  /// separate walks) starts new identities: nobody is linked across it.
+  std::vector<MotObject> persons(double stamp_s, const std::vector<Eigen::Vector2d>& legs) {
+    if (stamp_s - last_s_ > 1.0) prev_.clear();
+    last_s_ = stamp_s;
     std::vector<Eigen::Vector2d> people;
     std::vector<char> used(legs.size(), 0);
     std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
@@ -155,8 +160,239 @@ class LegGtBuilder {
 
  private:
   double pair_m_, link_m_;
+  double last_s_ = -1e18;
   std::int64_t next_id_ = 1;
   std::vector<MotObject> prev_;
+};
+
+// Person ground truth for a STATIONARY scanner without annotations (issue 16: walkers
+// passing the robot): a beam's background is the 90th percentile of its ranges over the
+// whole recording (a beam that returns nothing counts as far); a return more than
+// margin_m nearer than its background is foreground (something that moved there: in
+// demo_stationary_simple_environment, people). Foreground points are segmented at 0.13 m
+// jumps, segments of >= 3 points whose centroids lie within 0.6 m of each other are one
+// person (both legs) at the mean of their centroids, a person wider than 1 m is dropped
+// (a door, a moved object); ids are linked scan to scan within 0.5 m. Not hand-made:
+// a person who stands at one place for more than a tenth of the recording becomes
+// background, and a moved chair would be a "person".
+class ForegroundGt {
+ public:
+  ForegroundGt(const std::vector<hal::LaserScan>& scans, double margin_m) : margin_m_(margin_m) {
+    if (scans.empty()) return;
+    const std::size_t n = scans.front().ranges_m.size();
+    bg_.assign(n, 0.f);
+    std::vector<float> col(scans.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t k = 0; k < scans.size(); ++k) {
+        const auto& sc = scans[k];
+        col[k] = i < sc.ranges_m.size() && sc.valid(i) ? sc.ranges_m[i] : std::numeric_limits<float>::infinity();
+      }
+      const std::size_t q = col.size() * 9 / 10;
+      std::nth_element(col.begin(), col.begin() + static_cast<std::ptrdiff_t>(q), col.end());
+      bg_[i] = col[q];
+    }
+  }
+  std::vector<MotObject> persons(const hal::LaserScan& sc) {
+    struct Seg {
+      Eigen::Vector2d c = Eigen::Vector2d::Zero(), first, last;
+      int n = 0;
+    };
+    std::vector<Seg> segs;
+    Eigen::Vector2d prev(1e9, 1e9);
+    for (std::size_t i = 0; i < sc.ranges_m.size() && i < bg_.size(); ++i) {
+      if (!sc.valid(i) || !(sc.ranges_m[i] < bg_[i] - margin_m_) || sc.ranges_m[i] > 8.f) continue;
+      const double a = sc.angle(i);
+      const Eigen::Vector2d q(sc.ranges_m[i] * std::cos(a), sc.ranges_m[i] * std::sin(a));
+      if (segs.empty() || (q - prev).norm() > 0.13) segs.push_back({Eigen::Vector2d::Zero(), q, q, 0});
+      segs.back().c += q;
+      segs.back().last = q;
+      ++segs.back().n;
+      prev = q;
+    }
+    std::vector<Eigen::Vector2d> cs;
+    std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> ends;
+    for (auto& g : segs)
+      if (g.n >= 3) {
+        cs.push_back(g.c / g.n);
+        ends.emplace_back(g.first, g.last);
+      }
+    std::vector<int> group(cs.size(), -1);
+    std::vector<MotObject> out;
+    std::vector<Eigen::Vector2d> people;
+    for (std::size_t a = 0; a < cs.size(); ++a) {
+      if (group[a] >= 0) continue;
+      group[a] = static_cast<int>(people.size());
+      Eigen::Vector2d sum = cs[a], lo = ends[a].first, hi = ends[a].second;
+      int m = 1;
+      for (std::size_t b = a + 1; b < cs.size(); ++b)
+        if (group[b] < 0 && (cs[b] - cs[a]).norm() <= 0.6) {
+          group[b] = group[a];
+          sum += cs[b];
+          hi = ends[b].second;
+          ++m;
+        }
+      if ((hi - lo).norm() <= 1.0) people.push_back(sum / m);
+    }
+    // link to the previous scan
+    std::vector<std::tuple<double, std::size_t, std::size_t>> links;
+    for (std::size_t i = 0; i < people.size(); ++i)
+      for (std::size_t j = 0; j < prev_.size(); ++j) {
+        const double d = (people[i] - prev_[j].position_m).norm();
+        if (d <= 0.5) links.emplace_back(d, i, j);
+      }
+    std::sort(links.begin(), links.end());
+    std::vector<std::int64_t> id(people.size(), -1);
+    std::vector<char> taken(prev_.size(), 0);
+    for (const auto& [d, i, j] : links) {
+      if (id[i] >= 0 || taken[j]) continue;
+      id[i] = prev_[j].id;
+      taken[j] = 1;
+    }
+    for (std::size_t i = 0; i < people.size(); ++i) out.push_back({id[i] >= 0 ? id[i] : next_id_++, people[i]});
+    prev_ = out;
+    return out;
+  }
+
+ private:
+  double margin_m_;
+  std::vector<float> bg_;
+  std::vector<MotObject> prev_;
+  std::int64_t next_id_ = 1;
+};
+
+// Track life against a person ground truth (issue 16): is a person in view covered by a
+// track (any track within the match distance, not one-to-one), how long after appearing,
+// and how long are the runs of frames in which a present person has none. Ground-truth
+// ids are chained: an id that appears within 1 s and the match distance of where another
+// id was last seen (which is gone) continues that person, so a flickering derived
+// ground truth does not count as new people.
+class TrackLife {
+ public:
+  explicit TrackLife(double match_m) : match_m_(match_m) {}
+  void add_frame(double t, const std::vector<MotObject>& gt, const std::vector<MotObject>& hyp) {
+    if (frames_ > 0 && t > prev_t_) period_ = std::min(period_, t - prev_t_);
+    // a gap of more than 1 s between scored scans (the extracted bags are separate walks)
+    // starts a new sequence: every person's run ends, and who is there in its first scan
+    // is "present at the start"
+    const bool start = frames_ == 0 || t - prev_t_ > 1.0;
+    if (start && frames_ > 0) {
+      for (Chain& h : chains_)
+        if (h.run_open) close_run(h);
+      chain_of_.clear();
+      for (Chain& h : chains_) h.last_t = -1e18;
+    }
+    ++frames_;
+    for (const MotObject& g : gt) {
+      auto it = chain_of_.find(g.id);
+      std::size_t c;
+      if (it != chain_of_.end()) {
+        c = it->second;
+      } else {
+        c = chains_.size();
+        for (std::size_t k = 0; k < chains_.size(); ++k) {
+          const Chain& h = chains_[k];
+          if (h.last_t < t && h.last_t >= t - 1.0 && (h.last_pos - g.position_m).norm() <= match_m_ && !h.taken_at(t)) {
+            c = k;
+            break;
+          }
+        }
+        if (c == chains_.size()) {
+          Chain n;
+          n.first_t = t;
+          n.at_start = start;
+          chains_.push_back(n);
+        }
+        chain_of_[g.id] = c;
+      }
+      Chain& h = chains_[c];
+      if (h.run_open && h.last_t < prev_t_ - 1e-6) close_run(h);  // absent meanwhile: that run ended
+      h.seen_t = t;
+      h.last_t = t;
+      h.last_pos = g.position_m;
+      bool covered = false;
+      for (const MotObject& o : hyp) covered = covered || (o.position_m - g.position_m).norm() <= match_m_;
+      ++h.frames;
+      if (covered) {
+        if (!h.covered_ever) h.first_cov_t = t;
+        h.covered_ever = true;
+        if (h.run_open) close_run(h);
+      } else {
+        ++h.uncovered;
+        if (!h.run_open) {
+          h.run_open = true;
+          h.run_start = t;
+        }
+        h.run_last = t;
+      }
+    }
+    prev_t_ = t;
+  }
+  nlohmann::json json() {
+    for (Chain& h : chains_)
+      if (h.run_open) close_run(h);
+    std::vector<double> lat_new, lat_start;
+    long never_new = 0, never_start = 0, new_late = 0, frames = 0, uncovered = 0, runs = 0;
+    double longest = 0, in_long_runs = 0;
+    for (const Chain& h : chains_) {
+      frames += h.frames;
+      uncovered += h.uncovered;
+      runs += h.runs_over_1s;
+      longest = std::max(longest, h.longest);
+      in_long_runs += h.in_long_runs;
+      if (h.frames < 3) continue;  // a person in 1-2 annotated scans: no appearance to time
+      if (h.covered_ever) {
+        const double l = h.first_cov_t - h.first_t;
+        (h.at_start ? lat_start : lat_new).push_back(l);
+        new_late += !h.at_start && l > 0.5 + 1e-6 ? 1 : 0;
+      } else {
+        (h.at_start ? never_start : never_new) += 1;
+        new_late += h.at_start ? 0 : 1;
+      }
+    }
+    auto stats = [](std::vector<double> v) {
+      nlohmann::json j = {{"n", v.size()}};
+      if (v.empty()) return j;
+      std::sort(v.begin(), v.end());
+      j["median_s"] = v[v.size() / 2];
+      j["max_s"] = v.back();
+      return j;
+    };
+    return {{"persons", chains_.size()},
+            {"person_frames", frames},
+            {"uncovered_person_frames", uncovered},
+            {"uncovered_runs_over_1s", runs},
+            {"seconds_in_uncovered_runs_over_1s", in_long_runs},
+            {"longest_uncovered_run_s", longest},
+            {"first_track_latency_new", stats(lat_new)},
+            {"first_track_latency_at_start", stats(lat_start)},
+            {"new_persons_never_tracked", never_new},
+            {"persons_at_start_never_tracked", never_start},
+            {"new_persons_first_track_after_0.5s", new_late}};
+  }
+
+ private:
+  struct Chain {
+    double first_t = 0, last_t = -1e18, seen_t = -1e18, first_cov_t = 0, run_start = 0, run_last = 0;
+    Eigen::Vector2d last_pos = Eigen::Vector2d::Zero();
+    bool at_start = false, covered_ever = false, run_open = false;
+    long frames = 0, uncovered = 0, runs_over_1s = 0;
+    double longest = 0, in_long_runs = 0;
+    bool taken_at(double t) const { return seen_t == t; }
+  };
+  void close_run(Chain& h) const {
+    const double len = h.run_last - h.run_start + (std::isfinite(period_) ? period_ : 0.0);
+    h.longest = std::max(h.longest, len);
+    if (len > 1.0 + 1e-6) {
+      ++h.runs_over_1s;
+      h.in_long_runs += len;
+    }
+    h.run_open = false;
+  }
+  double match_m_;
+  std::map<std::int64_t, std::size_t> chain_of_;
+  std::vector<Chain> chains_;
+  long frames_ = 0;
+  double prev_t_ = 0, period_ = std::numeric_limits<double>::infinity();
 };
 
 void usage_bag(FILE* f) {
@@ -187,7 +423,11 @@ void usage_bag(FILE* f) {
                "                       leg one person at the leg; ids linked scan to scan within 0.5 m; the\n"
                "                       k-th annotation message belongs to the k-th scan. NOT Leigh et al.'s person GT\n"
                "  --gt-pair-distance M pairing distance for --gt-legs-topic (default 0.6)\n"
-               "  --gt-out FILE        write the derived person ground truth (stamp_s,id,x_m,y_m)\n",
+               "  --gt-out FILE        write the derived person ground truth (stamp_s,id,x_m,y_m)\n"
+               "  --detections-out FILE  write every leg detection (stamp_s,x_m,y_m,confidence,two_legs)\n"
+               "  --gt-foreground      person ground truth for a STATIONARY scanner without annotations:\n"
+               "                       returns > 0.3 m nearer than the beam's background (90th percentile of\n"
+               "                       its ranges over the recording), grouped within 0.6 m; not hand-made\n",
                default_model().c_str());
 }
 
@@ -195,9 +435,9 @@ void usage_bag(FILE* f) {
 
 int track_bag(int argc, char** argv) {
   std::string bag_path, scan_topic, odom_topic, gt_path, out_path, model = default_model(), params_file;
-  bool json = false, scan_evidence = true;
+  bool json = false, scan_evidence = true, gt_foreground = false;
   double match = 0.75, leg_threshold = -1, gt_pair = 0.6;
-  std::string gt_legs_topic, gt_out_path;
+  std::string gt_legs_topic, gt_out_path, det_out_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto val = [&]() -> std::string {
@@ -221,6 +461,8 @@ int track_bag(int argc, char** argv) {
     else if (a == "--gt-legs-topic") gt_legs_topic = val();
     else if (a == "--gt-pair-distance") gt_pair = std::stod(val());
     else if (a == "--gt-out") gt_out_path = val();
+    else if (a == "--detections-out") det_out_path = val();
+    else if (a == "--gt-foreground") gt_foreground = true;
     else {
       usage_bag(stderr);
       throw std::runtime_error("unknown option " + a);
@@ -231,7 +473,9 @@ int track_bag(int argc, char** argv) {
     throw std::runtime_error("--bag and --scan-topic are required");
   }
   if (!gt_path.empty() && !gt_legs_topic.empty()) throw std::runtime_error("--gt and --gt-legs-topic exclude each other");
-  const bool have_gt = !gt_path.empty() || !gt_legs_topic.empty();
+  if (gt_foreground && (!gt_path.empty() || !gt_legs_topic.empty()))
+    throw std::runtime_error("--gt-foreground excludes --gt and --gt-legs-topic");
+  const bool have_gt = !gt_path.empty() || !gt_legs_topic.empty() || gt_foreground;
   if (json && !have_gt) throw std::runtime_error("--json needs --gt or --gt-legs-topic (it prints CLEAR-MOT)");
   if (json && out_path.empty()) throw std::runtime_error("--json needs --out for the track CSV");
 
@@ -255,14 +499,22 @@ int track_bag(int argc, char** argv) {
                                std::to_string(gt_legs.size()) + " annotation messages on " + gt_legs_topic);
   }
   LegGtBuilder leg_gt(gt_pair, 0.5);
+  std::optional<ForegroundGt> fg_gt;
+  if (gt_foreground) fg_gt.emplace(replay::load_scans(bag_path, {scan_topic}), 0.3);
   std::unique_ptr<FILE, int (*)(FILE*)> gt_out(nullptr, &std::fclose);
   if (!gt_out_path.empty()) {
-    if (gt_legs_topic.empty()) throw std::runtime_error("--gt-out needs --gt-legs-topic");
+    if (gt_legs_topic.empty() && !gt_foreground) throw std::runtime_error("--gt-out needs --gt-legs-topic or --gt-foreground");
     gt_out.reset(std::fopen(gt_out_path.c_str(), "w"));
     if (!gt_out) throw std::runtime_error("cannot write '" + gt_out_path + "'");
     std::fprintf(gt_out.get(), "stamp_s,id,x_m,y_m\n");
   }
 
+  std::unique_ptr<FILE, int (*)(FILE*)> det_out(nullptr, &std::fclose);
+  if (!det_out_path.empty()) {
+    det_out.reset(std::fopen(det_out_path.c_str(), "w"));
+    if (!det_out) throw std::runtime_error("cannot write '" + det_out_path + "'");
+    std::fprintf(det_out.get(), "stamp_s,x_m,y_m,confidence,two_legs\n");
+  }
   core::people::LegDetectorParams lp;
   if (leg_threshold >= 0) lp.confidence_threshold = leg_threshold;
   const core::people::LegDetector legs(lp, model);
@@ -270,6 +522,7 @@ int track_bag(int argc, char** argv) {
   std::optional<std::map<std::int64_t, std::vector<MotObject>>> gt;
   if (!gt_path.empty()) gt = load_gt(gt_path);
   ClearMot mot(match);
+  TrackLife life(match);
 
   FILE* out = stdout;
   std::unique_ptr<FILE, int (*)(FILE*)> out_file(nullptr, &std::fclose);
@@ -311,6 +564,10 @@ int track_bag(int argc, char** argv) {
     // The scan frame is the tracking "base" frame: the output is in the scan's frame.
     const core::people::Detections d = legs.detect(scan);
     leg_count += d.size();
+    if (det_out)
+      for (const auto& x : d)
+        std::fprintf(det_out.get(), "%.6f,%.4f,%.4f,%.3f,%d\n", ros_scan.header.stamp.seconds(), x.position_m.x(),
+                     x.position_m.y(), x.confidence, x.two_leg_segment ? 1 : 0);
     if (scan_evidence) tracker.set_leg_scan(&scan, Eigen::Isometry3d::Identity());
     tracker.update(scan.header.stamp, odom_T_base, d, {});
     tracker.tracks(tracks);
@@ -324,10 +581,20 @@ int track_bag(int argc, char** argv) {
       ++track_rows;
     }
     if (!gt_legs.empty()) {
-      const auto persons = leg_gt.persons(gt_legs[scans - 1]);
+      const auto persons = leg_gt.persons(stamp_s, gt_legs[scans - 1]);
       for (const auto& g : persons)
         if (gt_out) std::fprintf(gt_out.get(), "%.6f,%lld,%.4f,%.4f\n", stamp_s, static_cast<long long>(g.id), g.position_m.x(), g.position_m.y());
       mot.add_frame(persons, hyp);
+      life.add_frame(stamp_s, persons, hyp);
+    }
+    if (fg_gt) {
+      const auto persons = fg_gt->persons(scan);
+      if (gt_out)
+        for (const auto& g : persons)
+          std::fprintf(gt_out.get(), "%.6f,%lld,%.4f,%.4f\n", stamp_s, static_cast<long long>(g.id), g.position_m.x(),
+                       g.position_m.y());
+      mot.add_frame(persons, hyp);
+      life.add_frame(stamp_s, persons, hyp);
     }
     if (gt && !gt->empty()) {
       const std::int64_t us = std::llround(stamp_s * 1e6);
@@ -336,6 +603,7 @@ int track_bag(int argc, char** argv) {
         static const std::vector<MotObject> kNone;
         const bool hit = it != gt->end() && std::llabs(it->first - us) <= 500;
         mot.add_frame(hit ? it->second : kNone, hyp);
+        life.add_frame(stamp_s, hit ? it->second : kNone, hyp);
       }
     }
   }
@@ -344,10 +612,14 @@ int track_bag(int argc, char** argv) {
                scans, leg_count, scans ? static_cast<double>(leg_count) / scans : 0.0, track_rows, ids.size());
   if (have_gt) {
     const auto r = mot.result();
+    nlohmann::json j = mot_json(r);
+    j["track_life"] = life.json();
+    j["leg_detections_per_scan"] = scans ? static_cast<double>(leg_count) / static_cast<double>(scans) : 0.0;
     if (json) {
-      std::printf("%s\n", mot_json(r).dump().c_str());
+      std::printf("%s\n", j.dump().c_str());
     } else {
       print_mot_text(out_path.empty() ? stderr : stdout, "track-bag", r, match);
+      std::fprintf(out_path.empty() ? stderr : stdout, "  track life       %s\n", j["track_life"].dump().c_str());
     }
   }
   return 0;
