@@ -157,6 +157,7 @@ struct Daemon::Impl {
     edge("tracker", "output", "person events", per_sink);
     edge("gesture", "output", "gesture events", per_sink);
     edge("watchdog", "output", "lifecycle events", per_sink);
+    edge("server", "output", "client events", per_sink);
     for (const auto& d : slots) edge(d.role, "output", "health events", per_sink);
     if (odometry) edge("odometry", "output", "odometry", latest);
     if (joints) edge("joints", "output", "joints", latest);
@@ -431,9 +432,8 @@ struct Daemon::Impl {
     operations = std::make_unique<Operations>(Operations::Edges{*socket_sink, look_at_ring, targets_for_gesture}, *live,
                                               params.socket, settings.targets, status, origin_t);
     server = std::make_unique<CommandServer>(*operations, settings.daemon.socket_path, settings.daemon.socket_mode,
-                                             listen_fds(), static_cast<std::size_t>(settings.daemon.client_buffer_bytes),
-                                             settings.daemon.max_clients, socket_sink->bell());
-    server->set_idle_timeout(hal::from_seconds(settings.daemon.client_idle_timeout_s));
+                                             listen_fds(), settings.daemon, socket_sink->bell());
+    server->set_event_publisher([out = &output->event_source("server")](const Event& e) { out->publish(e); });
     status.server = server.get();
     server->set_console([this](const Event& e) {
       if (!params.socket.print_events.load()) return;

@@ -15,6 +15,7 @@ const char* to_string(EventKind k) {
     case EventKind::kDriverFault: return "driver_fault";
     case EventKind::kDriverRecovered: return "driver_recovered";
     case EventKind::kScenarioEnd: return "scenario_end";
+    case EventKind::kClientDropped: return "client_dropped";
   }
   return "?";
 }
@@ -27,7 +28,8 @@ const char* topic(EventKind k) {
     case EventKind::kPointing: return "pointing";
     case EventKind::kShowing: return "showing";
     case EventKind::kDriverFault:
-    case EventKind::kDriverRecovered: return "faults";
+    case EventKind::kDriverRecovered:
+    case EventKind::kClientDropped: return "faults";
     case EventKind::kScenarioEnd: return "lifecycle";
   }
   return "?";
@@ -71,6 +73,10 @@ nlohmann::json to_json(const Event& e, hal::Time origin) {
       j["reason"] = std::string(e.detail.view());
       break;
     case EventKind::kScenarioEnd: j["scenario"] = std::string(e.name.view()); break;
+    case EventKind::kClientDropped:
+      j["client"] = std::string(e.name.view());
+      j["reason"] = std::string(e.detail.view());
+      break;
   }
   return j;
 }
@@ -109,6 +115,10 @@ std::string to_line(const Event& e, hal::Time origin) {
       break;
     case EventKind::kScenarioEnd:
       std::snprintf(buf, sizeof buf, "[%7.2f s] scenario %s ended", t, e.name.buf.data());
+      break;
+    case EventKind::kClientDropped:
+      std::snprintf(buf, sizeof buf, "[%7.2f s] command client %s dropped: %s", t, e.name.buf.data(),
+                    e.detail.buf.data());
       break;
   }
   return buf;

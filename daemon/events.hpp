@@ -23,10 +23,11 @@ enum class EventKind : std::uint8_t {
   kDriverFault,
   kDriverRecovered,
   kScenarioEnd,
+  kClientDropped,  ///< the command server disconnected a client that stopped reading
 };
 
 /// Event stream names (subscribe topics). person_* -> "persons", pointing -> "pointing",
-/// showing -> "showing", driver_* -> "faults", scenario_end -> "lifecycle".
+/// showing -> "showing", driver_* and client_dropped -> "faults", scenario_end -> "lifecycle".
 const char* to_string(EventKind k);
 const char* topic(EventKind k);
 inline constexpr std::array<const char*, 5> kTopics{"persons", "pointing", "showing", "faults", "lifecycle"};

@@ -152,7 +152,8 @@ json Operations::op_status() {
         {"events_sent", ss.events_sent.load()},
         {"slow_disconnects", ss.slow_disconnects.load()},
         {"idle_disconnects", ss.idle_disconnects.load()},
-        {"refused", ss.refused.load()}}},
+        {"refused", ss.refused.load()},
+        {"replayed", ss.replayed.load()}}},
   };
 }
 

@@ -9,8 +9,10 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <random>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 
 namespace att::daemon {
 
@@ -128,9 +130,13 @@ std::vector<std::size_t> requested_topics(const nlohmann::json& request) {
 }
 
 CommandServer::CommandServer(ServerBackend& backend, std::string path, int mode, std::vector<int> inherited_fds,
-                             std::size_t client_buffer_bytes, int max_clients, Doorbell& events_bell)
-    : backend_(backend), path_(std::move(path)), buffer_bytes_(client_buffer_bytes), max_clients_(max_clients),
-      bell_(events_bell) {
+                             const config::DaemonParams& limits, Doorbell& events_bell)
+    : backend_(backend), path_(std::move(path)), buffer_bytes_(static_cast<std::size_t>(limits.client_buffer_bytes)),
+      max_clients_(limits.max_clients), bell_(events_bell),
+      idle_timeout_(hal::from_seconds(limits.client_idle_timeout_s)),
+      history_limit_(static_cast<std::size_t>(limits.event_history)) {
+  std::random_device rd;
+  run_id_ = fmt::format("{:08x}{:08x}", rd(), rd());
   if (!inherited_fds.empty()) {
     listen_fd_ = inherited_fds.front();
     activated_ = true;
@@ -240,7 +246,8 @@ void CommandServer::accept_clients() {
                             {"version", ATT_VERSION},
                             {"protocol", kProtocolVersion},
                             {"ops", backend_.ops()},
-                            {"topics", kTopics}};
+                            {"topics", kTopics},
+                            {"run", run_id_}};
     Client& ref = *c;
     clients_.push_back(std::move(c));
     stats_.clients = static_cast<int>(clients_.size());
@@ -296,21 +303,19 @@ void CommandServer::handle_line(Client& c, const std::string& line) {
     error(req.error_code, req.error_message);
     return;
   }
+  std::vector<std::string> replay;
   try {
     nlohmann::json result;
     if (req.op == "ping") {
       result = {{"pong", true}};
     } else if (req.op == "subscribe" || req.op == "unsubscribe") {
-      for (const std::size_t i : requested_topics(req.body)) c.topics.set(i, req.op == "subscribe");
-      nlohmann::json now = nlohmann::json::array();
-      for (std::size_t i = 0; i < kTopics.size(); ++i) {
-        if (c.topics.test(i)) now.push_back(kTopics[i]);
-      }
-      result = {{"topics", now}};
+      result = subscribe(c, req, replay);
     } else {
       result = backend_.handle(req.op, req.body);
     }
     send(c, dump_line({{"id", req.id}, {"ok", true}, {"result", result}}));
+    for (const std::string& line : replay) send(c, line);  // after the response, oldest first
+    stats_.replayed += replay.size();
   } catch (const ApiError& e) {
     error(e.code(), e.what());
   } catch (const nlohmann::json::exception& e) {
@@ -320,11 +325,48 @@ void CommandServer::handle_line(Client& c, const std::string& line) {
   }
 }
 
+nlohmann::json CommandServer::subscribe(Client& c, const ParsedRequest& req, std::vector<std::string>& replay) {
+  const bool on = req.op == "subscribe";
+  std::optional<std::uint64_t> since;
+  if (auto it = req.body.find("since"); it != req.body.end()) {
+    if (!on || !it->is_number_unsigned()) throw ApiError("bad_args", "'since' is the last seq seen (an integer >= 0), on subscribe");
+    since = it->get<std::uint64_t>();
+  }
+  for (const std::size_t i : requested_topics(req.body)) c.topics.set(i, on);
+  nlohmann::json now = nlohmann::json::array();
+  for (std::size_t i = 0; i < kTopics.size(); ++i) {
+    if (c.topics.test(i)) now.push_back(kTopics[i]);
+  }
+  nlohmann::json result = {{"topics", now}, {"run", run_id_}, {"last_seq", last_seq_}};
+  if (!since) return result;
+  for (const Kept& k : history_) {
+    if (k.seq > *since && k.topic >= 0 && c.topics.test(static_cast<std::size_t>(k.topic))) replay.push_back(k.line);
+  }
+  // complete: every event after `since` is still kept (or there were none); a since
+  // beyond the last seq is from another run (seq restarts with the daemon)
+  const bool complete = *since >= forgotten_upto_ && *since <= last_seq_;
+  result["replayed"] = replay.size();
+  result["complete"] = complete;
+  result["oldest_kept_seq"] = history_.empty() ? last_seq_ + 1 : history_.front().seq;
+  if (!complete && *since <= last_seq_) result["lost"] = {*since + 1, forgotten_upto_};
+  if (*since > last_seq_) result["lost"] = "since is after this run's last seq: another run (see 'run')";
+  return result;
+}
+
 void CommandServer::send(Client& c, const std::string& line) {
   if (c.dead) return;
   if (c.out.size() - c.out_pos + line.size() + 1 > buffer_bytes_) {
     stats_.slow_disconnects++;
-    drop(c, "output buffer full (" + std::to_string(buffer_bytes_) + " bytes): client is not reading");
+    const std::string why = "output buffer full (" + std::to_string(buffer_bytes_) + " bytes): client is not reading";
+    drop(c, why);
+    if (publish_) {
+      Event e;
+      e.kind = EventKind::kClientDropped;
+      e.stamp = hal::Clock::now();
+      e.name.set(fmt::format("{} (pid {} uid {})", c.info.id - 1, c.info.pid, c.info.uid));
+      e.detail.set(why);
+      publish_(e);
+    }
     return;
   }
   if (c.out_pos > 0 && c.out_pos == c.out.size()) {
@@ -380,6 +422,15 @@ void CommandServer::broadcast(const Event& e) {
   if (console_) console_(e);
   const int t = topic_index(topic(e.kind));
   std::string line;
+  if (history_limit_ > 0) {
+    line = dump_line(to_json(e, backend_.origin()));
+    history_.push_back({e.seq, t, line});
+    while (history_.size() > history_limit_) {
+      forgotten_upto_ = std::max(forgotten_upto_, history_.front().seq);
+      history_.pop_front();
+    }
+  }
+  last_seq_ = std::max(last_seq_, e.seq);
   for (auto& c : clients_) {
     if (c->dead || t < 0 || !c->topics.test(static_cast<std::size_t>(t))) continue;
     if (line.empty()) line = dump_line(to_json(e, backend_.origin()));

@@ -18,11 +18,19 @@
 //    connection that has never sent a request (it gets an "evicted" error line), and is
 //    refused ("busy") only when every connected client has sent requests. So idle
 //    connections cannot lock the behaviour layer out.
+//  * No lost events: the server keeps the last event lines it sent (set_history, default
+//    1024). `subscribe` with "since": SEQ (the last seq a client saw) replays, after
+//    its response, every kept event after SEQ on the client's topics; the response says
+//    whether the history still reached back that far ("complete") and which seqs were
+//    lost otherwise. The greeting's "run" identifies this daemon run: seq numbers
+//    restart with it. A client disconnected for not reading becomes a client_dropped
+//    event (topic faults) that the other clients see.
 //  * Peer credentials (SO_PEERCRED: pid, uid, gid) are logged on connect.
 //  * The listening socket is either inherited (systemd socket activation) or created at
 //    `path` (a stale socket file is replaced; a live one is an error) and removed at stop.
 #include <atomic>
 #include <bitset>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <stdexcept>
@@ -32,6 +40,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "config/bind/daemon.hpp"
 #include "daemon/events.hpp"
 #include "daemon/queue.hpp"
 #include "daemon/threads.hpp"
@@ -95,14 +104,16 @@ struct ServerStats {
   std::atomic<std::uint64_t> connections{0}, requests{0}, errors{0}, events_sent{0}, slow_disconnects{0};
   std::atomic<std::uint64_t> idle_disconnects{0};  ///< closed or evicted before any request
   std::atomic<std::uint64_t> refused{0};           ///< refused "busy": every slot held by an active client
+  std::atomic<std::uint64_t> replayed{0};          ///< events re-sent to reconnecting clients
   std::atomic<int> clients{0};
 };
 
 class CommandServer {
  public:
   /// Creates/adopts the listening socket (throws std::runtime_error with the reason).
+  /// limits: client_buffer_bytes, max_clients, client_idle_timeout_s, event_history.
   CommandServer(ServerBackend& backend, std::string path, int mode, std::vector<int> inherited_fds,
-                std::size_t client_buffer_bytes, int max_clients, Doorbell& events_bell);
+                const config::DaemonParams& limits, Doorbell& events_bell);
   ~CommandServer();
   CommandServer(const CommandServer&) = delete;
   CommandServer& operator=(const CommandServer&) = delete;
@@ -112,8 +123,11 @@ class CommandServer {
   /// Closes every client and the listening socket; removes the socket file if we made it.
   void close_all();
 
-  /// Closes connections that sent no request within d (default 5 s); set before run().
-  void set_idle_timeout(hal::Duration d) { idle_timeout_ = d; }
+  /// Where the server's own events (client_dropped) go, e.g. the daemon's output stream,
+  /// which numbers them and hands them back through drain_events; set before run().
+  void set_event_publisher(std::function<void(const Event&)> f) { publish_ = std::move(f); }
+  /// This run's identity (random hex, in the greeting and subscribe responses).
+  const std::string& run_id() const { return run_id_; }
   /// Lines printed to stdout for every event (the --fake console); set before run().
   void set_console(std::function<void(const Event&)> f) { console_ = std::move(f); }
   const ServerStats& stats() const { return stats_; }
@@ -133,6 +147,7 @@ class CommandServer {
   void reap();
   void close_idle(hal::Time now);
   bool evict_idle();
+  nlohmann::json subscribe(Client& c, const ParsedRequest& req, std::vector<std::string>& replay);
 
   ServerBackend& backend_;
   std::string path_;
@@ -147,6 +162,17 @@ class CommandServer {
   std::uint64_t next_client_ = 1;
   std::function<void(const Event&)> console_;
   hal::Duration idle_timeout_ = std::chrono::seconds(5);
+  struct Kept {
+    std::uint64_t seq;
+    int topic;
+    std::string line;
+  };
+  std::deque<Kept> history_;
+  std::size_t history_limit_ = 1024;
+  std::uint64_t forgotten_upto_ = 0;  ///< highest seq no longer in history_
+  std::uint64_t last_seq_ = 0;        ///< highest seq broadcast
+  std::function<void(const Event&)> publish_;
+  std::string run_id_;
   ServerStats stats_;
 };
 

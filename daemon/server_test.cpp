@@ -10,6 +10,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <mutex>
 #include <thread>
 
 namespace att::daemon {
@@ -62,10 +63,35 @@ class StubBackend : public ServerBackend {
     if (op == "echo") return {{"echo", true}};
     throw ApiError("unknown_op", "unknown op '" + op + "'");
   }
-  void drain_events(const std::function<void(const Event&)>&) override {}
+  /// What the output stream does: numbers the event and queues it for the server.
+  void publish(Event e) {
+    std::lock_guard<std::mutex> l(m_);
+    e.seq = ++seq_;
+    pending_.push_back(e);
+  }
+  void drain_events(const std::function<void(const Event&)>& sink) override {
+    std::vector<Event> now;
+    {
+      std::lock_guard<std::mutex> l(m_);
+      now.swap(pending_);
+    }
+    for (const Event& e : now) sink(e);
+  }
   hal::Time origin() const override { return {}; }
   std::vector<std::string> ops() const override { return {"echo"}; }
+
+ private:
+  std::mutex m_;
+  std::uint64_t seq_ = 0;
+  std::vector<Event> pending_;
 };
+
+Event person_event(std::uint32_t id) {
+  Event e;
+  e.kind = EventKind::kPersonAppeared;
+  e.person_id = id;
+  return e;
+}
 
 /// A connected client socket with line reads that time out.
 class Conn {
@@ -119,11 +145,21 @@ class Conn {
 
 class ServerFixture : public ::testing::Test {
  protected:
-  void start(int max_clients, hal::Duration idle_timeout) {
+  void start(int max_clients, hal::Duration idle_timeout, int history = 1024, int buffer_bytes = 1 << 16) {
     path_ = (std::filesystem::temp_directory_path() / ("att-server-test-" + std::to_string(::getpid()) + ".sock")).string();
-    server_ = std::make_unique<CommandServer>(backend_, path_, 0600, std::vector<int>{}, 1 << 16, max_clients, bell_);
-    server_->set_idle_timeout(idle_timeout);
+    config::DaemonParams limits;
+    limits.max_clients = max_clients;
+    limits.client_idle_timeout_s = hal::to_seconds(idle_timeout);
+    limits.event_history = history;
+    limits.client_buffer_bytes = buffer_bytes;
+    server_ = std::make_unique<CommandServer>(backend_, path_, 0600, std::vector<int>{}, limits, bell_);
+    server_->set_event_publisher([this](const Event& e) { backend_.publish(e); });
     thread_ = std::thread([this] { server_->run(stop_, stats_); });
+  }
+  /// Publishes events as the daemon's threads would and wakes the server.
+  void publish(std::uint32_t first_id, int n) {
+    for (int i = 0; i < n; ++i) backend_.publish(person_event(first_id + static_cast<std::uint32_t>(i)));
+    bell_.ring();
   }
   void TearDown() override {
     stop_ = true;
@@ -200,6 +236,73 @@ TEST_F(ServerFixture, AConnectionWithoutARequestIsClosedAfterTheIdleTimeout) {
   // the active one stays, however long it waits between requests
   std::this_thread::sleep_for(500ms);
   EXPECT_EQ(active->request(R"({"id":2,"op":"ping"})").at("ok"), true);
+}
+
+/// The next event line of a client (skipping nothing else: no requests in flight).
+json next_event(Conn& c) {
+  const std::string l = c.line();
+  return l.empty() || l == "<eof>" ? json{{"no_event", l}} : json::parse(l);
+}
+
+TEST_F(ServerFixture, AReconnectingClientGetsTheEventsItMissed) {
+  start(4, 10s);
+  auto live = greeted();
+  ASSERT_EQ(live->request(R"({"id":1,"op":"subscribe","topics":["persons"]})").at("ok"), true);
+  publish(1, 3);
+  for (int seq = 1; seq <= 3; ++seq) EXPECT_EQ(next_event(*live).at("seq"), seq);
+  // a client that saw seq 1 before it reconnected asks for the rest
+  auto back = greeted();
+  const json r = back->request(R"({"id":2,"op":"subscribe","topics":["persons"],"since":1})");
+  ASSERT_EQ(r.at("ok"), true) << r;
+  EXPECT_EQ(r.at("result").at("complete"), true);
+  EXPECT_EQ(r.at("result").at("replayed"), 2);
+  EXPECT_EQ(r.at("result").at("last_seq"), 3);
+  EXPECT_EQ(r.at("result").at("run"), server_->run_id());
+  EXPECT_EQ(next_event(*back).at("seq"), 2);
+  const json third = next_event(*back);
+  EXPECT_EQ(third.at("seq"), 3);
+  EXPECT_EQ(third.at("id"), 3);
+  // and then the live stream goes on
+  publish(4, 1);
+  EXPECT_EQ(next_event(*back).at("seq"), 4);
+  EXPECT_EQ(server_->stats().replayed.load(), 2u);
+}
+
+TEST_F(ServerFixture, AClientIsToldWhenTheHistoryNoLongerReachesBack) {
+  start(4, 10s, /*history=*/4);
+  auto live = greeted();
+  ASSERT_EQ(live->request(R"({"id":1,"op":"subscribe"})").at("ok"), true);
+  publish(1, 8);
+  for (int seq = 1; seq <= 8; ++seq) ASSERT_EQ(next_event(*live).at("seq"), seq);
+  auto back = greeted();
+  const json r = back->request(R"({"id":2,"op":"subscribe","since":2})").at("result");
+  EXPECT_EQ(r.at("complete"), false);
+  EXPECT_EQ(r.at("lost"), json::parse("[3,4]"));  // 5..8 are still kept
+  EXPECT_EQ(r.at("oldest_kept_seq"), 5);
+  EXPECT_EQ(r.at("replayed"), 4);
+  EXPECT_EQ(next_event(*back).at("seq"), 5);
+  // a seq from another run (the daemon restarted) is never "complete"
+  auto other = greeted();
+  EXPECT_EQ(other->request(R"({"id":3,"op":"subscribe","since":99})").at("result").at("complete"), false);
+  EXPECT_EQ(other->request(R"({"id":4,"op":"subscribe","since":-1})").at("error").at("code"), "bad_args");
+}
+
+TEST_F(ServerFixture, ASlowClientsDisconnectionIsAnEventTheOthersSee) {
+  start(4, 10s, 1024, /*buffer_bytes=*/4096);
+  auto watcher = greeted();
+  ASSERT_EQ(watcher->request(R"({"id":1,"op":"subscribe","topics":["faults"]})").at("ok"), true);
+  Conn slow(path_);  // subscribes to everything and never reads
+  slow.send_line(R"({"id":1,"op":"subscribe"})");
+  std::this_thread::sleep_for(100ms);
+  for (int burst = 0; burst < 200 && server_->stats().slow_disconnects.load() == 0; ++burst) {
+    publish(static_cast<std::uint32_t>(burst * 100), 100);  // the kernel's socket buffer fills first
+    std::this_thread::sleep_for(5ms);
+  }
+  ASSERT_EQ(server_->stats().slow_disconnects.load(), 1u);
+  const json e = next_event(*watcher);
+  EXPECT_EQ(e.at("event"), "client_dropped") << e;
+  EXPECT_NE(e.at("reason").get<std::string>().find("not reading"), std::string::npos);
+  EXPECT_GT(e.at("seq").get<std::uint64_t>(), 0u);  // numbered like every event
 }
 
 }  // namespace

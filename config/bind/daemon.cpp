@@ -69,6 +69,8 @@ void read(Reader& r, DaemonParams& p) {
   p.client_idle_timeout_s =
       r.get_double("client_idle_timeout_s", p.client_idle_timeout_s, 0.1, 3600, "s",
                     "a connection that sends no request this long is closed (and idle ones give way when full)");
+  p.event_history = r.get_int("event_history", p.event_history, 0, 1000000, "",
+                              "events the server keeps so a reconnecting client can catch up (subscribe since)");
   p.watchdog_period_ms =
       r.get_int("watchdog_period_ms", p.watchdog_period_ms, 10, 10000, "ms", "liveness check and WATCHDOG=1 period");
   p.stall_timeout_ms = r.get_int("stall_timeout_ms", p.stall_timeout_ms, 50, 60000, "ms",

@@ -37,6 +37,7 @@ struct DaemonParams {
   int max_clients = 32;
   int client_buffer_bytes = 1 << 20;  ///< bounded output buffer per client
   double client_idle_timeout_s = 5.0;  ///< a connection without any request is closed after this
+  int event_history = 1024;            ///< event lines kept for `subscribe since`
   int watchdog_period_ms = 500;       ///< liveness check period; sd_notify WATCHDOG=1 cadence
   int stall_timeout_ms = 2000;        ///< a real-time loop silent longer than this = stalled
   int stale_after_ms = 500;           ///< a driver without samples this long is degraded

@@ -1,4 +1,5 @@
 // attentionctl: command-line client for attentiond's command socket.
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -26,7 +27,7 @@ void usage(FILE* f) {
                "commands:\n"
                "  status                       uptime, drivers (health, rates, errors), queues, threads\n"
                "  persons                      current tracks: id, state, position, velocity\n"
-               "  events [TOPIC...] [--count N] [--for SEC]\n"
+               "  events [TOPIC...] [--count N] [--for SEC] [--since SEQ]   (--since: first the kept events after SEQ)\n"
                "                               print events as they happen (topics: persons pointing\n"
                "                               showing faults lifecycle; default all) until Ctrl-C\n"
                "  look-at person ID [--for SEC]\n"
@@ -200,6 +201,11 @@ int main(int argc, char** argv) {
     op = "subscribe";
     if (auto n = take_opt("--count")) max_events = static_cast<long>(num(*n, "--count"));
     if (auto f = take_opt("--for")) for_s = num(*f, "--for");
+    if (auto since = take_opt("--since")) {
+      const double v = num(*since, "--since");
+      if (v < 0 || v != std::floor(v)) die_usage("--since takes the last seq seen (an integer >= 0)");
+      req["since"] = static_cast<std::uint64_t>(v);
+    }
     if (!rest.empty()) req["topics"] = rest;
   } else if (cmd == "look-at" || cmd == "look_at") {
     op = "look_at";
@@ -273,6 +279,9 @@ int main(int argc, char** argv) {
       std::signal(SIGINT, [](int) { g_stop = 1; });
       std::signal(SIGTERM, [](int) { g_stop = 1; });
       if (!as_json) std::fprintf(stderr, "subscribed to %s; Ctrl-C stops\n", r["topics"].dump().c_str());
+      if (!as_json && r.contains("complete") && !r["complete"].get<bool>()) {
+        std::fprintf(stderr, "attentiond: the history does not reach back to --since: lost %s\n", r["lost"].dump().c_str());
+      }
       long seen = 0;
       const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<long>(for_s * 1000));
       while (!g_stop && (max_events < 0 || seen < max_events)) {
