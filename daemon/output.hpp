@@ -20,9 +20,12 @@
 // slots by status-like callers; its transitions arrive as kEvents.
 //
 // Threading: each publishing edge has exactly one producer thread (a stage or a driver
-// thread) and each sink port is read by exactly one sink thread. publish() never blocks
-// and never allocates: it pushes into every consuming sink's bounded edge and rings the
-// sink's doorbell. Adding sinks is only allowed before the threads start.
+// thread) and each sink port is read by exactly one sink thread. publish() never blocks:
+// it pushes into every consuming sink's bounded edge and rings the sink's doorbell (one
+// non-blocking write). It does not allocate once running: events are fixed-size records,
+// samples are copied into slots reserved to the configured maximum sizes, and a tracks
+// buffer grows once to the largest track list seen. Adding sinks is only allowed before
+// the threads start.
 //
 // Overflow policy: a sink that falls behind loses data, counted per sink and topic,
 // and never slows a producer: events and samples are dropped newest-first when the
