@@ -6,9 +6,11 @@
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
+#include "core/gaze/gaze_scheduler.hpp"
 #include "drivers/sim/lockstep.hpp"
 #include "hal/geometry.hpp"
 
@@ -156,8 +158,15 @@ namespace {
 class Visitor : public sim::LockstepVisitor {
  public:
   Visitor(const sim::World& w, sim::Lockstep& ls, cp::PointingPipeline& pp, PersonRun& run, int who,
-          const std::function<void(const cp::PointingPipeline&, int, const FrameRecord&)>& dbg)
+          const std::function<void(const cp::PointingPipeline&, int, const FrameRecord&)>& dbg, bool gaze)
       : w_(w), ls_(ls), pp_(pp), run_(run), who_(who), dbg_(dbg) {
+    if (gaze) {
+      core::gaze::GazeParams gp;
+      const sim::TofProfile& tp = w.sensors().tof;
+      gp.tof_hfov_rad = tp.hfov_deg * kPi / 180;
+      gp.tof_vfov_rad = tp.vfov_deg * kPi / 180;
+      gaze_.emplace(gp, w.geometry());
+    }
     const hal::Time t0 = w.stamp_at(0);
     odom_T_world_ = hal::odom_to_base(w.odometry(t0, 0)) * w.base_pose(t0).inverse();
     for (const auto& t : w.scenario().targets) run_.targets.push_back({t.name, odom_T_world_ * t.position_m});
@@ -168,7 +177,9 @@ class Visitor : public sim::LockstepVisitor {
 
   void on_tof(const hal::TofFrame& f) override {
     const double t = w_.sim_seconds(f.header.stamp);
-    if (!commanded_) {
+    if (gaze_) {
+      steer_gaze(f.header.stamp);
+    } else if (!commanded_) {
       // Look at the person's upper body (gaze control is not part of this experiment).
       const auto& ps = w_.scenario().people[static_cast<std::size_t>(who_)];
       const Eigen::Isometry3d cam = w_.geometry().base_to_tof_optical({0, 0, 0});
@@ -225,6 +236,39 @@ class Visitor : public sim::LockstepVisitor {
   double mean_ms() const { return run_.frames.empty() ? 0 : ms_ / static_cast<double>(run_.frames.size()); }
 
  private:
+  // The daemon's gaze (gaze_loop + the gesture thread's focus): the person is a verified
+  // track at its true floor position with its true head height as the face height; while
+  // the pipeline's last frame had an arm, the focus keeps that head and hand in view for
+  // 1 s (kGestureFocusHold). The command acts from the next frame on.
+  void steer_gaze(hal::Time stamp) {
+    const sim::GroundTruth gt = w_.ground_truth(stamp);
+    const Eigen::Isometry3d odom_T_base = hal::odom_to_base(w_.odometry(stamp, 0));
+    const Eigen::Isometry3d base_T_world = w_.base_pose(stamp).inverse();
+    core::people::Tracks tracks;
+    for (const auto& p : gt.persons) {
+      if (!p.present) continue;
+      core::people::Track tr;
+      tr.id = static_cast<std::uint32_t>(p.id + 1);
+      tr.state = core::people::TrackState::kVerified;
+      tr.stamp = stamp;
+      tr.verifications = 3;
+      tr.times_viewed = 1;
+      const Eigen::Vector3d pb = base_T_world * p.position_m;
+      tr.position_base_m = pb.head<2>();
+      tr.position_odom_m = (odom_T_base * pb).head<2>();
+      tr.face_height_m = p.head_m.z();
+      tracks.push_back(tr);
+    }
+    const cp::FrameResult& last = pp_.last();
+    if (last.arm_ok && last.observation.features.valid) {
+      const Eigen::Isometry3d base_T_odom = odom_T_base.inverse();
+      gaze_->attend_gesture(base_T_odom * last.observation.head_m, base_T_odom * last.observation.hand_m,
+                            stamp + std::chrono::milliseconds(1000));
+    }
+    const core::gaze::GazeDecision d = gaze_->update(stamp, tracks, ls_.head().positions(), odom_T_base);
+    ls_.head().command(d.command);
+  }
+
   const sim::World& w_;
   sim::Lockstep& ls_;
   cp::PointingPipeline& pp_;
@@ -232,6 +276,7 @@ class Visitor : public sim::LockstepVisitor {
   int who_;
   const std::function<void(const cp::PointingPipeline&, int, const FrameRecord&)>& dbg_;
   Eigen::Isometry3d odom_T_world_;
+  std::optional<core::gaze::GazeScheduler> gaze_;
   bool commanded_ = false, prev_active_ = false;
   int points_ = 0, finished_ = 0, tail_ = 0;
   double ms_ = 0;
@@ -276,7 +321,7 @@ PersonRun run_scenario(const sim::Scenario& sc, const ExperimentOptions& o, cons
   PersonRun run;
   run.person = person_index;
   run.name = sc.people.empty() ? "" : sc.people[0].name;
-  Visitor v(world, ls, pp, run, 0, debug_frame);
+  Visitor v(world, ls, pp, run, 0, debug_frame, o.gaze);
   ls.run(v);
   run.face_detector_runs = pp.face_detector_runs();
   run.pipeline_ms_mean = v.mean_ms();

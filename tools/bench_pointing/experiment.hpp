@@ -31,6 +31,11 @@ struct ExperimentOptions {
   std::string scenario_file;     ///< run this file's people and targets instead (room included)
   int first_person = 0;          ///< simulate persons [first_person, persons)
   bool verbose = true;           ///< progress on stderr
+  /// The robot's head as in the daemon: core::gaze::GazeScheduler with the person as a
+  /// verified track (true position, face height = true head height) and, while the
+  /// pipeline sees an arm, the gesture focus on its head and hand (daemon.cpp). false =
+  /// the paper protocol's fixed look at the person's upper body (1.30 m).
+  bool gaze = false;
 };
 
 /// Per-frame record (odometry frame; odom = world for the non-moving robot).

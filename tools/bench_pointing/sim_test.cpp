@@ -4,10 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
 
 #include "tools/bench_pointing/experiment.hpp"
+#include "tools/bench_pointing/population.hpp"
 
 namespace att::pointing_eval {
 namespace {
@@ -311,5 +314,76 @@ TEST(PointingSim, SimulatedPointingArmIsExtendedForSidewaysTargets) {
     EXPECT_GT(hold, 5);
   }
 }
+// The population (issue 15): draws within the documented ranges, deterministic in
+// (seed, session), the person and the targets inside the room, every target a point action.
+TEST(PointingPopulation, DrawsStayInTheirRangesAndAreDeterministic) {
+  PopulationOptions o;
+  o.seed = 3;
+  int left = 0, dark = 0, far = 0, off = 0;
+  for (int i = 0; i < 60; ++i) {
+    SessionDraw d, d2;
+    const sim::Scenario sc = make_population_scenario(o, i, &d);
+    const sim::Scenario sc2 = make_population_scenario(o, i, &d2);
+    EXPECT_EQ(d.distance_m, d2.distance_m);
+    EXPECT_EQ(sc.targets.size(), sc2.targets.size());
+    EXPECT_GE(d.distance_m, 1.0);
+    EXPECT_LE(d.distance_m, 4.0);
+    EXPECT_LE(std::abs(d.off_axis_deg), 35.0);
+    EXPECT_LE(std::abs(d.facing_deg), 30.0);
+    EXPECT_GE(d.height_m, 1.45);
+    EXPECT_LE(d.height_m, 2.0);
+    EXPECT_GE(d.girth, 0.7);
+    EXPECT_LE(d.girth, 1.5);
+    EXPECT_GE(d.reflectivity, 0.15);
+    EXPECT_LE(d.reflectivity, 0.8);
+    EXPECT_GE(std::min(d.room_x_m, d.room_y_m), 3.0);
+    EXPECT_NEAR(d.position_m.norm(), d.distance_m, 1e-9);
+    ASSERT_EQ(sc.people.size(), 1u);
+    EXPECT_EQ(sc.people[0].height_m, d.height_m);
+    EXPECT_EQ(sc.people[0].right_handed, d.right_handed);
+    ASSERT_EQ(static_cast<int>(sc.targets.size()), o.gestures_per_session) << "session " << i;
+    int points = 0;
+    for (const auto& a : sc.people[0].script) points += a.kind == sim::Action::Kind::kPoint ? 1 : 0;
+    EXPECT_EQ(points, o.gestures_per_session);
+    for (const auto& t : sc.targets) {
+      EXPECT_GE(t.position_m.z(), 0.0);
+      EXPECT_LE(t.position_m.z(), 2.2);
+      EXPECT_GE((t.position_m.head<2>() - d.position_m).norm(), 0.7 - 1e-9);
+      EXPECT_GE(t.position_m.head<2>().norm(), 0.8);
+    }
+    EXPECT_GE(sc.room.boxes.size(), 4u + 1u) << "walls and furniture";
+    left += d.right_handed ? 0 : 1;
+    dark += d.reflectivity < 0.3 ? 1 : 0;
+    far += d.distance_m > 3.5 ? 1 : 0;
+    off += std::abs(d.off_axis_deg) > 25 ? 1 : 0;
+  }
+  // Every bin is populated (60 sessions).
+  EXPECT_GT(left, 15);
+  EXPECT_GT(dark, 5);
+  EXPECT_GT(far, 3);
+  EXPECT_GT(off, 5);
+  PopulationOptions o2 = o;
+  o2.seed = 4;
+  SessionDraw a, b;
+  (void)make_population_scenario(o, 0, &a);
+  (void)make_population_scenario(o2, 0, &b);
+  EXPECT_NE(a.distance_m, b.distance_m) << "other seed, other population";
+}
+
+// Scoring: a run whose name is not the session of the given seed is refused (a cache from
+// another seed must not be scored against this seed's draws).
+TEST(PointingPopulation, ScoringRefusesRunsOfAnotherSeed) {
+  PopulationOptions o;
+  o.seed = 5;
+  PersonRun r;
+  r.person = 0;
+  r.name = "pop6_0";
+  EXPECT_THROW((void)population_accuracy(o, {r}, cp::PointingParams{}, cp::PhaseHmm::default_model()),
+               std::invalid_argument);
+  r.name = "pop5_0";
+  const PopulationResult res = population_accuracy(o, {r}, cp::PointingParams{}, cp::PhaseHmm::default_model());
+  EXPECT_EQ(res.overall.actions, 0);
+}
+
 }  // namespace
 }  // namespace att::pointing_eval

@@ -13,6 +13,7 @@
 
 #include "core/pointing/pointing_pipeline.hpp"
 #include "tools/bench_pointing/experiment.hpp"
+#include "tools/bench_pointing/population.hpp"
 #include "tools/eval/commands.hpp"
 
 #ifndef ATT_POINTING_DEFAULT_MODEL
@@ -37,6 +38,9 @@ struct Args {
   std::array<int, cp::kPhaseCount> states{};  ///< gestures: HMM states per phase (0: default topology)
   bool on_train = false;             ///< gestures: score on the training persons (threshold choice)
   double still_speed = pe::kStillHandSpeedMS;  ///< gestures: relabelling of the training phases (0 = simulator's)
+  int population = 0;                ///< pointing: > 0 = this many population sessions instead of the paper protocol
+  pe::PopulationOptions pop;
+  bool seed_given = false, distance_given = false;
 };
 
 cp::PointingParams params_of(const Args& a) {
@@ -72,11 +76,18 @@ void usage(const char* cmd, bool gestures) {
       "  --on-train         gestures: score on the training persons (to choose settings without the test persons)\n"
       "  --still-speed V    gestures: training labels, still hand frames (true speed < V m/s) at the ends of a\n"
       "                     preparation / retraction relabelled rest / hold (default 0.10; 0 = the simulator's)\n"
+      "  --population N     pointing: N sessions of the population (issue 15: rooms, bodies, distances 1-4 m,\n"
+      "                     off-axis, targets all around, gaze scheduler) instead of the paper protocol;\n"
+      "                     per-bin report. Development seeds 1-99, held-out seeds 1001-1099 (docs/eval/pointing.md)\n"
+      "  --session-gestures K  population: point actions per session (default 8)\n"
+      "  --only-session I   population: simulate session I only (with --debug-png)\n"
       "  --gestures-csv F   pointing: one CSV row per matched gesture (errors, tail class, border flags);\n"
+      "                     with --population one row per point action (bins, outcome, errors, hold-phase rates);\n"
       "                     gestures: one row per test gesture (HMM hold frames, cut / still frames, features)\n",
       cmd,
       gestures ? ""
-               : "       [--scenario FILE] [--plot PNG] [--model FILE] [--debug-png DIR [--debug-every N]]\n",
+               : "       [--scenario FILE | --population N [--session-gestures K] [--only-session I]]\n"
+                 "       [--plot PNG] [--model FILE] [--debug-png DIR [--debug-every N]]\n",
       gestures ? "HMM gesture recognition (paper VI-B): train on the first half of the persons' gestures,\n"
                  "test on the other half; hold phases detected, missed, too short, false detections."
                : "Pointing accuracy (paper VI-A, Table I, Fig. 5): e_d and e_theta of the eye-hand and\n"
@@ -104,14 +115,18 @@ Args parse(int argc, char** argv, bool gestures) {
       std::exit(0);
     } else if (s == "--json") a.json = true;
     else if (s == "--tof") a.exp.tof = val();
-    else if (s == "--seed") a.exp.seed = std::stoull(val());
+    else if (s == "--seed") a.exp.seed = std::stoull(val()), a.seed_given = true;
     else if (s == "--persons") a.exp.persons = std::stoi(val());
     else if (s == "--distance") {
       const std::string v = val();
       const auto c = v.find(':');
       a.exp.distance_min_m = std::stod(v.substr(0, c));
       a.exp.distance_max_m = c == std::string::npos ? a.exp.distance_min_m : std::stod(v.substr(c + 1));
-    } else if (s == "--faces-away") a.exp.faces_away = true;
+      a.distance_given = true;
+    }
+    else if (!gestures && s == "--population") a.population = std::stoi(val());
+    else if (!gestures && s == "--session-gestures") a.pop.gestures_per_session = std::stoi(val());
+    else if (!gestures && s == "--only-session") a.pop.only_session = std::stoi(val()); else if (s == "--faces-away") a.exp.faces_away = true;
     else if (s == "--second-person") a.exp.second_person = true;
     else if (s == "--save-runs") a.save_runs = val();
     else if (s == "--hold-spread") a.hold_spread_m = std::stod(val());
@@ -136,6 +151,21 @@ Args parse(int argc, char** argv, bool gestures) {
   }
   if (a.exp.persons < (gestures ? 2 : 1)) throw std::invalid_argument("--persons too small");
   pe::sensors_for(a.exp.tof);  // validates --tof
+  if (a.population < 0) throw std::invalid_argument("--population needs a positive number of sessions");
+  if (a.population > 0) {
+    if (!a.exp.scenario_file.empty()) throw std::invalid_argument("--population and --scenario exclude each other");
+    if (a.pop.gestures_per_session < 1) throw std::invalid_argument("--session-gestures must be >= 1");
+    if (a.pop.only_session >= a.population) throw std::invalid_argument("--only-session must be below --population");
+    a.pop.sessions = a.population;
+    a.pop.seed = a.exp.seed;
+    a.pop.tof = a.exp.tof;
+    if (a.distance_given) {
+      a.pop.distance_min_m = a.exp.distance_min_m;
+      a.pop.distance_max_m = a.exp.distance_max_m;
+      if (a.pop.distance_max_m - a.pop.distance_min_m < 0.5)
+        throw std::invalid_argument("--distance with --population needs a range of at least 0.5 m");
+    }
+  }
   return a;
 }
 
@@ -184,12 +214,118 @@ void print_ray(const char* name, const pe::RayStats& r, bool last) {
               name, r.e_d_mean_m, r.e_d_sd_m, r.e_theta_mean_deg, r.e_theta_sd_deg, r.target_rate, last ? "" : ", ");
 }
 
+void print_bin_json(const pe::PopulationBin& b) {
+  std::printf("{\"bin\": \"%s\", \"actions\": %d, \"gestures\": %d, \"gesture_rate\": %.4f, \"target_rate\": %.4f, "
+              "\"e_d_mean_m\": %.4f, \"e_theta_mean_deg\": %.3f, \"elbow_e_d_mean_m\": %.4f, \"elbow_e_theta_mean_deg\": %.3f, "
+              "\"perception_eye_hand_deg\": %.3f, \"perception_elbow_hand_deg\": %.3f, \"perception_eye_hand_max_deg\": %.3f, "
+              "\"over_15_deg\": %d, \"pipeline_ms\": %.3f}",
+              b.name.c_str(), b.actions, b.gestures, b.rate(), b.target_rate(), b.e_d_mean_m, b.e_theta_mean_deg,
+              b.el_e_d_mean_m, b.el_e_theta_mean_deg, b.perception_eh_mean_deg, b.perception_el_mean_deg,
+              b.perception_eh_max_deg, b.over15, b.ms_mean);
+}
+
+void print_bin_row(const pe::PopulationBin& b) {
+  if (b.actions == 0) {
+    std::printf("  %-12s %4d\n", b.name.c_str(), 0);
+    return;
+  }
+  std::printf("  %-12s %4d %4d %6.1f%% %6.1f%% %6.2f %6.1f %6.2f %6.1f %6.1f %6.1f %6.1f %4d %6.2f\n", b.name.c_str(),
+              b.actions, b.gestures, 100 * b.rate(), 100 * b.target_rate(), b.e_d_mean_m, b.e_theta_mean_deg,
+              b.el_e_d_mean_m, b.el_e_theta_mean_deg, b.perception_eh_mean_deg, b.perception_el_mean_deg,
+              b.perception_eh_max_deg, b.over15, b.ms_mean);
+}
+
+int population(const Args& a, const cp::PointingParams& params, const cp::PhaseHmm& model) {
+  std::function<void(const cp::PointingPipeline&, int, int)> dbg;
+  if (!a.debug_dir.empty()) {
+    std::filesystem::create_directories(a.debug_dir);
+    dbg = [&](const cp::PointingPipeline& pp, int session, int frame) {
+      if (frame % a.debug_every != 0) return;
+      char name[64];
+      std::snprintf(name, sizeof name, "/pop_s%03d_%05d.png", session, frame);
+      pp.write_debug_png(a.debug_dir + name);
+    };
+  }
+  std::vector<pe::PersonRun> runs;
+  if (!a.load_runs.empty()) {
+    runs = pe::load_runs(a.load_runs);
+    std::fprintf(stderr, "population: %zu runs from %s\n", runs.size(), a.load_runs.c_str());
+  } else {
+    runs = pe::run_population(a.pop, params, dbg);
+    if (!a.save_runs.empty()) pe::save_runs(a.save_runs, runs);
+  }
+  const pe::PopulationResult r = pe::population_accuracy(a.pop, runs, params, model);
+  if (!a.gestures_csv.empty()) {
+    std::FILE* f = std::fopen(a.gestures_csv.c_str(), "w");
+    if (!f) throw std::runtime_error("cannot write '" + a.gestures_csv + "'");
+    std::fprintf(f, "session,gesture,distance_m,off_axis_deg,facing_deg,height_m,girth,hand,reflectivity,room_x_m,room_y_m,"
+                    "target_azimuth_deg,target_height_m,direction,detected,target_ok,eh_e_d_m,eh_e_theta_deg,el_e_d_m,"
+                    "el_e_theta_deg,eh_perception_deg,el_perception_deg,hold_arm_rate,hold_cut_rate,hold_head_rate,"
+                    "hold_hand_err_m,pipeline_ms\n");
+    for (const auto& g : r.gestures)
+      std::fprintf(f, "%d,%d,%.3f,%.1f,%.1f,%.3f,%.2f,%s,%.2f,%.2f,%.2f,%.1f,%.2f,%s,%d,%d,%.3f,%.2f,%.3f,%.2f,%.2f,%.2f,%.2f,%.2f,"
+                      "%.2f,%.3f,%.3f\n",
+                   g.session, g.index, g.draw.distance_m, g.draw.off_axis_deg, g.draw.facing_deg, g.draw.height_m,
+                   g.draw.girth, g.draw.right_handed ? "right" : "left", g.draw.reflectivity, g.draw.room_x_m,
+                   g.draw.room_y_m, g.target_azimuth_deg, g.target_height_m, g.direction.c_str(), g.detected ? 1 : 0,
+                   g.target_ok ? 1 : 0, g.eh_e_d_m, g.eh_e_theta_deg, g.el_e_d_m, g.el_e_theta_deg, g.eh_perception_deg,
+                   g.el_perception_deg, g.hold_arm_rate, g.hold_cut_rate, g.hold_head_rate, g.hold_hand_err_m,
+                   g.pipeline_ms);
+    if (std::fclose(f) != 0) throw std::runtime_error("cannot write '" + a.gestures_csv + "'");
+  }
+  char title[200];
+  std::snprintf(title, sizeof title, "pointing population, seed %llu, %zu sessions, %s ToF: %d of %d point actions gave a gesture",
+                static_cast<unsigned long long>(a.pop.seed), runs.size(), a.pop.tof.c_str(), r.overall.gestures,
+                r.overall.actions);
+  if (!a.plot.empty() && !pe::write_population_plot(r, a.plot, title))
+    throw std::runtime_error("cannot write plot '" + a.plot + "'");
+  if (a.json) {
+    std::printf("{\"population\": {\"seed\": %llu, \"sessions\": %zu, \"gestures_per_session\": %d, \"tof\": \"%s\", "
+                "\"distance_m\": [%.2f, %.2f]}, \"overall\": ",
+                static_cast<unsigned long long>(a.pop.seed), runs.size(), a.pop.gestures_per_session, a.pop.tof.c_str(),
+                a.pop.distance_min_m, a.pop.distance_max_m);
+    print_bin_json(r.overall);
+    std::printf(", \"bins\": {");
+    std::string dim;
+    for (const auto& b : r.bins) {
+      if (b.dimension != dim) {
+        std::printf("%s\"%s\": [", dim.empty() ? "" : "], ", b.dimension.c_str());
+        dim = b.dimension;
+      } else {
+        std::printf(", ");
+      }
+      print_bin_json(b);
+    }
+    std::printf("%s}}\n", dim.empty() ? "" : "]");
+  } else {
+    std::printf("pointing population (seed %llu, %zu sessions x %d point actions, %s ToF, gaze scheduler)\n",
+                static_cast<unsigned long long>(a.pop.seed), runs.size(), a.pop.gestures_per_session, a.pop.tof.c_str());
+    std::printf("  %-12s %4s %4s %7s %7s %6s %6s %6s %6s %6s %6s %6s %4s %6s\n", "bin", "acts", "gest", "rate", "target",
+                "e_d", "e_th", "el_e_d", "el_eth", "perEH", "perEL", "maxEH", ">15", "ms");
+    print_bin_row(r.overall);
+    std::string dim;
+    for (const auto& b : r.bins) {
+      if (b.dimension != dim) {
+        std::printf("%s:\n", b.dimension.c_str());
+        dim = b.dimension;
+      }
+      print_bin_row(b);
+    }
+    std::printf("(rate: point actions with a gesture; target: eye-hand target identified, of the gestures; e_d [m] / e_th "
+                "[deg]: eye-hand ray vs the target, el_: elbow-hand; perEH / perEL: perception error against the body's "
+                "true eye-hand / elbow-hand line, mean [deg]; >15: gestures with eye-hand perception > 15 deg; ms: "
+                "pipeline wall time per frame)\n");
+  }
+  return 0;
+}
+
 }  // namespace
 
 int pointing(int argc, char** argv) {
   const Args a = parse(argc, argv, false);
   const cp::PointingParams params = params_of(a);
   cp::PhaseHmm model = cp::PhaseHmm::load(a.model);
+  if (a.population > 0) return population(a, params, model);
   std::function<void(const cp::PointingPipeline&, int, int)> dbg;
   if (!a.debug_dir.empty()) {
     std::filesystem::create_directories(a.debug_dir);
