@@ -228,5 +228,41 @@ TEST(HeadTracker, FollowsMovingHeadIn3D) {
   }
 }
 
+// A tracked head below the plausible face height (as a false face on the torso of a tall
+// person whose face is above the image would be) is dropped once the camera height is
+// known; with the height plausible, or unknown, it is kept.
+TEST(HeadTracker, DropsHeadsBelowThePlausibleFaceHeight) {
+  SynthPerson p;
+  SynthScene s;
+  p.pos = Eigen::Vector3d(2.0, 0.0, 0);
+  testing::add_person(s, p);
+  hal::TofFrame f;
+  testing::render(s, kSr4000, f);
+  Cloud c;
+  make_cloud(f, c);
+  const Eigen::Vector3f up = up_optical(s);
+  const float cam_h = static_cast<float>(testing::camera_pose(s).translation().z());
+  HeadParams hp;
+  hp.max_lost_frames = 0;
+  {
+    HeadTracker ht(hp, "", "");
+    ht.set_camera_height(cam_h);
+    ht.seed(to_optical(s, p.eye));
+    EXPECT_TRUE(ht.update(f, c, up).valid) << "the real head, " << p.eye.z() << " m high";
+  }
+  hp.min_face_height_m = p.eye.z() + 0.1;  // the head itself is now too low
+  {
+    HeadTracker ht(hp, "", "");
+    ht.set_camera_height(cam_h);
+    ht.seed(to_optical(s, p.eye));
+    EXPECT_FALSE(ht.update(f, c, up).valid);
+  }
+  {
+    HeadTracker ht(hp, "", "");  // no camera height: no check
+    ht.seed(to_optical(s, p.eye));
+    EXPECT_TRUE(ht.update(f, c, up).valid);
+  }
+}
+
 }  // namespace
 }  // namespace att::core::pointing

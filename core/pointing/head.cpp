@@ -11,7 +11,10 @@ namespace {
 constexpr double kFaceWidthM = 0.16;        // nominal face width, for the cascade size window
 constexpr int kCascadeFloorPx = 20;         // smallest face the cascades find (shared/data/README)
 constexpr float kTopSearchRadiusM = 0.10f;  // horizontal radius for the head-top estimate
-constexpr float kMinTopOffsetM = 0.03f, kMaxTopOffsetM = 0.20f;
+// Head top above the face centroid (the centroid lies about at the eyes; an adult head
+// top is 0.10-0.14 m above them): a measurement outside this band saw something else
+// (a raised arm, the neck of a false face) and is clamped into it.
+constexpr float kMinTopOffsetM = 0.06f, kMaxTopOffsetM = 0.16f;
 }  // namespace
 
 HeadTracker::HeadTracker(HeadParams p, const std::string& frontal, const std::string& profile) : p_(p) {
@@ -32,6 +35,12 @@ void HeadTracker::seed(const Eigen::Vector3f& c) {
   state_.valid = true;
   state_.centroid = c;
   lost_frames_ = 0;
+}
+
+bool HeadTracker::plausible_height(const Eigen::Vector3f& c, const Eigen::Vector3f& up) const {
+  if (!cam_height_m_) return true;
+  const float z = *cam_height_m_ + c.dot(up);
+  return z >= p_.min_face_height_m && z <= p_.max_face_height_m;
 }
 
 bool HeadTracker::centroid_from_box(const Cloud& c, const cv::Rect& box, Eigen::Vector3f& out, int& n) const {
@@ -78,7 +87,8 @@ bool HeadTracker::centroid_from_box(const Cloud& c, const cv::Rect& box, Eigen::
   return true;
 }
 
-bool HeadTracker::detect(const hal::TofFrame& f, const Cloud& c, const std::optional<Eigen::Vector3f>& prefer) {
+bool HeadTracker::detect(const hal::TofFrame& f, const Cloud& c, const Eigen::Vector3f& up,
+                         const std::optional<Eigen::Vector3f>& prefer) {
   ++detector_runs_;
   const int w = f.intrinsics.width, h = f.intrinsics.height;
   if (w <= 0 || h <= 0 || f.amplitude.size() < static_cast<std::size_t>(w) * h) return false;
@@ -135,6 +145,7 @@ bool HeadTracker::detect(const hal::TofFrame& f, const Cloud& c, const std::opti
     if (z < p_.min_range_m || z > p_.max_range_m) continue;
     const double width_m = r.width * z / fx;
     if (width_m < p_.face_width_min_m || width_m > p_.face_width_max_m) continue;
+    if (!plausible_height(m, up)) continue;
     const float score = prefer ? (m - *prefer).norm() : m.norm();
     if (!any || score < best_score) {
       any = true;
@@ -184,7 +195,7 @@ bool HeadTracker::track(const Cloud& c, const hal::Intrinsics& intr, const Eigen
     if (top > -1e8f) m += ((top - top_offset_m_) - m.dot(up)) * up;  // vertical anchor: the head top
     centre = m;
   }
-  if ((centre - start).norm() > p_.track_max_jump_m) return false;
+  if ((centre - start).norm() > p_.track_max_jump_m || !plausible_height(centre, up)) return false;
   state_.centroid = centre;
   state_.points = n;
   state_.from_face = false;
@@ -203,7 +214,7 @@ const HeadState& HeadTracker::update(const hal::TofFrame& f, const Cloud& c, con
     }
     ++lost_frames_;
   }
-  if (has_cascades() && detect(f, c, prefer)) {
+  if (has_cascades() && detect(f, c, up, prefer)) {
     lost_frames_ = 0;
     // Measure where the head top is relative to the face centroid, for tracking.
     const Eigen::Vector3f m = state_.centroid;

@@ -36,6 +36,12 @@ class HeadTracker {
   /// frame), if given, picks the face nearest to it; else the nearest to the camera.
   const HeadState& update(const hal::TofFrame& f, const Cloud& c, const Eigen::Vector3f& up,
                           const std::optional<Eigen::Vector3f>& prefer = std::nullopt);
+  /// World height of the optical centre above the floor (from the caller's pose; the
+  /// floor is z = 0 of its frame), or nullopt if unknown. When known, faces and tracked
+  /// heads whose centroid lies outside [min_face_height_m, max_face_height_m] above the
+  /// floor are rejected (a "face" on the chest of a person whose real face is above the
+  /// image, seen before the head turns up to it).
+  void set_camera_height(std::optional<float> h_m) { cam_height_m_ = h_m; }
   /// Start tracking from a known head position (tests, or a hint from the laser tracker).
   void seed(const Eigen::Vector3f& centroid_optical);
   void reset();
@@ -49,13 +55,17 @@ class HeadTracker {
   bool centroid_from_box(const Cloud& c, const cv::Rect& box, Eigen::Vector3f& centroid, int& n) const;
 
  private:
-  bool detect(const hal::TofFrame& f, const Cloud& c, const std::optional<Eigen::Vector3f>& prefer);
+  bool detect(const hal::TofFrame& f, const Cloud& c, const Eigen::Vector3f& up,
+              const std::optional<Eigen::Vector3f>& prefer);
   bool track(const Cloud& c, const hal::Intrinsics& intr, const Eigen::Vector3f& up);
 
   HeadParams p_;
   cv::CascadeClassifier frontal_, profile_;
   HeadState state_;
+  bool plausible_height(const Eigen::Vector3f& c, const Eigen::Vector3f& up) const;
+
   float top_offset_m_ = 0.10f;  ///< head top above the centroid, measured at detection
+  std::optional<float> cam_height_m_;
   int lost_frames_ = 0;
   long detector_runs_ = 0;
   cv::Mat amp8_, up8_, flipped_;

@@ -23,6 +23,12 @@ struct HeadParams {
   int max_lost_frames = 3;          ///< frames without a head cluster before face detection runs again
   double min_range_m = 0.5;
   double max_range_m = 4.5;
+  /// Not in the paper: a face / tracked head centroid must lie this high above the floor
+  /// (when the camera pose gives the floor): people 1.45-2.0 m tall standing, or seated.
+  /// (Not a config key yet: docs/config.md is generated from the schema.)
+  /// Rejects false faces on the torso of a tall person whose face is above the image.
+  double min_face_height_m = 1.0;
+  double max_face_height_m = 2.3;
   /// Not in the paper: the centroid of the visible head surface lies about half a head
   /// radius in front of the head's centre (towards the camera). The ray origin (and r) use
   /// the centroid moved by this much along the viewing ray; 0 = the paper's centroid.

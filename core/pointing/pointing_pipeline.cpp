@@ -53,6 +53,7 @@ std::optional<PointingGesture> PointingPipeline::process(const hal::TofFrame& fr
   const Eigen::Vector3f up = (odom_T_optical.linear().transpose() * Eigen::Vector3d::UnitZ()).cast<float>();
   std::optional<Eigen::Vector3f> prefer;
   if (attended_head_) prefer = (odom_T_optical.inverse() * *attended_head_).cast<float>();
+  head_.set_camera_height(static_cast<float>(odom_T_optical.translation().z()));
   last_.head = head_.update(frame, cloud_, up, prefer);
 
   const double t = hal::to_seconds(frame.header.stamp);
