@@ -28,6 +28,7 @@ HeadTracker::HeadTracker(HeadParams p, const std::string& frontal, const std::st
 void HeadTracker::reset() {
   state_ = HeadState{};
   lost_frames_ = 0;
+  search_skip_ = 0;
 }
 
 void HeadTracker::seed(const Eigen::Vector3f& c) {
@@ -110,7 +111,9 @@ bool HeadTracker::detect(const hal::TofFrame& f, const Cloud& c, const Eigen::Ve
     for (int u = 0; u < w; ++u)
       row[u] = static_cast<std::uint8_t>(std::clamp(f.amplitude[static_cast<std::size_t>(v) * w + u] * s, 0.f, 255.f));
   }
-  const double sc = std::max(1.0, p_.upsample);
+  double sc = std::max(1.0, p_.upsample);
+  if (p_.min_face_px_at_max_range > 0 && f.intrinsics.fx > 0)
+    sc = std::max(sc, std::min(4.0, p_.min_face_px_at_max_range * p_.max_range_m / (f.intrinsics.fx * kFaceWidthM)));
   cv::resize(amp8_, up8_, cv::Size(), sc, sc, cv::INTER_LINEAR);
   const double fx = f.intrinsics.fx;
   const int min_px = std::max(kCascadeFloorPx, static_cast<int>(fx * kFaceWidthM / p_.max_range_m * sc * 0.7));
@@ -214,7 +217,10 @@ const HeadState& HeadTracker::update(const hal::TofFrame& f, const Cloud& c, con
     }
     ++lost_frames_;
   }
-  if (has_cascades() && detect(f, c, up, prefer)) {
+  const bool search_now = state_.valid || p_.search_every_frames <= 1 || search_skip_ <= 0;
+  if (!state_.valid && search_now) search_skip_ = p_.search_every_frames - 1;
+  else if (!state_.valid) --search_skip_;
+  if (has_cascades() && search_now && detect(f, c, up, prefer)) {
     lost_frames_ = 0;
     // Measure where the head top is relative to the face centroid, for tracking.
     const Eigen::Vector3f m = state_.centroid;

@@ -67,6 +67,7 @@ class HeadTracker {
   float top_offset_m_ = 0.10f;  ///< head top above the centroid, measured at detection
   std::optional<float> cam_height_m_;
   int lost_frames_ = 0;
+  int search_skip_ = 0;  ///< frames to skip before the next face search (search_every_frames)
   long detector_runs_ = 0;
   cv::Mat amp8_, up8_, flipped_;
   std::vector<cv::Rect> faces_;

@@ -8,7 +8,15 @@ namespace att::core::pointing {
 
 struct HeadParams {
   // Viola-Jones on the amplitude image (paper V-1).
-  double upsample = 2.5;            ///< amplitude image scale before the cascades (SR4000 faces are ~18 px)
+  double upsample = 2.5;            ///< amplitude image scale before the cascades (SR4000 faces are ~18 px at 2 m)
+  /// Not in the paper: the scale is raised (up to 4) so that a face at max_range_m is at
+  /// least this many pixels wide after upsampling (the frontal cascade's window is 24 px):
+  /// an SR4000 face at 3.5-4 m is 9-10 px, which x2.5 does not bring into the cascades'
+  /// range. 0 = the fixed `upsample`.
+  int min_face_px_at_max_range = 24;
+  /// Not in the paper: while no head is tracked, the cascades run on every this-many-th
+  /// frame only (one run costs ~100x a tracked frame); 1 = every frame.
+  int search_every_frames = 3;
   double cascade_scale_factor = 1.1;
   int cascade_min_neighbours = 3;
   bool use_profile = true;          ///< also the profile cascade, on the image and its mirror

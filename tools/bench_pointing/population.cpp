@@ -213,6 +213,14 @@ sim::Scenario make_population_scenario(const PopulationOptions& o, int i, Sessio
   return sc;
 }
 
+namespace {
+double head_rate(const PersonRun& r) {
+  long n = 0;
+  for (const auto& f : r.frames) n += f.head_valid ? 1 : 0;
+  return r.frames.empty() ? 0 : static_cast<double>(n) / static_cast<double>(r.frames.size());
+}
+}  // namespace
+
 std::vector<PersonRun> run_population(const PopulationOptions& o, const cp::PointingParams& params,
                                       const std::function<void(const cp::PointingPipeline&, int, int)>& debug) {
   ExperimentOptions eo;
@@ -232,10 +240,10 @@ std::vector<PersonRun> run_population(const PopulationOptions& o, const cp::Poin
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::fprintf(stderr,
                    "population: session %d/%d: %.2f m, %+.0f deg off axis, %.2f m %s, girth %.2f, refl. %.2f: %zu frames, "
-                   "%zu gestures, pipeline %.2f ms/frame, %.0f s elapsed\n",
+                   "%zu gestures, head in %.0f%% of the frames, face detector %ld runs, pipeline %.2f ms/frame, %.0f s elapsed\n",
                    i + 1 - a, b - a, d.distance_m, d.off_axis_deg, d.height_m, d.right_handed ? "right" : "left",
-                   d.girth, d.reflectivity, runs.back().frames.size(), runs.back().gestures.size(),
-                   runs.back().pipeline_ms_mean, el);
+                   d.girth, d.reflectivity, runs.back().frames.size(), runs.back().gestures.size(), 100 * head_rate(runs.back()),
+                   runs.back().face_detector_runs, runs.back().pipeline_ms_mean, el);
     }
   }
   return runs;
@@ -330,7 +338,15 @@ PopulationResult population_accuracy(const PopulationOptions& o, const std::vect
     if (run.name != expect)
       throw std::invalid_argument("run '" + run.name + "' is not session " + std::to_string(run.person) + " of seed " +
                                   std::to_string(o.seed) + " (expected '" + expect + "')");
-    const auto dets = replay(run, params, model);
+    std::vector<double> post(run.frames.size(), 0.0);
+    std::vector<Detection> dets;
+    {
+      cp::GestureDetector det(params.phase, params.target, model);
+      for (std::size_t k = 0; k < run.frames.size(); ++k) {
+        if (auto gg = det.update(run.frames[k].obs, run.targets)) dets.push_back({static_cast<int>(k), *gg});
+        post[k] = det.posterior()[static_cast<std::size_t>(cp::Phase::kHold)];
+      }
+    }
     for (std::size_t gi = 0; gi < run.gestures.size(); ++gi) {
       const TruthGesture& tg = run.gestures[gi];
       if (tg.target < 0) continue;
@@ -350,8 +366,12 @@ PopulationResult population_accuracy(const PopulationOptions& o, const std::vect
         const FrameRecord& fr = run.frames[static_cast<std::size_t>(k)];
         ++nh;
         head += fr.head_valid ? 1 : 0;
+        g.hold_posterior_max = std::max(g.hold_posterior_max, post[static_cast<std::size_t>(k)]);
         if (!fr.obs.features.valid) continue;
         ++arm;
+        g.hold_r_m += fr.obs.features.r_m;
+        g.hold_phi_deg += fr.obs.features.phi_rad / kDeg;
+        g.hold_v_m_s += fr.obs.features.v_m_s;
         cut += fr.obs.hand_cut ? 1 : 0;
         g.hold_hand_err_m += (fr.obs.hand_m - fr.hand).norm();
       }
@@ -359,6 +379,11 @@ PopulationResult population_accuracy(const PopulationOptions& o, const std::vect
       g.hold_head_rate = nh ? static_cast<double>(head) / nh : 0;
       g.hold_cut_rate = arm ? static_cast<double>(cut) / arm : 0;
       g.hold_hand_err_m = arm ? g.hold_hand_err_m / arm : 0;
+      if (arm) {
+        g.hold_r_m /= arm;
+        g.hold_phi_deg /= arm;
+        g.hold_v_m_s /= arm;
+      }
       const Detection* det = nullptr;
       for (const auto& x : dets)
         if (x.frame >= tg.begin && x.frame < tg.end + kMatchSlackFrames) {

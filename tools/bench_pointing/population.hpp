@@ -64,6 +64,8 @@ struct PopulationGesture {
   double hold_cut_rate = 0;       ///< ... with a cut hand (of those with an arm)
   double hold_head_rate = 0;      ///< ... with a valid head
   double hold_hand_err_m = 0;     ///< mean |hand - true hand| over the hold's arm frames
+  double hold_r_m = 0, hold_phi_deg = 0, hold_v_m_s = 0;  ///< mean features over the hold's arm frames
+  double hold_posterior_max = 0;  ///< max HMM hold posterior in the labelled hold
   double pipeline_ms = 0;         ///< the session's mean per-frame time (wall)
 };
 

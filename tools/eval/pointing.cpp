@@ -261,16 +261,16 @@ int population(const Args& a, const cp::PointingParams& params, const cp::PhaseH
     std::fprintf(f, "session,gesture,distance_m,off_axis_deg,facing_deg,height_m,girth,hand,reflectivity,room_x_m,room_y_m,"
                     "target_azimuth_deg,target_height_m,direction,detected,target_ok,eh_e_d_m,eh_e_theta_deg,el_e_d_m,"
                     "el_e_theta_deg,eh_perception_deg,el_perception_deg,hold_arm_rate,hold_cut_rate,hold_head_rate,"
-                    "hold_hand_err_m,pipeline_ms\n");
+                    "hold_hand_err_m,hold_r_m,hold_phi_deg,hold_v_m_s,hold_posterior_max,pipeline_ms\n");
     for (const auto& g : r.gestures)
       std::fprintf(f, "%d,%d,%.3f,%.1f,%.1f,%.3f,%.2f,%s,%.2f,%.2f,%.2f,%.1f,%.2f,%s,%d,%d,%.3f,%.2f,%.3f,%.2f,%.2f,%.2f,%.2f,%.2f,"
-                      "%.2f,%.3f,%.3f\n",
+                      "%.2f,%.3f,%.3f,%.1f,%.3f,%.3f,%.3f\n",
                    g.session, g.index, g.draw.distance_m, g.draw.off_axis_deg, g.draw.facing_deg, g.draw.height_m,
                    g.draw.girth, g.draw.right_handed ? "right" : "left", g.draw.reflectivity, g.draw.room_x_m,
                    g.draw.room_y_m, g.target_azimuth_deg, g.target_height_m, g.direction.c_str(), g.detected ? 1 : 0,
                    g.target_ok ? 1 : 0, g.eh_e_d_m, g.eh_e_theta_deg, g.el_e_d_m, g.el_e_theta_deg, g.eh_perception_deg,
                    g.el_perception_deg, g.hold_arm_rate, g.hold_cut_rate, g.hold_head_rate, g.hold_hand_err_m,
-                   g.pipeline_ms);
+                   g.hold_r_m, g.hold_phi_deg, g.hold_v_m_s, g.hold_posterior_max, g.pipeline_ms);
     if (std::fclose(f) != 0) throw std::runtime_error("cannot write '" + a.gestures_csv + "'");
   }
   char title[200];
