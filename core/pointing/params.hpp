@@ -12,8 +12,10 @@ struct HeadParams {
   /// Not in the paper: the scale is raised (up to 4) so that a face at max_range_m is at
   /// least this many pixels wide after upsampling (the frontal cascade's window is 24 px):
   /// an SR4000 face at 3.5-4 m is 9-10 px, which x2.5 does not bring into the cascades'
-  /// range. 0 = the fixed `upsample`.
-  int min_face_px_at_max_range = 24;
+  /// range. 0 = the fixed `upsample` (default: with 24 the faces at 3.5-4 m were found, but
+  /// no gesture there, and the paper protocol's eye-hand perception error rose from 2.8 to
+  /// 3.3 deg; docs/eval/pointing.md).
+  int min_face_px_at_max_range = 0;
   /// Not in the paper: while no head is tracked, the cascades run on every this-many-th
   /// frame only (one run costs ~100x a tracked frame); 1 = every frame.
   int search_every_frames = 3;
