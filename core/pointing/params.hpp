@@ -8,7 +8,17 @@ namespace att::core::pointing {
 
 struct HeadParams {
   // Viola-Jones on the amplitude image (paper V-1).
-  double upsample = 2.5;            ///< amplitude image scale before the cascades (SR4000 faces are ~18 px)
+  double upsample = 2.5;            ///< amplitude image scale before the cascades (SR4000 faces are ~18 px at 2 m)
+  /// Not in the paper: the scale is raised (up to 4) so that a face at max_range_m is at
+  /// least this many pixels wide after upsampling (the frontal cascade's window is 24 px):
+  /// an SR4000 face at 3.5-4 m is 9-10 px, which x2.5 does not bring into the cascades'
+  /// range. 0 = the fixed `upsample` (default: with 24 the faces at 3.5-4 m were found, but
+  /// no gesture there, and the paper protocol's eye-hand perception error rose from 2.8 to
+  /// 3.3 deg; docs/eval/pointing.md).
+  int min_face_px_at_max_range = 0;
+  /// Not in the paper: while no head is tracked, the cascades run on every this-many-th
+  /// frame only (one run costs ~100x a tracked frame); 1 = every frame.
+  int search_every_frames = 3;
   double cascade_scale_factor = 1.1;
   int cascade_min_neighbours = 3;
   bool use_profile = true;          ///< also the profile cascade, on the image and its mirror
@@ -23,6 +33,12 @@ struct HeadParams {
   int max_lost_frames = 3;          ///< frames without a head cluster before face detection runs again
   double min_range_m = 0.5;
   double max_range_m = 4.5;
+  /// Not in the paper: a face / tracked head centroid must lie this high above the floor
+  /// (when the camera pose gives the floor): people 1.45-2.0 m tall standing, or seated.
+  /// (Not a config key yet: docs/config.md is generated from the schema.)
+  /// Rejects false faces on the torso of a tall person whose face is above the image.
+  double min_face_height_m = 1.0;
+  double max_face_height_m = 2.3;
   /// Not in the paper: the centroid of the visible head surface lies about half a head
   /// radius in front of the head's centre (towards the camera). The ray origin (and r) use
   /// the centroid moved by this much along the viewing ray; 0 = the paper's centroid.
