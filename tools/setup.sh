@@ -17,10 +17,14 @@ for p in "${PKGS[@]}"; do
 done
 if ((${#missing[@]} == 0)); then
   echo "setup: all ${#PKGS[@]} packages present" >&2
-  exit 0
+else
+  SUDO=""
+  [[ $(id -u) -eq 0 ]] || SUDO=sudo
+  echo "setup: installing ${missing[*]}" >&2
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
 fi
-SUDO=""
-[[ $(id -u) -eq 0 ]] || SUDO=sudo
-echo "setup: installing ${missing[*]}" >&2
-$SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+# Steps beyond Debian packages (the pinned npm modules of tests/npm): tools/setup.d/*.sh
+for s in "$here"/setup.d/*.sh; do
+  [[ -e "$s" ]] && bash "$s"
+done

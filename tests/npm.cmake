@@ -1,0 +1,18 @@
+# Checks against the official JavaScript libraries (issues 17 and 19): our CDR bytes against
+# @foxglove/rosmsg2-serialization, our MCAP files read by @mcap/core, and theirs read by ours.
+# tests/npm/package-lock.json pins them; tools/setup.d/npm.sh installs them (npm ci), so the
+# tests need no network. Label npm.
+att_executable(npm_fixtures "${CMAKE_CURRENT_LIST_DIR}/npm/fixtures.cpp" "att_mcap;att_ros2msg;nlohmann_json::nlohmann_json")
+if(TARGET npm_fixtures AND ATT_BUILD_TESTS)
+  set(_npm_dir ${CMAKE_CURRENT_LIST_DIR}/npm)
+  set(_npm_work ${CMAKE_CURRENT_BINARY_DIR}/npm-fixtures)
+  add_test(NAME npm_ros2msg_schemas COMMAND ${_npm_dir}/run.sh schemas)
+  add_test(NAME npm_fixtures_write COMMAND ${_npm_dir}/run.sh write $<TARGET_FILE:npm_fixtures> ${_npm_work})
+  add_test(NAME npm_official_libraries_judge_ours COMMAND ${_npm_dir}/run.sh judge $<TARGET_FILE:npm_fixtures> ${_npm_work})
+  add_test(NAME npm_we_read_theirs COMMAND ${_npm_dir}/run.sh check $<TARGET_FILE:npm_fixtures> ${_npm_work})
+  set_tests_properties(npm_fixtures_write PROPERTIES FIXTURES_SETUP npm_ours)
+  set_tests_properties(npm_official_libraries_judge_ours PROPERTIES FIXTURES_REQUIRED npm_ours FIXTURES_SETUP npm_theirs)
+  set_tests_properties(npm_we_read_theirs PROPERTIES FIXTURES_REQUIRED "npm_ours;npm_theirs")
+  set_tests_properties(npm_ros2msg_schemas npm_fixtures_write npm_official_libraries_judge_ours npm_we_read_theirs
+                       PROPERTIES LABELS npm TIMEOUT 300 RESOURCE_LOCK npm_fixtures)
+endif()

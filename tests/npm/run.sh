@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Driver of the npm ctests (tests/npm.cmake):
+#   run.sh schemas                 drivers/ros2msg/schemas.inc is what the .msg files give
+#   run.sh write FIXTURES DIR      our CDR samples and MCAP files
+#   run.sh judge FIXTURES DIR      the JavaScript libraries judge them, write theirs
+#   run.sh check FIXTURES DIR      we read theirs
+# Needs tests/npm/node_modules (tools/setup.d/npm.sh: npm ci); no network.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+need_modules() {
+  command -v node >/dev/null || { echo "run.sh: node is not installed (tools/setup.sh installs it)" >&2; exit 1; }
+  [[ -d "$here/node_modules/@mcap/core" ]] ||
+    { echo "run.sh: $here/node_modules is missing: run tools/setup.sh (npm ci from the lockfile)" >&2; exit 1; }
+}
+case "${1:-}" in
+  schemas) need_modules; node "$here/gen_schemas.js" --check ;;
+  write) rm -rf "$3"; mkdir -p "$3"; "$2" write "$3" ;;
+  judge) need_modules; node "$here/check.js" "$3" ;;
+  check) "$2" check "$3" ;;
+  *) echo "usage: run.sh schemas | write|judge|check FIXTURES DIR" >&2; exit 2 ;;
+esac
