@@ -63,7 +63,9 @@ class Writer {
     out_.insert(out_.end(), s.begin(), s.end());
     out_.push_back(0);
   }
-  void put_bytes(const uint8_t* p, size_t n) { out_.insert(out_.end(), p, p + n); }
+  void put_bytes(const uint8_t* p, size_t n) {
+    if (n) out_.insert(out_.end(), p, p + n);
+  }
 
  private:
   std::vector<uint8_t>& out_;
@@ -100,6 +102,7 @@ class Reader {
   /// Reads a sequence count and checks count * min_element_bytes fits in what is left.
   uint32_t get_count(size_t min_element_bytes);
   void get_bytes(uint8_t* dst, size_t n) {
+    if (n == 0) return;  // dst may be null (an empty vector's data())
     need(n, "bytes");
     std::memcpy(dst, p_ + off_, n);
     off_ += n;
