@@ -33,21 +33,31 @@ template <class T> size_t min_wire_size() {
   }
 }
 
+// Numbers (not bool) in a sequence or array: contiguous, aligned once before the first
+// element (a little-endian host lays them out as CDR does).
+template <class E> constexpr bool kBulk = std::is_arithmetic_v<E> && !std::is_same_v<E, bool>;
+
 struct Enc {
   cdr::Writer& w;
+  template <class C> void put_elements(const C& f) {
+    using E = typename C::value_type;
+    if constexpr (kBulk<E>) {
+      if (f.empty()) return;
+      w.align(sizeof(E));
+      w.put_bytes(reinterpret_cast<const uint8_t*>(f.data()), f.size() * sizeof(E));
+    } else {
+      for (const auto& e : f) put(e);
+    }
+  }
   template <class F> void operator()(const char*, const F& f) { put(f); }
   template <class F> void put(const F& f) {
     if constexpr (std::is_arithmetic_v<F> || std::is_same_v<F, std::string>) {
       w.put(f);
     } else if constexpr (is_vector<F>::value) {
       w.put(static_cast<uint32_t>(f.size()));
-      if constexpr (std::is_same_v<F, std::vector<uint8_t>>) {
-        w.put_bytes(f.data(), f.size());
-      } else {
-        for (const auto& e : f) put(e);
-      }
+      put_elements(f);
     } else if constexpr (is_array<F>::value) {
-      for (const auto& e : f) put(e);
+      put_elements(f);
     } else {
       visit_fields(*this, f);
     }
@@ -56,6 +66,16 @@ struct Enc {
 
 struct Dec {
   cdr::Reader& r;
+  template <class C> void get_elements(C& f) {
+    using E = typename C::value_type;
+    if constexpr (kBulk<E>) {
+      if (f.empty()) return;
+      r.align(sizeof(E));
+      r.get_bytes(reinterpret_cast<uint8_t*>(f.data()), f.size() * sizeof(E));
+    } else {
+      for (auto& e : f) get(e);
+    }
+  }
   template <class F> void operator()(const char* name, F& f) {
     const char* outer = r.field;
     r.field = name;
@@ -69,15 +89,10 @@ struct Dec {
       using E = typename F::value_type;
       uint32_t n = r.get_count(min_wire_size<E>());
       f.clear();
-      if constexpr (std::is_same_v<E, uint8_t>) {
-        f.resize(n);
-        r.get_bytes(f.data(), n);
-      } else {
-        f.resize(n);
-        for (auto& e : f) get(e);
-      }
+      f.resize(n);
+      get_elements(f);
     } else if constexpr (is_array<F>::value) {
-      for (auto& e : f) get(e);
+      get_elements(f);
     } else {
       visit_fields(*this, f);
     }
