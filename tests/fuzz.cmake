@@ -38,6 +38,8 @@ att_fuzz(scip DEPS att_hokuyo)
 att_fuzz(canopen DEPS att_canopen)
 att_fuzz(request DEPS att_daemon_core)
 att_fuzz(rosbag DEPS att_replay SEEDS ${ATT_DATA_DIR}/laser/positive_2_extracted.bag)
+att_fuzz(ros2msg DEPS att_ros2msg)
+att_fuzz(mcap DEPS att_mcap)
 att_fuzz(config DEPS att_daemon_core att_config att_config_people att_config_tracking att_config_gaze
          att_config_pointing att_config_showing att_config_verify att_core_people att_core_tracking att_core_gaze
          att_core_pointing att_core_showing att_core_verify SOURCES ${PROJECT_SOURCE_DIR}/daemon/settings.cpp
