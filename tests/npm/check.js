@@ -206,15 +206,15 @@ async function checkOurMcap(handlers) {
   log(`ok: @mcap/core's stream reader reads the cut file up to the cut: ${cut.messages} messages, per topic as ours`);
 }
 
-async function writeTheirMcap() {
+async function writeTheirMcap(file, chunked) {
   const { compress, isLoaded } = require("@foxglove/wasm-zstd");
   await isLoaded;
   const chunks = [];
   let pos = 0n;
   const writable = { position: () => pos, write: async (b) => { chunks.push(Buffer.from(b)); pos += BigInt(b.byteLength); } };
   const w = new McapWriter({
-    writable, useStatistics: true, useChunks: true, useChunkIndex: true, useMessageIndex: true, useSummaryOffsets: true,
-    useMetadataIndex: true, chunkSize: 8192,
+    writable, useStatistics: true, useChunks: chunked, useChunkIndex: chunked, useMessageIndex: chunked,
+    useSummaryOffsets: true, useMetadataIndex: true, chunkSize: 8192,
     compressChunk: (data) => ({ compression: "zstd", compressedData: compress(data, 3) }),
   });
   await w.start({ profile: "ros2", library: "@mcap/core check.js" });
@@ -246,14 +246,15 @@ async function writeTheirMcap() {
     }
   }
   await w.end();
-  fs.writeFileSync(path.join(dir, "theirs.mcap"), Buffer.concat(chunks));
-  fs.writeFileSync(path.join(dir, "theirs_expect.json"), JSON.stringify({ profile: "ros2", counts, scan_ranges: 361 }));
-  log(`wrote theirs.mcap with @mcap/core's McapWriter (zstd chunks): ${counts["/scan"] + counts["/odom"]} messages`);
+  fs.writeFileSync(path.join(dir, file), Buffer.concat(chunks));
+  log(`wrote ${file} with @mcap/core's McapWriter (${chunked ? "zstd chunks" : "no chunks"}): ${counts["/scan"] + counts["/odom"]} messages`);
+  return { file, chunked, profile: "ros2", counts, scan_ranges: 361 };
 }
 
 (async () => {
   checkCdr();
   const handlers = await loadDecompressHandlers();
   await checkOurMcap(handlers);
-  await writeTheirMcap();
+  const files = [await writeTheirMcap("theirs.mcap", true), await writeTheirMcap("theirs_unchunked.mcap", false)];
+  fs.writeFileSync(path.join(dir, "theirs_expect.json"), JSON.stringify({ files }));
 })().catch((e) => fail(e.stack || String(e)));

@@ -273,9 +273,9 @@ void check_cdr(const fs::path& dir) {
   std::cerr << "npm_fixtures: ok: " << n << " CDR samples written by @foxglove/rosmsg2-serialization decode to their values and re-encode byte for byte\n";
 }
 
-void check_mcap(const fs::path& dir) {
-  json want = read_json(dir / "theirs_expect.json");
-  mcap::Reader r((dir / "theirs.mcap").string());
+void check_mcap(const fs::path& dir, const json& want) {
+  std::string file = want.at("file");
+  mcap::Reader r((dir / file).string());
   if (r.profile() != want.at("profile")) fail("their profile is " + r.profile());
   if (!r.has_summary() || !r.statistics()) fail("their file has no summary/statistics for our reader");
   std::map<std::string, uint64_t> counts;
@@ -303,9 +303,11 @@ void check_mcap(const fs::path& dir) {
   bool rosbag2 = false;
   for (const auto& m : r.metadata()) rosbag2 |= m.name == "rosbag2" && m.metadata.count("serialized_bag_info");
   if (!rosbag2) fail("their rosbag2 metadata record was not read");
-  std::cerr << "npm_fixtures: ok: theirs.mcap (" << r.library() << ", " << r.chunk_indexes().size() << " chunks, "
-            << r.chunk_indexes().at(0).compression << "): " << res.messages << " messages, " << decoded
-            << " decoded, counts per topic match\n";
+  if (want.at("chunked").get<bool>() != !r.chunk_indexes().empty()) fail(file + ": chunk indexes unexpected");
+  if (decoded != res.messages) fail(file + ": not every message decoded");
+  std::cerr << "npm_fixtures: ok: " << file << " (" << r.library() << ", " << r.chunk_indexes().size() << " chunks"
+            << (r.chunk_indexes().empty() ? std::string() : ", " + r.chunk_indexes().at(0).compression) << "): "
+            << res.messages << " messages, all decoded, counts per topic match\n";
 }
 
 }  // namespace
@@ -326,7 +328,9 @@ int main(int argc, char** argv) {
       write_mcaps(dir);
     } else {
       check_cdr(dir);
-      check_mcap(dir);
+      json want = read_json(dir / "theirs_expect.json");
+      for (const auto& f : want.at("files")) check_mcap(dir, f);
+      if (want.at("files").size() != 2) fail("expected two files of theirs");
     }
   } catch (const std::exception& e) {
     fail(e.what());
