@@ -1,5 +1,5 @@
 #include <lz4frame.h>
-#include <array>
+#include <zlib.h>
 #include <zstd.h>
 
 #include "drivers/mcap/records.hpp"
@@ -7,18 +7,14 @@
 namespace att::mcap {
 
 uint32_t crc32(const uint8_t* p, size_t n, uint32_t crc) {
-  static const auto table = [] {
-    std::array<uint32_t, 256> t{};
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xedb88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  crc = ~crc;
-  for (size_t i = 0; i < n; ++i) crc = table[(crc ^ p[i]) & 0xff] ^ (crc >> 8);
-  return ~crc;
+  // zlib's CRC-32 (the same polynomial and conditioning as MCAP's), a few GB/s
+  while (n > 0) {
+    const uInt step = n > (1u << 30) ? (1u << 30) : static_cast<uInt>(n);
+    crc = static_cast<uint32_t>(::crc32(crc, p, step));
+    p += step;
+    n -= step;
+  }
+  return crc;
 }
 
 namespace detail {

@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "drivers/mcap/mcap.hpp"
@@ -20,9 +21,16 @@ ros2msg::LaserScan scan_1081(int i) {
   s.angle_increment = 0.00436f;
   s.ranges.resize(1081);
   s.intensities.resize(1081);
-  for (size_t k = 0; k < 1081; ++k) {  // a room: smooth walls, some noise
-    s.ranges[k] = 2.0f + 0.001f * static_cast<float>((k * 37 + static_cast<size_t>(i) * 11) % 500);
-    s.intensities[k] = 1000.0f + static_cast<float>((k * 13) % 700);
+  // a room (smooth walls) with the range noise of a real scanner (uniform +-15 mm) and
+  // noisy intensities, so that the compression ratios are not flattered
+  uint32_t lcg = 12345u + static_cast<uint32_t>(i) * 7919u;
+  auto noise = [&] {
+    lcg = lcg * 1664525u + 1013904223u;
+    return static_cast<float>(lcg >> 8) / static_cast<float>(1u << 24) - 0.5f;
+  };
+  for (size_t k = 0; k < 1081; ++k) {
+    s.ranges[k] = 3.0f + 1.5f * std::sin(static_cast<float>(k) / 120.0f) + 0.03f * noise();
+    s.intensities[k] = 2000.0f + 400.0f * noise();
   }
   return s;
 }
