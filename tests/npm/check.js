@@ -94,6 +94,17 @@ function perturb(defs, def, value) {
 
 function hex(u8) { return Buffer.from(u8.buffer, u8.byteOffset, u8.byteLength).toString("hex"); }
 
+// The wire layout (non-constant fields: name, type, array) of a type in a distribution
+function wireFields(dist, type) {
+  const [pkg, , name] = type.split("/");
+  const file = path.join(msgdefs, "..", dist, pkg, "msg", name + ".msg");
+  if (!fs.existsSync(file)) return null;
+  return parse(fs.readFileSync(file, "utf8"), { ros2: true }).map((d) => ({
+    name: d.name,
+    fields: d.definitions.filter((f) => !f.isConstant).map((f) => [f.name, f.type, f.isArray, f.arrayLength]),
+  }));
+}
+
 function checkCdr() {
   const samples = JSON.parse(fs.readFileSync(path.join(dir, "cdr_ours.json"), "utf8"));
   const theirs = [];
@@ -123,8 +134,11 @@ function checkCdr() {
     theirs.push({ type: s.type, value: other, hex: hex(writer.writeMessage(toJs(defs, defs[0], other))) });
     types.add(s.type);
   }
+  for (const t of types)
+    for (const dist of ["ros2iron", "ros2jazzy"])
+      assert.deepStrictEqual(wireFields(dist, t), wireFields("ros2humble", t), `${t}: ${dist} differs from Humble on the wire`);
   fs.writeFileSync(path.join(dir, "cdr_theirs.json"), JSON.stringify(theirs));
-  log(`ok: ${samples.length} CDR samples of ${types.size} types: our bytes equal MessageWriter's, MessageReader reads them back; our schema texts parse as the .msg files`);
+  log(`ok: ${samples.length} CDR samples of ${types.size} types: our bytes equal MessageWriter's, MessageReader reads them back; our schema texts parse as the .msg files; Iron and Jazzy lay out every type as Humble`);
 }
 
 function fileReadable(file) {
