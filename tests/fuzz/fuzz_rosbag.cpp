@@ -3,13 +3,11 @@
 // file (in memory, through memfd); every message is read and, by its connection's type,
 // deserialised. Also the raw input straight into each deserialiser. Only BagError and
 // MessageError may come out: anything else is a finding.
-#include <sys/mman.h>
-#include <unistd.h>
-
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "tests/fuzz/memfd.hpp"
 #include "drivers/replay/rosbag.hpp"
 
 using namespace att::drivers::replay;
@@ -40,15 +38,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try_decode<RosPoseArray>(data, size);
   try_decode<RosTfMessage>(data, size);
 
-  const int fd = ::memfd_create("fuzz.bag", MFD_CLOEXEC);
-  if (fd < 0) return 0;
-  for (std::size_t at = 0; at < size;) {
-    const ssize_t n = ::write(fd, data + at, size - at);
-    if (n <= 0) break;
-    at += static_cast<std::size_t>(n);
-  }
+  const att::fuzz::MemFile file(data, size, "fuzz.bag");
+  if (!file.ok()) return 0;
   try {
-    BagReader bag("/proc/self/fd/" + std::to_string(fd));
+    BagReader bag(file.path());
     (void)bag.topics();
     std::vector<std::uint8_t> bytes;
     std::size_t n = 0;
@@ -63,6 +56,5 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   } catch (const BagError&) {
   }
-  ::close(fd);
   return 0;
 }
