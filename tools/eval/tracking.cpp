@@ -107,6 +107,38 @@ std::map<std::int64_t, std::vector<MotObject>> load_gt(const std::string& path) 
 
 // ------------------------------------------------------------------ track-bag ----
 
+/// Ids for a derived person ground truth: each person of a frame takes the id of the
+/// nearest person of the previous frame within link_m (nearest pairs first, each id
+/// once); the others get new ids.
+class IdLinker {
+ public:
+  std::vector<MotObject> link(const std::vector<Eigen::Vector2d>& people, double link_m) {
+    std::vector<std::tuple<double, std::size_t, std::size_t>> links;
+    for (std::size_t i = 0; i < people.size(); ++i)
+      for (std::size_t j = 0; j < prev_.size(); ++j) {
+        const double d = (people[i] - prev_[j].position_m).norm();
+        if (d <= link_m) links.emplace_back(d, i, j);
+      }
+    std::sort(links.begin(), links.end());
+    std::vector<std::int64_t> id(people.size(), -1);
+    std::vector<char> taken(prev_.size(), 0);
+    for (const auto& [d, i, j] : links) {
+      if (id[i] >= 0 || taken[j]) continue;
+      id[i] = prev_[j].id;
+      taken[j] = 1;
+    }
+    std::vector<MotObject> out;
+    for (std::size_t i = 0; i < people.size(); ++i) out.push_back({id[i] >= 0 ? id[i] : next_id_++, people[i]});
+    prev_ = out;
+    return out;
+  }
+  void forget() { prev_.clear(); }
+
+ private:
+  std::int64_t next_id_ = 1;
+  std::vector<MotObject> prev_;
+};
+
 // Person ground truth derived from hand-annotated LEG positions (leg_tracker's
 // positive_*_extracted bags, geometry_msgs/PoseArray per scan, scan frame). NOT Leigh et
 // al.'s person ground truth: per scan, annotated legs are paired greedily (closest pair
@@ -119,7 +151,7 @@ class LegGtBuilder {
   /// A gap of more than 1 s between annotated scans (the extracted bags are cut into
   /// separate walks) starts new identities: nobody is linked across it.
   std::vector<MotObject> persons(double stamp_s, const std::vector<Eigen::Vector2d>& legs) {
-    if (stamp_s - last_s_ > 1.0) prev_.clear();
+    if (stamp_s - last_s_ > 1.0) ids_.forget();
     last_s_ = stamp_s;
     std::vector<Eigen::Vector2d> people;
     std::vector<char> used(legs.size(), 0);
@@ -137,32 +169,13 @@ class LegGtBuilder {
     }
     for (std::size_t a = 0; a < legs.size(); ++a)
       if (!used[a]) people.push_back(legs[a]);
-    // link to the previous scan's persons
-    std::vector<std::tuple<double, std::size_t, std::size_t>> links;
-    for (std::size_t i = 0; i < people.size(); ++i)
-      for (std::size_t j = 0; j < prev_.size(); ++j) {
-        const double d = (people[i] - prev_[j].position_m).norm();
-        if (d <= link_m_) links.emplace_back(d, i, j);
-      }
-    std::sort(links.begin(), links.end());
-    std::vector<std::int64_t> id(people.size(), -1);
-    std::vector<char> taken(prev_.size(), 0);
-    for (const auto& [d, i, j] : links) {
-      if (id[i] >= 0 || taken[j]) continue;
-      id[i] = prev_[j].id;
-      taken[j] = 1;
-    }
-    std::vector<MotObject> out;
-    for (std::size_t i = 0; i < people.size(); ++i) out.push_back({id[i] >= 0 ? id[i] : next_id_++, people[i]});
-    prev_ = out;
-    return out;
+    return ids_.link(people, link_m_);
   }
 
  private:
   double pair_m_, link_m_;
   double last_s_ = -1e18;
-  std::int64_t next_id_ = 1;
-  std::vector<MotObject> prev_;
+  IdLinker ids_;
 };
 
 // Person ground truth for a STATIONARY scanner without annotations (issue 16: walkers
@@ -217,7 +230,6 @@ class ForegroundGt {
         ends.emplace_back(g.first, g.last);
       }
     std::vector<int> group(cs.size(), -1);
-    std::vector<MotObject> out;
     std::vector<Eigen::Vector2d> people;
     for (std::size_t a = 0; a < cs.size(); ++a) {
       if (group[a] >= 0) continue;
@@ -233,31 +245,13 @@ class ForegroundGt {
         }
       if ((hi - lo).norm() <= 1.0) people.push_back(sum / m);
     }
-    // link to the previous scan
-    std::vector<std::tuple<double, std::size_t, std::size_t>> links;
-    for (std::size_t i = 0; i < people.size(); ++i)
-      for (std::size_t j = 0; j < prev_.size(); ++j) {
-        const double d = (people[i] - prev_[j].position_m).norm();
-        if (d <= 0.5) links.emplace_back(d, i, j);
-      }
-    std::sort(links.begin(), links.end());
-    std::vector<std::int64_t> id(people.size(), -1);
-    std::vector<char> taken(prev_.size(), 0);
-    for (const auto& [d, i, j] : links) {
-      if (id[i] >= 0 || taken[j]) continue;
-      id[i] = prev_[j].id;
-      taken[j] = 1;
-    }
-    for (std::size_t i = 0; i < people.size(); ++i) out.push_back({id[i] >= 0 ? id[i] : next_id_++, people[i]});
-    prev_ = out;
-    return out;
+    return ids_.link(people, 0.5);
   }
 
  private:
   double margin_m_;
   std::vector<float> bg_;
-  std::vector<MotObject> prev_;
-  std::int64_t next_id_ = 1;
+  IdLinker ids_;
 };
 
 // Track life against a person ground truth (issue 16): is a person in view covered by a
