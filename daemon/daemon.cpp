@@ -21,6 +21,7 @@
 #include "daemon/sdnotify.hpp"
 #include "daemon/server.hpp"
 #include "daemon/settings.hpp"
+#include "daemon/sinks/sink.hpp"
 #include "daemon/stages/driver.hpp"
 #include "daemon/stages/gaze.hpp"
 #include "daemon/stages/gesture.hpp"
@@ -76,6 +77,9 @@ struct Daemon::Impl {
   Mailbox<std::vector<Target>> targets_for_gesture;
   std::unique_ptr<OutputStream> output;  // stages -> sinks
   SinkPort* socket_sink = nullptr;
+  std::vector<std::unique_ptr<Sink>> sinks;  // the other consumers (daemon/sinks/)
+  std::vector<SinkPort*> sink_ports;         // theirs, same order
+  RequestChannel requests;                   // sinks -> the socket's operations
   ParamBoxes params;  // live parameters -> stages
   std::unique_ptr<LiveSettings> live;
 
@@ -147,30 +151,14 @@ struct Daemon::Impl {
     // sinks first (each event source then gets a ring per sink); the command socket is
     // the first, on the server thread
     socket_sink = &output->add_sink("server", Operations::consumes());
+    sinks = make_sinks(settings, opt);
+    for (auto& k : sinks) sink_ports.push_back(&output->add_sink(k->name(), k->consumes()));
   }
 
-  /// The output stream's edges: what the producers publish, what each sink consumes.
   void record_output_edges() {
-    const char* per_sink = "drop-newest, per sink";
-    const char* latest = "latest wins, per sink";
-    edge("tracker", "output", "tracks", latest);
-    edge("tracker", "output", "person events", per_sink);
-    edge("gesture", "output", "gesture events", per_sink);
-    edge("watchdog", "output", "lifecycle events", per_sink);
-    edge("server", "output", "client events", per_sink);
-    for (const auto& d : slots) edge(d.role, "output", "health events", per_sink);
-    if (odometry) edge("odometry", "output", "odometry", latest);
-    if (joints) edge("joints", "output", "joints", latest);
-    for (const auto& d : slots) {
-      if (d.role != "odometry" && d.role != "joints") edge(d.role, "output", "samples (if a sink asks)", per_sink);
-    }
-    for (const auto& sink : output->sinks()) {
-      for (std::size_t i = 0; i < kTopicCount; ++i) {
-        const auto t = static_cast<Topic>(i);
-        if (sink->consumes().test(i))
-          edge("output", sink->name(), to_string(t), t == Topic::kEvents || t >= Topic::kScanLow ? per_sink : latest);
-      }
-    }
+    std::vector<std::string> roles;
+    for (const auto& d : slots) roles.push_back(d.role);
+    for (auto& e : output_wiring(*output, roles)) wiring.push_back(std::move(e));
   }
 
   void build_devices() {
@@ -335,6 +323,7 @@ struct Daemon::Impl {
     status.drivers = &slots;
     status.threads = &threads;
     status.output = output.get();
+    for (auto& k : sinks) status.sink_state[k->name()] = [p = k.get()] { return p->status(); };
     auto addq = [&](auto& q) {
       if (q) status.queues.push_back({q->name(), to_string(q->policy()), q->depth(), [p = q.get()] { return p->counters(); }});
     };
@@ -434,6 +423,10 @@ struct Daemon::Impl {
     server = std::make_unique<CommandServer>(*operations, settings.daemon.socket_path, settings.daemon.socket_mode,
                                              listen_fds(), settings.daemon, socket_sink->bell());
     server->set_event_publisher([out = &output->event_source("server")](const Event& e) { out->publish(e); });
+    requests.set_bell(&socket_sink->bell());
+    server->set_requests(&requests);
+    for (std::size_t i = 0; i < sinks.size(); ++i)
+      sinks[i]->attach(*sink_ports[i], SinkContext{origin_t, &requests, server->run_id()});
     status.server = server.get();
     server->set_console([this](const Event& e) {
       if (!params.socket.print_events.load()) return;
@@ -456,6 +449,7 @@ struct Daemon::Impl {
     spawn("gaze", [this](LoopStats& ls) { gaze->run(stop_flag, ls); });
     spawn("gesture", [this](LoopStats& ls) { gesture->run(stop_flag, ls); });
     spawn("vision", [this](LoopStats& ls) { vision->run(stop_flag, ls); });
+    for (auto& k : sinks) spawn(k->name(), [this, p = k.get()](LoopStats& ls) { p->run(stop_flag, ls); });
     start_driver_threads();
     spawn("watchdog", [this](LoopStats& ls) { watchdog->run(stop_flag, ls); });
     spdlog::info("attentiond {} running: config {}, socket {}{}, {} devices, realtime {}", ATT_VERSION, config_file,
@@ -472,7 +466,9 @@ struct Daemon::Impl {
     spdlog::info("stopping");
     stop_flag = true;
     for (auto* b : {&tracker_bell, &gesture_bell, &vision_bell, &socket_sink->bell(), &watchdog_bell}) b->ring();
+    for (auto* p : sink_ports) p->bell().ring();
     for (auto& t : threads) t.join();
+    for (auto& k : sinks) k->close();
     for (auto& d : slots) {
       try {
         d.dev->stop();

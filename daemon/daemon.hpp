@@ -10,6 +10,7 @@
 //   d.stop();            // STOPPING=1, actuators told to hold, threads joined,
 //                        // socket removed; well under a second
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,6 +18,8 @@
 #include "config/src/reader.hpp"
 
 namespace att::daemon {
+
+class Sink;
 
 struct Options {
   std::string config_path;   ///< "" = default_config(fake)
@@ -29,6 +32,9 @@ struct Options {
   std::string log_level;     ///< "" = config
   std::string debug_dir;     ///< --debug-dir: a PNG debug view per gesture event ("" = off)
   config::SchemaLog* schema = nullptr;  ///< records every key (--print-schema)
+  /// Sinks beyond those the settings turn on (tests, embedding): made at construction,
+  /// after the configured ones (daemon/sinks/sink.hpp).
+  std::vector<std::function<std::unique_ptr<Sink>()>> extra_sinks;
 };
 
 /// One edge of the wiring (docs/architecture.md, "Thread edges"): what the daemon built.

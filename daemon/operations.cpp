@@ -122,7 +122,9 @@ json Operations::op_status() {
     }
     for (const auto& c : s->counters())
       counters[to_string(c.topic)] = {{"published", c.published}, {"dropped", c.dropped}, {"missed", c.missed}};
-    sinks.push_back({{"name", s->name()}, {"consumes", consumes}, {"topics", counters}});
+    json entry = {{"name", s->name()}, {"consumes", consumes}, {"topics", counters}};
+    if (auto it = view_.sink_state.find(s->name()); it != view_.sink_state.end()) entry["state"] = it->second();
+    sinks.push_back(std::move(entry));
   }
   const std::size_t persons = tracks().size();
   const auto& ss = view_.server->stats();

@@ -45,6 +45,7 @@ struct StatusView {
   const std::list<TableThread>* threads = nullptr;
   std::vector<Counter> stages;
   const OutputStream* output = nullptr;
+  std::map<std::string, std::function<nlohmann::json()>> sink_state;  ///< by sink name (daemon/sinks/)
   const CommandServer* server = nullptr;
 };
 

@@ -209,6 +209,12 @@ void CommandServer::run(const std::atomic<bool>& stop, LoopStats& stats) {
     if (events_rung) bell_.wait(std::chrono::milliseconds(0));
     // Events are drained every pass (also on timeout) so a missed ring costs <= 100 ms.
     backend_.drain_events([this](const Event& e) { broadcast(e); });
+    if (requests_) {
+      requests_->drain([this](RequestChannel::Request& r) {
+        std::vector<std::string> none;
+        r.reply(respond(nullptr, r.line, none));
+      });
+    }
     close_idle(t0);
     reap();
     stats.loop_done(hal::Clock::now() - t0);
@@ -293,35 +299,38 @@ void CommandServer::on_readable(Client& c) {
 }
 
 void CommandServer::handle_line(Client& c, const std::string& line) {
+  std::vector<std::string> replay;
+  send(c, respond(&c, line, replay));
+  for (const std::string& l : replay) send(c, l);  // after the response, oldest first
+  stats_.replayed += replay.size();
+}
+
+std::string CommandServer::respond(Client* c, const std::string& line, std::vector<std::string>& replay) {
   stats_.requests++;
   const ParsedRequest req = parse_request(line);
   auto error = [&](const std::string& code, const std::string& msg) {
     stats_.errors++;
-    send(c, error_response(req.id, code, msg));
+    return error_response(req.id, code, msg);
   };
-  if (!req.error_code.empty()) {
-    error(req.error_code, req.error_message);
-    return;
-  }
-  std::vector<std::string> replay;
+  if (!req.error_code.empty()) return error(req.error_code, req.error_message);
   try {
     nlohmann::json result;
     if (req.op == "ping") {
       result = {{"pong", true}};
     } else if (req.op == "subscribe" || req.op == "unsubscribe") {
-      result = subscribe(c, req, replay);
+      // in-process callers (the sinks) read the output stream themselves
+      if (c == nullptr) throw ApiError("unknown_op", "'" + req.op + "' is for socket clients");
+      result = subscribe(*c, req, replay);
     } else {
       result = backend_.handle(req.op, req.body);
     }
-    send(c, dump_line({{"id", req.id}, {"ok", true}, {"result", result}}));
-    for (const std::string& line : replay) send(c, line);  // after the response, oldest first
-    stats_.replayed += replay.size();
+    return dump_line({{"id", req.id}, {"ok", true}, {"result", result}});
   } catch (const ApiError& e) {
-    error(e.code(), e.what());
+    return error(e.code(), e.what());
   } catch (const nlohmann::json::exception& e) {
-    error("bad_args", e.what());
+    return error("bad_args", e.what());
   } catch (const std::exception& e) {
-    error("internal", e.what());
+    return error("internal", e.what());
   }
 }
 

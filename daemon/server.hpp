@@ -43,6 +43,7 @@
 #include "config/bind/daemon.hpp"
 #include "daemon/events.hpp"
 #include "daemon/queue.hpp"
+#include "daemon/requests.hpp"
 #include "daemon/threads.hpp"
 
 namespace att::daemon {
@@ -130,6 +131,10 @@ class CommandServer {
   const std::string& run_id() const { return run_id_; }
   /// Lines printed to stdout for every event (the --fake console); set before run().
   void set_console(std::function<void(const Event&)> f) { console_ = std::move(f); }
+  /// Requests from inside the daemon (daemon/requests.hpp), answered on this thread like
+  /// a socket client's (no subscribe); its bell must be the one given to the ctor. Set
+  /// before run().
+  void set_requests(RequestChannel* ch) { requests_ = ch; }
   const ServerStats& stats() const { return stats_; }
   const std::string& path() const { return path_; }
   bool socket_activated() const { return activated_; }
@@ -140,6 +145,8 @@ class CommandServer {
   void on_readable(Client& c);
   void on_writable(Client& c);
   void handle_line(Client& c, const std::string& line);
+  /// The response line to one request line; c == nullptr: an in-process request.
+  std::string respond(Client* c, const std::string& line, std::vector<std::string>& replay);
   void send(Client& c, const std::string& line);
   void flush(Client& c);
   void drop(Client& c, const std::string& reason);
@@ -161,6 +168,7 @@ class CommandServer {
   std::vector<std::unique_ptr<Client>> clients_;
   std::uint64_t next_client_ = 1;
   std::function<void(const Event&)> console_;
+  RequestChannel* requests_ = nullptr;
   hal::Duration idle_timeout_ = std::chrono::seconds(5);
   struct Kept {
     std::uint64_t seq;

@@ -53,6 +53,10 @@ inline constexpr ThreadSpec kThreadTable[] = {
     {"vision", SchedPolicy::kOther, 0, -1, std::chrono::milliseconds(0), false},
     {"server", SchedPolicy::kOther, 0, -1, std::chrono::milliseconds(0), false},
     {"watchdog", SchedPolicy::kOther, 0, -1, std::chrono::milliseconds(500), false},
+    // the output stream's sinks (daemon/sinks/): event driven, never real-time
+    {"record", SchedPolicy::kOther, 0, -1, std::chrono::milliseconds(0), false},
+    {"foxglove", SchedPolicy::kOther, 0, -1, std::chrono::milliseconds(0), false},
+    {"ros2", SchedPolicy::kOther, 0, -1, std::chrono::milliseconds(0), false},
 };
 
 /// Table entry by name (throws std::out_of_range for an unknown name).

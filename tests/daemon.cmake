@@ -15,6 +15,9 @@ if(TARGET attentiond)
     target_compile_definitions(daemon_configs_test PRIVATE ATT_HAVE_SIM_WORLD=1)
   endif()
 
+  att_test(daemon_sinks_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/daemon/sinks_test.cpp DEPS att_daemon
+    LABELS daemon TIMEOUT 120)
+
   add_test(NAME config_doc_current
     COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:attentiond> -DDOC=${ATT_SOURCE_ROOT}/docs/config.md
             -DFAKE_CONFIG=${ATT_SOURCE_ROOT}/config/attentiond-fake.yaml -P ${CMAKE_CURRENT_LIST_DIR}/daemon/config_doc_check.cmake)

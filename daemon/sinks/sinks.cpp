@@ -1,0 +1,45 @@
+// The sinks the settings and options turn on. Each sink is added here, once, in the
+// order its thread is started; the daemon's wiring knows only the Sink interface.
+#include "daemon/daemon.hpp"
+#include "daemon/settings.hpp"
+#include "daemon/sinks/sink.hpp"
+
+namespace att::daemon {
+
+std::vector<WiringEdge> output_wiring(const OutputStream& output, const std::vector<std::string>& roles) {
+  std::vector<WiringEdge> w;
+  auto edge = [&w](std::string from, std::string to, std::string what, const char* policy) {
+    w.push_back({std::move(from), std::move(to), std::move(what), policy});
+  };
+  const char* per_sink = "drop-newest, per sink";
+  const char* latest = "latest wins, per sink";
+  edge("tracker", "output", "tracks", latest);
+  edge("tracker", "output", "person events", per_sink);
+  edge("gesture", "output", "gesture events", per_sink);
+  edge("watchdog", "output", "lifecycle events", per_sink);
+  edge("server", "output", "client events", per_sink);
+  for (const auto& r : roles) edge(r, "output", "health events", per_sink);
+  for (const auto& r : roles) {
+    if (r == "odometry" || r == "joints") edge(r, "output", r, latest);
+  }
+  for (const auto& r : roles) {
+    if (r != "odometry" && r != "joints") edge(r, "output", "samples (if a sink asks)", per_sink);
+  }
+  for (const auto& sink : output.sinks()) {
+    for (std::size_t i = 0; i < kTopicCount; ++i) {
+      const auto t = static_cast<Topic>(i);
+      if (sink->consumes().test(i))
+        edge("output", sink->name(), to_string(t), t == Topic::kEvents || t >= Topic::kScanLow ? per_sink : latest);
+    }
+  }
+  return w;
+}
+
+std::vector<std::unique_ptr<Sink>> make_sinks(const Settings& settings, const Options& opt) {
+  std::vector<std::unique_ptr<Sink>> out;
+  (void)settings;
+  for (const auto& make : opt.extra_sinks) out.push_back(make());
+  return out;
+}
+
+}  // namespace att::daemon
