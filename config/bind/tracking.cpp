@@ -44,6 +44,9 @@ void read(Reader& r, core::tracking::TrackerParams& p) {
                                      "hits in the window a seed needs at least");
   p.seed_window_min_pair_hits = r.get_int("seed_window_min_pair_hits", p.seed_window_min_pair_hits, 0, 32, "scans",
                                           "of the window's hits, at least this many saw two legs");
+  p.seed_single_min_confidence =
+      r.get_double("seed_single_min_confidence", p.seed_single_min_confidence, 0.0, 1.0, "",
+                   "mean leg confidence a seed never seen as two legs needs");
   p.new_track_clearance_m = r.get_double("new_track_clearance_m", p.new_track_clearance_m, 0.0, 3.0, "m",
                                          "no new track closer than this to an existing one");
   p.detection_rate_alpha = r.get_double("detection_rate_alpha", p.detection_rate_alpha, 0.001, 1.0, "",

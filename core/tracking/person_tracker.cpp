@@ -418,7 +418,9 @@ void PersonTracker::update_seeds(hal::Time t) {
                   std::popcount(s.recent_pair_mask & m) >= p_.seed_window_min_pair_hits &&
                   recent >= p_.seed_window_hit_fraction * static_cast<double>(window_scans) - 1e-9;
     }
-    if (!erase && conf >= p_.seed_min_confidence &&
+    const double min_conf = s.pair_hits > 0 ? p_.seed_min_confidence
+                                            : std::max(p_.seed_min_confidence, p_.seed_single_min_confidence);
+    if (!erase && conf >= min_conf &&
         ((hits >= p_.seed_pair_hits && s.pair_hits >= p_.seed_pair_hits) || hits >= p_.seed_single_hits || by_evidence ||
          by_window)) {
       const double sd = s.pair_hits >= p_.seed_pair_hits ? p_.leg_pair_offset_sd_m : p_.leg_offset_sd_m;

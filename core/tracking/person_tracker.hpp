@@ -70,6 +70,12 @@ struct TrackerParams {
   int seed_window_min_hits = 3;
   /// ... of which at least this many saw two legs (a pair, or one two-leg segment).
   int seed_window_min_pair_hits = 1;
+  /// Mean leg confidence a seed that was never seen as two legs (no pair, no two-leg
+  /// segment) needs before it is promoted by any rule: on negative_2, two of the five
+  /// false tracks were single-leg seeds with mean confidence 0.36 and 0.46; the single-leg
+  /// seeds promoted on the annotated bags scored 0.52-0.60 (docs/eval/tracking.md).
+  /// <= seed_min_confidence = off.
+  double seed_single_min_confidence = 0.5;
   double new_track_clearance_m = 0.45;  ///< no new track this close to an existing one
   // --- track removal ---
   double detection_rate_alpha = 0.1;    ///< EMA weight of the newest scan in detection_rate

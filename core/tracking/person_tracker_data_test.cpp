@@ -10,6 +10,10 @@
 //   - positive_7 (held out, never trained or tuned on): every walk's walker covered
 //     within 3.5 s (it was 4.7 s before issue 16), uncovered runs > 1 s sum to <= 8 s
 //     of the bag's 35 s (was 12 s).
+//   - negative_2 (no people; the robot moves, the bag has no odometry, so clutter drifts
+//     through the scan frame like a walker): at most 85 track rows (scans x tracks) over
+//     its 1304 scans of three scanners; 77 at the commit, 97 with lone-leg seeds
+//     promoted at confidence 0.3 (seed_single_min_confidence 0), 50 before issue 16.
 // Floors = the figures measured at the commit (docs/eval/tracking.md) plus a margin.
 #include <gtest/gtest.h>
 
@@ -123,6 +127,36 @@ TEST(PersonTrackerData, HeldOutPositive7WalkersAreTracked) {
     long_gaps += walks[k].long_gaps_s;
   }
   EXPECT_LE(long_gaps, 8.0);
+}
+
+// Track rows (tracks reported, summed over scans) of the tracker on one topic of a bag.
+std::size_t track_rows(const std::string& bag, const std::string& topic, const TrackerParams& tp) {
+  const people::LegDetector det({}, kModel);
+  PersonTracker tr(tp);
+  std::size_t rows = 0;
+  for (const auto& s : drivers::replay::load_scans(kData + bag, {topic})) {
+    const auto d = det.detect(s);
+    tr.set_leg_scan(&s, Eigen::Isometry3d::Identity());
+    tr.update(s.header.stamp, Eigen::Isometry3d::Identity(), d, {});
+    rows += tr.size();
+  }
+  return rows;
+}
+
+TEST(PersonTrackerData, FewFalseTracksWithoutPeople) {
+  TrackerParams tp;
+  tp.single_laser = true;
+  std::size_t rows = 0;
+  for (const char* topic : {"/left_scan", "/rear_scan", "/right_scan"}) rows += track_rows("negative_2.bag", topic, tp);
+  EXPECT_LE(rows, 85u) << "track rows " << rows;
+  RecordProperty("track_rows", static_cast<int>(rows));
+  // the fixed failure: lone-leg seeds at 0.36-0.46 on /rear_scan and /right_scan
+  tp.seed_single_min_confidence = 0.0;
+  std::size_t rows_off = 0;
+  for (const char* topic : {"/left_scan", "/rear_scan", "/right_scan"})
+    rows_off += track_rows("negative_2.bag", topic, tp);
+  EXPECT_GT(rows_off, rows);
+  RecordProperty("track_rows_lone_leg_rule_off", static_cast<int>(rows_off));
 }
 
 }  // namespace

@@ -185,6 +185,25 @@ TEST(PersonTracker, SingleLaserLowConfidenceClutterDoesNotStartTracks) {
   EXPECT_EQ(tr.size(), 0u);
 }
 
+// A seed never seen as two legs needs seed_single_min_confidence (0.5), a pair only
+// seed_min_confidence (0.3): a lone leg-like object scoring 0.4 in every scan makes no
+// track, the same object at 0.55 does, and a pair of 0.4 legs does.
+TEST(PersonTracker, SingleLaserLoneLegNeedsHigherConfidenceThanAPair) {
+  TrackerParams p;
+  p.single_laser = true;
+  const auto I = Eigen::Isometry3d::Identity();
+  auto run = [&](const Detections& per_scan) {
+    PersonTracker tr(p);
+    for (int k = 0; k < 80; ++k) tr.update(at(k), I, per_scan, {});
+    return tr.size();
+  };
+  EXPECT_EQ(run({leg(1, 2, 0.4)}), 0u);
+  EXPECT_EQ(run({leg(1, 2, 0.55)}), 1u);
+  EXPECT_EQ(run({leg(1, 2, 0.4), leg(1, 2.25, 0.4)}), 1u);
+  p.seed_single_min_confidence = 0.0;  // off: the lone 0.4 leg becomes a track as before
+  EXPECT_EQ(run({leg(1, 2, 0.4)}), 1u);
+}
+
 TEST(PersonTracker, TwoPeopleCrossingKeepTheirIds) {
   PersonTracker tr;
   const auto I = Eigen::Isometry3d::Identity();
