@@ -47,6 +47,9 @@ void read(Reader& r, core::tracking::TrackerParams& p) {
   p.seed_single_min_confidence =
       r.get_double("seed_single_min_confidence", p.seed_single_min_confidence, 0.0, 1.0, "",
                    "mean leg confidence a seed never seen as two legs needs");
+  p.seed_single_strict_max_hits =
+      r.get_int("seed_single_strict_max_hits", p.seed_single_strict_max_hits, 0, 1000, "scans",
+                "if > 0, seed_single_min_confidence holds only until a lone-leg seed has this many hits");
   p.new_track_clearance_m = r.get_double("new_track_clearance_m", p.new_track_clearance_m, 0.0, 3.0, "m",
                                          "no new track closer than this to an existing one");
   p.detection_rate_alpha = r.get_double("detection_rate_alpha", p.detection_rate_alpha, 0.001, 1.0, "",

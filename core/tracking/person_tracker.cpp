@@ -418,8 +418,12 @@ void PersonTracker::update_seeds(hal::Time t) {
                   std::popcount(s.recent_pair_mask & m) >= p_.seed_window_min_pair_hits &&
                   recent >= p_.seed_window_hit_fraction * static_cast<double>(window_scans) - 1e-9;
     }
-    const double min_conf = s.pair_hits > 0 ? p_.seed_min_confidence
-                                            : std::max(p_.seed_min_confidence, p_.seed_single_min_confidence);
+    // a seed never seen as two legs needs seed_single_min_confidence (until
+    // seed_single_strict_max_hits hits, if that is set)
+    const bool lone_strict = s.pair_hits == 0 && (p_.seed_single_strict_max_hits <= 0 ||
+                                                  s.total_hits < p_.seed_single_strict_max_hits);
+    const double min_conf =
+        lone_strict ? std::max(p_.seed_min_confidence, p_.seed_single_min_confidence) : p_.seed_min_confidence;
     if (!erase && conf >= min_conf &&
         ((hits >= p_.seed_pair_hits && s.pair_hits >= p_.seed_pair_hits) || hits >= p_.seed_single_hits || by_evidence ||
          by_window)) {

@@ -71,11 +71,18 @@ struct TrackerParams {
   /// ... of which at least this many saw two legs (a pair, or one two-leg segment).
   int seed_window_min_pair_hits = 1;
   /// Mean leg confidence a seed that was never seen as two legs (no pair, no two-leg
-  /// segment) needs before it is promoted by any rule: on negative_2, two of the five
-  /// false tracks were single-leg seeds with mean confidence 0.36 and 0.46; the single-leg
-  /// seeds promoted on the annotated bags scored 0.52-0.60 (docs/eval/tracking.md).
+  /// segment) needs to be promoted by any rule: on negative_2, two of the five false
+  /// tracks were lone-leg seeds with mean confidence 0.36 and 0.46 and 6 hits; the
+  /// lone-leg seeds promoted on the annotated bags scored 0.52-0.60.
   /// <= seed_min_confidence = off.
   double seed_single_min_confidence = 0.5;
+  /// If > 0, seed_single_min_confidence holds only until a lone-leg seed has this many
+  /// hits; then seed_min_confidence applies again. 8 (1.1 s at 7.5 Hz, 0.2 s at 40 Hz)
+  /// gives the simulated crowd (40 Hz, walkers often seen by one leg) back its MOTA
+  /// (0.593 -> 0.601 over six seeds, HEAD before the rule 0.603) but the real 10 Hz
+  /// demo_stationary recording its false positives (104 -> 150); 0 = always
+  /// (docs/eval/tracking.md).
+  int seed_single_strict_max_hits = 0;
   double new_track_clearance_m = 0.45;  ///< no new track this close to an existing one
   // --- track removal ---
   double detection_rate_alpha = 0.1;    ///< EMA weight of the newest scan in detection_rate

@@ -186,22 +186,30 @@ TEST(PersonTracker, SingleLaserLowConfidenceClutterDoesNotStartTracks) {
 }
 
 // A seed never seen as two legs needs seed_single_min_confidence (0.5), a pair only
-// seed_min_confidence (0.3): a lone leg-like object scoring 0.4 in every scan makes no
-// track, the same object at 0.55 does, and a pair of 0.4 legs does.
+// seed_min_confidence (0.3): a lone leg-like object scoring 0.4 in every scan gets no
+// track, the same object at 0.55 gets one at its 6th scan (seed_single_hits), a pair of
+// 0.4 legs at its 3rd. With seed_single_strict_max_hits = 8 the lone 0.4 leg gets one at
+// its 8th scan.
 TEST(PersonTracker, SingleLaserLoneLegNeedsHigherConfidenceThanAPair) {
   TrackerParams p;
   p.single_laser = true;
   const auto I = Eigen::Isometry3d::Identity();
-  auto run = [&](const Detections& per_scan) {
+  auto first_track = [&](const Detections& per_scan) {  // scan index of the first track, -1 = none
     PersonTracker tr(p);
-    for (int k = 0; k < 80; ++k) tr.update(at(k), I, per_scan, {});
-    return tr.size();
+    for (int k = 0; k < 80; ++k) {
+      tr.update(at(k), I, per_scan, {});
+      if (tr.size() > 0) return k;
+    }
+    return -1;
   };
-  EXPECT_EQ(run({leg(1, 2, 0.4)}), 0u);
-  EXPECT_EQ(run({leg(1, 2, 0.55)}), 1u);
-  EXPECT_EQ(run({leg(1, 2, 0.4), leg(1, 2.25, 0.4)}), 1u);
-  p.seed_single_min_confidence = 0.0;  // off: the lone 0.4 leg becomes a track as before
-  EXPECT_EQ(run({leg(1, 2, 0.4)}), 1u);
+  EXPECT_EQ(first_track({leg(1, 2, 0.4)}), -1);
+  EXPECT_EQ(first_track({leg(1, 2, 0.55)}), p.seed_single_hits - 1);
+  EXPECT_EQ(first_track({leg(1, 2, 0.4), leg(1, 2.25, 0.4)}), p.seed_pair_hits - 1);
+  p.seed_single_strict_max_hits = 8;
+  EXPECT_EQ(first_track({leg(1, 2, 0.4)}), 7);
+  p.seed_single_strict_max_hits = 0;
+  p.seed_single_min_confidence = 0.0;  // off: the lone 0.4 leg becomes a track at its 6th scan
+  EXPECT_EQ(first_track({leg(1, 2, 0.4)}), p.seed_single_hits - 1);
 }
 
 TEST(PersonTracker, TwoPeopleCrossingKeepTheirIds) {
