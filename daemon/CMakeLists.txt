@@ -16,8 +16,9 @@ set(_att_daemon_deps att_daemon_core att_drivers_registry att_config att_core_pe
 att_library(att_daemon
   SOURCES settings.cpp live_settings.cpp operations.cpp daemon.cpp
           stages/tracker.cpp stages/gaze.cpp stages/gesture.cpp stages/vision.cpp stages/watchdog.cpp stages/setup.cpp
-          sinks/sinks.cpp sinks/scene.cpp
-  DEPS ${_att_daemon_deps} att_ros2msg)
+          sinks/sinks.cpp sinks/scene.cpp sinks/foxglove_config.cpp sinks/foxglove_protocol.cpp
+          sinks/foxglove_sink.cpp
+  DEPS ${_att_daemon_deps} att_ros2msg att_ros2msg_convert)
 if(TARGET att_sim)
   target_compile_definitions(att_daemon PRIVATE ATT_HAVE_SIM_WORLD=1)
 endif()
@@ -35,3 +36,4 @@ att_test(daemon_stages_test
   DEPS att_daemon LABELS daemon)
 att_test(daemon_output_test SOURCES output_test.cpp DEPS att_daemon_core LABELS daemon tsan)
 att_test(daemon_scene_test SOURCES sinks/scene_test.cpp DEPS att_daemon LABELS daemon)
+att_test(daemon_foxglove_test SOURCES sinks/foxglove_protocol_test.cpp DEPS att_daemon LABELS daemon)

@@ -31,6 +31,7 @@ struct Options {
   int print_events = -1;     ///< -1 = config (fake mode: on), 0 / 1 = override
   std::string log_level;     ///< "" = config
   std::string debug_dir;     ///< --debug-dir: a PNG debug view per gesture event ("" = off)
+  std::string foxglove;      ///< --foxglove ADDR:PORT: the live view on (overrides foxglove.address/port)
   config::SchemaLog* schema = nullptr;  ///< records every key (--print-schema)
   /// Sinks beyond those the settings turn on (tests, embedding): made at construction,
   /// after the configured ones (daemon/sinks/sink.hpp).

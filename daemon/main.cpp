@@ -14,6 +14,7 @@
 #include "daemon/log.hpp"
 #include "daemon/paths.hpp"
 #include "daemon/sdnotify.hpp"
+#include "daemon/sinks/foxglove_config.hpp"
 #include "drivers/registry.hpp"
 #include "hal/malloc_tuning.hpp"
 
@@ -41,6 +42,7 @@ void usage(FILE* f) {
                "  --events           print perception events on stdout (also without --fake)\n"
                "  --log-level LEVEL  trace|debug|info|warn|error|critical|off (default from the config)\n"
                "  --debug-dir DIR    write a PNG debug view for every pointing and showing event into DIR\n"
+               "  --foxglove ADDR:PORT  Foxglove WebSocket live view on ADDR:PORT (docs/liveview.md)\n"
                "                     (created if missing): pointing-<stamp>-p<person>.png like the paper's\n"
                "                     Fig. 3, showing-<stamp>-p<person>.png (cluster in depth, box and matches)\n"
                "  --check-config     load and validate the config (and the devices it selects), then exit\n"
@@ -150,6 +152,15 @@ int main(int argc, char** argv) {
       opt.log_level = value("a level");
     } else if (a == "--debug-dir") {
       opt.debug_dir = value("a directory");
+    } else if (a == "--foxglove") {
+      opt.foxglove = value("ADDR:PORT");
+      try {
+        att::daemon::FoxgloveParams probe;
+        att::daemon::apply_listen_flag(opt.foxglove, probe);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "attentiond: error: %s\n", e.what());
+        return kExitUsage;
+      }
     } else if (a == "--check-config") {
       check = true;
     } else if (a == "--print-schema") {

@@ -87,6 +87,11 @@ Settings read_settings(const YAML::Node& doc, const std::string& file, config::S
                                      "gesture-phase HMM (attention-train pointing); missing or \"\" = built-in");
     r.finish();
   }
+  {
+    auto r = root.child("foxglove", "Foxglove WebSocket live view (docs/liveview.md)");
+    read(r, s.foxglove);
+    r.finish();
+  }
   read_targets(root, s);
   root.finish();
   return s;

@@ -1,0 +1,769 @@
+// The Foxglove WebSocket server (docs/liveview.md). The only translation unit that
+// includes Boost.Beast (it compiles slowly): everything else of the live view is in
+// foxglove_protocol.* and scene.*.
+//
+// One thread (the sink's "foxglove" row) runs one io_context: the listening socket, every
+// client session, the output stream's doorbell (an async wait on its eventfd, so a sample
+// is sent as soon as it is published), a 20 ms tick for the latest-value topics (tracks,
+// odometry, joints) and the replies of the command server (posted back to this thread).
+// Nothing here blocks a producer: the output stream's edges drop and count, each client
+// has a bounded queue (ClientQueue) and a client that stops reading is disconnected.
+#include "daemon/sinks/foxglove_sink.hpp"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include "daemon/sinks/foxglove_protocol.hpp"
+#include "daemon/sinks/scene.hpp"
+#include "drivers/ros2msg/convert.hpp"
+
+namespace att::daemon {
+
+namespace {
+
+namespace net = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+using tcp = net::ip::tcp;
+using json = nlohmann::json;
+using namespace foxglove;
+
+class FoxgloveSink;
+
+/// Latencies (sample stamp -> handed to the client's socket) of one channel, last 4096.
+struct LatencyRing {
+  std::vector<float> ms;
+  std::size_t next = 0;
+  std::uint64_t n = 0;
+  void add(float v) {
+    if (ms.size() < 4096) ms.push_back(v);
+    else ms[next] = v;
+    next = (next + 1) % 4096;
+    ++n;
+  }
+  json summary() const {
+    if (ms.empty()) return {{"n", 0}};
+    std::vector<float> s = ms;
+    std::sort(s.begin(), s.end());
+    auto q = [&](double p) { return s[std::min(s.size() - 1, static_cast<std::size_t>(p * static_cast<double>(s.size())))]; };
+    return {{"n", n}, {"p50_ms", q(0.5)}, {"p99_ms", q(0.99)}, {"max_ms", s.back()}};
+  }
+};
+
+class Session : public std::enable_shared_from_this<Session> {
+ public:
+  Session(tcp::socket s, FoxgloveSink& owner, std::uint64_t id, const FoxgloveParams& p)
+      : ws_(std::move(s)), owner_(owner), id_(id),
+        q_(static_cast<std::size_t>(p.client_queue_messages), static_cast<std::size_t>(p.client_queue_kib) * 1024,
+           static_cast<std::size_t>(p.client_hard_limit_kib) * 1024) {
+    ws_.read_message_max(static_cast<std::size_t>(p.max_incoming_kib) * 1024);
+  }
+  void start();
+  /// Queues a frame; closes the connection when the client is over its hard limit.
+  void send(Outgoing m);
+  void send_json(const json& j) {
+    Outgoing m;
+    m.payload = text_payload(j);
+    send(std::move(m));
+  }
+  /// A message on channel c to every subscription of this client to it.
+  void send_message(Ch c, const std::shared_ptr<const Bytes>& payload, std::uint64_t log_ns, std::int64_t stamp_ns);
+  bool subscribed(Ch c) const { return !subs_[static_cast<std::size_t>(c)].empty(); }
+  bool open() const { return open_ && !closing_; }
+  void close(const std::string& why, bool slow, bool bad = false);
+  std::uint64_t id() const { return id_; }
+  const std::set<std::string>& param_subscriptions() const { return param_subs_; }
+  const ClientQueue& queue() const { return q_; }
+
+ private:
+  void on_request(beast::error_code ec);
+  void reject(const std::string& why);
+  void read();
+  void on_read(beast::error_code ec);
+  void handle_text(const std::string& s);
+  void handle_binary(const std::uint8_t* p, std::size_t n);
+  void write_next();
+
+  websocket::stream<beast::tcp_stream> ws_;
+  FoxgloveSink& owner_;
+  std::uint64_t id_;
+  beast::flat_buffer rbuf_;
+  http::request<http::string_body> req_;
+  std::shared_ptr<http::response<http::string_body>> res_;
+  ClientQueue q_;
+  Outgoing current_;
+  bool open_ = false, closing_ = false;
+  std::array<std::vector<std::uint32_t>, kChannels + 1> subs_{};  // channel -> subscription ids
+  std::map<std::uint32_t, Ch> sub_channel_;                       // subscription id -> channel
+  struct ClientChannel {
+    std::string topic, encoding, schema;
+  };
+  std::map<std::uint32_t, ClientChannel> client_channels_;
+  std::set<std::string> param_subs_;
+};
+
+class FoxgloveSink : public Sink {
+ public:
+  FoxgloveSink(const hal::RobotGeometry& g, const FoxgloveParams& p, bool fake) : geometry_(g), p_(p), fake_(fake) {}
+  const char* name() const override { return "foxglove"; }
+  Topics consumes() const override {
+    Topics t = topics({Topic::kEvents, Topic::kTracks, Topic::kOdometry, Topic::kJoints, Topic::kScanLow, Topic::kScanHigh});
+    if (p_.cloud_rate_hz > 0) t.set(static_cast<std::size_t>(Topic::kTof));
+    if (p_.image_rate_hz > 0) t.set(static_cast<std::size_t>(Topic::kColour));
+    return t;
+  }
+  void attach(SinkPort& port, const SinkContext& ctx) override;
+  void run(const std::atomic<bool>& stop, LoopStats& ls) override;
+  void close() override {}
+  json status() const override {
+    std::lock_guard<std::mutex> l(status_mu_);
+    return status_;
+  }
+
+  // ---- for the sessions (sink thread) ----
+  void on_open(const std::shared_ptr<Session>& s) {
+    s->send_json(server_info(session_id_, fake_));
+    s->send_json(advertise_all());
+  }
+  void on_closed(std::uint64_t id, bool slow, bool bad) {
+    sessions_.erase(id);
+    if (slow) ++closed_slow_;
+    if (bad) ++closed_bad_;
+  }
+  void count_sent(std::size_t bytes) {
+    ++frames_sent_;
+    bytes_sent_ += bytes;
+  }
+  void latency(std::uint8_t channel, std::int64_t stamp_ns) {
+    if (stamp_ns == 0 || channel == 0 || channel > kChannels) return;
+    const double ms = 1e-6 * static_cast<double>(hal::Clock::now().time_since_epoch().count() - stamp_ns);
+    latency_[channel].add(static_cast<float>(ms));
+  }
+  /// A socket request whose reply comes back on this thread; false if the channel is full.
+  bool request(const std::string& line, std::function<void(json)> on_reply);
+  void get_parameters(const std::weak_ptr<Session>& s, std::vector<std::string> names, json id);
+  void set_parameters(const std::weak_ptr<Session>& s, const json& params, json id);
+  void publish_parameter_updates(const json& values);
+  void look_at(const std::weak_ptr<Session>& s, const std::string& line);
+
+ private:
+  void accept();
+  void wait_bell();
+  void on_bell();
+  void tick();
+  bool any(Ch c) const {
+    for (const auto& [id, s] : sessions_)
+      if (s->subscribed(c)) return true;
+    return false;
+  }
+  template <class Msg>
+  void broadcast(Ch c, const Msg& m, hal::Time stamp, bool latency);
+  void broadcast_payload(Ch c, const std::shared_ptr<const Bytes>& payload, hal::Time stamp, bool latency);
+  std::uint64_t log_ns(hal::Time t) const {
+    const auto s = scene_->stamp(t);
+    return s.sec < 0 ? 0 : static_cast<std::uint64_t>(s.sec) * 1000000000ull + s.nanosec;
+  }
+  void update_status();
+
+  hal::RobotGeometry geometry_;
+  FoxgloveParams p_;
+  bool fake_;
+  SinkPort* port_ = nullptr;
+  LoopStats* ls_ = nullptr;
+  SinkContext ctx_;
+  std::string session_id_;
+  std::unique_ptr<SceneBuilder> scene_;
+  net::io_context ioc_{1};
+  std::unique_ptr<tcp::acceptor> acceptor_;
+  std::unique_ptr<net::posix::stream_descriptor> bell_;
+  std::unique_ptr<net::steady_timer> timer_;
+  std::map<std::uint64_t, std::shared_ptr<Session>> sessions_;
+  std::uint64_t next_session_ = 1;
+  int port_number_ = 0;
+  // rate limits
+  hal::Time next_cloud_{}, next_image_{}, next_tf_{}, next_markers_{}, next_diag_{}, next_params_{}, next_time_{},
+      next_status_{};
+  bool tracks_dirty_ = false, tf_dirty_ = false;
+  json last_params_;
+  // counters (sink thread; copied into status_)
+  std::uint64_t connections_ = 0, refused_ = 0, closed_slow_ = 0, closed_bad_ = 0, frames_sent_ = 0, bytes_sent_ = 0,
+                requests_refused_ = 0, encode_errors_ = 0, publishes_ = 0;
+  std::array<LatencyRing, kChannels + 1> latency_{};
+  hal::ColourImage colour_tmp_;
+  mutable std::mutex status_mu_;
+  json status_ = json::object();
+};
+
+// ------------------------------------------------------------------ Session ----
+
+void Session::start() {
+  beast::get_lowest_layer(ws_).expires_after(std::chrono::seconds(5));
+  http::async_read(ws_.next_layer(), rbuf_, req_,
+                   [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_request(ec); });
+}
+
+void Session::reject(const std::string& why) {
+  res_ = std::make_shared<http::response<http::string_body>>(http::status::bad_request, req_.version());
+  res_->set(http::field::server, "attentiond");
+  res_->set(http::field::content_type, "text/plain");
+  res_->body() = "attentiond: " + why + "\n";
+  res_->prepare_payload();
+  res_->keep_alive(false);
+  http::async_write(ws_.next_layer(), *res_, [self = shared_from_this(), why](beast::error_code, std::size_t) {
+    self->close(why, false);
+  });
+}
+
+void Session::on_request(beast::error_code ec) {
+  if (ec) return close(std::string("no WebSocket request: ") + ec.message(), false);
+  if (!websocket::is_upgrade(req_)) return reject("this port speaks the Foxglove WebSocket protocol (foxglove.websocket.v1) only");
+  const std::string protos(req_[http::field::sec_websocket_protocol]);
+  if (protos.find(kSubprotocol) == std::string::npos)
+    return reject(std::string("the WebSocket subprotocol ") + kSubprotocol + " is required");
+  beast::get_lowest_layer(ws_).expires_never();
+  websocket::stream_base::timeout t = websocket::stream_base::timeout::suggested(beast::role_type::server);
+  t.handshake_timeout = std::chrono::seconds(5);
+  ws_.set_option(t);
+  ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
+    res.set(http::field::sec_websocket_protocol, kSubprotocol);
+    res.set(http::field::server, "attentiond");
+  }));
+  ws_.async_accept(req_, [self = shared_from_this()](beast::error_code ec2) {
+    if (ec2) return self->close(std::string("handshake failed: ") + ec2.message(), false, true);
+    self->open_ = true;
+    self->owner_.on_open(self);
+    self->read();
+  });
+}
+
+void Session::read() {
+  ws_.async_read(rbuf_, [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
+}
+
+void Session::on_read(beast::error_code ec) {
+  if (ec) {
+    // a clean close or a vanished peer is not bad input; a protocol error or a message
+    // over max_incoming_kib is
+    const bool bad = ec != websocket::error::closed && ec != net::error::eof && ec != net::error::operation_aborted &&
+                     ec != net::error::connection_reset && ec != beast::error::timeout;
+    return close("read: " + ec.message(), false, bad);
+  }
+  const auto data = rbuf_.data();
+  const auto* p = static_cast<const std::uint8_t*>(data.data());
+  if (ws_.got_text()) handle_text(std::string(reinterpret_cast<const char*>(p), data.size()));
+  else handle_binary(p, data.size());
+  rbuf_.consume(rbuf_.size());
+  if (!closing_) read();
+}
+
+void Session::handle_text(const std::string& s) {
+  const json j = json::parse(s, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("op") || !j["op"].is_string()) {
+    send_json(status_msg(2, "attentiond: not a JSON object with an \"op\""));
+    return;
+  }
+  const std::string op = j["op"].get<std::string>();
+  try {
+    if (op == "subscribe") {
+      for (const auto& sub : j.at("subscriptions")) {
+        const auto sid = sub.at("id").get<std::uint32_t>();
+        const auto cid = sub.at("channelId").get<std::uint32_t>();
+        if (!channel(cid)) {
+          send_json(status_msg(1, "attentiond: no channel " + std::to_string(cid)));
+          continue;
+        }
+        if (sub_channel_.count(sid)) continue;
+        sub_channel_[sid] = static_cast<Ch>(cid);
+        subs_[cid].push_back(sid);
+      }
+    } else if (op == "unsubscribe") {
+      for (const auto& v : j.at("subscriptionIds")) {
+        const auto sid = v.get<std::uint32_t>();
+        const auto it = sub_channel_.find(sid);
+        if (it == sub_channel_.end()) continue;
+        auto& list = subs_[static_cast<std::size_t>(it->second)];
+        list.erase(std::remove(list.begin(), list.end(), sid), list.end());
+        sub_channel_.erase(it);
+      }
+    } else if (op == "advertise") {
+      for (const auto& c : j.at("channels")) {
+        ClientChannel cc{c.at("topic").get<std::string>(), c.at("encoding").get<std::string>(),
+                         c.at("schemaName").get<std::string>()};
+        if (!accepts_publish(cc.topic, cc.schema, cc.encoding)) {
+          send_json(status_msg(1, "attentiond: publishing on " + cc.topic + " (" + cc.schema + ", " + cc.encoding +
+                                      ") is not accepted; /look_at or /clicked_point geometry_msgs/msg/PointStamped (cdr or json) is"));
+          continue;
+        }
+        client_channels_[c.at("id").get<std::uint32_t>()] = std::move(cc);
+      }
+    } else if (op == "unadvertise") {
+      for (const auto& v : j.at("channelIds")) client_channels_.erase(v.get<std::uint32_t>());
+    } else if (op == "getParameters") {
+      owner_.get_parameters(weak_from_this(), j.at("parameterNames").get<std::vector<std::string>>(),
+                            j.value("id", json()));
+    } else if (op == "setParameters") {
+      owner_.set_parameters(weak_from_this(), j.at("parameters"), j.value("id", json()));
+    } else if (op == "subscribeParameterUpdates") {
+      for (const auto& n : j.at("parameterNames")) param_subs_.insert(n.get<std::string>());
+    } else if (op == "unsubscribeParameterUpdates") {
+      for (const auto& n : j.at("parameterNames")) param_subs_.erase(n.get<std::string>());
+    } else {
+      send_json(status_msg(1, "attentiond: operation " + op + " is not supported"));
+    }
+  } catch (const json::exception& e) {
+    send_json(status_msg(2, "attentiond: " + op + ": " + e.what()));
+  }
+}
+
+void Session::handle_binary(const std::uint8_t* p, std::size_t n) {
+  if (n < 5 || p[0] != 0x01) {
+    send_json(status_msg(2, "attentiond: binary frames are client message data (opcode 1, channel id, payload) only"));
+    return;
+  }
+  std::uint32_t cid = 0;
+  std::memcpy(&cid, p + 1, 4);
+  const auto it = client_channels_.find(cid);
+  if (it == client_channels_.end()) {
+    send_json(status_msg(2, "attentiond: message on channel " + std::to_string(cid) + " that was not advertised"));
+    return;
+  }
+  try {
+    owner_.look_at(weak_from_this(), look_at_request(it->second.encoding, p + 5, n - 5));
+  } catch (const std::exception& e) {
+    send_json(status_msg(2, std::string("attentiond: ") + e.what()));
+  }
+}
+
+void Session::send(Outgoing m) {
+  if (closing_ || !open_) return;
+  if (!q_.push(std::move(m))) {
+    return close("not reading: " + std::to_string(q_.bytes() / 1024) + " KiB queued", true);
+  }
+  write_next();
+}
+
+void Session::send_message(Ch c, const std::shared_ptr<const Bytes>& payload, std::uint64_t log_ns, std::int64_t stamp_ns) {
+  const ChannelDef* d = channel(static_cast<std::uint32_t>(c));
+  for (std::uint32_t sid : subs_[static_cast<std::size_t>(c)]) {
+    Outgoing m;
+    m.binary = true;
+    m.big = d->big;
+    m.header = message_header(sid, log_ns);
+    m.header_len = m.header.size();
+    m.payload = payload;
+    m.stamp_ns = stamp_ns;
+    m.channel = static_cast<std::uint8_t>(c);
+    send(std::move(m));
+    if (closing_) return;
+  }
+}
+
+void Session::write_next() {
+  if (closing_ || !q_.ready()) return;
+  current_ = q_.take();
+  ws_.binary(current_.binary);
+  const std::array<net::const_buffer, 2> bufs{net::buffer(current_.header.data(), current_.header_len),
+                                              net::buffer(current_.payload->data(), current_.payload->size())};
+  ws_.async_write(bufs, [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+    self->q_.done();
+    if (ec) return self->close("write: " + ec.message(), false);
+    self->owner_.count_sent(n);
+    self->owner_.latency(self->current_.channel, self->current_.stamp_ns);
+    self->current_.payload.reset();
+    self->write_next();
+  });
+}
+
+void Session::close(const std::string& why, bool slow, bool bad) {
+  if (closing_) return;
+  closing_ = true;
+  if (open_) spdlog::info("foxglove: client {} closed: {}", id_, why);
+  beast::error_code ec;
+  beast::get_lowest_layer(ws_).socket().shutdown(tcp::socket::shutdown_both, ec);
+  beast::get_lowest_layer(ws_).socket().close(ec);
+  owner_.on_closed(id_, slow, bad);
+}
+
+// ------------------------------------------------------------- FoxgloveSink ----
+
+void FoxgloveSink::attach(SinkPort& port, const SinkContext& ctx) {
+  port_ = &port;
+  ctx_ = ctx;
+  session_id_ = ctx.run_id;
+  SceneParams sp;
+  sp.origin = ctx.origin;
+  sp.epoch_ns = fake_ ? 0 : wall_epoch_ns(ctx.origin);
+  scene_ = std::make_unique<SceneBuilder>(geometry_, sp);
+  beast::error_code ec;
+  const auto addr = net::ip::make_address(p_.address, ec);
+  if (ec) throw std::runtime_error("foxglove: bad address '" + p_.address + "'");
+  acceptor_ = std::make_unique<tcp::acceptor>(ioc_);
+  const tcp::endpoint ep(addr, static_cast<unsigned short>(p_.port));
+  acceptor_->open(ep.protocol(), ec);
+  if (!ec) acceptor_->set_option(net::socket_base::reuse_address(true), ec);
+  if (!ec) acceptor_->bind(ep, ec);
+  if (!ec) acceptor_->listen(net::socket_base::max_listen_connections, ec);
+  if (ec) throw std::runtime_error("foxglove: cannot listen on " + p_.address + ":" + std::to_string(p_.port) + ": " + ec.message());
+  port_number_ = acceptor_->local_endpoint().port();
+  bell_ = std::make_unique<net::posix::stream_descriptor>(ioc_, ::dup(port.bell().fd()));
+  timer_ = std::make_unique<net::steady_timer>(ioc_);
+  spdlog::info("foxglove: live view on ws://{}:{} (session {})", p_.address, port_number_, session_id_);
+  update_status();
+}
+
+void FoxgloveSink::accept() {
+  acceptor_->async_accept([this](beast::error_code ec, tcp::socket s) {
+    if (ec == net::error::operation_aborted) return;
+    if (!ec) {
+      ++connections_;
+      if (sessions_.size() >= static_cast<std::size_t>(p_.max_clients)) {
+        ++refused_;
+        beast::error_code e2;
+        s.close(e2);
+      } else {
+        const std::uint64_t id = next_session_++;
+        auto sess = std::make_shared<Session>(std::move(s), *this, id, p_);
+        sessions_[id] = sess;
+        sess->start();
+      }
+    }
+    accept();
+  });
+}
+
+void FoxgloveSink::wait_bell() {
+  bell_->async_wait(net::posix::stream_descriptor::wait_read, [this](beast::error_code ec) {
+    if (ec) return;
+    std::uint64_t v = 0;
+    [[maybe_unused]] auto n = ::read(bell_->native_handle(), &v, sizeof v);
+    const hal::Time t0 = hal::Clock::now();
+    on_bell();
+    if (ls_) ls_->loop_done(hal::Clock::now() - t0);
+    wait_bell();
+  });
+}
+
+template <class Msg>
+void FoxgloveSink::broadcast(Ch c, const Msg& m, hal::Time stamp, bool with_latency) {
+  auto payload = std::make_shared<Bytes>();
+  ros2msg::encode(m, *payload);
+  broadcast_payload(c, payload, stamp, with_latency);
+}
+
+void FoxgloveSink::broadcast_payload(Ch c, const std::shared_ptr<const Bytes>& payload, hal::Time stamp, bool with_latency) {
+  const std::uint64_t ln = log_ns(stamp);
+  const std::int64_t sn = with_latency ? stamp.time_since_epoch().count() : 0;
+  // a session may close (and leave the map) while it is sent to
+  std::vector<std::shared_ptr<Session>> list;
+  for (auto& [id, s] : sessions_) list.push_back(s);
+  for (auto& s : list)
+    if (s->open()) s->send_message(c, payload, ln, sn);
+}
+
+void FoxgloveSink::on_bell() {
+  const hal::Time now = hal::Clock::now();
+  port_->drain_events([&](const Event& e) {
+    if (any(Ch::kEvents)) broadcast(Ch::kEvents, scene_->log(e), e.stamp, false);
+    const auto markers = scene_->on_event(e);
+    if (!markers.markers.empty() && any(Ch::kGestures)) broadcast(Ch::kGestures, markers, e.stamp, false);
+  });
+  const SceneFrames& f = scene_->params().frames;
+  for (Topic t : {Topic::kScanLow, Topic::kScanHigh}) {
+    auto* q = port_->scans(t);
+    const Ch c = t == Topic::kScanLow ? Ch::kScanLow : Ch::kScanHigh;
+    while (hal::LaserScan* s = q->pop()) {
+      if (any(c)) {
+        ros2msg::LaserScan m;
+        ros2msg::to_ros(*s, m, t == Topic::kScanLow ? f.laser_low : f.laser_high);
+        m.header.stamp = scene_->stamp(s->header.stamp);
+        broadcast(c, m, s->header.stamp, true);
+      }
+      q->release();
+    }
+  }
+  if (auto* q = port_->tof()) {
+    while (hal::TofFrame* s = q->pop()) {
+      if (now >= next_cloud_ && any(Ch::kCloud)) {
+        next_cloud_ = now + hal::from_seconds(1.0 / p_.cloud_rate_hz);
+        ros2msg::PointCloud2 m;
+        ros2msg::to_ros(*s, m, f.tof);
+        m.header.stamp = scene_->stamp(s->header.stamp);
+        broadcast(Ch::kCloud, m, s->header.stamp, true);
+      }
+      q->release();
+    }
+  }
+  if (auto* q = port_->colour()) {
+    while (hal::ColourImage* s = q->pop()) {
+      if (now >= next_image_ && any(Ch::kImage)) {
+        next_image_ = now + hal::from_seconds(1.0 / p_.image_rate_hz);
+        ros2msg::CompressedImage m;
+        try {
+          ros2msg::to_ros(*s, m, p_.jpeg_quality, f.colour);
+          m.header.stamp = scene_->stamp(s->header.stamp);
+          broadcast(Ch::kImage, m, s->header.stamp, true);
+        } catch (const std::exception& e) {
+          if (encode_errors_++ == 0) spdlog::warn("foxglove: colour image not sent: {}", e.what());
+        }
+      }
+      q->release();
+    }
+  }
+}
+
+void FoxgloveSink::tick() {
+  const hal::Time now = hal::Clock::now();
+  auto* tracks = port_->tracks();
+  auto* odom = port_->odometry();
+  auto* joints = port_->joints();
+  if (tracks->update()) tracks_dirty_ = true;
+  const bool od = odom->update(), jd = joints->update();
+  if (od || jd) tf_dirty_ = true;
+  if (tracks_dirty_ && now >= next_markers_) {
+    tracks_dirty_ = false;
+    next_markers_ = now + hal::from_seconds(1.0 / p_.markers_rate_hz);
+    const auto& tr = tracks->read();
+    const hal::Time st = tr.empty() ? now : tr.front().stamp;
+    auto m = scene_->persons(tr, st);  // always: a gone track's DELETE must not be lost
+    if (!m.markers.empty() && any(Ch::kPersons)) broadcast(Ch::kPersons, m, st, false);
+  }
+  if (tf_dirty_ && now >= next_tf_) {
+    tf_dirty_ = false;
+    next_tf_ = now + hal::from_seconds(1.0 / p_.tf_rate_hz);
+    const hal::Odometry& o = odom->read();
+    const hal::JointStates& js = joints->read();
+    const hal::Time st = std::max(o.header.stamp, js.header.stamp);
+    if (any(Ch::kTf))
+      broadcast(Ch::kTf, scene_->tf(o.header.stamp != hal::Time{} ? &o : nullptr,
+                                    js.header.stamp != hal::Time{} ? &js : nullptr, tracks->read(), st), st, false);
+    if (any(Ch::kJoints) && js.header.stamp != hal::Time{}) {
+      ros2msg::JointState m;
+      ros2msg::to_ros(js, m, "");
+      m.header.stamp = scene_->stamp(js.header.stamp);
+      broadcast(Ch::kJoints, m, js.header.stamp, false);
+    }
+    if (any(Ch::kOdom) && o.header.stamp != hal::Time{}) {
+      ros2msg::Odometry m;
+      ros2msg::to_ros(o, m, ros2msg::OdomFrames{scene_->params().frames.odom, scene_->params().frames.base});
+      m.header.stamp = scene_->stamp(o.header.stamp);
+      broadcast(Ch::kOdom, m, o.header.stamp, false);
+    }
+  }
+  const auto expired = scene_->expire(now);
+  if (!expired.markers.empty() && any(Ch::kGestures)) broadcast(Ch::kGestures, expired, now, false);
+  if (now >= next_time_) {
+    next_time_ = now + std::chrono::milliseconds(50);
+    const auto tf = time_frame(log_ns(now));
+    auto payload = std::make_shared<const Bytes>(tf.begin(), tf.end());
+    std::vector<std::shared_ptr<Session>> list;
+    for (auto& [id, s] : sessions_) list.push_back(s);
+    for (auto& s : list) {
+      if (!s->open()) continue;
+      Outgoing m;
+      m.binary = true;
+      m.big = true;  // a newer one follows: droppable
+      m.payload = payload;
+      s->send(std::move(m));
+    }
+  }
+  if (now >= next_diag_ && any(Ch::kDiagnostics)) {
+    next_diag_ = now + hal::from_seconds(1.0 / p_.diagnostics_rate_hz);
+    request(R"({"op":"status"})", [this](json r) {
+      if (!r.value("ok", false)) return;
+      const hal::Time t = hal::Clock::now();
+      broadcast_payload(Ch::kDiagnostics, text_payload(r["result"]), t, false);
+    });
+  }
+  if (now >= next_params_) {
+    next_params_ = now + std::chrono::seconds(1);
+    bool wanted = false;
+    for (const auto& [id, s] : sessions_) wanted = wanted || !s->param_subscriptions().empty();
+    if (wanted) {
+      request(R"({"op":"get"})", [this](json r) {
+        if (r.value("ok", false)) publish_parameter_updates(parameters_from_get(r["result"], {}));
+      });
+    }
+  }
+  if (now >= next_status_) {
+    next_status_ = now + std::chrono::milliseconds(500);
+    update_status();
+  }
+}
+
+bool FoxgloveSink::request(const std::string& line, std::function<void(json)> on_reply) {
+  if (!ctx_.requests) return false;
+  const bool ok = ctx_.requests->submit(line, [this, f = std::move(on_reply)](std::string reply) {
+    net::post(ioc_, [f, reply = std::move(reply)] {
+      json j = json::parse(reply, nullptr, false);
+      if (j.is_discarded()) j = json{{"ok", false}, {"error", {{"message", "unparsable reply"}}}};
+      f(std::move(j));
+    });
+  });
+  if (!ok) ++requests_refused_;
+  return ok;
+}
+
+void FoxgloveSink::get_parameters(const std::weak_ptr<Session>& s, std::vector<std::string> names, json id) {
+  const bool ok = request(R"({"op":"get"})", [s, names = std::move(names), id](json r) {
+    auto sess = s.lock();
+    if (!sess || !sess->open()) return;
+    if (!r.value("ok", false)) {
+      sess->send_json(status_msg(2, "attentiond: get: " + r["error"].value("message", std::string("failed"))));
+      return;
+    }
+    json out{{"op", "parameterValues"}, {"parameters", parameters_from_get(r["result"], names)}};
+    if (!id.is_null()) out["id"] = id;
+    sess->send_json(out);
+  });
+  if (!ok)
+    if (auto sess = s.lock()) sess->send_json(status_msg(2, "attentiond: busy, try again"));
+}
+
+void FoxgloveSink::set_parameters(const std::weak_ptr<Session>& s, const json& params, json id) {
+  if (!params.is_array()) {
+    if (auto sess = s.lock()) sess->send_json(status_msg(2, "attentiond: setParameters: parameters must be a list"));
+    return;
+  }
+  // one `set` per parameter, in order; then the values as they are now
+  auto names = std::make_shared<std::vector<std::string>>();
+  auto left = std::make_shared<std::size_t>(params.size());
+  auto finish = [this, s, names, id] {
+    request(R"({"op":"get"})", [this, s, names, id](json r) {
+      if (!r.value("ok", false)) return;
+      const json values = parameters_from_get(r["result"], *names);
+      if (auto sess = s.lock(); sess && sess->open() && !id.is_null())
+        sess->send_json(json{{"op", "parameterValues"}, {"parameters", values}, {"id", id}});
+      publish_parameter_updates(parameters_from_get(r["result"], {}));
+    });
+  };
+  if (params.empty()) return finish();
+  for (const auto& p : params) {
+    std::string line;
+    try {
+      line = set_request(p);
+    } catch (const std::exception& e) {
+      if (auto sess = s.lock()) sess->send_json(status_msg(2, std::string("attentiond: setParameters: ") + e.what()));
+      if (--*left == 0) finish();
+      continue;
+    }
+    names->push_back(p["name"].get<std::string>());
+    const bool ok = request(line, [s, left, finish, name = p["name"].get<std::string>()](json r) {
+      if (!r.value("ok", false)) {
+        if (auto sess = s.lock(); sess && sess->open())
+          sess->send_json(status_msg(2, "attentiond: set " + name + ": " + r["error"].value("message", std::string("failed"))));
+      }
+      if (--*left == 0) finish();
+    });
+    if (!ok) {
+      if (auto sess = s.lock()) sess->send_json(status_msg(2, "attentiond: busy: " + names->back() + " not set"));
+      if (--*left == 0) finish();
+    }
+  }
+}
+
+void FoxgloveSink::publish_parameter_updates(const json& values) {
+  // every subscriber gets the parameters it asked for whose value changed
+  json changed = json::array();
+  std::map<std::string, json> before;
+  if (last_params_.is_array())
+    for (const auto& p : last_params_) before[p["name"].get<std::string>()] = p["value"];
+  for (const auto& p : values) {
+    const auto it = before.find(p["name"].get<std::string>());
+    if (it == before.end() || it->second != p["value"]) changed.push_back(p);
+  }
+  const bool first = !last_params_.is_array();
+  last_params_ = values;
+  if (first || changed.empty()) return;
+  for (auto& [id, s] : sessions_) {
+    json mine = json::array();
+    for (const auto& p : changed)
+      if (s->param_subscriptions().count(p["name"].get<std::string>())) mine.push_back(p);
+    if (!mine.empty() && s->open()) s->send_json(json{{"op", "parameterValues"}, {"parameters", mine}});
+  }
+}
+
+void FoxgloveSink::look_at(const std::weak_ptr<Session>& s, const std::string& line) {
+  ++publishes_;
+  const bool ok = request(line, [s](json r) {
+    auto sess = s.lock();
+    if (!sess || !sess->open()) return;
+    if (r.value("ok", false)) sess->send_json(status_msg(0, "attentiond: looking at " + r["result"].dump()));
+    else sess->send_json(status_msg(2, "attentiond: look_at: " + r["error"].value("message", std::string("failed"))));
+  });
+  if (!ok)
+    if (auto sess = s.lock()) sess->send_json(status_msg(2, "attentiond: busy: look_at not sent"));
+}
+
+void FoxgloveSink::update_status() {
+  json clients = json::array();
+  std::uint64_t dropped = 0;
+  for (const auto& [id, s] : sessions_) {
+    dropped += s->queue().dropped();
+    clients.push_back({{"id", id}, {"queued", s->queue().size()}, {"queued_kib", s->queue().bytes() / 1024},
+                       {"dropped", s->queue().dropped()}});
+  }
+  json lat = json::object();
+  for (const auto& c : channels()) {
+    const auto& r = latency_[static_cast<std::size_t>(c.id)];
+    if (r.n) lat[c.topic] = r.summary();
+  }
+  json st{{"address", p_.address}, {"port", port_number_}, {"session_id", session_id_},
+          {"clients", sessions_.size()}, {"connections", connections_}, {"refused", refused_},
+          {"closed_slow", closed_slow_}, {"closed_bad_input", closed_bad_}, {"frames_sent", frames_sent_},
+          {"bytes_sent", bytes_sent_}, {"dropped_open_clients", dropped}, {"requests_refused", requests_refused_},
+          {"look_at_published", publishes_}, {"encode_errors", encode_errors_}, {"per_client", clients},
+          {"latency_to_socket", lat}};
+  std::lock_guard<std::mutex> l(status_mu_);
+  status_ = std::move(st);
+}
+
+void FoxgloveSink::run(const std::atomic<bool>& stop, LoopStats& ls) {
+  ls_ = &ls;
+  accept();
+  wait_bell();
+  std::function<void()> arm = [&] {
+    timer_->expires_after(std::chrono::milliseconds(20));
+    timer_->async_wait([&](beast::error_code ec) {
+      if (ec) return;
+      const hal::Time t0 = hal::Clock::now();
+      ls.beat(t0);
+      tick();
+      ls.loop_done(hal::Clock::now() - t0);
+      arm();
+    });
+  };
+  arm();
+  while (!stop.load(std::memory_order_relaxed)) {
+    ioc_.run_for(std::chrono::milliseconds(50));
+    ls.beat(hal::Clock::now());
+  }
+  // stop: no new clients, every connection closed, pending handlers finish as aborted
+  beast::error_code ec;
+  acceptor_->close(ec);
+  timer_->cancel();
+  bell_->cancel(ec);
+  std::vector<std::shared_ptr<Session>> list;
+  for (auto& [id, s] : sessions_) list.push_back(s);
+  for (auto& s : list) s->close("daemon stopping", false);
+  ioc_.restart();
+  ioc_.run_for(std::chrono::milliseconds(100));
+  update_status();
+}
+
+}  // namespace
+
+std::unique_ptr<Sink> make_foxglove_sink(const hal::RobotGeometry& geometry, const FoxgloveParams& params, bool fake) {
+  return std::make_unique<FoxgloveSink>(geometry, params, fake);
+}
+
+}  // namespace att::daemon
