@@ -16,3 +16,10 @@ if(TARGET npm_fixtures AND ATT_BUILD_TESTS)
   set_tests_properties(npm_ros2msg_schemas npm_fixtures_write npm_official_libraries_judge_ours npm_we_read_theirs
                        PROPERTIES LABELS npm TIMEOUT 300 RESOURCE_LOCK npm_fixtures)
 endif()
+
+# The Foxglove live view against Foxglove's own client (@foxglove/ws-protocol + ws): tests/npm/liveview.js.
+if(TARGET attentiond AND ATT_BUILD_TESTS)
+  add_test(NAME npm_liveview COMMAND ${CMAKE_CURRENT_LIST_DIR}/npm/run.sh liveview $<TARGET_FILE:attentiond>
+                                     ${CMAKE_CURRENT_BINARY_DIR}/npm-liveview)
+  set_tests_properties(npm_liveview PROPERTIES LABELS "npm;daemon;heavy" TIMEOUT 300)
+endif()
