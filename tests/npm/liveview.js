@@ -227,6 +227,17 @@ async function main() {
           `channel ${topic} is ${type} in CDR with a ros2msg schema`);
   }
   check(a.channels.some((c) => c.topic === "/diagnostics" && c.encoding === "json"), "channel /diagnostics (JSON)");
+  // the layout in the tree names only channels the server has
+  const layout = JSON.parse(fs.readFileSync(path.join(root, "config/foxglove/attentiond-layout.json"), "utf8"));
+  const named = [];
+  for (const cfg of Object.values(layout.configById)) {
+    named.push(...Object.keys(cfg.topics || {}));
+    if (cfg.imageMode && cfg.imageMode.imageTopic) named.push(cfg.imageMode.imageTopic);
+    if (cfg.topicToRender) named.push(cfg.topicToRender);
+  }
+  check(named.length >= 7 && named.every((t) => a.channels.some((c) => c.topic === t)),
+        "config/foxglove/attentiond-layout.json shows advertised channels only: " + named.join(" "));
+  check(layout.configById["3D!attentiond"].publish.pointTopic === "/clicked_point", "its 3D panel publishes points on /clicked_point");
 
   // collect what the simulator's persons look like on /persons, and sample content
   const seen = { alice: 0, windowMsgs: 0, scan: null, cloud: null, image: null, tf: null, log: null, body: false };
