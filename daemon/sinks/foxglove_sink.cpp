@@ -67,6 +67,7 @@ class Session : public std::enable_shared_from_this<Session> {
         q_(static_cast<std::size_t>(p.client_queue_messages), static_cast<std::size_t>(p.client_queue_kib) * 1024,
            static_cast<std::size_t>(p.client_hard_limit_kib) * 1024) {
     ws_.read_message_max(static_cast<std::size_t>(p.max_incoming_kib) * 1024);
+    ws_.auto_fragment(false);  // one frame per message (a cloud is ~400 kB, not 100 frames of 4 kB)
   }
   void start();
   /// Queues a frame; closes the connection when the client is over its hard limit.
@@ -717,7 +718,10 @@ void FoxgloveSink::update_status() {
     const auto& r = latency_[static_cast<std::size_t>(c.id)];
     if (r.n) lat[c.topic] = r.summary();
   }
-  json st{{"address", p_.address}, {"port", port_number_}, {"session_id", session_id_},
+  // the steady-clock time (ns) of log time 0: a client on this machine computes a
+  // sample's age from a message's log time with it (bench_liveview)
+  const std::int64_t zero = ctx_.origin.time_since_epoch().count() - scene_->params().epoch_ns;
+  json st{{"address", p_.address}, {"port", port_number_}, {"session_id", session_id_}, {"log_time_zero_steady_ns", zero},
           {"clients", sessions_.size()}, {"connections", connections_}, {"refused", refused_},
           {"closed_slow", closed_slow_}, {"closed_bad_input", closed_bad_}, {"frames_sent", frames_sent_},
           {"bytes_sent", bytes_sent_}, {"dropped_open_clients", dropped}, {"requests_refused", requests_refused_},
