@@ -200,6 +200,10 @@ class FoxgloveSink : public Sink {
   std::uint64_t connections_ = 0, refused_ = 0, closed_slow_ = 0, closed_bad_ = 0, frames_sent_ = 0, bytes_sent_ = 0,
                 requests_refused_ = 0, encode_errors_ = 0, publishes_ = 0;
   std::array<LatencyRing, kChannels + 1> latency_{};
+  std::array<LatencyRing, kChannels + 1> upstream_{};  ///< sample stamp -> published to the output stream
+  void upstream(Ch c, hal::Time stamp, hal::Time published) {
+    upstream_[static_cast<std::size_t>(c)].add(static_cast<float>(1e3 * hal::to_seconds(published - stamp)));
+  }
   hal::ColourImage colour_tmp_;
   mutable std::mutex status_mu_;
   json status_ = json::object();
@@ -432,6 +436,10 @@ void FoxgloveSink::accept() {
         beast::error_code e2;
         s.close(e2);
       } else {
+        // no Nagle: a small frame (a scan, TF) after a large one (a cloud) must not wait
+        // for the client's delayed ACK (~40 ms)
+        beast::error_code e3;
+        s.set_option(tcp::no_delay(true), e3);
         const std::uint64_t id = next_session_++;
         auto sess = std::make_shared<Session>(std::move(s), *this, id, p_);
         sessions_[id] = sess;
@@ -483,6 +491,7 @@ void FoxgloveSink::on_bell() {
     auto* q = port_->scans(t);
     const Ch c = t == Topic::kScanLow ? Ch::kScanLow : Ch::kScanHigh;
     while (hal::LaserScan* s = q->pop()) {
+      upstream(c, s->header.stamp, q->published_at());
       if (any(c)) {
         ros2msg::LaserScan m;
         ros2msg::to_ros(*s, m, t == Topic::kScanLow ? f.laser_low : f.laser_high);
@@ -494,6 +503,7 @@ void FoxgloveSink::on_bell() {
   }
   if (auto* q = port_->tof()) {
     while (hal::TofFrame* s = q->pop()) {
+      upstream(Ch::kCloud, s->header.stamp, q->published_at());
       if (now >= next_cloud_ && any(Ch::kCloud)) {
         next_cloud_ = now + hal::from_seconds(1.0 / p_.cloud_rate_hz);
         ros2msg::PointCloud2 m;
@@ -506,6 +516,7 @@ void FoxgloveSink::on_bell() {
   }
   if (auto* q = port_->colour()) {
     while (hal::ColourImage* s = q->pop()) {
+      upstream(Ch::kImage, s->header.stamp, q->published_at());
       if (now >= next_image_ && any(Ch::kImage)) {
         next_image_ = now + hal::from_seconds(1.0 / p_.image_rate_hz);
         ros2msg::CompressedImage m;
@@ -713,10 +724,12 @@ void FoxgloveSink::update_status() {
     clients.push_back({{"id", id}, {"queued", s->queue().size()}, {"queued_kib", s->queue().bytes() / 1024},
                        {"dropped", s->queue().dropped()}});
   }
-  json lat = json::object();
+  json lat = json::object(), up = json::object();
   for (const auto& c : channels()) {
     const auto& r = latency_[static_cast<std::size_t>(c.id)];
     if (r.n) lat[c.topic] = r.summary();
+    const auto& u = upstream_[static_cast<std::size_t>(c.id)];
+    if (u.n) up[c.topic] = u.summary();
   }
   // the steady-clock time (ns) of log time 0: a client on this machine computes a
   // sample's age from a message's log time with it (bench_liveview)
@@ -726,7 +739,7 @@ void FoxgloveSink::update_status() {
           {"closed_slow", closed_slow_}, {"closed_bad_input", closed_bad_}, {"frames_sent", frames_sent_},
           {"bytes_sent", bytes_sent_}, {"dropped_open_clients", dropped}, {"requests_refused", requests_refused_},
           {"look_at_published", publishes_}, {"encode_errors", encode_errors_}, {"per_client", clients},
-          {"latency_to_socket", lat}};
+          {"latency_to_socket", lat}, {"stamp_to_output", up}};
   std::lock_guard<std::mutex> l(status_mu_);
   status_ = std::move(st);
 }

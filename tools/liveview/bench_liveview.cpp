@@ -10,6 +10,8 @@
 //   bench_liveview [--seconds N] [--warmup S] [--port P] [--scenario FILE]
 // JSON on stdout, progress on stderr. Exit 1 with a reason when a run fails.
 #include <dirent.h>
+#include <sched.h>
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -69,10 +71,19 @@ Ticks ticks(pid_t pid) {
   return t;
 }
 
+int g_daemon_fifo = 0;  // --daemon-fifo: the daemon's non-real-time threads at SCHED_FIFO this (0 = as we are)
+
 pid_t spawn(const std::vector<std::string>& args) {
   const pid_t pid = ::fork();
   if (pid < 0) die("fork failed");
   if (pid == 0) {
+    const int devnull = ::open("/dev/null", O_WRONLY);  // the daemon's console lines are not our output
+    if (devnull >= 0) ::dup2(devnull, 1);
+    if (g_daemon_fifo > 0) {
+      sched_param sp{};
+      sp.sched_priority = g_daemon_fifo;
+      if (::sched_setscheduler(0, SCHED_FIFO, &sp) != 0) std::fprintf(stderr, "bench_liveview: SCHED_FIFO refused\n");
+    }
     std::vector<char*> argv;
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
@@ -146,7 +157,7 @@ json summary(std::vector<double> v) {
 int main(int argc, char** argv) {
   double seconds = 20, warmup = 4;
   int port = 18765;
-  std::string scenario;
+  std::string scenario, trace;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -155,9 +166,14 @@ int main(int argc, char** argv) {
     };
     if (a == "--help" || a == "-h") {
       std::printf(
-          "usage: bench_liveview [--seconds N] [--warmup S] [--port P] [--scenario FILE]\n"
+          "usage: bench_liveview [--seconds N] [--warmup S] [--port P] [--scenario FILE] [--trace CSV]\n"
+          "                      [--daemon-fifo PRIO]\n"
           "CPU of attentiond --fake without and with the Foxglove live view and one client on\n"
-          "every channel, and the delay from sensor stamp to client per channel (JSON on stdout).\n");
+          "every channel, and the delay from sensor stamp to client per channel (JSON on stdout).\n"
+          "--trace CSV: one line per sensor frame received (t_s,topic,delay_ms).\n"
+          "--daemon-fifo PRIO: start the daemon at SCHED_FIFO PRIO (its non-real-time threads\n"
+          "inherit it; run this tool itself higher, e.g. chrt -f 2): on a machine shared with\n"
+          "other work, to separate the live view's own delay from the machine's scheduling.\n");
       return 0;
     } else if (a == "--seconds") {
       seconds = std::stod(next());
@@ -167,6 +183,10 @@ int main(int argc, char** argv) {
       port = std::stoi(next());
     } else if (a == "--scenario") {
       scenario = next();
+    } else if (a == "--daemon-fifo") {
+      g_daemon_fifo = std::stoi(next());
+    } else if (a == "--trace") {
+      trace = next();
     } else {
       die("unknown option " + a);
     }
@@ -231,6 +251,7 @@ int main(int argc, char** argv) {
     const auto w1 = w0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
     Ticks a, b;
     bool in = false;
+    FILE* tf = trace.empty() ? nullptr : std::fopen(trace.c_str(), "w");
     while (Clock::now() < w1) {
       if (!in && Clock::now() >= w0) {
         a = ticks(pid);
@@ -251,9 +272,12 @@ int main(int argc, char** argv) {
       if (md.subscription <= 4) {  // the sensor channels: scans, cloud, image
         const std::int64_t stamp = zero + static_cast<std::int64_t>(md.log_ns);
         c.latency_ms.push_back(1e-6 * static_cast<double>(now.time_since_epoch().count() - stamp));
+        if (tf) std::fprintf(tf, "%.4f,%s,%.3f\n", std::chrono::duration<double>(now - w0).count(), c.topic.c_str(),
+                             c.latency_ms.back());
       }
     }
     b = ticks(pid);
+    if (tf) std::fclose(tf);
     out["process_cpu_pct_with"] = 100.0 * static_cast<double>(b.total - a.total) / hz / seconds;
     out["foxglove_thread_cpu_pct"] = 100.0 * static_cast<double>(b.foxglove - a.foxglove) / hz / seconds;
   } catch (const std::exception& e) {
@@ -264,6 +288,7 @@ int main(int argc, char** argv) {
   for (const auto& s : st2["result"]["sinks"]) {
     if (s["name"] != "foxglove") continue;
     out["sink_latency_to_socket_ms"] = s["state"]["latency_to_socket"];
+    out["stamp_to_output_stream_ms"] = s["state"]["stamp_to_output"];
     out["sink_topics"] = s["topics"];
     out["client_dropped"] = s["state"]["dropped_open_clients"];
   }
