@@ -1,6 +1,6 @@
 // The Foxglove WebSocket server (docs/liveview.md). The only translation unit that
-// includes Boost.Beast (it compiles slowly): everything else of the live view is in
-// foxglove_protocol.* and scene.*.
+// includes Boost.Beast (it compiles slowly): what is sent is made in foxglove_feed.*
+// (with scene.*), the protocol's frames and rules are in foxglove_protocol.*.
 //
 // One thread (the sink's "foxglove" row) runs one io_context: the listening socket, every
 // client session, the output stream's doorbell (an async wait on its eventfd, so a sample
@@ -22,9 +22,8 @@
 #include <mutex>
 #include <set>
 
+#include "daemon/sinks/foxglove_feed.hpp"
 #include "daemon/sinks/foxglove_protocol.hpp"
-#include "daemon/sinks/scene.hpp"
-#include "drivers/ros2msg/convert.hpp"
 
 namespace att::daemon {
 
@@ -39,26 +38,6 @@ using json = nlohmann::json;
 using namespace foxglove;
 
 class FoxgloveSink;
-
-/// Latencies (sample stamp -> handed to the client's socket) of one channel, last 4096.
-struct LatencyRing {
-  std::vector<float> ms;
-  std::size_t next = 0;
-  std::uint64_t n = 0;
-  void add(float v) {
-    if (ms.size() < 4096) ms.push_back(v);
-    else ms[next] = v;
-    next = (next + 1) % 4096;
-    ++n;
-  }
-  json summary() const {
-    if (ms.empty()) return {{"n", 0}};
-    std::vector<float> s = ms;
-    std::sort(s.begin(), s.end());
-    auto q = [&](double p) { return s[std::min(s.size() - 1, static_cast<std::size_t>(p * static_cast<double>(s.size())))]; };
-    return {{"n", n}, {"p50_ms", q(0.5)}, {"p99_ms", q(0.99)}, {"max_ms", s.back()}};
-  }
-};
 
 class Session : public std::enable_shared_from_this<Session> {
  public:
@@ -83,6 +62,12 @@ class Session : public std::enable_shared_from_this<Session> {
   bool open() const { return open_ && !closing_; }
   void close(const std::string& why, bool slow, bool bad = false);
   std::uint64_t id() const { return id_; }
+  /// Sends to this client while it is connected (for replies that come later).
+  ClientOps::Send sender() {
+    return [w = weak_from_this()](const json& j) {
+      if (auto s = w.lock(); s && s->open()) s->send_json(j);
+    };
+  }
   const std::set<std::string>& param_subscriptions() const { return param_subs_; }
   const ClientQueue& queue() const { return q_; }
 
@@ -115,7 +100,7 @@ class Session : public std::enable_shared_from_this<Session> {
 
 class FoxgloveSink : public Sink {
  public:
-  FoxgloveSink(const hal::RobotGeometry& g, const FoxgloveParams& p, bool fake) : geometry_(g), p_(p), fake_(fake) {}
+  FoxgloveSink(const hal::RobotGeometry& g, const FoxgloveParams& p, bool fake) : p_(p), fake_(fake), feed_(g, p, fake) {}
   const char* name() const override { return "foxglove"; }
   Topics consumes() const override {
     Topics t = topics({Topic::kEvents, Topic::kTracks, Topic::kOdometry, Topic::kJoints, Topic::kScanLow, Topic::kScanHigh});
@@ -152,10 +137,9 @@ class FoxgloveSink : public Sink {
   }
   /// A socket request whose reply comes back on this thread; false if the channel is full.
   bool request(const std::string& line, std::function<void(json)> on_reply);
-  void get_parameters(const std::weak_ptr<Session>& s, std::vector<std::string> names, json id);
-  void set_parameters(const std::weak_ptr<Session>& s, const json& params, json id);
+  ClientOps& ops() { return ops_; }
   void publish_parameter_updates(const json& values);
-  void look_at(const std::weak_ptr<Session>& s, const std::string& line);
+  void count_publish() { ++publishes_; }
 
  private:
   void accept();
@@ -167,23 +151,17 @@ class FoxgloveSink : public Sink {
       if (s->subscribed(c)) return true;
     return false;
   }
-  template <class Msg>
-  void broadcast(Ch c, const Msg& m, hal::Time stamp, bool latency);
   void broadcast_payload(Ch c, const std::shared_ptr<const Bytes>& payload, hal::Time stamp, bool latency);
-  std::uint64_t log_ns(hal::Time t) const {
-    const auto s = scene_->stamp(t);
-    return s.sec < 0 ? 0 : static_cast<std::uint64_t>(s.sec) * 1000000000ull + s.nanosec;
-  }
+  std::uint64_t log_ns(hal::Time t) const { return feed_.log_ns(t); }
   void update_status();
 
-  hal::RobotGeometry geometry_;
   FoxgloveParams p_;
   bool fake_;
   SinkPort* port_ = nullptr;
   LoopStats* ls_ = nullptr;
   SinkContext ctx_;
   std::string session_id_;
-  std::unique_ptr<SceneBuilder> scene_;
+  Feed feed_;
   net::io_context ioc_{1};
   std::unique_ptr<tcp::acceptor> acceptor_;
   std::unique_ptr<net::posix::stream_descriptor> bell_;
@@ -192,19 +170,12 @@ class FoxgloveSink : public Sink {
   std::uint64_t next_session_ = 1;
   int port_number_ = 0;
   // rate limits
-  hal::Time next_cloud_{}, next_image_{}, next_tf_{}, next_markers_{}, next_diag_{}, next_params_{}, next_time_{},
-      next_status_{};
-  bool tracks_dirty_ = false, tf_dirty_ = false;
-  json last_params_;
+  hal::Time next_diag_{}, next_params_{}, next_time_{}, next_status_{};
+  ClientOps ops_{[this](const std::string& l, std::function<void(json)> f) { return request(l, std::move(f)); }};
   // counters (sink thread; copied into status_)
   std::uint64_t connections_ = 0, refused_ = 0, closed_slow_ = 0, closed_bad_ = 0, frames_sent_ = 0, bytes_sent_ = 0,
-                requests_refused_ = 0, encode_errors_ = 0, publishes_ = 0;
+                requests_refused_ = 0, publishes_ = 0;
   std::array<LatencyRing, kChannels + 1> latency_{};
-  std::array<LatencyRing, kChannels + 1> upstream_{};  ///< sample stamp -> published to the output stream
-  void upstream(Ch c, hal::Time stamp, hal::Time published) {
-    upstream_[static_cast<std::size_t>(c)].add(static_cast<float>(1e3 * hal::to_seconds(published - stamp)));
-  }
-  hal::ColourImage colour_tmp_;
   mutable std::mutex status_mu_;
   json status_ = json::object();
 };
@@ -314,10 +285,11 @@ void Session::handle_text(const std::string& s) {
     } else if (op == "unadvertise") {
       for (const auto& v : j.at("channelIds")) client_channels_.erase(v.get<std::uint32_t>());
     } else if (op == "getParameters") {
-      owner_.get_parameters(weak_from_this(), j.at("parameterNames").get<std::vector<std::string>>(),
-                            j.value("id", json()));
+      owner_.ops().get_parameters(j.at("parameterNames").get<std::vector<std::string>>(), j.value("id", json()),
+                                  sender());
     } else if (op == "setParameters") {
-      owner_.set_parameters(weak_from_this(), j.at("parameters"), j.value("id", json()));
+      owner_.ops().set_parameters(j.at("parameters"), j.value("id", json()), sender(),
+                                  [o = &owner_](const json& all) { o->publish_parameter_updates(all); });
     } else if (op == "subscribeParameterUpdates") {
       for (const auto& n : j.at("parameterNames")) param_subs_.insert(n.get<std::string>());
     } else if (op == "unsubscribeParameterUpdates") {
@@ -343,7 +315,9 @@ void Session::handle_binary(const std::uint8_t* p, std::size_t n) {
     return;
   }
   try {
-    owner_.look_at(weak_from_this(), look_at_request(it->second.encoding, p + 5, n - 5));
+    const std::string line = look_at_request(it->second.encoding, p + 5, n - 5);
+    owner_.count_publish();
+    owner_.ops().look_at(line, sender());
   } catch (const std::exception& e) {
     send_json(status_msg(2, std::string("attentiond: ") + e.what()));
   }
@@ -405,10 +379,7 @@ void FoxgloveSink::attach(SinkPort& port, const SinkContext& ctx) {
   port_ = &port;
   ctx_ = ctx;
   session_id_ = ctx.run_id;
-  SceneParams sp;
-  sp.origin = ctx.origin;
-  sp.epoch_ns = fake_ ? 0 : wall_epoch_ns(ctx.origin);
-  scene_ = std::make_unique<SceneBuilder>(geometry_, sp);
+  feed_.attach(port, ctx.origin);
   beast::error_code ec;
   const auto addr = net::ip::make_address(p_.address, ec);
   if (ec) throw std::runtime_error("foxglove: bad address '" + p_.address + "'");
@@ -462,13 +433,6 @@ void FoxgloveSink::wait_bell() {
   });
 }
 
-template <class Msg>
-void FoxgloveSink::broadcast(Ch c, const Msg& m, hal::Time stamp, bool with_latency) {
-  auto payload = std::make_shared<Bytes>();
-  ros2msg::encode(m, *payload);
-  broadcast_payload(c, payload, stamp, with_latency);
-}
-
 void FoxgloveSink::broadcast_payload(Ch c, const std::shared_ptr<const Bytes>& payload, hal::Time stamp, bool with_latency) {
   const std::uint64_t ln = log_ns(stamp);
   const std::int64_t sn = with_latency ? stamp.time_since_epoch().count() : 0;
@@ -480,99 +444,14 @@ void FoxgloveSink::broadcast_payload(Ch c, const std::shared_ptr<const Bytes>& p
 }
 
 void FoxgloveSink::on_bell() {
-  const hal::Time now = hal::Clock::now();
-  port_->drain_events([&](const Event& e) {
-    if (any(Ch::kEvents)) broadcast(Ch::kEvents, scene_->log(e), e.stamp, false);
-    const auto markers = scene_->on_event(e);
-    if (!markers.markers.empty() && any(Ch::kGestures)) broadcast(Ch::kGestures, markers, e.stamp, false);
-  });
-  const SceneFrames& f = scene_->params().frames;
-  for (Topic t : {Topic::kScanLow, Topic::kScanHigh}) {
-    auto* q = port_->scans(t);
-    const Ch c = t == Topic::kScanLow ? Ch::kScanLow : Ch::kScanHigh;
-    while (hal::LaserScan* s = q->pop()) {
-      upstream(c, s->header.stamp, q->published_at());
-      if (any(c)) {
-        ros2msg::LaserScan m;
-        ros2msg::to_ros(*s, m, t == Topic::kScanLow ? f.laser_low : f.laser_high);
-        m.header.stamp = scene_->stamp(s->header.stamp);
-        broadcast(c, m, s->header.stamp, true);
-      }
-      q->release();
-    }
-  }
-  if (auto* q = port_->tof()) {
-    while (hal::TofFrame* s = q->pop()) {
-      upstream(Ch::kCloud, s->header.stamp, q->published_at());
-      if (now >= next_cloud_ && any(Ch::kCloud)) {
-        next_cloud_ = now + hal::from_seconds(1.0 / p_.cloud_rate_hz);
-        ros2msg::PointCloud2 m;
-        ros2msg::to_ros(*s, m, f.tof);
-        m.header.stamp = scene_->stamp(s->header.stamp);
-        broadcast(Ch::kCloud, m, s->header.stamp, true);
-      }
-      q->release();
-    }
-  }
-  if (auto* q = port_->colour()) {
-    while (hal::ColourImage* s = q->pop()) {
-      upstream(Ch::kImage, s->header.stamp, q->published_at());
-      if (now >= next_image_ && any(Ch::kImage)) {
-        next_image_ = now + hal::from_seconds(1.0 / p_.image_rate_hz);
-        ros2msg::CompressedImage m;
-        try {
-          ros2msg::to_ros(*s, m, p_.jpeg_quality, f.colour);
-          m.header.stamp = scene_->stamp(s->header.stamp);
-          broadcast(Ch::kImage, m, s->header.stamp, true);
-        } catch (const std::exception& e) {
-          if (encode_errors_++ == 0) spdlog::warn("foxglove: colour image not sent: {}", e.what());
-        }
-      }
-      q->release();
-    }
-  }
+  feed_.on_bell([this](Ch c) { return any(c); },
+                [this](Ch c, const std::shared_ptr<const Bytes>& m, hal::Time t, bool l) { broadcast_payload(c, m, t, l); });
 }
 
 void FoxgloveSink::tick() {
   const hal::Time now = hal::Clock::now();
-  auto* tracks = port_->tracks();
-  auto* odom = port_->odometry();
-  auto* joints = port_->joints();
-  if (tracks->update()) tracks_dirty_ = true;
-  const bool od = odom->update(), jd = joints->update();
-  if (od || jd) tf_dirty_ = true;
-  if (tracks_dirty_ && now >= next_markers_) {
-    tracks_dirty_ = false;
-    next_markers_ = now + hal::from_seconds(1.0 / p_.markers_rate_hz);
-    const auto& tr = tracks->read();
-    const hal::Time st = tr.empty() ? now : tr.front().stamp;
-    auto m = scene_->persons(tr, st);  // always: a gone track's DELETE must not be lost
-    if (!m.markers.empty() && any(Ch::kPersons)) broadcast(Ch::kPersons, m, st, false);
-  }
-  if (tf_dirty_ && now >= next_tf_) {
-    tf_dirty_ = false;
-    next_tf_ = now + hal::from_seconds(1.0 / p_.tf_rate_hz);
-    const hal::Odometry& o = odom->read();
-    const hal::JointStates& js = joints->read();
-    const hal::Time st = std::max(o.header.stamp, js.header.stamp);
-    if (any(Ch::kTf))
-      broadcast(Ch::kTf, scene_->tf(o.header.stamp != hal::Time{} ? &o : nullptr,
-                                    js.header.stamp != hal::Time{} ? &js : nullptr, tracks->read(), st), st, false);
-    if (any(Ch::kJoints) && js.header.stamp != hal::Time{}) {
-      ros2msg::JointState m;
-      ros2msg::to_ros(js, m, "");
-      m.header.stamp = scene_->stamp(js.header.stamp);
-      broadcast(Ch::kJoints, m, js.header.stamp, false);
-    }
-    if (any(Ch::kOdom) && o.header.stamp != hal::Time{}) {
-      ros2msg::Odometry m;
-      ros2msg::to_ros(o, m, ros2msg::OdomFrames{scene_->params().frames.odom, scene_->params().frames.base});
-      m.header.stamp = scene_->stamp(o.header.stamp);
-      broadcast(Ch::kOdom, m, o.header.stamp, false);
-    }
-  }
-  const auto expired = scene_->expire(now);
-  if (!expired.markers.empty() && any(Ch::kGestures)) broadcast(Ch::kGestures, expired, now, false);
+  feed_.tick(now, [this](Ch c) { return any(c); },
+             [this](Ch c, const std::shared_ptr<const Bytes>& m, hal::Time t, bool l) { broadcast_payload(c, m, t, l); });
   if (now >= next_time_) {
     next_time_ = now + std::chrono::milliseconds(50);
     const auto tf = time_frame(log_ns(now));
@@ -625,95 +504,16 @@ bool FoxgloveSink::request(const std::string& line, std::function<void(json)> on
   return ok;
 }
 
-void FoxgloveSink::get_parameters(const std::weak_ptr<Session>& s, std::vector<std::string> names, json id) {
-  const bool ok = request(R"({"op":"get"})", [s, names = std::move(names), id](json r) {
-    auto sess = s.lock();
-    if (!sess || !sess->open()) return;
-    if (!r.value("ok", false)) {
-      sess->send_json(status_msg(2, "attentiond: get: " + r["error"].value("message", std::string("failed"))));
-      return;
-    }
-    json out{{"op", "parameterValues"}, {"parameters", parameters_from_get(r["result"], names)}};
-    if (!id.is_null()) out["id"] = id;
-    sess->send_json(out);
-  });
-  if (!ok)
-    if (auto sess = s.lock()) sess->send_json(status_msg(2, "attentiond: busy, try again"));
-}
-
-void FoxgloveSink::set_parameters(const std::weak_ptr<Session>& s, const json& params, json id) {
-  if (!params.is_array()) {
-    if (auto sess = s.lock()) sess->send_json(status_msg(2, "attentiond: setParameters: parameters must be a list"));
-    return;
-  }
-  // one `set` per parameter, in order; then the values as they are now
-  auto names = std::make_shared<std::vector<std::string>>();
-  auto left = std::make_shared<std::size_t>(params.size());
-  auto finish = [this, s, names, id] {
-    request(R"({"op":"get"})", [this, s, names, id](json r) {
-      if (!r.value("ok", false)) return;
-      const json values = parameters_from_get(r["result"], *names);
-      if (auto sess = s.lock(); sess && sess->open() && !id.is_null())
-        sess->send_json(json{{"op", "parameterValues"}, {"parameters", values}, {"id", id}});
-      publish_parameter_updates(parameters_from_get(r["result"], {}));
-    });
-  };
-  if (params.empty()) return finish();
-  for (const auto& p : params) {
-    std::string line;
-    try {
-      line = set_request(p);
-    } catch (const std::exception& e) {
-      if (auto sess = s.lock()) sess->send_json(status_msg(2, std::string("attentiond: setParameters: ") + e.what()));
-      if (--*left == 0) finish();
-      continue;
-    }
-    names->push_back(p["name"].get<std::string>());
-    const bool ok = request(line, [s, left, finish, name = p["name"].get<std::string>()](json r) {
-      if (!r.value("ok", false)) {
-        if (auto sess = s.lock(); sess && sess->open())
-          sess->send_json(status_msg(2, "attentiond: set " + name + ": " + r["error"].value("message", std::string("failed"))));
-      }
-      if (--*left == 0) finish();
-    });
-    if (!ok) {
-      if (auto sess = s.lock()) sess->send_json(status_msg(2, "attentiond: busy: " + names->back() + " not set"));
-      if (--*left == 0) finish();
-    }
-  }
-}
-
 void FoxgloveSink::publish_parameter_updates(const json& values) {
   // every subscriber gets the parameters it asked for whose value changed
-  json changed = json::array();
-  std::map<std::string, json> before;
-  if (last_params_.is_array())
-    for (const auto& p : last_params_) before[p["name"].get<std::string>()] = p["value"];
-  for (const auto& p : values) {
-    const auto it = before.find(p["name"].get<std::string>());
-    if (it == before.end() || it->second != p["value"]) changed.push_back(p);
-  }
-  const bool first = !last_params_.is_array();
-  last_params_ = values;
-  if (first || changed.empty()) return;
+  const json changed = ops_.changed(values);
+  if (changed.empty()) return;
   for (auto& [id, s] : sessions_) {
     json mine = json::array();
     for (const auto& p : changed)
       if (s->param_subscriptions().count(p["name"].get<std::string>())) mine.push_back(p);
     if (!mine.empty() && s->open()) s->send_json(json{{"op", "parameterValues"}, {"parameters", mine}});
   }
-}
-
-void FoxgloveSink::look_at(const std::weak_ptr<Session>& s, const std::string& line) {
-  ++publishes_;
-  const bool ok = request(line, [s](json r) {
-    auto sess = s.lock();
-    if (!sess || !sess->open()) return;
-    if (r.value("ok", false)) sess->send_json(status_msg(0, "attentiond: looking at " + r["result"].dump()));
-    else sess->send_json(status_msg(2, "attentiond: look_at: " + r["error"].value("message", std::string("failed"))));
-  });
-  if (!ok)
-    if (auto sess = s.lock()) sess->send_json(status_msg(2, "attentiond: busy: look_at not sent"));
 }
 
 void FoxgloveSink::update_status() {
@@ -724,22 +524,20 @@ void FoxgloveSink::update_status() {
     clients.push_back({{"id", id}, {"queued", s->queue().size()}, {"queued_kib", s->queue().bytes() / 1024},
                        {"dropped", s->queue().dropped()}});
   }
-  json lat = json::object(), up = json::object();
+  json lat = json::object();
   for (const auto& c : channels()) {
     const auto& r = latency_[static_cast<std::size_t>(c.id)];
     if (r.n) lat[c.topic] = r.summary();
-    const auto& u = upstream_[static_cast<std::size_t>(c.id)];
-    if (u.n) up[c.topic] = u.summary();
   }
   // the steady-clock time (ns) of log time 0: a client on this machine computes a
   // sample's age from a message's log time with it (bench_liveview)
-  const std::int64_t zero = ctx_.origin.time_since_epoch().count() - scene_->params().epoch_ns;
+  const std::int64_t zero = feed_.log_time_zero_steady_ns();
   json st{{"address", p_.address}, {"port", port_number_}, {"session_id", session_id_}, {"log_time_zero_steady_ns", zero},
           {"clients", sessions_.size()}, {"connections", connections_}, {"refused", refused_},
           {"closed_slow", closed_slow_}, {"closed_bad_input", closed_bad_}, {"frames_sent", frames_sent_},
           {"bytes_sent", bytes_sent_}, {"dropped_open_clients", dropped}, {"requests_refused", requests_refused_},
-          {"look_at_published", publishes_}, {"encode_errors", encode_errors_}, {"per_client", clients},
-          {"latency_to_socket", lat}, {"stamp_to_output", up}};
+          {"look_at_published", publishes_}, {"encode_errors", feed_.encode_errors()}, {"per_client", clients},
+          {"latency_to_socket", lat}, {"stamp_to_output", feed_.upstream()}};
   std::lock_guard<std::mutex> l(status_mu_);
   status_ = std::move(st);
 }
