@@ -16,7 +16,7 @@ set(_att_daemon_deps att_daemon_core att_drivers_registry att_config att_core_pe
 att_library(att_daemon
   SOURCES settings.cpp live_settings.cpp operations.cpp daemon.cpp
           stages/tracker.cpp stages/gaze.cpp stages/gesture.cpp stages/vision.cpp stages/watchdog.cpp stages/setup.cpp
-          sinks/sinks.cpp sinks/scene.cpp sinks/foxglove_config.cpp sinks/foxglove_protocol.cpp
+          sinks/sinks.cpp sinks/scene.cpp sinks/foxglove_config.cpp sinks/foxglove_protocol.cpp sinks/foxglove_client.cpp
           sinks/foxglove_feed.cpp sinks/foxglove_sink.cpp
   DEPS ${_att_daemon_deps} att_ros2msg att_ros2msg_convert)
 if(TARGET att_sim)

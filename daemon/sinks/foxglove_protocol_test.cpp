@@ -6,6 +6,7 @@
 
 #include <cstring>
 
+#include "daemon/sinks/foxglove_client.hpp"
 #include "daemon/sinks/foxglove_config.hpp"
 #include "drivers/ros2msg/messages.hpp"
 
@@ -138,6 +139,47 @@ TEST(Foxglove, LookAtFromAPublishedPointStamped) {
   p.header.frame_id = "map";
   att::ros2msg::encode(p, b);
   EXPECT_THROW(look_at_request("cdr", b.data(), b.size()), std::invalid_argument);
+}
+
+TEST(Foxglove, AClientsSubscriptionsAdvertisementsAndLookAt) {
+  std::vector<std::string> lines;  // what reached the command socket
+  ClientOps ops([&lines](const std::string& l, std::function<void(json)> reply) {
+    lines.push_back(l);
+    reply({{"id", nullptr}, {"ok", true}, {"result", json::object()}});
+    return true;
+  });
+  std::vector<json> sent;
+  int published = 0;
+  ClientState c;
+  const ClientState::Hooks h{ops, [&sent](const json& j) { sent.push_back(j); }, [](const json&) {}, [&published] { ++published; }};
+  c.on_text(R"({"op":"subscribe","subscriptions":[{"id":7,"channelId":1},{"id":8,"channelId":1},{"id":9,"channelId":99}]})", h);
+  EXPECT_TRUE(c.subscribed(Ch::kScanLow));
+  EXPECT_EQ(c.subscriptions(Ch::kScanLow), (std::vector<std::uint32_t>{7, 8}));
+  ASSERT_EQ(sent.size(), 1u) << "channel 99 does not exist";
+  EXPECT_EQ(sent[0]["level"], 1);
+  c.on_text(R"({"op":"unsubscribe","subscriptionIds":[7,8]})", h);
+  EXPECT_FALSE(c.subscribed(Ch::kScanLow));
+  sent.clear();
+  c.on_text(R"({"op":"advertise","channels":[{"id":3,"topic":"/cmd_vel","encoding":"cdr","schemaName":"geometry_msgs/msg/Twist"},
+                                             {"id":4,"topic":"/look_at","encoding":"json","schemaName":"geometry_msgs/msg/PointStamped"}]})", h);
+  ASSERT_EQ(sent.size(), 1u) << "only /look_at is accepted";
+  const std::string point = R"({"header":{"frame_id":"odom"},"point":{"x":1,"y":2,"z":1}})";
+  std::vector<std::uint8_t> frame{0x01, 4, 0, 0, 0};
+  frame.insert(frame.end(), point.begin(), point.end());
+  c.on_binary(frame.data(), frame.size(), h);
+  EXPECT_EQ(published, 1);
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_EQ(json::parse(lines[0])["op"], "look_at");
+  frame[1] = 3;  // the refused channel
+  sent.clear();
+  c.on_binary(frame.data(), frame.size(), h);
+  EXPECT_EQ(lines.size(), 1u);
+  ASSERT_EQ(sent.size(), 1u);
+  EXPECT_EQ(sent[0]["level"], 2);
+  sent.clear();
+  c.on_text("[1,2]", h);
+  c.on_text(R"({"op":"subscribe","subscriptions":"x"})", h);
+  EXPECT_EQ(sent.size(), 2u) << "bad frames become error status messages";
 }
 
 TEST(Foxglove, TheListenFlag) {

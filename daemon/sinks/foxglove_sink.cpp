@@ -1,6 +1,7 @@
 // The Foxglove WebSocket server (docs/liveview.md). The only translation unit that
 // includes Boost.Beast (it compiles slowly): what is sent is made in foxglove_feed.*
-// (with scene.*), the protocol's frames and rules are in foxglove_protocol.*.
+// (with scene.*), the protocol's frames and rules are in foxglove_protocol.* and a
+// client's state and requests in foxglove_client.*.
 //
 // One thread (the sink's "foxglove" row) runs one io_context: the listening socket, every
 // client session, the output stream's doorbell (an async wait on its eventfd, so a sample
@@ -13,17 +14,14 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 #include <map>
 #include <mutex>
-#include <set>
 
-#include "daemon/sinks/foxglove_feed.hpp"
-#include "daemon/sinks/foxglove_protocol.hpp"
+#include "daemon/sinks/foxglove_client.hpp"
 
 namespace att::daemon {
 
@@ -58,7 +56,7 @@ class Session : public std::enable_shared_from_this<Session> {
   }
   /// A message on channel c to every subscription of this client to it.
   void send_message(Ch c, const std::shared_ptr<const Bytes>& payload, std::uint64_t log_ns, std::int64_t stamp_ns);
-  bool subscribed(Ch c) const { return !subs_[static_cast<std::size_t>(c)].empty(); }
+  bool subscribed(Ch c) const { return client_.subscribed(c); }
   bool open() const { return open_ && !closing_; }
   void close(const std::string& why, bool slow, bool bad = false);
   std::uint64_t id() const { return id_; }
@@ -68,7 +66,7 @@ class Session : public std::enable_shared_from_this<Session> {
       if (auto s = w.lock(); s && s->open()) s->send_json(j);
     };
   }
-  const std::set<std::string>& param_subscriptions() const { return param_subs_; }
+  const std::set<std::string>& param_subscriptions() const { return client_.param_subscriptions(); }
   const ClientQueue& queue() const { return q_; }
 
  private:
@@ -76,8 +74,7 @@ class Session : public std::enable_shared_from_this<Session> {
   void reject(const std::string& why);
   void read();
   void on_read(beast::error_code ec);
-  void handle_text(const std::string& s);
-  void handle_binary(const std::uint8_t* p, std::size_t n);
+  ClientState::Hooks hooks();
   void write_next();
 
   websocket::stream<beast::tcp_stream> ws_;
@@ -89,13 +86,7 @@ class Session : public std::enable_shared_from_this<Session> {
   ClientQueue q_;
   Outgoing current_;
   bool open_ = false, closing_ = false;
-  std::array<std::vector<std::uint32_t>, kChannels + 1> subs_{};  // channel -> subscription ids
-  std::map<std::uint32_t, Ch> sub_channel_;                       // subscription id -> channel
-  struct ClientChannel {
-    std::string topic, encoding, schema;
-  };
-  std::map<std::uint32_t, ClientChannel> client_channels_;
-  std::set<std::string> param_subs_;
+  ClientState client_;
 };
 
 class FoxgloveSink : public Sink {
@@ -236,91 +227,15 @@ void Session::on_read(beast::error_code ec) {
   }
   const auto data = rbuf_.data();
   const auto* p = static_cast<const std::uint8_t*>(data.data());
-  if (ws_.got_text()) handle_text(std::string(reinterpret_cast<const char*>(p), data.size()));
-  else handle_binary(p, data.size());
+  if (ws_.got_text()) client_.on_text(std::string(reinterpret_cast<const char*>(p), data.size()), hooks());
+  else client_.on_binary(p, data.size(), hooks());
   rbuf_.consume(rbuf_.size());
   if (!closing_) read();
 }
 
-void Session::handle_text(const std::string& s) {
-  const json j = json::parse(s, nullptr, false);
-  if (j.is_discarded() || !j.is_object() || !j.contains("op") || !j["op"].is_string()) {
-    send_json(status_msg(2, "attentiond: not a JSON object with an \"op\""));
-    return;
-  }
-  const std::string op = j["op"].get<std::string>();
-  try {
-    if (op == "subscribe") {
-      for (const auto& sub : j.at("subscriptions")) {
-        const auto sid = sub.at("id").get<std::uint32_t>();
-        const auto cid = sub.at("channelId").get<std::uint32_t>();
-        if (!channel(cid)) {
-          send_json(status_msg(1, "attentiond: no channel " + std::to_string(cid)));
-          continue;
-        }
-        if (sub_channel_.count(sid)) continue;
-        sub_channel_[sid] = static_cast<Ch>(cid);
-        subs_[cid].push_back(sid);
-      }
-    } else if (op == "unsubscribe") {
-      for (const auto& v : j.at("subscriptionIds")) {
-        const auto sid = v.get<std::uint32_t>();
-        const auto it = sub_channel_.find(sid);
-        if (it == sub_channel_.end()) continue;
-        auto& list = subs_[static_cast<std::size_t>(it->second)];
-        list.erase(std::remove(list.begin(), list.end(), sid), list.end());
-        sub_channel_.erase(it);
-      }
-    } else if (op == "advertise") {
-      for (const auto& c : j.at("channels")) {
-        ClientChannel cc{c.at("topic").get<std::string>(), c.at("encoding").get<std::string>(),
-                         c.at("schemaName").get<std::string>()};
-        if (!accepts_publish(cc.topic, cc.schema, cc.encoding)) {
-          send_json(status_msg(1, "attentiond: publishing on " + cc.topic + " (" + cc.schema + ", " + cc.encoding +
-                                      ") is not accepted; /look_at or /clicked_point geometry_msgs/msg/PointStamped (cdr or json) is"));
-          continue;
-        }
-        client_channels_[c.at("id").get<std::uint32_t>()] = std::move(cc);
-      }
-    } else if (op == "unadvertise") {
-      for (const auto& v : j.at("channelIds")) client_channels_.erase(v.get<std::uint32_t>());
-    } else if (op == "getParameters") {
-      owner_.ops().get_parameters(j.at("parameterNames").get<std::vector<std::string>>(), j.value("id", json()),
-                                  sender());
-    } else if (op == "setParameters") {
-      owner_.ops().set_parameters(j.at("parameters"), j.value("id", json()), sender(),
-                                  [o = &owner_](const json& all) { o->publish_parameter_updates(all); });
-    } else if (op == "subscribeParameterUpdates") {
-      for (const auto& n : j.at("parameterNames")) param_subs_.insert(n.get<std::string>());
-    } else if (op == "unsubscribeParameterUpdates") {
-      for (const auto& n : j.at("parameterNames")) param_subs_.erase(n.get<std::string>());
-    } else {
-      send_json(status_msg(1, "attentiond: operation " + op + " is not supported"));
-    }
-  } catch (const json::exception& e) {
-    send_json(status_msg(2, "attentiond: " + op + ": " + e.what()));
-  }
-}
-
-void Session::handle_binary(const std::uint8_t* p, std::size_t n) {
-  if (n < 5 || p[0] != 0x01) {
-    send_json(status_msg(2, "attentiond: binary frames are client message data (opcode 1, channel id, payload) only"));
-    return;
-  }
-  std::uint32_t cid = 0;
-  std::memcpy(&cid, p + 1, 4);
-  const auto it = client_channels_.find(cid);
-  if (it == client_channels_.end()) {
-    send_json(status_msg(2, "attentiond: message on channel " + std::to_string(cid) + " that was not advertised"));
-    return;
-  }
-  try {
-    const std::string line = look_at_request(it->second.encoding, p + 5, n - 5);
-    owner_.count_publish();
-    owner_.ops().look_at(line, sender());
-  } catch (const std::exception& e) {
-    send_json(status_msg(2, std::string("attentiond: ") + e.what()));
-  }
+ClientState::Hooks Session::hooks() {
+  return {owner_.ops(), sender(), [o = &owner_](const json& all) { o->publish_parameter_updates(all); },
+          [o = &owner_] { o->count_publish(); }};
 }
 
 void Session::send(Outgoing m) {
@@ -333,7 +248,7 @@ void Session::send(Outgoing m) {
 
 void Session::send_message(Ch c, const std::shared_ptr<const Bytes>& payload, std::uint64_t log_ns, std::int64_t stamp_ns) {
   const ChannelDef* d = channel(static_cast<std::uint32_t>(c));
-  for (std::uint32_t sid : subs_[static_cast<std::size_t>(c)]) {
+  for (std::uint32_t sid : client_.subscriptions(c)) {
     Outgoing m;
     m.binary = true;
     m.big = d->big;
