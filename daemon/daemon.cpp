@@ -324,6 +324,7 @@ struct Daemon::Impl {
     status.threads = &threads;
     status.output = output.get();
     for (auto& k : sinks) status.sink_state[k->name()] = [p = k.get()] { return p->status(); };
+    for (auto& k : sinks) for (auto& op : k->ops()) status.sink_ops[op.name] = op.handle;
     auto addq = [&](auto& q) {
       if (q) status.queues.push_back({q->name(), to_string(q->policy()), q->depth(), [p = q.get()] { return p->counters(); }});
     };
@@ -426,7 +427,7 @@ struct Daemon::Impl {
     requests.set_bell(&socket_sink->bell());
     server->set_requests(&requests);
     for (std::size_t i = 0; i < sinks.size(); ++i)
-      sinks[i]->attach(*sink_ports[i], SinkContext{origin_t, &requests, server->run_id()});
+      sinks[i]->attach(*sink_ports[i], SinkContext{origin_t, &requests, server->run_id(), &output->event_source(sinks[i]->name())});
     status.server = server.get();
     server->set_console([this](const Event& e) {
       if (!params.socket.print_events.load()) return;

@@ -31,6 +31,8 @@ struct Options {
   int print_events = -1;     ///< -1 = config (fake mode: on), 0 / 1 = override
   std::string log_level;     ///< "" = config
   std::string debug_dir;     ///< --debug-dir: a PNG debug view per gesture event ("" = off)
+  std::string record_path;   ///< --record: MCAP recording from the start ("" = config record.path)
+  std::string replay_path;   ///< --replay: every device replays this MCAP file (docs/recording.md)
   config::SchemaLog* schema = nullptr;  ///< records every key (--print-schema)
   /// Sinks beyond those the settings turn on (tests, embedding): made at construction,
   /// after the configured ones (daemon/sinks/sink.hpp).

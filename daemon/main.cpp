@@ -43,6 +43,10 @@ void usage(FILE* f) {
                "  --debug-dir DIR    write a PNG debug view for every pointing and showing event into DIR\n"
                "                     (created if missing): pointing-<stamp>-p<person>.png like the paper's\n"
                "                     Fig. 3, showing-<stamp>-p<person>.png (cluster in depth, box and matches)\n"
+               "  --record FILE      record every sensor input, the tracks and events into FILE (MCAP,\n"
+               "                     docs/recording.md); the socket ops record_start/record_stop also do\n"
+               "  --replay FILE      every device replays its topic of FILE (MCAP: ours or rosbag2's) in\n"
+               "                     real time (config replay.rate, replay.topics); not with --fake\n"
                "  --check-config     load and validate the config (and the devices it selects), then exit\n"
                "  --print-schema     print every config key (type, unit, range, default, description) as\n"
                "                     Markdown; with --json as JSON. Without --config: both shipped configs\n"
@@ -150,6 +154,10 @@ int main(int argc, char** argv) {
       opt.log_level = value("a level");
     } else if (a == "--debug-dir") {
       opt.debug_dir = value("a directory");
+    } else if (a == "--record") {
+      opt.record_path = value("a file");
+    } else if (a == "--replay") {
+      opt.replay_path = value("a file");
     } else if (a == "--check-config") {
       check = true;
     } else if (a == "--print-schema") {
@@ -162,6 +170,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "attentiond: error: unknown option '%s' (try --help)\n", a.c_str());
       return kExitUsage;
     }
+  }
+  if (!opt.replay_path.empty() && opt.fake) {
+    std::fprintf(stderr, "attentiond: error: --replay replaces the devices; it does not go with --fake\n");
+    return kExitUsage;
   }
   if (!opt.scenario.empty() && !opt.fake) {
     std::fprintf(stderr, "attentiond: error: --scenario needs --fake\n");

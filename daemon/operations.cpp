@@ -38,7 +38,9 @@ Operations::Operations(Edges edges, LiveSettings& live, const SocketParams& para
     : e_(edges), live_(live), params_(params), targets_(std::move(targets)), view_(status), origin_(origin) {}
 
 std::vector<std::string> Operations::ops() const {
-  return {"ping", "status", "persons", "subscribe", "unsubscribe", "look_at", "targets", "get", "set"};
+  std::vector<std::string> o{"ping", "status", "persons", "subscribe", "unsubscribe", "look_at", "targets", "get", "set"};
+  for (const auto& [name, f] : view_.sink_ops) o.push_back(name);
+  return o;
 }
 
 json Operations::handle(const std::string& op, const json& req) {
@@ -48,8 +50,10 @@ json Operations::handle(const std::string& op, const json& req) {
   if (op == "targets") return op_targets(req);
   if (op == "get") return live_.get(req);
   if (op == "set") return live_.set(req);
-  throw ApiError("unknown_op", "unknown op '" + op + "' (known: ping, status, persons, subscribe, unsubscribe, "
-                               "look_at, targets, get, set)");
+  if (auto it = view_.sink_ops.find(op); it != view_.sink_ops.end()) return it->second(req);
+  std::string known;
+  for (const auto& o : ops()) known += (known.empty() ? "" : ", ") + o;
+  throw ApiError("unknown_op", "unknown op '" + op + "' (known: " + known + ")");
 }
 
 const core::people::Tracks& Operations::tracks() {

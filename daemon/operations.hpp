@@ -46,6 +46,7 @@ struct StatusView {
   std::vector<Counter> stages;
   const OutputStream* output = nullptr;
   std::map<std::string, std::function<nlohmann::json()>> sink_state;  ///< by sink name (daemon/sinks/)
+  std::map<std::string, std::function<nlohmann::json(const nlohmann::json&)>> sink_ops;  ///< ops the sinks add
   const CommandServer* server = nullptr;
 };
 

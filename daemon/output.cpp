@@ -14,6 +14,8 @@ const char* to_string(Topic t) {
     case Topic::kScanHigh: return "scan_high";
     case Topic::kTof: return "tof";
     case Topic::kColour: return "colour";
+    case Topic::kOdometryAll: return "odometry_all";
+    case Topic::kJointsAll: return "joints_all";
     case Topic::kCount: break;
   }
   return "?";
@@ -55,6 +57,8 @@ std::vector<SinkPort::TopicCounters> SinkPort::counters() const {
   samples(Topic::kScanHigh, high_);
   samples(Topic::kTof, tof_);
   samples(Topic::kColour, colour_);
+  samples(Topic::kOdometryAll, odom_all_);
+  samples(Topic::kJointsAll, joints_all_);
   return out;
 }
 
@@ -115,6 +119,16 @@ SinkPort& OutputStream::add_sink(const std::string& name, Topics consumes) {
     s.colour_ = std::make_unique<SampleQueue<hal::ColourImage>>(
         "colour->" + name, depths_.samples, policy, [px](hal::ColourImage& c) { c.bgr.reserve(px * 3); }, &s.bell_);
     colour_.queues_.push_back(s.colour_.get());
+  }
+  if (s.consumes(Topic::kOdometryAll)) {
+    s.odom_all_ = std::make_unique<SampleQueue<hal::Odometry>>("odometry->" + name, depths_.state_samples, policy,
+                                                               std::function<void(hal::Odometry&)>{}, &s.bell_);
+    odom_.queues_.push_back(s.odom_all_.get());
+  }
+  if (s.consumes(Topic::kJointsAll)) {
+    s.joints_all_ = std::make_unique<SampleQueue<hal::JointStates>>(
+        "joints->" + name, depths_.state_samples, policy, std::function<void(hal::JointStates&)>{}, &s.bell_);
+    joints_.queues_.push_back(s.joints_all_.get());
   }
   return s;
 }

@@ -16,6 +16,8 @@
 //   kScanLow, kScanHigh, kTof, kColour  every sensor sample, copied into the sink's own
 //              preallocated SampleQueue (no allocation on the driver thread once running;
 //              vectors reserved to the configured maximum sizes).
+//   kOdometryAll, kJointsAll  every odometry sample / joint state (not only the newest),
+//              in a SampleQueue like the sensor samples (the recorder's full-rate copy).
 // Driver health (per device state, reason, counters) is read from the daemon's driver
 // slots by status-like callers; its transitions arrive as kEvents.
 //
@@ -48,7 +50,9 @@
 
 namespace att::daemon {
 
-enum class Topic : std::uint8_t { kEvents, kTracks, kOdometry, kJoints, kScanLow, kScanHigh, kTof, kColour, kCount };
+enum class Topic : std::uint8_t {
+  kEvents, kTracks, kOdometry, kJoints, kScanLow, kScanHigh, kTof, kColour, kOdometryAll, kJointsAll, kCount
+};
 inline constexpr std::size_t kTopicCount = static_cast<std::size_t>(Topic::kCount);
 using Topics = std::bitset<kTopicCount>;
 const char* to_string(Topic t);
@@ -62,6 +66,7 @@ inline Topics topics(std::initializer_list<Topic> l) {
 struct SinkDepths {
   std::size_t events = 256;   ///< per event source
   std::size_t samples = 4;    ///< per sample topic
+  std::size_t state_samples = 64;  ///< kOdometryAll, kJointsAll (small samples, 50-100 Hz)
   std::size_t max_laser_beams = 1081;
   std::size_t max_image_pixels = 176 * 144;
 };
@@ -114,6 +119,8 @@ class SinkPort {
   SampleQueue<hal::LaserScan>* scans(Topic which) { return which == Topic::kScanLow ? low_.get() : high_.get(); }
   SampleQueue<hal::TofFrame>* tof() { return tof_.get(); }
   SampleQueue<hal::ColourImage>* colour() { return colour_.get(); }
+  SampleQueue<hal::Odometry>* odometry_samples() { return odom_all_.get(); }
+  SampleQueue<hal::JointStates>* joint_samples() { return joints_all_.get(); }
 
   struct TopicCounters {
     Topic topic;
@@ -140,6 +147,8 @@ class SinkPort {
   std::unique_ptr<SampleQueue<hal::LaserScan>> low_, high_;
   std::unique_ptr<SampleQueue<hal::TofFrame>> tof_;
   std::unique_ptr<SampleQueue<hal::ColourImage>> colour_;
+  std::unique_ptr<SampleQueue<hal::Odometry>> odom_all_;
+  std::unique_ptr<SampleQueue<hal::JointStates>> joints_all_;
 };
 
 /// One producer's event edge into every sink consuming kEvents.
@@ -177,7 +186,8 @@ class SampleOut {
   std::vector<SampleQueue<T>*> queues_;
 };
 
-/// Fan-out of one latest-wins topic.
+/// Fan-out of one latest-wins topic (and, for odometry and joints, of the sinks that
+/// want every sample: kOdometryAll, kJointsAll).
 template <class T>
 class StateOut {
  public:
@@ -186,11 +196,16 @@ class StateOut {
       b->write_buffer() = v;
       b->publish();
     }
+    for (auto* q : queues_) {
+      q->acquire() = v;
+      q->publish();
+    }
   }
 
  private:
   friend class OutputStream;
   std::vector<LatestEdge<T>*> boxes_;
+  std::vector<SampleQueue<T>*> queues_;
 };
 
 /// The set of sinks and the publishing edges into them. Built before the threads start

@@ -87,6 +87,13 @@ Settings read_settings(const YAML::Node& doc, const std::string& file, config::S
                                      "gesture-phase HMM (attention-train pointing); missing or \"\" = built-in");
     r.finish();
   }
+  for (auto [key, what] : {std::pair{"record", "MCAP recording (docs/recording.md); off unless enabled"},
+                           std::pair{"replay", "--replay FILE.mcap: topics per device, speed"}}) {
+    auto r = root.child(key, what);
+    if (key == std::string("record")) read(r, s.record);
+    else read(r, s.replay);
+    r.finish();
+  }
   read_targets(root, s);
   root.finish();
   return s;

@@ -36,3 +36,8 @@ if(TARGET attentiond)
     set_tests_properties(systemd_verify PROPERTIES LABELS "daemon;systemd" TIMEOUT 120)
   endif()
 endif()
+
+if(TARGET att_daemon)
+  att_test(daemon_record_test SOURCES ${CMAKE_CURRENT_LIST_DIR}/daemon/record_test.cpp DEPS att_daemon
+    LABELS daemon record TIMEOUT 120)
+endif()

@@ -16,6 +16,7 @@
 // A sink never blocks a producer: what it cannot keep up with is dropped and counted
 // by its port (status.sinks[].topics) and by the sink itself (status()).
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -38,6 +39,14 @@ struct SinkContext {
   hal::Time origin{};                 ///< t = 0 of event times (the scenario start in fake mode)
   RequestChannel* requests = nullptr; ///< the socket's operations (get, set, look_at, status, ...)
   std::string run_id;                 ///< this daemon run (as in the socket's greeting)
+  EventOut* events = nullptr;         ///< the sink's own event edge (e.g. a driver_fault of "record")
+};
+
+/// A socket operation a sink adds (docs/protocol.md): called on the server thread with
+/// the request object; returns the result or throws ApiError (daemon/server.hpp).
+struct SinkOp {
+  std::string name;
+  std::function<nlohmann::json(const nlohmann::json&)> handle;
 };
 
 class Sink {
@@ -51,6 +60,8 @@ class Sink {
   virtual void close() {}
   /// The sink's own state for `status` (status.sinks[].state); any thread.
   virtual nlohmann::json status() const { return nlohmann::json::object(); }
+  /// Socket operations of this sink (none by default).
+  virtual std::vector<SinkOp> ops() { return {}; }
 };
 
 /// The output stream's edges for --print-wiring: what the producers (the device roles

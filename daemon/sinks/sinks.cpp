@@ -2,6 +2,7 @@
 // order its thread is started; the daemon's wiring knows only the Sink interface.
 #include "daemon/daemon.hpp"
 #include "daemon/settings.hpp"
+#include "daemon/sinks/record.hpp"
 #include "daemon/sinks/sink.hpp"
 
 namespace att::daemon {
@@ -37,7 +38,7 @@ std::vector<WiringEdge> output_wiring(const OutputStream& output, const std::vec
 
 std::vector<std::unique_ptr<Sink>> make_sinks(const Settings& settings, const Options& opt) {
   std::vector<std::unique_ptr<Sink>> out;
-  (void)settings;
+  if (auto r = make_record_sink(settings, opt)) out.push_back(std::move(r));
   for (const auto& make : opt.extra_sinks) out.push_back(make());
   return out;
 }

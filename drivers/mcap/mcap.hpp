@@ -109,7 +109,7 @@ class Writer {
              uint32_t sequence = 0);
   /// A Metadata record (written between chunks: the open chunk is closed first).
   void write_metadata(const Metadata& m);
-  /// Writes the open chunk to disk now.
+  /// Writes the open chunk (if any) and flushes the file now.
   void flush();
   /// Writes the open chunk, DataEnd, the summary and the footer. Idempotent.
   void close();

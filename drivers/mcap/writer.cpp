@@ -153,6 +153,7 @@ void Writer::close_chunk() {
 void Writer::flush() {
   if (closed_) return;
   close_chunk();
+  if (std::fflush(f_) != 0) throw Error("mcap: flushing " + path_ + " failed: " + std::strerror(errno));
 }
 
 void Writer::write_metadata(const Metadata& m) {
