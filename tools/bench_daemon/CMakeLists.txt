@@ -23,3 +23,9 @@ if(TARGET daemon_lockstep_events AND ATT_BUILD_TESTS)
             -P ${ATT_SOURCE_ROOT}/tests/daemon/lockstep_demo_check.cmake)
   set_tests_properties(daemon_lockstep_demo PROPERTIES LABELS "daemon;sim;heavy" TIMEOUT 240)
 endif()
+if(TARGET daemon_lockstep_events AND ATT_BUILD_TESTS)
+  add_test(NAME daemon_lockstep_record_replay
+    COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:daemon_lockstep_events> -DROOT=${ATT_SOURCE_ROOT}
+            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/record-replay -P ${ATT_SOURCE_ROOT}/tests/daemon/lockstep_replay_check.cmake)
+  set_tests_properties(daemon_lockstep_record_replay PROPERTIES LABELS "daemon;sim;record;heavy" TIMEOUT 400)
+endif()

@@ -11,7 +11,14 @@
 // scan (pairs by stamp only: a lone scan never times out), the gaze every
 // daemon.gaze_period_ms of simulated time, its command moving the simulated head.
 //
-//   daemon_lockstep_events [--config FILE] [--scenario FILE] [--duration S]
+// --record FILE.mcap also records every sample the stages get and every event
+// (daemon/sinks/record.hpp, the same writer as attentiond --record); --replay FILE.mcap
+// feeds the stages from a recording instead of the simulator (drivers/replay/mcap_source.hpp;
+// the head commands then move nothing: the recorded joint states are what the stages see).
+// Recorded then replayed, a session gives the same events line for line
+// (tests/daemon/lockstep_replay_check.cmake).
+//
+//   daemon_lockstep_events [--config FILE] [--scenario FILE] [--duration S] [--record FILE | --replay FILE]
 #include <opencv2/core/utility.hpp>
 
 #include <cstdio>
@@ -21,12 +28,14 @@
 #include "daemon/output.hpp"
 #include "daemon/paths.hpp"
 #include "daemon/settings.hpp"
+#include "daemon/sinks/record.hpp"
 #include "daemon/stages/gaze.hpp"
 #include "daemon/stages/gesture.hpp"
 #include "daemon/stages/setup.hpp"
 #include "daemon/stages/tracker.hpp"
 #include "daemon/stages/vision.hpp"
 #include "drivers/sim/devices.hpp"
+#include "drivers/replay/mcap_source.hpp"
 #include "drivers/sim/lockstep.hpp"
 
 namespace {
@@ -35,9 +44,10 @@ using namespace att;
 using namespace att::daemon;
 using Tracks = core::people::Tracks;
 
-struct Pipeline : sim::LockstepVisitor {
+struct Pipeline : sim::LockstepVisitor, drivers::replay::SampleVisitor {
   const Settings& s;
-  sim::Lockstep& ls;
+  sim::Lockstep* ls;  // null: replaying a recording
+  Recording* rec = nullptr;
   hal::Time origin;
   Doorbell tracker_bell, gesture_bell, vision_bell;
   SampleQueue<hal::LaserScan> q_low, q_high;
@@ -75,7 +85,7 @@ struct Pipeline : sim::LockstepVisitor {
     return d;
   }
 
-  Pipeline(const Settings& settings, sim::Lockstep& lockstep, const std::vector<Target>& targets, hal::Time t0)
+  Pipeline(const Settings& settings, sim::Lockstep* lockstep, const std::vector<Target>& targets, hal::Time t0)
       : s(settings), ls(lockstep), origin(t0),
         q_low("laser_low->tracker", 64, OverflowPolicy::kDropNewest, {}, &tracker_bell),
         q_high("laser_high->tracker", 64, OverflowPolicy::kDropNewest, {}, &tracker_bell),
@@ -114,10 +124,12 @@ struct Pipeline : sim::LockstepVisitor {
   void print() {
     sink.drain_events([&](const Event& e) {
       ++events;
+      if (rec) rec->event(e);
       std::printf("%s\n", to_json(e, origin).dump().c_str());
     });
   }
   void on_laser(int which, const hal::LaserScan& scan) override {
+    if (rec) rec->scan(which == 1, scan);
     auto& q = which == 0 ? q_low : q_high;
     q.acquire() = scan;
     q.publish();
@@ -127,27 +139,31 @@ struct Pipeline : sim::LockstepVisitor {
     }
   }
   void on_odometry(const hal::Odometry& o) override {
+    if (rec) rec->odometry(o);
     odom_for_gaze.write(o);
     odom_for_gesture.write(o);
     q_odom.acquire() = o;
     q_odom.publish();
   }
   void on_joints(const hal::JointStates& js) override {
+    if (rec) rec->joints(js);
     joint_history.push(js);
     joints_for_gaze.write(js);
     if (js.header.stamp >= next_gaze) {
       next_gaze = js.header.stamp + std::chrono::milliseconds(s.daemon.gaze_period_ms);
       gaze->step(js.header.stamp);
-      ls.head().command(gaze_command.latest());
+      if (ls) ls->head().command(gaze_command.latest());
     }
   }
   void on_tof(const hal::TofFrame& f) override {
+    if (rec) rec->tof(f);
     q_tof.acquire() = f;
     q_tof.publish();
     gesture->step(f.header.stamp);
     print();
   }
   void on_colour(const hal::ColourImage& c) override {
+    if (rec) rec->colour(c);
     q_colour_gesture.acquire() = c;
     q_colour_gesture.publish();
     q_colour_vision.acquire() = c;
@@ -159,16 +175,70 @@ struct Pipeline : sim::LockstepVisitor {
 int usage(FILE* f, int rc) {
   std::fprintf(f,
                "usage: daemon_lockstep_events [--config FILE] [--scenario FILE] [--duration S]\n"
+               "                              [--record FILE.mcap | --replay FILE.mcap]\n"
                "Runs the scenario through the daemon's stages in lockstep with the simulator and prints\n"
                "every event as a JSON line on stdout (progress on stderr). Defaults: the fake config\n"
-               "(config/attentiond-fake.yaml) and its scenario, for the scenario's duration.\n");
+               "(config/attentiond-fake.yaml) and its scenario, for the scenario's duration.\n"
+               "  --record FILE   also record the samples and events into FILE (MCAP, as attentiond --record)\n"
+               "  --replay FILE   feed the stages from FILE instead of the simulator (targets and t = 0 from\n"
+               "                  the recording unless the config names targets); prints the replay speed\n");
   return rc;
+}
+
+// --replay: the stages fed from a recording, as fast as they go.
+int replay_file(const Settings& s, const std::string& cfg, const std::string& file, double duration) {
+  drivers::replay::McapOptions mo;
+  for (std::size_t i = 0; i < mo.topics.size(); ++i) mo.topics[i] = s.replay.topics[i];
+  drivers::replay::McapSource src(file, mo);
+  std::vector<Target> targets = s.targets;
+  if (targets.empty()) {
+    const std::string t = src.recorded("targets");
+    if (!t.empty()) {
+      for (const auto& x : nlohmann::json::parse(t)) {
+        const auto& p = x.at("position_m");
+        targets.push_back({x.at("name").get<std::string>(), Eigen::Vector3d(p.at(0), p.at(1), p.at(2))});
+      }
+    }
+  }
+  const std::string o = src.recorded("origin_ns");
+  const hal::Time origin(std::chrono::nanoseconds(o.empty() ? 0 : std::stoll(o)));
+  Pipeline p(s, nullptr, targets, origin);
+  std::fprintf(stderr, "daemon_lockstep_events: replaying %s on %s\n", file.c_str(), cfg.c_str());
+  hal::Time first{}, last{};
+  struct Counting : drivers::replay::SampleVisitor {
+    Pipeline& p;
+    hal::Time& first;
+    hal::Time& last;
+    std::uint64_t n = 0;
+    Counting(Pipeline& pp, hal::Time& f, hal::Time& l) : p(pp), first(f), last(l) {}
+    void seen(hal::Time t) {
+      if (n++ == 0) first = t;
+      last = std::max(last, t);
+    }
+    void on_laser(int w, const hal::LaserScan& x) override { seen(x.header.stamp), p.on_laser(w, x); }
+    void on_tof(const hal::TofFrame& x) override { seen(x.header.stamp), p.on_tof(x); }
+    void on_colour(const hal::ColourImage& x) override { seen(x.header.stamp), p.on_colour(x); }
+    void on_odometry(const hal::Odometry& x) override { seen(x.header.stamp), p.on_odometry(x); }
+    void on_joints(const hal::JointStates& x) override { seen(x.header.stamp), p.on_joints(x); }
+  } c(p, first, last);
+  const auto wall0 = std::chrono::steady_clock::now();
+  const auto scan = src.run(c, [&] { return duration <= 0 || hal::to_seconds(last - first) < duration; });
+  p.print();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double span = hal::to_seconds(last - first);
+  std::fprintf(stderr,
+               "daemon_lockstep_events: %llu samples, %llu events, %.1f s recorded replayed in %.1f s wall (%.1fx real "
+               "time)%s%s; %llu undecodable\n",
+               static_cast<unsigned long long>(c.n), static_cast<unsigned long long>(p.events), span, wall,
+               wall > 0 ? span / wall : 0.0, scan.complete ? "" : "; file cut short: ",
+               scan.complete ? "" : scan.reason.c_str(), static_cast<unsigned long long>(src.errors()));
+  return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string config = "config/attentiond-fake.yaml", scenario;
+  std::string config = "config/attentiond-fake.yaml", scenario, record, replay;
   double duration = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -183,6 +253,8 @@ int main(int argc, char** argv) {
     if (a == "--config") config = value();
     else if (a == "--scenario") scenario = value();
     else if (a == "--duration") duration = std::atof(value().c_str());
+    else if (a == "--record") record = value();
+    else if (a == "--replay") replay = value();
     else {
       std::fprintf(stderr, "daemon_lockstep_events: unknown option '%s' (try --help)\n", a.c_str());
       return 2;
@@ -191,6 +263,7 @@ int main(int argc, char** argv) {
   try {
     const std::string cfg = find_data(config).empty() ? config : find_data(config);
     Settings s = load_settings(cfg);
+    if (!replay.empty()) return replay_file(s, cfg, replay, duration);
     const std::string rel = scenario.empty() ? s.scenario : scenario;
     const std::string path = find_data(rel).empty() ? rel : find_data(rel);
     sim::Scenario sc = sim::load_scenario(path);
@@ -207,10 +280,29 @@ int main(int argc, char** argv) {
     sim::LockstepOptions lo;
     lo.duration_s = duration;
     sim::Lockstep ls(world, lo);
-    Pipeline p(s, ls, targets, world.stamp_at(0));
+    Pipeline p(s, &ls, targets, world.stamp_at(0));
+    std::unique_ptr<Recording> rec;
+    if (!record.empty()) {
+      RecordingInfo info = recording_info(s);
+      info.mode = "lockstep";
+      info.origin = world.stamp_at(0);
+      info.targets = nlohmann::json::array();
+      for (const auto& t : targets)
+        info.targets.push_back({{"name", t.name}, {"position_m", {t.position_m.x(), t.position_m.y(), t.position_m.z()}}});
+      RecordParams rp = s.record;
+      rec = std::make_unique<Recording>(record, rp, info);
+      p.rec = rec.get();
+    }
     std::fprintf(stderr, "daemon_lockstep_events: %s on %s\n", path.c_str(), cfg.c_str());
     const std::uint64_t n = ls.run(p);
     p.print();
+    if (rec) {
+      rec->close();
+      if (rec->failed()) throw std::runtime_error("recording " + record + ": " + rec->error());
+      std::fprintf(stderr, "daemon_lockstep_events: recorded %llu messages, %llu bytes into %s\n",
+                   static_cast<unsigned long long>(rec->written()), static_cast<unsigned long long>(rec->bytes()),
+                   record.c_str());
+    }
     std::fprintf(stderr, "daemon_lockstep_events: %llu samples, %llu events, %.1f s simulated\n",
                  static_cast<unsigned long long>(n), static_cast<unsigned long long>(p.events), ls.now_s());
   } catch (const std::exception& e) {
