@@ -16,7 +16,7 @@ set(_att_daemon_deps att_daemon_core att_drivers_registry att_config att_core_pe
 att_library(att_daemon
   SOURCES settings.cpp live_settings.cpp operations.cpp daemon.cpp
           stages/tracker.cpp stages/gaze.cpp stages/gesture.cpp stages/vision.cpp stages/watchdog.cpp stages/setup.cpp
-          sinks/sinks.cpp sinks/record.cpp sinks/record_sink.cpp
+          sinks/sinks.cpp sinks/record.cpp sinks/record_sink.cpp sinks/replay.cpp
   DEPS ${_att_daemon_deps} att_mcap att_ros2msg_convert)
 if(TARGET att_sim)
   target_compile_definitions(att_daemon PRIVATE ATT_HAVE_SIM_WORLD=1)

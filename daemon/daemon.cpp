@@ -21,6 +21,7 @@
 #include "daemon/sdnotify.hpp"
 #include "daemon/server.hpp"
 #include "daemon/settings.hpp"
+#include "daemon/sinks/record.hpp"
 #include "daemon/sinks/sink.hpp"
 #include "daemon/stages/driver.hpp"
 #include "daemon/stages/gaze.hpp"
@@ -106,6 +107,7 @@ struct Daemon::Impl {
     config_file = opt.config_path.empty() ? default_config(opt.fake) : opt.config_path;
     settings = load_settings(config_file, opt.schema);
     if (!opt.socket_path.empty()) settings.daemon.socket_path = opt.socket_path;
+    if (!opt.replay_path.empty()) use_replay(settings, opt.replay_path);
     if (!opt.log_level.empty()) settings.daemon.log_level = opt.log_level;
     if (!opt.debug_dir.empty()) {
       std::error_code ec;

@@ -22,6 +22,7 @@
 #include "drivers/tof/factory.hpp"
 #endif
 #ifdef ATT_HAVE_REPLAY
+#include "drivers/replay/mcap_driver.hpp"
 #include "drivers/replay/replay_driver.hpp"
 #endif
 
@@ -305,6 +306,22 @@ void register_builtin_drivers(Registry& reg) {
   });
   reg.add<hal::OdometrySource>("replay", [](DriverContext&, const std::string&, config::Reader& r) {
     return replay::make_replay_odometry(r);
+  });
+  // MCAP files (ours or rosbag2's), every device class (drivers/replay/mcap_driver.hpp)
+  reg.add<hal::LaserScanner>("mcap", [](DriverContext&, const std::string& role, config::Reader& r) {
+    return replay::make_mcap_laser(r, role);
+  });
+  reg.add<hal::TofCamera>("mcap", [](DriverContext&, const std::string& role, config::Reader& r) {
+    return replay::make_mcap_tof(r, role);
+  });
+  reg.add<hal::ColourCamera>("mcap", [](DriverContext&, const std::string& role, config::Reader& r) {
+    return replay::make_mcap_colour(r, role);
+  });
+  reg.add<hal::OdometrySource>("mcap", [](DriverContext&, const std::string& role, config::Reader& r) {
+    return replay::make_mcap_odometry(r, role);
+  });
+  reg.add<hal::JointBus>("mcap", [](DriverContext&, const std::string& role, config::Reader& r) {
+    return replay::make_mcap_joints(r, role);
   });
 #endif
 #ifdef ATT_HAVE_CANOPEN

@@ -38,7 +38,7 @@ void read(config::Reader& r, ReplayParams& p) {
   for (std::size_t i = 0; i < 6; ++i)
     p.topics[i] = t.get_string(roles[i], p.topics[i], std::string("topic for ") + roles[i] + " (\"\" = none)");
   t.finish();
-  p.rate = r.get_double("rate", p.rate, 0, 100, "", "replay speed (1 = real time, 0 = as fast as possible)");
+  p.rate = r.get_double("rate", p.rate, 0.01, 100, "", "replay speed (1 = real time)");
 }
 
 // --------------------------------------------------------------- recording ----

@@ -107,6 +107,12 @@ class Recording {
   std::unique_ptr<Msgs> m_;
 };
 
+/// --replay FILE: every device role whose topic (replay.topics) the file has replays it
+/// (`driver: mcap`, drivers/replay/mcap_driver.hpp), every other role is none; the
+/// recording's targets are used when the config names none. Throws for a file that
+/// cannot be read or has none of the topics.
+void use_replay(Settings& s, const std::string& file);
+
 class Sink;
 struct Options;
 /// The record sink when record.enabled, record.path or --record turn it on; else null.

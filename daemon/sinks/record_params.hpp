@@ -26,7 +26,7 @@ inline constexpr std::array<const char*, 6> kDefaultTopics{"/scan_low", "/scan_h
 struct ReplayParams {
   std::array<std::string, 6> topics{kDefaultTopics[0], kDefaultTopics[1], kDefaultTopics[2],
                                     kDefaultTopics[3], kDefaultTopics[4], kDefaultTopics[5]};
-  double rate = 1.0;  ///< 1 = real time; 0 = as fast as possible
+  double rate = 1.0;  ///< 1 = real time, 2 = twice as fast
 };
 
 void read(config::Reader& r, RecordParams& p);

@@ -6,7 +6,7 @@ find_path(ATT_LZ4_INCLUDE_DIR lz4frame.h)
 find_library(ATT_LZ4_LIBRARY lz4)
 
 att_library(att_replay
-  SOURCES rosbag.cpp replay_driver.cpp annotated_scans.cpp mcap_source.cpp
+  SOURCES rosbag.cpp replay_driver.cpp annotated_scans.cpp mcap_source.cpp mcap_driver.cpp
   DEPS att_hal att_config att_mcap att_ros2msg_convert Eigen3::Eigen Threads::Threads)
 if(BZIP2_FOUND)
   target_compile_definitions(att_replay PRIVATE ATT_HAVE_BZ2=1)
