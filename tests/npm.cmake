@@ -16,3 +16,10 @@ if(TARGET npm_fixtures AND ATT_BUILD_TESTS)
   set_tests_properties(npm_ros2msg_schemas npm_fixtures_write npm_official_libraries_judge_ours npm_we_read_theirs
                        PROPERTIES LABELS npm TIMEOUT 300 RESOURCE_LOCK npm_fixtures)
 endif()
+if(TARGET attentiond AND ATT_BUILD_TESTS)
+  # issue 19: our recordings read by @mcap/core, a rosbag2-style file of theirs replayed by
+  # attentiond --replay, corrupt and truncated files (tests/npm/record_check.js)
+  add_test(NAME npm_recording_and_replay
+    COMMAND ${CMAKE_CURRENT_LIST_DIR}/npm/run.sh record $<TARGET_FILE:attentiond> ${CMAKE_CURRENT_BINARY_DIR}/npm-record)
+  set_tests_properties(npm_recording_and_replay PROPERTIES LABELS "npm;record;heavy" TIMEOUT 300)
+endif()

@@ -4,6 +4,7 @@
 #   run.sh write FIXTURES DIR      our CDR samples and MCAP files
 #   run.sh judge FIXTURES DIR      the JavaScript libraries judge them, write theirs
 #   run.sh check FIXTURES DIR      we read theirs
+#   run.sh record ATTENTIOND DIR   recording and replay judged by them (record_check.js)
 # Needs tests/npm/node_modules (tools/setup.d/npm.sh: npm ci); no network.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -17,5 +18,6 @@ case "${1:-}" in
   write) rm -rf "$3"; mkdir -p "$3"; "$2" write "$3" ;;
   judge) need_modules; node "$here/check.js" "$3" ;;
   check) "$2" check "$3" ;;
-  *) echo "usage: run.sh schemas | write|judge|check FIXTURES DIR" >&2; exit 2 ;;
+  record) need_modules; rm -rf "$3"; node "$here/record_check.js" "$2" "$3" && rm -rf "$3" ;;
+  *) echo "usage: run.sh schemas | write|judge|check FIXTURES DIR | record ATTENTIOND DIR" >&2; exit 2 ;;
 esac
