@@ -11,7 +11,7 @@ namespace att::daemon {
 struct RecordParams {
   bool enabled = false;           ///< the record sink exists (socket ops record_start / record_stop)
   std::string path;               ///< record from the start into this file ("" = wait for record_start)
-  std::string compression = "lz4";  ///< chunk compression: none, lz4, zstd
+  std::string compression = "zstd";  ///< chunk compression: none, lz4, zstd (bench_record: zstd 1 is smaller than lz4 at the same CPU)
   int chunk_kb = 4096;            ///< uncompressed chunk size
   int zstd_level = 1;
   double max_file_mb = 0;         ///< stop writing (and count the drops) beyond this size; 0 = no limit

@@ -1,1 +1,5 @@
 att_benchmark(bench_mcap SOURCES bench_mcap.cpp DEPS att_mcap att_ros2msg)
+# recording everything of the demo through the record sink's writer (daemon/sinks/record.hpp)
+if(TARGET att_daemon AND TARGET att_sim)
+  att_benchmark(bench_record SOURCES bench_record.cpp DEPS att_daemon att_sim)
+endif()
