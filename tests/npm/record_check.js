@@ -234,16 +234,22 @@ async function writeRobotBag(file) {
   return { scan: scan.n, odom: odom.n, image: image.n, cloud: cloud.n };
 }
 
-async function replay(file, cfg, seconds) {
+// attentiond --replay until every replayed device reached the end of the file (or 60 s).
+async function replay(file, cfg) {
   const sock = path.join(work, "replay.sock");
-  const d = spawn(bin, ["--replay", file, "--config", cfg, "--quiet", "--socket", sock, "--duration", String(seconds)],
+  const d = spawn(bin, ["--replay", file, "--config", cfg, "--quiet", "--socket", sock, "--duration", "60"],
                   { cwd: root, stdio: ["ignore", "ignore", "pipe"] });
   let err = "";
   d.stderr.on("data", (b) => (err += b.toString()));
   const exited = new Promise((r) => d.on("exit", (code) => r(code)));
-  await waitForSocket(sock, 20000);
-  await sleep((seconds - 3) * 1000);
-  const st = await ask(sock, { id: 1, op: "status" });
+  await waitForSocket(sock, 30000);
+  let st;
+  for (let t = 0; t < 60000; t += 500) {
+    st = await ask(sock, { id: 1, op: "status" });
+    if (Object.values(st.result.drivers).every((x) => x.ended)) break;
+    await sleep(500);
+  }
+  d.kill("SIGTERM");
   const code = await exited;
   return { st, code, err };
 }
@@ -254,7 +260,7 @@ async function replayTheirs() {
   const cfg = path.join(work, "replay.yaml");
   fs.writeFileSync(cfg, "daemon: {realtime: off}\nreplay:\n  topics: {laser_low: /base_scan, laser_high: '', tof: /head_camera/depth/points," +
                         " colour: /head_camera/rgb/image_raw, odometry: /wheel/odom, joints: ''}\n");
-  const { st, code, err } = await replay(file, cfg, 8);
+  const { st, code, err } = await replay(file, cfg);
   if (code !== 0) fail(`attentiond --replay robot.mcap exited ${code}: ${err}`);
   const dr = st.result.drivers;
   const want = { laser_low: n.scan, odometry: n.odom, colour: n.image, tof: n.cloud };
@@ -279,7 +285,7 @@ async function badInput(cfg) {
   if (r.status === 0 || !/magic|MCAP/.test(r.stderr)) fail(`a corrupt file: exit ${r.status}, ${r.stderr}`);
   log(`ok: a corrupt file is refused at start: exit ${r.status}: ${r.stderr.trim().split("\n").pop()}`);
   fs.writeFileSync(path.join(work, "truncated.mcap"), good.subarray(0, Math.floor(good.length / 2)));
-  const { st, code } = await replay(path.join(work, "truncated.mcap"), cfg, 7);
+  const { st, code } = await replay(path.join(work, "truncated.mcap"), cfg);
   if (code !== 0) fail(`a truncated file: exit ${code}`);
   const low = st.result.drivers.laser_low;
   if (!(low.samples > 0 && low.samples < 160) || !low.ended) fail(`a truncated file: ${JSON.stringify(low)}`);
