@@ -21,6 +21,7 @@
 #include "daemon/sdnotify.hpp"
 #include "daemon/server.hpp"
 #include "daemon/settings.hpp"
+#include "daemon/sinks/record.hpp"
 #include "daemon/sinks/sink.hpp"
 #include "daemon/stages/driver.hpp"
 #include "daemon/stages/gaze.hpp"
@@ -106,6 +107,7 @@ struct Daemon::Impl {
     config_file = opt.config_path.empty() ? default_config(opt.fake) : opt.config_path;
     settings = load_settings(config_file, opt.schema);
     if (!opt.socket_path.empty()) settings.daemon.socket_path = opt.socket_path;
+    if (!opt.replay_path.empty()) use_replay(settings, opt.replay_path);
     if (!opt.log_level.empty()) settings.daemon.log_level = opt.log_level;
     if (!opt.debug_dir.empty()) {
       std::error_code ec;
@@ -324,6 +326,7 @@ struct Daemon::Impl {
     status.threads = &threads;
     status.output = output.get();
     for (auto& k : sinks) status.sink_state[k->name()] = [p = k.get()] { return p->status(); };
+    for (auto& k : sinks) for (auto& op : k->ops()) status.sink_ops[op.name] = op.handle;
     auto addq = [&](auto& q) {
       if (q) status.queues.push_back({q->name(), to_string(q->policy()), q->depth(), [p = q.get()] { return p->counters(); }});
     };
@@ -426,7 +429,7 @@ struct Daemon::Impl {
     requests.set_bell(&socket_sink->bell());
     server->set_requests(&requests);
     for (std::size_t i = 0; i < sinks.size(); ++i)
-      sinks[i]->attach(*sink_ports[i], SinkContext{origin_t, &requests, server->run_id()});
+      sinks[i]->attach(*sink_ports[i], SinkContext{origin_t, &requests, server->run_id(), &output->event_source(sinks[i]->name())});
     status.server = server.get();
     server->set_console([this](const Event& e) {
       if (!params.socket.print_events.load()) return;

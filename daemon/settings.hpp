@@ -23,6 +23,7 @@
 #include "core/people/torso_detector.hpp"
 #include "core/tracking/person_tracker.hpp"
 #include "daemon/sinks/foxglove_config.hpp"
+#include "daemon/sinks/record_params.hpp"
 #include "hal/geometry.hpp"
 
 namespace att::daemon {
@@ -51,6 +52,8 @@ struct Settings {
   std::string pointing_model;             ///< `models.pointing_hmm` ("" = built-in)
   config::ShowingConfig showing;          ///< `showing:` (+ object database)
   FoxgloveParams foxglove;                ///< `foxglove:` (daemon/sinks/foxglove_config.hpp)
+  RecordParams record;                    ///< `record:` (daemon/sinks/record.hpp)
+  ReplayParams replay;                    ///< `replay:` (--replay FILE.mcap)
 };
 
 /// Reads every section of doc. Throws config::ConfigError.

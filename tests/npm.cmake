@@ -22,4 +22,9 @@ if(TARGET attentiond AND ATT_BUILD_TESTS)
   add_test(NAME npm_liveview COMMAND ${CMAKE_CURRENT_LIST_DIR}/npm/run.sh liveview $<TARGET_FILE:attentiond>
                                      ${CMAKE_CURRENT_BINARY_DIR}/npm-liveview)
   set_tests_properties(npm_liveview PROPERTIES LABELS "npm;daemon;heavy" TIMEOUT 300)
+  # issue 19: our recordings read by @mcap/core, a rosbag2-style file of theirs replayed by
+  # attentiond --replay, corrupt and truncated files (tests/npm/record_check.js)
+  add_test(NAME npm_recording_and_replay
+    COMMAND ${CMAKE_CURRENT_LIST_DIR}/npm/run.sh record $<TARGET_FILE:attentiond> ${CMAKE_CURRENT_BINARY_DIR}/npm-record)
+  set_tests_properties(npm_recording_and_replay PROPERTIES LABELS "npm;record;heavy" TIMEOUT 300)
 endif()

@@ -50,7 +50,8 @@ void read(Reader& r, hal::RobotGeometry& g) {
 
 const std::vector<std::string>& daemon_thread_names() {
   static const std::vector<std::string> names{"laser_low", "laser_high", "tof",  "colour",   "odometry", "joints",
-                                              "tracker",   "gesture",    "vision", "gaze", "server",   "watchdog"};
+                                              "tracker",   "gesture",    "vision", "gaze", "server",   "watchdog",
+                                              "record",    "foxglove",   "ros2"};
   return names;
 }
 

@@ -128,7 +128,7 @@ class FoxgloveSink : public Sink {
   }
   /// A socket request whose reply comes back on this thread; false if the channel is full.
   bool request(const std::string& line, std::function<void(json)> on_reply);
-  ClientOps& ops() { return ops_; }
+  ClientOps& client_ops() { return ops_; }
   void publish_parameter_updates(const json& values);
   void count_publish() { ++publishes_; }
 
@@ -234,7 +234,7 @@ void Session::on_read(beast::error_code ec) {
 }
 
 ClientState::Hooks Session::hooks() {
-  return {owner_.ops(), sender(), [o = &owner_](const json& all) { o->publish_parameter_updates(all); },
+  return {owner_.client_ops(), sender(), [o = &owner_](const json& all) { o->publish_parameter_updates(all); },
           [o = &owner_] { o->count_publish(); }};
 }
 

@@ -3,6 +3,7 @@
 #include "daemon/daemon.hpp"
 #include "daemon/settings.hpp"
 #include "daemon/sinks/foxglove_sink.hpp"
+#include "daemon/sinks/record.hpp"
 #include "daemon/sinks/sink.hpp"
 
 namespace att::daemon {
@@ -41,6 +42,7 @@ std::vector<std::unique_ptr<Sink>> make_sinks(const Settings& settings, const Op
   FoxgloveParams fox = settings.foxglove;
   if (!opt.foxglove.empty()) apply_listen_flag(opt.foxglove, fox);
   if (fox.enabled) out.push_back(make_foxglove_sink(settings.geometry, fox, opt.fake));
+  if (auto r = make_record_sink(settings, opt)) out.push_back(std::move(r));
   for (const auto& make : opt.extra_sinks) out.push_back(make());
   return out;
 }

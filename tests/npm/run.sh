@@ -5,6 +5,7 @@
 #   run.sh judge FIXTURES DIR      the JavaScript libraries judge them, write theirs
 #   run.sh check FIXTURES DIR      we read theirs
 #   run.sh liveview ATTENTIOND DIR Foxglove's client against the live view (liveview.js)
+#   run.sh record ATTENTIOND DIR   recording and replay judged by them (record_check.js)
 # Needs tests/npm/node_modules (tools/setup.d/npm.sh: npm ci); no network.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -19,5 +20,6 @@ case "${1:-}" in
   judge) need_modules; node "$here/check.js" "$3" ;;
   check) "$2" check "$3" ;;
   liveview) need_modules; node "$here/liveview.js" "$2" "$3" ;;
-  *) echo "usage: run.sh schemas | write|judge|check FIXTURES DIR | liveview ATTENTIOND DIR" >&2; exit 2 ;;
+  record) need_modules; rm -rf "$3"; node "$here/record_check.js" "$2" "$3" && rm -rf "$3" ;;
+  *) echo "usage: run.sh schemas | write|judge|check FIXTURES DIR | liveview|record ATTENTIOND DIR" >&2; exit 2 ;;
 esac
