@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Driver of the npm ctests (tests/npm.cmake):
 #   run.sh schemas                 drivers/ros2msg/schemas.inc is what the .msg files give
+#   run.sh dds                     drivers/dds/ros2_types.idl and type_hashes.inc likewise
 #   run.sh write FIXTURES DIR      our CDR samples and MCAP files
 #   run.sh judge FIXTURES DIR      the JavaScript libraries judge them, write theirs
 #   run.sh check FIXTURES DIR      we read theirs
@@ -14,8 +15,9 @@ need_modules() {
 }
 case "${1:-}" in
   schemas) need_modules; node "$here/gen_schemas.js" --check ;;
+  dds) need_modules; node "$here/gen_dds.js" --check ;;
   write) rm -rf "$3"; mkdir -p "$3"; "$2" write "$3" ;;
   judge) need_modules; node "$here/check.js" "$3" ;;
   check) "$2" check "$3" ;;
-  *) echo "usage: run.sh schemas | write|judge|check FIXTURES DIR" >&2; exit 2 ;;
+  *) echo "usage: run.sh schemas | dds | write|judge|check FIXTURES DIR" >&2; exit 2 ;;
 esac

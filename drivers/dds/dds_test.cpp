@@ -1,0 +1,187 @@
+// The DDS layer in one process (two participants on the loopback-only configuration, in
+// a network namespace with only `lo`: ctest runs this through tests/dds/netns.sh):
+// type hashes, the participant's and endpoints' USER_DATA as a remote reader sees them in
+// the built-in topics, QoS, a sample through, and ros_discovery_info in both Gid layouts.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstring>
+#include <thread>
+
+#include "drivers/dds/dds.hpp"
+#include "ros2_types.h"
+#include "tests/dds/only_loopback.hpp"
+
+namespace {
+
+using namespace att::dds;
+
+class Dds : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string others = att::testing::non_loopback_interfaces();
+    ASSERT_TRUE(others.empty()) << "network interfaces besides lo: " << others
+                                << "-- run through tests/dds/netns.sh (nothing may leave the machine)";
+  }
+  ParticipantOptions opts() {
+    ParticipantOptions o;
+    o.domain = 17;
+    o.config_file = att::testing::loopback_config();
+    return o;
+  }
+};
+
+template <class F>
+bool wait_for(F f, int ms = 5000) {
+  for (int i = 0; i < ms / 10; ++i) {
+    if (f()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return f();
+}
+
+TEST(DdsHash, KnownRosTypeHashes) {
+  // values from ROS 2 Jazzy's generated type support (rosidl_generator_type_description)
+  EXPECT_EQ(type_hash("builtin_interfaces/msg/Time"),
+            "RIHS01_b106235e25a4c5ed35098aa0a61a3ee9c9b18d197f398b0e4206cea9acf9c197");
+  EXPECT_EQ(type_hash("std_msgs/msg/Header"),
+            "RIHS01_f49fb3ae2cf070f793645ff749683ac6b06203e41c891e17701b1cb597ce6a01");
+  EXPECT_EQ(type_hash("geometry_msgs/msg/Point"),
+            "RIHS01_6963084842a9b04494d6b2941d11444708d892da2f4b09843b9c43f42a7f6881");
+  EXPECT_EQ(type_hash("no_msgs/msg/None"), "");
+  EXPECT_EQ(type_hash("people_msgs/msg/People").size(), 7u + 64u);
+}
+
+TEST(DdsHash, Distributions) {
+  EXPECT_EQ(parse_distro("humble"), Distro::kHumble);
+  EXPECT_EQ(parse_distro("jazzy"), Distro::kJazzy);
+  EXPECT_THROW(parse_distro("rolling"), Error);
+}
+
+TEST_F(Dds, ABadConfigurationIsAClearError) {
+  ParticipantOptions o = opts();
+  o.config_file = "/nonexistent/cyclone.xml";
+  EXPECT_THROW(Participant p(o), Error);
+  o = opts();
+  o.domain = 300;
+  EXPECT_THROW(Participant p(o), Error);
+}
+
+TEST_F(Dds, UserDataQosAndASampleAsAPeerSeesThem) {
+  Participant a(opts());
+  Participant b(opts());
+  const dds_entity_t wr = a.writer("rt/people", &people_msgs_msg_dds__People__desc, "people_msgs/msg/People", Qos::kDefault);
+  const dds_entity_t rd = b.reader("rt/people", &people_msgs_msg_dds__People__desc, "people_msgs/msg/People", Qos::kDefault);
+  ASSERT_TRUE(wait_for([&] { return matched_readers(wr) == 1; }));
+
+  // the participant's USER_DATA, as b sees it in DCPSParticipant
+  const dds_entity_t pr = dds_create_reader(b.handle(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
+  const dds_entity_t pubr = dds_create_reader(b.handle(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+  const Gid ga = a.gid();
+  bool enclave = false, typehash = false, reliable = false;
+  ASSERT_TRUE(wait_for([&] {
+    void* s[8] = {};
+    dds_sample_info_t si[8];
+    int n = dds_read(pr, s, si, 8, 8);
+    for (int i = 0; i < n; ++i) {
+      auto* p = static_cast<dds_builtintopic_participant_t*>(s[i]);
+      void* ud = nullptr;
+      size_t sz = 0;
+      if (si[i].valid_data && std::memcmp(p->key.v, ga.data(), 16) == 0 && dds_qget_userdata(p->qos, &ud, &sz)) {
+        enclave = std::string(static_cast<char*>(ud), sz) == "enclave=/;";
+        dds_free(ud);
+      }
+    }
+    if (n > 0) dds_return_loan(pr, s, n);
+    n = dds_read(pubr, s, si, 8, 8);
+    for (int i = 0; i < n; ++i) {
+      auto* e = static_cast<dds_builtintopic_endpoint_t*>(s[i]);
+      void* ud = nullptr;
+      size_t sz = 0;
+      if (si[i].valid_data && std::string(e->topic_name) == "rt/people") {
+        EXPECT_STREQ(e->type_name, "people_msgs::msg::dds_::People_");
+        if (dds_qget_userdata(e->qos, &ud, &sz)) {
+          typehash = std::string(static_cast<char*>(ud), sz) ==
+                     "typehash=" + std::string(type_hash("people_msgs/msg/People")) + ";";
+          dds_free(ud);
+        }
+        dds_reliability_kind_t k;
+        dds_duration_t t;
+        int32_t depth = 0;
+        dds_history_kind_t hk;
+        reliable = dds_qget_reliability(e->qos, &k, &t) && k == DDS_RELIABILITY_RELIABLE &&
+                   dds_qget_history(e->qos, &hk, &depth) && depth == 10;
+      }
+    }
+    if (n > 0) dds_return_loan(pubr, s, n);
+    return enclave && typehash && reliable;
+  }));
+
+  people_msgs_msg_dds__Person_ person{};
+  person.name = const_cast<char*>("7");
+  person.position = {1.5, -2.0, 0.0};
+  person.reliability = 0.9;
+  people_msgs_msg_dds__People_ msg{};
+  msg.header.frame_id = const_cast<char*>("odom");
+  msg.header.stamp = {12, 500};
+  msg.people = {1, 1, &person, false};
+  ASSERT_EQ(dds_write(wr, &msg), DDS_RETCODE_OK);
+  void* s[1] = {};
+  dds_sample_info_t si[1];
+  ASSERT_TRUE(wait_for([&] { return dds_take(rd, s, si, 1, 1) == 1; }));
+  auto* got = static_cast<people_msgs_msg_dds__People_*>(s[0]);
+  ASSERT_EQ(got->people._length, 1u);
+  EXPECT_STREQ(got->people._buffer[0].name, "7");
+  EXPECT_DOUBLE_EQ(got->people._buffer[0].position.x, 1.5);
+  EXPECT_STREQ(got->header.frame_id, "odom");
+  dds_return_loan(rd, s, 1);
+}
+
+TEST_F(Dds, ABestEffortWriterDoesNotMatchAReliableReader) {
+  Participant a(opts());
+  Participant b(opts());
+  const dds_entity_t wr = a.writer("rt/scan", &sensor_msgs_msg_dds__LaserScan__desc, "sensor_msgs/msg/LaserScan", Qos::kSensor);
+  b.reader("rt/scan", &sensor_msgs_msg_dds__LaserScan__desc, "sensor_msgs/msg/LaserScan", Qos::kDefault);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_EQ(matched_readers(wr), 0);
+  b.reader("rt/scan", &sensor_msgs_msg_dds__LaserScan__desc, "sensor_msgs/msg/LaserScan", Qos::kSensor);
+  EXPECT_TRUE(wait_for([&] { return matched_readers(wr) == 1; }));
+}
+
+TEST_F(Dds, DiscoveryInfoInBothGidLayouts) {
+  for (const Distro d : {Distro::kHumble, Distro::kJazzy}) {
+    Participant a(opts());
+    Participant b(opts());
+    a.writer("rt/people", &people_msgs_msg_dds__People__desc, "people_msgs/msg/People", Qos::kDefault);
+    Graph g(a, d, "/", "attentiond");
+    g.publish();
+    const bool humble = d == Distro::kHumble;
+    // a late-joining reader gets it (TRANSIENT_LOCAL)
+    const dds_entity_t rd = b.reader("ros_discovery_info", discovery_descriptor(d),
+                                     "rmw_dds_common/msg/ParticipantEntitiesInfo", Qos::kLatched);
+    void* s[4] = {};
+    dds_sample_info_t si[4];
+    int n = 0;
+    // b's own info is not published; what arrives is a's (humble: the type name is the real one)
+    ASSERT_TRUE(wait_for([&] { return (n = dds_take(rd, s, si, 4, 4)) > 0; })) << (humble ? "humble" : "jazzy");
+    const Gid ga = a.gid();
+    if (humble) {
+      auto* info = static_cast<rmw_dds_common_humble_msg_dds__ParticipantEntitiesInfo_*>(s[0]);
+      EXPECT_EQ(std::memcmp(info->gid.data, ga.data(), 16), 0);
+      for (int i = 16; i < 24; ++i) EXPECT_EQ(info->gid.data[i], 0);
+      ASSERT_EQ(info->node_entities_info_seq._length, 1u);
+      EXPECT_STREQ(info->node_entities_info_seq._buffer[0].node_name, "attentiond");
+      EXPECT_STREQ(info->node_entities_info_seq._buffer[0].node_namespace, "/");
+      EXPECT_EQ(info->node_entities_info_seq._buffer[0].writer_gid_seq._length, 2u);  // people + the info itself
+    } else {
+      auto* info = static_cast<rmw_dds_common_msg_dds__ParticipantEntitiesInfo_*>(s[0]);
+      EXPECT_EQ(std::memcmp(info->gid.data, ga.data(), 16), 0);
+      ASSERT_EQ(info->node_entities_info_seq._length, 1u);
+      EXPECT_STREQ(info->node_entities_info_seq._buffer[0].node_name, "attentiond");
+      EXPECT_EQ(info->node_entities_info_seq._buffer[0].writer_gid_seq._length, 2u);
+    }
+    dds_return_loan(rd, s, n);
+  }
+}
+
+}  // namespace
