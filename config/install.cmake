@@ -4,7 +4,7 @@
 set(ATT_SYSCONF_DIR "/etc/attentiond" CACHE PATH "Where the daemon's config files are installed")
 install(FILES ${CMAKE_CURRENT_LIST_DIR}/attentiond.yaml ${CMAKE_CURRENT_LIST_DIR}/attentiond-fake.yaml
         DESTINATION ${ATT_SYSCONF_DIR})
-foreach(d scenarios models assets objects faces textures)
+foreach(d scenarios models assets objects faces textures dds)
   if(IS_DIRECTORY ${CMAKE_CURRENT_LIST_DIR}/${d})
     install(DIRECTORY ${CMAKE_CURRENT_LIST_DIR}/${d} DESTINATION ${CMAKE_INSTALL_DATADIR}/attentiond)
   endif()

@@ -16,8 +16,13 @@ set(_att_daemon_deps att_daemon_core att_drivers_registry att_config att_core_pe
 att_library(att_daemon
   SOURCES settings.cpp live_settings.cpp operations.cpp daemon.cpp
           stages/tracker.cpp stages/gaze.cpp stages/gesture.cpp stages/vision.cpp stages/watchdog.cpp stages/setup.cpp
-          sinks/sinks.cpp
+          sinks/sinks.cpp sinks/ros2_params.cpp
   DEPS ${_att_daemon_deps})
+if(TARGET att_dds)
+  target_sources(att_daemon PRIVATE sinks/ros2.cpp)
+  target_link_libraries(att_daemon PUBLIC att_dds)
+  target_compile_definitions(att_daemon PRIVATE ATT_HAVE_DDS=1)
+endif()
 if(TARGET att_sim)
   target_compile_definitions(att_daemon PRIVATE ATT_HAVE_SIM_WORLD=1)
 endif()

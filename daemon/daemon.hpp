@@ -28,6 +28,7 @@ struct Options {
   std::string socket_path;   ///< --socket, "" = config
   double duration_s = 0;     ///< --duration: finished() after this long (0 = never)
   bool exit_at_scenario_end = false;  ///< --once: finished() when the scenario ends
+  bool ros2 = false;         ///< --ros2: the ros2 sink on (docs/ros2.md)
   int print_events = -1;     ///< -1 = config (fake mode: on), 0 / 1 = override
   std::string log_level;     ///< "" = config
   std::string debug_dir;     ///< --debug-dir: a PNG debug view per gesture event ("" = off)

@@ -37,6 +37,7 @@ void usage(FILE* f) {
                "  --socket PATH      command socket (default from the config: /run/attentiond/attentiond.sock)\n"
                "  --duration SEC     stop cleanly after SEC seconds\n"
                "  --once             stop cleanly when the scenario ends (with --fake)\n"
+               "  --ros2             publish on ROS 2 over DDS (the config's ros2: section; docs/ros2.md)\n"
                "  --quiet            do not print perception events on stdout\n"
                "  --events           print perception events on stdout (also without --fake)\n"
                "  --log-level LEVEL  trace|debug|info|warn|error|critical|off (default from the config)\n"
@@ -142,6 +143,8 @@ int main(int argc, char** argv) {
       }
     } else if (a == "--once") {
       opt.exit_at_scenario_end = true;
+    } else if (a == "--ros2") {
+      opt.ros2 = true;
     } else if (a == "--quiet") {
       opt.print_events = 0;
     } else if (a == "--events") {

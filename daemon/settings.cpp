@@ -59,6 +59,11 @@ Settings read_settings(const YAML::Node& doc, const std::string& file, config::S
     r.finish();
   }
   {
+    auto r = root.child("ros2", "ROS 2 over DDS (docs/ros2.md); off unless enabled here or by --ros2");
+    read(r, s.ros2);
+    r.finish();
+  }
+  {
     auto r = root.child("gaze", "gaze scheduler (paper III-C)");
     config::read(r, s.gaze);
     r.finish();

@@ -22,6 +22,7 @@
 #include "core/people/leg_detector.hpp"
 #include "core/people/torso_detector.hpp"
 #include "core/tracking/person_tracker.hpp"
+#include "daemon/sinks/ros2_params.hpp"
 #include "hal/geometry.hpp"
 
 namespace att::daemon {
@@ -49,6 +50,7 @@ struct Settings {
   core::pointing::PointingParams pointing;  ///< `pointing:`
   std::string pointing_model;             ///< `models.pointing_hmm` ("" = built-in)
   config::ShowingConfig showing;          ///< `showing:` (+ object database)
+  Ros2Params ros2;                        ///< `ros2:` (daemon/sinks/ros2_params.hpp)
 };
 
 /// Reads every section of doc. Throws config::ConfigError.

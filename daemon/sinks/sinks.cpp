@@ -3,6 +3,9 @@
 #include "daemon/daemon.hpp"
 #include "daemon/settings.hpp"
 #include "daemon/sinks/sink.hpp"
+#ifdef ATT_HAVE_DDS
+#include "daemon/sinks/ros2.hpp"
+#endif
 
 namespace att::daemon {
 
@@ -37,7 +40,13 @@ std::vector<WiringEdge> output_wiring(const OutputStream& output, const std::vec
 
 std::vector<std::unique_ptr<Sink>> make_sinks(const Settings& settings, const Options& opt) {
   std::vector<std::unique_ptr<Sink>> out;
-  (void)settings;
+  if (settings.ros2.enabled || opt.ros2) {
+#ifdef ATT_HAVE_DDS
+    out.push_back(make_ros2_sink(settings.ros2, opt.fake));
+#else
+    throw std::runtime_error("ros2: this attentiond was built without Cyclone DDS (tools/setup.sh installs it)");
+#endif
+  }
   for (const auto& make : opt.extra_sinks) out.push_back(make());
   return out;
 }

@@ -130,6 +130,24 @@ int matched_readers(dds_entity_t writer) {
   return static_cast<int>(st.current_count);
 }
 
+int matched_writers(dds_entity_t reader) {
+  dds_subscription_matched_status_t st;
+  if (dds_get_subscription_matched_status(reader, &st) != DDS_RETCODE_OK) return -1;
+  return static_cast<int>(st.current_count);
+}
+
+long samples_lost(dds_entity_t reader) {
+  dds_sample_lost_status_t st;
+  if (dds_get_sample_lost_status(reader, &st) != DDS_RETCODE_OK) return -1;
+  return static_cast<long>(st.total_count);
+}
+
+long samples_rejected(dds_entity_t reader) {
+  dds_sample_rejected_status_t st;
+  if (dds_get_sample_rejected_status(reader, &st) != DDS_RETCODE_OK) return -1;
+  return static_cast<long>(st.total_count);
+}
+
 // ---- the node graph ----
 //
 // Humble's Gid is 24 bytes, Iron's 16: two IDL types (rmw_dds_common and

@@ -89,6 +89,11 @@ dds_qos_t* make_qos(Qos q, std::string_view ros_type);
 
 /// Readers matched by a writer (publication matched, current count); -1 on error.
 int matched_readers(dds_entity_t writer);
+/// Writers matched by a reader; -1 on error.
+int matched_writers(dds_entity_t reader);
+/// A reader's SAMPLE_LOST and SAMPLE_REJECTED totals (Cyclone's own counts); -1 on error.
+long samples_lost(dds_entity_t reader);
+long samples_rejected(dds_entity_t reader);
 
 /// The topic descriptor of ParticipantEntitiesInfo for a distribution (Humble: the
 /// 24-byte Gid layout under the real type name).

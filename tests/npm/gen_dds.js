@@ -5,7 +5,7 @@
 //   drivers/dds/type_hashes.inc  the REP 2011 type hash (RIHS01) of every top-level type,
 //                                computed as rosidl_generator_type_description does
 // from @foxglove/rosmsg-msgs-common (Humble for the IDL, Jazzy for the hashes; the script
-// fails if the two distributions lay out a generated type differently), the vendored
+// fails if Humble, Iron and Jazzy do not lay out every generated type alike), the vendored
 // definitions in drivers/dds/msg and our interface package ros2/attention_msgs.
 //   node gen_dds.js            write both files
 //   node gen_dds.js --check    exit 1 if a file in the tree differs (ctest npm_dds_idl)
@@ -155,6 +155,7 @@ function main() {
   const args = process.argv.slice(2);
   const humble = closure("ros2humble", TOP);
   const jazzy = closure("ros2jazzy", TOP);
+  const iron = closure("ros2iron", TOP);
   if (args[0] === "--hash") {
     const all = closure("ros2jazzy", [args[1]]);
     console.log(typeHash(all, args[1]));
@@ -162,8 +163,10 @@ function main() {
   }
   for (const [t, f] of humble) {
     const a = JSON.stringify(f.map((x) => [x.name, fieldType(x)]));
-    const b = JSON.stringify((jazzy.get(t) || []).map((x) => [x.name, fieldType(x)]));
-    if (a !== b) { console.error(`gen_dds: ${t} differs between Humble and Jazzy`); return 1; }
+    for (const [name, other] of [["Iron", iron], ["Jazzy", jazzy]]) {
+      const b = JSON.stringify((other.get(t) || []).map((x) => [x.name, fieldType(x)]));
+      if (a !== b) { console.error(`gen_dds: ${t} differs between Humble and ${name}`); return 1; }
+    }
   }
   const files = { "drivers/dds/ros2_types.idl": idl(humble), "drivers/dds/type_hashes.inc": hashes(jazzy) };
   let bad = 0;

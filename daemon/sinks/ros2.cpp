@@ -1,0 +1,397 @@
+#include "daemon/sinks/ros2.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "daemon/paths.hpp"
+#include "drivers/dds/dds.hpp"
+#include "ros2_types.h"
+
+namespace att::daemon {
+
+namespace {
+
+using dds::Qos;
+
+char* cstr(const std::string& s) { return const_cast<char*>(s.c_str()); }
+
+template <class Seq, class T>
+Seq seq(std::vector<T>& v) {
+  return Seq{static_cast<uint32_t>(v.size()), static_cast<uint32_t>(v.size()), v.empty() ? nullptr : v.data(), false};
+}
+
+/// Strings and string lists whose storage outlives one dds_write.
+struct Strings {
+  std::vector<std::string> s;
+  std::vector<std::vector<char*>> lists;
+  void clear() { s.clear(); lists.clear(); }
+  char* add(std::string v) {
+    s.push_back(std::move(v));
+    return cstr(s.back());
+  }
+};
+
+class Ros2Sink : public Sink {
+ public:
+  Ros2Sink(const Ros2Params& p, bool fake) : p_(p) {
+    dds::ParticipantOptions o;
+    o.domain = effective_domain(p);
+    o.config_file = p.dds_config;
+    if (o.config_file.empty() && fake) {
+      o.config_file = find_data("dds/cyclonedds-loopback.xml");
+      if (o.config_file.empty()) throw std::runtime_error("ros2: the loopback DDS profile dds/cyclonedds-loopback.xml is not installed");
+    }
+    config_used_ = o.config_file.empty() ? "cyclone default" : o.config_file;
+    domain_ = o.domain;
+    pp_ = std::make_unique<dds::Participant>(o);
+    const std::string pre = p.ns == "/" ? "rt/" : "rt" + p.ns + "/";
+    tf_ = writer("rt/tf", &tf2_msgs_msg_dds__TFMessage__desc, "tf2_msgs/msg/TFMessage", Qos::kTf);
+    people_ = writer(pre + "people", &people_msgs_msg_dds__People__desc, "people_msgs/msg/People", Qos::kDefault);
+    bodies_ = writer(pre + "humans/bodies/tracked", &hri_msgs_msg_dds__IdsList__desc, "hri_msgs/msg/IdsList",
+                     Qos::kDefault);
+    pointing_ = writer(pre + "attentiond/pointing", &attention_msgs_msg_dds__PointingGesture__desc,
+                       "attention_msgs/msg/PointingGesture", Qos::kDefault);
+    showing_ = writer(pre + "attentiond/showing", &attention_msgs_msg_dds__ShowingGesture__desc,
+                      "attention_msgs/msg/ShowingGesture", Qos::kDefault);
+    diag_ = writer(pre + "diagnostics", &diagnostic_msgs_msg_dds__DiagnosticArray__desc,
+                   "diagnostic_msgs/msg/DiagnosticArray", Qos::kDefault);
+    if (p.scans) {
+      scan_low_ = writer(pre + "scan_low", &sensor_msgs_msg_dds__LaserScan__desc, "sensor_msgs/msg/LaserScan", Qos::kSensor);
+      scan_high_ = writer(pre + "scan_high", &sensor_msgs_msg_dds__LaserScan__desc, "sensor_msgs/msg/LaserScan", Qos::kSensor);
+    }
+    if (p.joint_states)
+      joints_ = writer(pre + "joint_states", &sensor_msgs_msg_dds__JointState__desc, "sensor_msgs/msg/JointState",
+                       Qos::kDefault);
+    look_at_topic_ = pre.substr(2) + "attentiond/look_at";
+    look_at_ = pp_->reader(pre + "attentiond/look_at", &geometry_msgs_msg_dds__PointStamped__desc,
+                           "geometry_msgs/msg/PointStamped", Qos::kDefault);
+    graph_ = std::make_unique<dds::Graph>(*pp_, dds::parse_distro(p.distribution), p.ns, "attentiond");
+    graph_->publish();
+  }
+
+  const char* name() const override { return "ros2"; }
+  Topics consumes() const override {
+    Topics t = topics({Topic::kEvents, Topic::kTracks, Topic::kOdometry});
+    if (p_.scans) t |= topics({Topic::kScanLow, Topic::kScanHigh});
+    if (p_.joint_states) t |= topics({Topic::kJoints});
+    return t;
+  }
+  void attach(SinkPort& port, const SinkContext& ctx) override {
+    port_ = &port;
+    ctx_ = ctx;
+    // ROS stamps are wall-clock (system_clock) times of the samples' steady-clock stamps
+    wall_minus_steady_ = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                             std::chrono::system_clock::now().time_since_epoch()) -
+                         hal::Clock::now().time_since_epoch();
+  }
+
+  void run(const std::atomic<bool>& stop, LoopStats& ls) override {
+    auto next_diag = hal::Clock::now();
+    while (!stop.load()) {
+      ls.beat(hal::Clock::now());
+      port_->bell().wait(std::chrono::milliseconds(50));
+      port_->drain_events([this](const Event& e) { on_event(e); });
+      if (port_->odometry() && port_->odometry()->update()) on_odometry(port_->odometry()->read());
+      if (port_->tracks() && port_->tracks()->update()) on_tracks(port_->tracks()->read());
+      if (p_.scans) {
+        drain_scans(Topic::kScanLow, scan_low_, "laser_low");
+        drain_scans(Topic::kScanHigh, scan_high_, "laser_high");
+      }
+      if (p_.joint_states && port_->joints()->update()) on_joints(port_->joints()->read());
+      take_look_at();
+      const auto now = hal::Clock::now();
+      if (now >= next_diag) {
+        next_diag = now + hal::from_seconds(p_.diagnostics_period_s);
+        ask_status();
+      }
+      publish_diagnostics();
+    }
+  }
+
+  nlohmann::json status() const override {
+    nlohmann::json w = nlohmann::json::array();
+    for (const auto& [topic, e] : named_) w.push_back({{"topic", topic}, {"matched_readers", dds::matched_readers(e)}});
+    std::lock_guard<std::mutex> l(mu_);
+    return {{"dds", "up"},
+            {"domain_id", domain_},
+            {"config", config_used_},
+            {"distribution", p_.distribution},
+            {"writers", w},
+            {"written", written_},
+            {"write_errors", write_errors_},
+            {"look_at", {{"topic", look_at_topic_},
+                         {"matched_writers", dds::matched_writers(look_at_)},
+                         {"received", look_at_received_},
+                         {"accepted", look_at_accepted_},
+                         {"rejected", look_at_rejected_},
+                         {"last_error", look_at_error_},
+                         {"dds_lost", dds::samples_lost(look_at_)},
+                         {"dds_rejected", dds::samples_rejected(look_at_)}}}};
+  }
+
+ private:
+  dds_entity_t writer(const std::string& topic, const dds_topic_descriptor_t* d, const char* type, Qos q) {
+    const dds_entity_t e = pp_->writer(topic, d, type, q);
+    named_.emplace_back(topic.substr(2), e);  // ROS name: without "rt"
+    return e;
+  }
+  void write(dds_entity_t w, const void* sample) {
+    const dds_return_t rc = dds_write(w, sample);
+    std::lock_guard<std::mutex> l(mu_);
+    (rc == DDS_RETCODE_OK ? written_ : write_errors_)++;
+  }
+  builtin_interfaces_msg_dds__Time_ stamp(hal::Time t) const {
+    const auto ns = t.time_since_epoch() + wall_minus_steady_;
+    const std::int64_t n = std::chrono::duration_cast<std::chrono::nanoseconds>(ns).count();
+    builtin_interfaces_msg_dds__Time_ out;
+    out.sec = static_cast<int32_t>(n / 1000000000);
+    out.nanosec = static_cast<uint32_t>(n % 1000000000);
+    return out;
+  }
+  std_msgs_msg_dds__Header_ header(hal::Time t, const std::string& frame) const {
+    return std_msgs_msg_dds__Header_{stamp(t), cstr(frame)};
+  }
+
+  void on_tracks(const core::people::Tracks& tracks) {
+    hal::Time t = tracks.empty() ? hal::Clock::now() : tracks.front().stamp;
+    for (const auto& k : tracks) t = std::max(t, k.stamp);
+    strings_.clear();
+    ids_.clear();
+    persons_.clear();
+    tfs_.clear();
+    strings_.s.reserve(tracks.size() * 4 + 4);
+    strings_.lists.reserve(tracks.size() * 2);
+    for (const auto& k : tracks) {
+      char* id = strings_.add(std::to_string(k.id));
+      ids_.push_back(id);
+      people_msgs_msg_dds__Person_ pm{};
+      pm.name = id;
+      pm.position = {k.position_odom_m.x(), k.position_odom_m.y(), 0.0};
+      pm.velocity = {k.velocity_odom_m_s.x(), k.velocity_odom_m_s.y(), 0.0};
+      pm.reliability = k.state == core::people::TrackState::kVerified ? std::max(k.detection_rate, 0.5)
+                                                                      : 0.5 * k.detection_rate;
+      auto& names = strings_.lists.emplace_back();
+      auto& values = strings_.lists.emplace_back();
+      names.push_back(strings_.add("state"));
+      values.push_back(strings_.add(core::people::to_string(k.state)));
+      names.push_back(strings_.add("face"));
+      values.push_back(strings_.add(k.face_height_m > 0 ? "true" : "false"));
+      pm.tagnames = seq<dds_sequence_string>(names);
+      pm.tags = seq<dds_sequence_string>(values);
+      persons_.push_back(pm);
+      geometry_msgs_msg_dds__TransformStamped_ ts{};
+      ts.header = header(k.stamp, p_.odom_frame);
+      ts.child_frame_id = strings_.add("body_" + std::to_string(k.id));
+      ts.transform.translation = {k.position_odom_m.x(), k.position_odom_m.y(), 0.0};
+      const double yaw = std::atan2(k.velocity_odom_m_s.y(), k.velocity_odom_m_s.x());
+      const bool moving = k.velocity_odom_m_s.norm() > 0.1;
+      ts.transform.rotation = {0, 0, moving ? std::sin(yaw / 2) : 0.0, moving ? std::cos(yaw / 2) : 1.0};
+      tfs_.push_back(ts);
+    }
+    people_msgs_msg_dds__People_ people{header(t, p_.odom_frame), seq<dds_sequence_people_msgs_msg_dds__Person_>(persons_)};
+    write(people_, &people);
+    hri_msgs_msg_dds__IdsList_ ids{header(t, p_.odom_frame), seq<dds_sequence_string>(ids_)};
+    write(bodies_, &ids);
+    if (!tfs_.empty()) {
+      tf2_msgs_msg_dds__TFMessage_ tf{seq<dds_sequence_geometry_msgs_msg_dds__TransformStamped_>(tfs_)};
+      write(tf_, &tf);
+    }
+  }
+
+  void on_odometry(const hal::Odometry& o) {
+    geometry_msgs_msg_dds__TransformStamped_ ts{};
+    ts.header = header(o.header.stamp, p_.odom_frame);
+    ts.child_frame_id = cstr(p_.base_frame);
+    ts.transform.translation = {o.x_m, o.y_m, 0.0};
+    ts.transform.rotation = {0, 0, std::sin(o.yaw_rad / 2), std::cos(o.yaw_rad / 2)};
+    tf2_msgs_msg_dds__TFMessage_ tf{{1, 1, &ts, false}};
+    write(tf_, &tf);
+  }
+
+  void on_event(const Event& e) {
+    if (e.kind == EventKind::kPointing) {
+      attention_msgs_msg_dds__PointingGesture_ m{};
+      const std::string id = e.person_id ? std::to_string(e.person_id) : "";
+      const std::string target(e.name.view());
+      m.header = header(e.stamp, p_.odom_frame);
+      m.person_id = cstr(id);
+      m.eye_hand_origin = {e.ray_origin[0], e.ray_origin[1], e.ray_origin[2]};
+      m.eye_hand_direction = {e.ray_dir[0], e.ray_dir[1], e.ray_dir[2]};
+      m.target = cstr(target);
+      m.target_position = {e.x_m, e.y_m, e.z_m};
+      m.distance = e.distance_m;
+      m.angle = e.angle_rad;
+      write(pointing_, &m);
+    } else if (e.kind == EventKind::kShowing) {
+      attention_msgs_msg_dds__ShowingGesture_ m{};
+      const std::string id = e.person_id ? std::to_string(e.person_id) : "";
+      const std::string object(e.name.view());
+      m.header = header(e.stamp, p_.odom_frame);
+      m.person_id = cstr(id);
+      m.object = cstr(object);
+      m.score = e.score;
+      m.position = {e.x_m, e.y_m, e.z_m};
+      m.size = {e.size_m[0], e.size_m[1], e.size_m[2]};
+      write(showing_, &m);
+    }
+  }
+
+  void drain_scans(Topic which, dds_entity_t w, const std::string& frame) {
+    auto* q = port_->scans(which);
+    while (const hal::LaserScan* s = q->pop()) {
+      sensor_msgs_msg_dds__LaserScan_ m{};
+      m.header = header(s->header.stamp, frame);
+      m.angle_min = s->angle_min_rad;
+      m.angle_increment = s->angle_increment_rad;
+      m.angle_max = s->ranges_m.empty() ? s->angle_min_rad : s->angle(s->ranges_m.size() - 1);
+      m.time_increment = s->time_increment_s;
+      m.range_min = s->range_min_m;
+      m.range_max = s->range_max_m;
+      ranges_.assign(s->ranges_m.begin(), s->ranges_m.end());
+      m.ranges = seq<dds_sequence_float>(ranges_);
+      write(w, &m);
+      q->release();
+    }
+  }
+
+  void on_joints(const hal::JointStates& j) {
+    static const std::string names[hal::kJointCount] = {"torso_yaw", "neck_pan", "neck_tilt"};
+    std::vector<char*> n;
+    std::vector<double> pos, vel;
+    for (std::size_t i = 0; i < hal::kJointCount; ++i) {
+      n.push_back(cstr(names[i]));
+      pos.push_back(j.position_rad[i]);
+      vel.push_back(j.velocity_rad_s[i]);
+    }
+    std::vector<double> effort;
+    sensor_msgs_msg_dds__JointState_ m{};
+    m.header = header(j.header.stamp, p_.base_frame);
+    m.name = seq<dds_sequence_string>(n);
+    m.position = seq<dds_sequence_double>(pos);
+    m.velocity = seq<dds_sequence_double>(vel);
+    m.effort = seq<dds_sequence_double>(effort);
+    write(joints_, &m);
+  }
+
+  // look_at from geometry_msgs/PointStamped: the socket's look_at op, through the request
+  // channel (same validation: a NaN, a point too far, an unknown frame are rejected there)
+  void take_look_at() {
+    void* samples[8] = {};
+    dds_sample_info_t info[8];
+    const int n = dds_take(look_at_, samples, info, 8, 8);
+    for (int i = 0; i < n; ++i) {
+      if (!info[i].valid_data) continue;
+      const auto* m = static_cast<const geometry_msgs_msg_dds__PointStamped_*>(samples[i]);
+      const std::string frame = m->header.frame_id ? m->header.frame_id : "";
+      {
+        std::lock_guard<std::mutex> l(mu_);
+        ++look_at_received_;
+      }
+      nlohmann::json req = {{"id", "ros2"}, {"op", "look_at"}, {"point", {m->point.x, m->point.y, m->point.z}}};
+      if (frame == p_.odom_frame) {
+        req["frame"] = "odom";
+      } else if (frame == p_.base_frame) {
+        req["frame"] = "base";
+      } else {
+        reject("frame_id '" + frame + "' is neither " + p_.odom_frame + " nor " + p_.base_frame);
+        continue;
+      }
+      const bool queued = ctx_.requests && ctx_.requests->submit(req.dump(), [this](std::string reply) {
+        const auto j = nlohmann::json::parse(reply, nullptr, false);
+        if (!j.is_discarded() && j.value("ok", false)) {
+          std::lock_guard<std::mutex> l(mu_);
+          ++look_at_accepted_;
+        } else {
+          reject(j.is_discarded() ? reply : j["error"].value("message", reply));
+        }
+      });
+      if (!queued) reject("request channel full");
+    }
+    if (n > 0) dds_return_loan(look_at_, samples, n);
+  }
+  void reject(const std::string& why) {
+    std::lock_guard<std::mutex> l(mu_);
+    ++look_at_rejected_;
+    look_at_error_ = why;
+  }
+
+  // /diagnostics from `status` (asked through the request channel: the server thread replies)
+  void ask_status() {
+    if (!ctx_.requests) return;
+    ctx_.requests->submit(R"({"id":"ros2","op":"status"})", [this](std::string reply) {
+      std::lock_guard<std::mutex> l(mu_);
+      status_reply_ = std::move(reply);
+    });
+  }
+  void publish_diagnostics() {
+    std::string reply;
+    {
+      std::lock_guard<std::mutex> l(mu_);
+      reply.swap(status_reply_);
+    }
+    if (reply.empty()) return;
+    const auto j = nlohmann::json::parse(reply, nullptr, false);
+    if (j.is_discarded() || !j.value("ok", false) || !j["result"].contains("drivers")) return;
+    Strings str;
+    std::vector<diagnostic_msgs_msg_dds__DiagnosticStatus_> st;
+    std::vector<std::vector<diagnostic_msgs_msg_dds__KeyValue_>> kvs;
+    const auto& drivers = j["result"]["drivers"];
+    str.s.reserve(drivers.size() * 40);
+    kvs.reserve(drivers.size());
+    for (const auto& [role, d] : drivers.items()) {
+      const std::string health = d.value("health", "unknown");
+      diagnostic_msgs_msg_dds__DiagnosticStatus_ s{};
+      s.level = health == "ok" ? 0 : health == "failed" ? 2 : health == "degraded" ? 1 : 3;
+      s.name = str.add("attentiond: " + role);
+      s.message = str.add(health + (d.value("reason", "").empty() ? "" : ": " + d.value("reason", "")));
+      s.hardware_id = str.add(d.value("driver", ""));
+      auto& kv = kvs.emplace_back();
+      for (const auto& [k, v] : d.items())
+        kv.push_back({str.add(k), str.add(v.is_string() ? v.get<std::string>() : v.dump())});
+      s.values = seq<dds_sequence_diagnostic_msgs_msg_dds__KeyValue_>(kv);
+      st.push_back(s);
+    }
+    diagnostic_msgs_msg_dds__DiagnosticArray_ m{header(hal::Clock::now(), ""),
+                                                seq<dds_sequence_diagnostic_msgs_msg_dds__DiagnosticStatus_>(st)};
+    write(diag_, &m);
+  }
+
+  Ros2Params p_;
+  std::string config_used_;
+  int domain_ = 0;
+  std::unique_ptr<dds::Participant> pp_;
+  std::unique_ptr<dds::Graph> graph_;
+  std::vector<std::pair<std::string, dds_entity_t>> named_;
+  dds_entity_t tf_ = 0, people_ = 0, bodies_ = 0, pointing_ = 0, showing_ = 0, diag_ = 0;
+  dds_entity_t scan_low_ = 0, scan_high_ = 0, joints_ = 0, look_at_ = 0;
+  std::string look_at_topic_;
+  std::uint64_t look_at_received_ = 0, look_at_accepted_ = 0, look_at_rejected_ = 0;
+  std::string look_at_error_;
+  SinkPort* port_ = nullptr;
+  SinkContext ctx_;
+  std::chrono::nanoseconds wall_minus_steady_{0};
+  // scratch, reused (sink thread)
+  Strings strings_;
+  std::vector<char*> ids_;
+  std::vector<people_msgs_msg_dds__Person_> persons_;
+  std::vector<geometry_msgs_msg_dds__TransformStamped_> tfs_;
+  std::vector<float> ranges_;
+  mutable std::mutex mu_;
+  std::string status_reply_;
+  std::uint64_t written_ = 0, write_errors_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Sink> make_ros2_sink(const Ros2Params& p, bool fake) {
+  try {
+    return std::make_unique<Ros2Sink>(p, fake);
+  } catch (const dds::Error& e) {
+    throw std::runtime_error(std::string("ros2: ") + e.what());
+  }
+}
+
+}  // namespace att::daemon

@@ -1,0 +1,35 @@
+#include "daemon/sinks/ros2_params.hpp"
+
+#include <cstdlib>
+#include <stdexcept>
+
+namespace att::daemon {
+
+void read(config::Reader& r, Ros2Params& p) {
+  p.enabled = r.get_bool("enabled", p.enabled, "publish on ROS 2 over DDS (also --ros2)");
+  p.domain_id = r.get_int("domain_id", p.domain_id, -1, 232, "", "DDS domain; -1 = ROS_DOMAIN_ID if set, else 0");
+  p.ns = r.get_string("namespace", p.ns, "node namespace (absolute); prefixes every topic but /tf and /tf_static");
+  if (p.ns.empty() || p.ns[0] != '/') throw config::ConfigError(r.file() + ": ros2.namespace must start with /");
+  p.distribution = r.get_string("distribution", p.distribution, "ROS 2 distribution of the peers (Gid layout of "
+                                "ros_discovery_info)", {"humble", "iron", "jazzy"});
+  p.dds_config = r.get_string("dds_config", p.dds_config, "Cyclone DDS XML file; empty: the shipped loopback-only "
+                              "profile in fake mode, Cyclone's default (CYCLONEDDS_URI) otherwise");
+  p.odom_frame = r.get_string("odom_frame", p.odom_frame, "tf frame of odometry (persons, gestures)");
+  p.base_frame = r.get_string("base_frame", p.base_frame, "tf frame of the robot base");
+  p.scans = r.get_bool("scans", p.scans, "also publish the two laser scans (sensor_msgs/LaserScan)");
+  p.joint_states = r.get_bool("joint_states", p.joint_states, "also publish the head's joint states");
+  p.diagnostics_period_s = r.get_double("diagnostics_period_s", p.diagnostics_period_s, 0.1, 60.0, "s",
+                                        "period of /diagnostics");
+}
+
+int effective_domain(const Ros2Params& p) {
+  if (p.domain_id >= 0) return p.domain_id;
+  const char* env = std::getenv("ROS_DOMAIN_ID");
+  if (!env || !*env) return 0;
+  char* end = nullptr;
+  const long v = std::strtol(env, &end, 10);
+  if (*end != '\0' || v < 0 || v > 232) throw std::runtime_error(std::string("ROS_DOMAIN_ID '") + env + "' is not 0..232");
+  return static_cast<int>(v);
+}
+
+}  // namespace att::daemon

@@ -1,0 +1,39 @@
+#pragma once
+// The `ros2:` section (docs/ros2.md, docs/config.md): attentiond as a ROS 2 node over DDS.
+//
+//   ros2:
+//     enabled: false          # or --ros2
+//     domain_id: -1           # -1: ROS_DOMAIN_ID if set, else 0
+//     namespace: /            # node /<namespace>/attentiond; prefixes our topics
+//     distribution: humble    # humble | iron | jazzy (ros_discovery_info's Gid layout)
+//     dds_config: ""          # Cyclone XML; "" = fake mode: config/dds/cyclonedds-loopback.xml,
+//                             #   hardware: Cyclone's default (CYCLONEDDS_URI)
+//     odom_frame: odom
+//     base_frame: base_link
+//     scans: false            # publish the two laser scans
+//     joint_states: false     # publish the head's joint states
+//     diagnostics_period_s: 1.0
+#include <string>
+
+#include "config/src/reader.hpp"
+
+namespace att::daemon {
+
+struct Ros2Params {
+  bool enabled = false;
+  int domain_id = -1;
+  std::string ns = "/";
+  std::string distribution = "humble";
+  std::string dds_config;
+  std::string odom_frame = "odom";
+  std::string base_frame = "base_link";
+  bool scans = false;
+  bool joint_states = false;
+  double diagnostics_period_s = 1.0;
+};
+
+void read(config::Reader& r, Ros2Params& p);
+/// domain_id, or ROS_DOMAIN_ID (0..232) when it is -1, else 0. Throws on a bad variable.
+int effective_domain(const Ros2Params& p);
+
+}  // namespace att::daemon

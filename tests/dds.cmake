@@ -1,0 +1,9 @@
+# ROS 2 over DDS (issue 17, docs/ros2.md): the daemon seen by an independent peer on Fast
+# DDS. In a network namespace with only lo (tests/dds/netns.sh), on the loopback-only
+# profiles of config/dds: nothing leaves the machine. Label dds (+ heavy: ~20 s of the demo).
+if(TARGET att_fastdds_peer AND TARGET att_daemon AND TARGET att_dds AND ATT_BUILD_TESTS)
+  att_executable(ros2_peer_test "${CMAKE_CURRENT_LIST_DIR}/dds/ros2_peer_test.cpp;${ATT_SOURCE_ROOT}/tools/attentionctl/client.cpp"
+                 "att_daemon;att_sim;att_fastdds_peer;GTest::gtest;GTest::gtest_main")
+  add_test(NAME ros2_peer_test COMMAND ${CMAKE_CURRENT_LIST_DIR}/dds/netns.sh $<TARGET_FILE:ros2_peer_test>)
+  set_tests_properties(ros2_peer_test PROPERTIES TIMEOUT 180 LABELS "dds;heavy")
+endif()

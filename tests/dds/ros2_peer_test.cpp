@@ -1,0 +1,251 @@
+// attentiond as a ROS 2 node, seen by an independent peer on Fast DDS (issue 17, Tests):
+// the daemon runs on simulated hardware (demo scenario) with the ros2 sink on; the peer
+// subscribes with ROS 2's QoS to what it publishes, decodes it with Fast CDR, and checks
+// it against the simulator's ground truth: the person where she is, her body frame, the
+// pointing gesture at the target she points at, diagnostics for every device and the node
+// in ros_discovery_info. Runs in a network namespace with only lo (tests/dds/netns.sh),
+// both stacks on their loopback-only profiles (config/dds/).
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "daemon/daemon.hpp"
+#include "daemon/log.hpp"
+#include "daemon/sinks/sink.hpp"
+#include "drivers/sim/world.hpp"
+#include "tests/dds/fastcdr_decode.hpp"
+#include "tests/dds/fastdds_peer.hpp"
+#include "tests/dds/only_loopback.hpp"
+#include "tools/attentionctl/client.hpp"
+
+namespace {
+
+using namespace att;
+using namespace att::testing;
+
+/// Remembers the daemon's time origin (scenario t = 0) for the ground truth.
+class OriginProbe : public daemon::Sink {
+ public:
+  explicit OriginProbe(std::atomic<std::int64_t>& origin) : origin_(origin) {}
+  const char* name() const override { return "record"; }
+  daemon::Topics consumes() const override { return daemon::topics({daemon::Topic::kEvents}); }
+  void attach(daemon::SinkPort& port, const daemon::SinkContext& ctx) override {
+    port_ = &port;
+    origin_ = ctx.origin.time_since_epoch().count();
+  }
+  void run(const std::atomic<bool>& stop, daemon::LoopStats& ls) override {
+    while (!stop.load()) {
+      ls.beat(hal::Clock::now());
+      port_->bell().wait(std::chrono::milliseconds(100));
+      port_->drain_events([](const daemon::Event&) {});
+    }
+  }
+
+ private:
+  std::atomic<std::int64_t>& origin_;
+  daemon::SinkPort* port_ = nullptr;
+};
+
+TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
+  const std::string others = non_loopback_interfaces();
+  ASSERT_TRUE(others.empty()) << "network interfaces besides lo: " << others << "-- run through tests/dds/netns.sh";
+  daemon::init_logging("warn");
+  ::setenv("ROS_DOMAIN_ID", "23", 1);  // the daemon's ros2.domain_id is -1: it must take this one
+
+  FastDdsPeer peer(23, std::string(ATT_SOURCE_ROOT) + "/config/dds/fastdds-loopback.xml");
+  const int people = peer.subscribe("rt/people", "people_msgs::msg::dds_::People_", PeerQos::kDefault);
+  const int bodies = peer.subscribe("rt/humans/bodies/tracked", "hri_msgs::msg::dds_::IdsList_", PeerQos::kDefault);
+  const int tf = peer.subscribe("rt/tf", "tf2_msgs::msg::dds_::TFMessage_", PeerQos::kTf);
+  const int pointing =
+      peer.subscribe("rt/attentiond/pointing", "attention_msgs::msg::dds_::PointingGesture_", PeerQos::kDefault);
+  const int diag = peer.subscribe("rt/diagnostics", "diagnostic_msgs::msg::dds_::DiagnosticArray_", PeerQos::kDefault);
+  const int graph =
+      peer.subscribe("ros_discovery_info", "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_", PeerQos::kLatched);
+
+  std::atomic<std::int64_t> origin_ns{0};
+  daemon::Options o;
+  o.fake = true;
+  o.ros2 = true;
+  o.print_events = 0;
+  o.socket_path = "/tmp/att-ros2-peer-" + std::to_string(::getpid()) + ".sock";
+  o.extra_sinks.push_back([&]() -> std::unique_ptr<daemon::Sink> { return std::make_unique<OriginProbe>(origin_ns); });
+  daemon::Daemon d(o);
+  d.start();
+  const auto t_start = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t_start < std::chrono::seconds(40) && peer.samples(pointing).empty())
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  d.stop();
+
+  // ---- the node ----
+  const auto infos = peer.samples(graph);
+  ASSERT_FALSE(infos.empty()) << "no ros_discovery_info";
+  const auto info = decode_participant_info(infos.back().bytes, 24);  // Humble layout (the default)
+  ASSERT_EQ(info.nodes.size(), 1u);
+  EXPECT_EQ(info.nodes[0].name, "attentiond");
+  EXPECT_EQ(info.nodes[0].ns, "/");
+  EXPECT_GE(info.nodes[0].writers.size(), 7u);
+  for (int i = 16; i < 24; ++i) EXPECT_EQ(info.gid[static_cast<std::size_t>(i)], 0) << "Humble Gid: 16 bytes + zeros";
+
+  // ---- ground truth: the same scenario, t = 0 at the daemon's origin ----
+  sim::World world(sim::load_scenario(std::string(ATT_SOURCE_ROOT) + "/config/scenarios/demo.yaml"), hal::RobotGeometry{},
+                   sim::SensorProfiles{});
+  const hal::Time origin{hal::Duration(origin_ns.load())};
+  world.set_t0(origin);
+  // ROS stamps are wall-clock: back to the steady clock with the same offset the sink takes
+  const auto wall_minus_steady = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                     std::chrono::system_clock::now().time_since_epoch()) -
+                                 hal::Clock::now().time_since_epoch();
+  auto to_hal = [&](const RosTime& s) {
+    return hal::Time(hal::Duration(std::int64_t(s.sec) * 1000000000 + s.nanosec) - wall_minus_steady);
+  };
+
+  // ---- /people: every person near a person of the ground truth ----
+  const auto people_samples = peer.samples(people);
+  ASSERT_GT(people_samples.size(), 20u);
+  std::size_t persons = 0, near = 0;
+  std::set<std::string> ids_seen;
+  for (const auto& s : people_samples) {
+    const PeopleMsg m = decode_people(s.bytes);
+    EXPECT_EQ(m.header.frame_id, "odom");
+    const sim::GroundTruth gt = world.ground_truth(to_hal(m.header.stamp));
+    for (const auto& p : m.people) {
+      ++persons;
+      ids_seen.insert(p.name);
+      ASSERT_EQ(p.tagnames.size(), p.tags.size());
+      double best = 1e9;
+      for (const auto& t : gt.persons)
+        if (t.present) best = std::min(best, std::hypot(t.position_m.x() - p.position.x, t.position_m.y() - p.position.y));
+      if (best < 0.5) ++near;
+    }
+  }
+  std::fprintf(stderr, "peer: %zu /people samples, %zu persons, %zu within 0.5 m of the truth; ids:", people_samples.size(),
+               persons, near);
+  for (const auto& id : ids_seen) std::fprintf(stderr, " %s", id.c_str());
+  std::fprintf(stderr, "\n");
+  ASSERT_GT(persons, 20u);
+  EXPECT_GE(double(near) / double(persons), 0.9) << near << " of " << persons << " persons within 0.5 m of the truth";
+
+  // ---- /humans/bodies/tracked: the same ids; /tf: body_<id> frames ----
+  std::set<std::string> body_ids;
+  for (const auto& s : peer.samples(bodies))
+    for (const auto& id : decode_ids(s.bytes).ids) body_ids.insert(id);
+  EXPECT_EQ(body_ids, ids_seen);
+  std::set<std::string> frames;
+  bool base = false;
+  for (const auto& s : peer.samples(tf))
+    for (const auto& t : decode_tf(s.bytes)) {
+      frames.insert(t.child);
+      base = base || (t.child == "base_link" && t.header.frame_id == "odom");
+    }
+  EXPECT_TRUE(base) << "odom -> base_link";
+  for (const auto& id : ids_seen) EXPECT_TRUE(frames.count("body_" + id)) << "body_" << id;
+
+  // ---- the pointing gesture: at the target the person points at ----
+  const auto gestures = peer.samples(pointing);
+  ASSERT_FALSE(gestures.empty()) << "no pointing gesture in 40 s";
+  const PointingMsg g = decode_pointing(gestures.front().bytes);
+  const sim::GroundTruth gt = world.ground_truth(to_hal(g.header.stamp));
+  std::string pointed;
+  for (const auto& t : gt.persons)
+    if (!t.pointed_target.empty()) pointed = t.pointed_target;
+  EXPECT_EQ(pointed, "picture") << "the demo's pointing gesture";
+  EXPECT_EQ(g.target, pointed);
+  std::fprintf(stderr, "peer: %zu pointing gestures; first by %s at '%s' (truth '%s'), angle %.3f rad\n", gestures.size(),
+               g.person_id.c_str(), g.target.c_str(), pointed.c_str(), g.angle);
+  EXPECT_TRUE(ids_seen.count(g.person_id)) << "gesture by person '" << g.person_id << "'";
+  EXPECT_NEAR(std::hypot(g.eye_hand_direction.x, g.eye_hand_direction.y, g.eye_hand_direction.z), 1.0, 1e-6);
+  EXPECT_NEAR(g.target_position.x, 0.0, 1e-6);  // the scenario's picture at (0, -2.95, 1.5)
+  EXPECT_NEAR(g.target_position.y, -2.95, 1e-6);
+
+  // ---- /diagnostics: every device, as status reports it ----
+  const auto diags = peer.samples(diag);
+  ASSERT_FALSE(diags.empty());
+  const DiagArrayMsg da = decode_diagnostics(diags.back().bytes);
+  std::set<std::string> names;
+  for (const auto& s : da.status) {
+    names.insert(s.name);
+    EXPECT_EQ(s.level, 0) << s.name << ": " << s.message;
+  }
+  EXPECT_TRUE(names.count("attentiond: laser_low")) << da.status.size() << " statuses";
+  EXPECT_GE(da.status.size(), 6u);
+}
+
+// geometry_msgs/PointStamped as CDR, written by hand (header stamp, frame_id, point)
+std::vector<std::uint8_t> point_stamped(const std::string& frame, double x, double y, double z) {
+  std::vector<std::uint8_t> b = {0x00, 0x01, 0x00, 0x00};
+  auto put = [&b](const void* p, std::size_t n, std::size_t align) {
+    while ((b.size() - 4) % align) b.push_back(0);
+    b.insert(b.end(), static_cast<const std::uint8_t*>(p), static_cast<const std::uint8_t*>(p) + n);
+  };
+  const std::int32_t sec = 1;
+  const std::uint32_t nsec = 0, len = static_cast<std::uint32_t>(frame.size() + 1);
+  put(&sec, 4, 4);
+  put(&nsec, 4, 4);
+  put(&len, 4, 4);
+  put(frame.c_str(), len, 1);
+  for (double v : {x, y, z}) put(&v, 8, 8);
+  return b;
+}
+
+TEST(Ros2Peer, BadLookAtSamplesAreDroppedAndTheDaemonStaysUp) {
+  const std::string others = non_loopback_interfaces();
+  ASSERT_TRUE(others.empty()) << "network interfaces besides lo: " << others << "-- run through tests/dds/netns.sh";
+  daemon::init_logging("warn");
+  ::setenv("ROS_DOMAIN_ID", "24", 1);
+  FastDdsPeer peer(24, std::string(ATT_SOURCE_ROOT) + "/config/dds/fastdds-loopback.xml");
+  const int w = peer.advertise("rt/attentiond/look_at", "geometry_msgs::msg::dds_::PointStamped_", PeerQos::kDefault);
+  daemon::Options o;
+  o.fake = true;
+  o.ros2 = true;
+  o.print_events = 0;
+  o.socket_path = "/tmp/att-ros2-bad-" + std::to_string(::getpid()) + ".sock";
+  daemon::Daemon d(o);
+  d.start();
+  for (int i = 0; i < 100 && peer.matched_readers(w) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_EQ(peer.matched_readers(w), 1);
+
+  const auto good = point_stamped("odom", 2.0, 1.0, 1.5);
+  std::vector<std::uint8_t> short_sample(good.begin(), good.begin() + 10);
+  std::vector<std::uint8_t> bad_encapsulation = good;
+  bad_encapsulation[1] = 0x0a;  // not CDR_LE / CDR_BE: an XCDR2 kind no ROS 2 layer writes
+  std::vector<std::uint8_t> huge = good;
+  huge[12] = 0xf0, huge[13] = 0xff, huge[14] = 0xff, huge[15] = 0x7f;  // frame_id length 2 GB
+  const std::vector<std::vector<std::uint8_t>> malformed = {short_sample, bad_encapsulation, huge, {}};
+  for (const auto& b : malformed) EXPECT_TRUE(peer.write(w, b));
+  // well-formed but refused: an unknown frame, NaN (the socket's look_at validation), no frame
+  EXPECT_TRUE(peer.write(w, point_stamped("map", 1, 1, 1)));
+  EXPECT_TRUE(peer.write(w, point_stamped("odom", std::nan(""), 1, 1)));
+  EXPECT_TRUE(peer.write(w, point_stamped("", 1, 0, 0)));
+  EXPECT_TRUE(peer.write(w, good));
+
+  nlohmann::json la;
+  const auto t0 = std::chrono::steady_clock::now();
+  do {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    att::ctl::Client c(o.socket_path);
+    const auto st = c.request("status");
+    for (const auto& s : st["result"]["sinks"])
+      if (s["name"] == "ros2") la = s["state"]["look_at"];
+  } while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10) &&
+           (la.is_null() || la["accepted"].get<int>() + la["rejected"].get<int>() < 4));
+  std::fprintf(stderr, "peer: look_at state %s\n", la.dump().c_str());
+  ASSERT_FALSE(la.is_null());
+  // the malformed samples never reach the sink: Cyclone drops them while deserialising
+  EXPECT_EQ(la["received"], 4) << "only the four well-formed samples arrive";
+  EXPECT_EQ(la["accepted"], 1);
+  EXPECT_EQ(la["rejected"], 3);
+  // the daemon is up and answers; the good look_at went through the socket's operation
+  att::ctl::Client c(o.socket_path);
+  EXPECT_TRUE(c.request("ping")["ok"].get<bool>());
+  d.stop();
+}
+
+}  // namespace
