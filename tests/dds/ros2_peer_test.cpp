@@ -9,6 +9,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -126,6 +127,20 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
       if (best < 0.5) ++near;
     }
   }
+  // scan stamp (the tracks' stamp, wall clock) -> the sample at the peer: printed, not asserted
+  // (a timing on a loaded 2-core machine; docs/ros2.md gives the figures)
+  std::vector<double> lat_ms;
+  for (const auto& s : people_samples) {
+    const PeopleMsg m = decode_people(s.bytes);
+    if (m.people.empty()) continue;
+    const double rx = std::chrono::duration<double>(s.received.time_since_epoch()).count();
+    lat_ms.push_back((rx - m.header.stamp.seconds()) * 1e3);
+  }
+  std::sort(lat_ms.begin(), lat_ms.end());
+  if (!lat_ms.empty())
+    std::fprintf(stderr, "peer: scan stamp -> /people at the peer over %zu samples: p50 %.2f ms, p99 %.2f ms, max %.2f ms\n",
+                 lat_ms.size(), lat_ms[lat_ms.size() / 2], lat_ms[std::min(lat_ms.size() - 1, lat_ms.size() * 99 / 100)],
+                 lat_ms.back());
   std::fprintf(stderr, "peer: %zu /people samples, %zu persons, %zu within 0.5 m of the truth; ids:", people_samples.size(),
                persons, near);
   for (const auto& id : ids_seen) std::fprintf(stderr, " %s", id.c_str());
