@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "daemon/paths.hpp"
+#include "daemon/settings.hpp"
+#include "daemon/sinks/scene.hpp"
 #include "drivers/dds/dds.hpp"
 #include "ros2_types.h"
 
@@ -23,6 +25,20 @@ Seq seq(std::vector<T>& v) {
   return Seq{static_cast<uint32_t>(v.size()), static_cast<uint32_t>(v.size()), v.empty() ? nullptr : v.data(), false};
 }
 
+// ros2msg (daemon/sinks/scene.*) -> the idlc C types; pointers into the ros2msg message,
+// which outlives the dds_write.
+builtin_interfaces_msg_dds__Time_ c(const ros2msg::Time& t) { return {t.sec, t.nanosec}; }
+builtin_interfaces_msg_dds__Duration_ c(const ros2msg::Duration& t) { return {t.sec, t.nanosec}; }
+std_msgs_msg_dds__Header_ c(const ros2msg::Header& h) { return {c(h.stamp), cstr(h.frame_id)}; }
+geometry_msgs_msg_dds__Point_ c(const ros2msg::Point& p) { return {p.x, p.y, p.z}; }
+geometry_msgs_msg_dds__Vector3_ c(const ros2msg::Vector3& p) { return {p.x, p.y, p.z}; }
+geometry_msgs_msg_dds__Quaternion_ c(const ros2msg::Quaternion& q) { return {q.x, q.y, q.z, q.w}; }
+geometry_msgs_msg_dds__Pose_ c(const ros2msg::Pose& p) { return {c(p.position), c(p.orientation)}; }
+std_msgs_msg_dds__ColorRGBA_ c(const ros2msg::ColorRGBA& k) { return {k.r, k.g, k.b, k.a}; }
+dds_sequence_uint8 bytes(const std::vector<uint8_t>& v) {
+  return {static_cast<uint32_t>(v.size()), static_cast<uint32_t>(v.size()), const_cast<uint8_t*>(v.data()), false};
+}
+
 /// Strings and string lists whose storage outlives one dds_write.
 struct Strings {
   std::vector<std::string> s;
@@ -36,7 +52,7 @@ struct Strings {
 
 class Ros2Sink : public Sink {
  public:
-  Ros2Sink(const Ros2Params& p, bool fake) : p_(p) {
+  Ros2Sink(const Ros2Params& p, const hal::RobotGeometry& geometry, bool fake) : p_(p), geometry_(geometry) {
     dds::ParticipantOptions o;
     o.domain = effective_domain(p);
     o.config_file = p.dds_config;
@@ -49,6 +65,8 @@ class Ros2Sink : public Sink {
     pp_ = std::make_unique<dds::Participant>(o);
     const std::string pre = p.ns == "/" ? "rt/" : "rt" + p.ns + "/";
     tf_ = writer("rt/tf", &tf2_msgs_msg_dds__TFMessage__desc, "tf2_msgs/msg/TFMessage", Qos::kTf);
+    markers_ = writer(pre + "attentiond/markers", &visualization_msgs_msg_dds__MarkerArray__desc,
+                      "visualization_msgs/msg/MarkerArray", Qos::kDefault);
     people_ = writer(pre + "people", &people_msgs_msg_dds__People__desc, "people_msgs/msg/People", Qos::kDefault);
     bodies_ = writer(pre + "humans/bodies/tracked", &hri_msgs_msg_dds__IdsList__desc, "hri_msgs/msg/IdsList",
                      Qos::kDefault);
@@ -74,9 +92,8 @@ class Ros2Sink : public Sink {
 
   const char* name() const override { return "ros2"; }
   Topics consumes() const override {
-    Topics t = topics({Topic::kEvents, Topic::kTracks, Topic::kOdometry});
+    Topics t = topics({Topic::kEvents, Topic::kTracks, Topic::kOdometry, Topic::kJoints});
     if (p_.scans) t |= topics({Topic::kScanLow, Topic::kScanHigh});
-    if (p_.joint_states) t |= topics({Topic::kJoints});
     return t;
   }
   void attach(SinkPort& port, const SinkContext& ctx) override {
@@ -86,21 +103,31 @@ class Ros2Sink : public Sink {
     wall_minus_steady_ = std::chrono::duration_cast<std::chrono::nanoseconds>(
                              std::chrono::system_clock::now().time_since_epoch()) -
                          hal::Clock::now().time_since_epoch();
+    SceneParams sp;
+    sp.origin = ctx.origin;
+    sp.epoch_ns = (ctx.origin.time_since_epoch() + wall_minus_steady_).count();  // wall-clock stamps
+    sp.frames.odom = p_.odom_frame;
+    sp.frames.base = p_.base_frame;
+    scene_ = std::make_unique<SceneBuilder>(geometry_, sp);
   }
 
   void run(const std::atomic<bool>& stop, LoopStats& ls) override {
     auto next_diag = hal::Clock::now();
     while (!stop.load()) {
       ls.beat(hal::Clock::now());
-      port_->bell().wait(std::chrono::milliseconds(50));
+      // tracks are latest-wins and do not ring the bell: poll them every 2 ms
+      port_->bell().wait(std::chrono::milliseconds(2));
       port_->drain_events([this](const Event& e) { on_event(e); });
-      if (port_->odometry() && port_->odometry()->update()) on_odometry(port_->odometry()->read());
-      if (port_->tracks() && port_->tracks()->update()) on_tracks(port_->tracks()->read());
+      if (port_->odometry()->update()) have_odom_ = true;
+      const bool joints = port_->joints()->update();
+      have_joints_ = have_joints_ || joints;
+      if (port_->tracks()->update()) on_tracks(port_->tracks()->read());
+      write_markers(scene_->expire(hal::Clock::now()));
       if (p_.scans) {
         drain_scans(Topic::kScanLow, scan_low_, "laser_low");
         drain_scans(Topic::kScanHigh, scan_high_, "laser_high");
       }
-      if (p_.joint_states && port_->joints()->update()) on_joints(port_->joints()->read());
+      if (p_.joint_states && joints) on_joints(port_->joints()->read());
       take_look_at();
       const auto now = hal::Clock::now();
       if (now >= next_diag) {
@@ -143,7 +170,7 @@ class Ros2Sink : public Sink {
     std::lock_guard<std::mutex> l(mu_);
     (rc == DDS_RETCODE_OK ? written_ : write_errors_)++;
   }
-  builtin_interfaces_msg_dds__Time_ stamp(hal::Time t) const {
+  builtin_interfaces_msg_dds__Time_ stamp(hal::Time t) const {  // the same clock as the scene's stamps
     const auto ns = t.time_since_epoch() + wall_minus_steady_;
     const std::int64_t n = std::chrono::duration_cast<std::chrono::nanoseconds>(ns).count();
     builtin_interfaces_msg_dds__Time_ out;
@@ -161,7 +188,6 @@ class Ros2Sink : public Sink {
     strings_.clear();
     ids_.clear();
     persons_.clear();
-    tfs_.clear();
     strings_.s.reserve(tracks.size() * 4 + 4);
     strings_.lists.reserve(tracks.size() * 2);
     for (const auto& k : tracks) {
@@ -182,36 +208,78 @@ class Ros2Sink : public Sink {
       pm.tagnames = seq<dds_sequence_string>(names);
       pm.tags = seq<dds_sequence_string>(values);
       persons_.push_back(pm);
-      geometry_msgs_msg_dds__TransformStamped_ ts{};
-      ts.header = header(k.stamp, p_.odom_frame);
-      ts.child_frame_id = strings_.add("body_" + std::to_string(k.id));
-      ts.transform.translation = {k.position_odom_m.x(), k.position_odom_m.y(), 0.0};
-      const double yaw = std::atan2(k.velocity_odom_m_s.y(), k.velocity_odom_m_s.x());
-      const bool moving = k.velocity_odom_m_s.norm() > 0.1;
-      ts.transform.rotation = {0, 0, moving ? std::sin(yaw / 2) : 0.0, moving ? std::cos(yaw / 2) : 1.0};
-      tfs_.push_back(ts);
     }
     people_msgs_msg_dds__People_ people{header(t, p_.odom_frame), seq<dds_sequence_people_msgs_msg_dds__Person_>(persons_)};
     write(people_, &people);
     hri_msgs_msg_dds__IdsList_ ids{header(t, p_.odom_frame), seq<dds_sequence_string>(ids_)};
     write(bodies_, &ids);
-    if (!tfs_.empty()) {
-      tf2_msgs_msg_dds__TFMessage_ tf{seq<dds_sequence_geometry_msgs_msg_dds__TransformStamped_>(tfs_)};
-      write(tf_, &tf);
-    }
+    write_tf(scene_->tf(have_odom_ ? &port_->odometry()->read() : nullptr,
+                        have_joints_ ? &port_->joints()->read() : nullptr, tracks, t));
+    write_markers(scene_->persons(tracks, t));
   }
 
-  void on_odometry(const hal::Odometry& o) {
-    geometry_msgs_msg_dds__TransformStamped_ ts{};
-    ts.header = header(o.header.stamp, p_.odom_frame);
-    ts.child_frame_id = cstr(p_.base_frame);
-    ts.transform.translation = {o.x_m, o.y_m, 0.0};
-    ts.transform.rotation = {0, 0, std::sin(o.yaw_rad / 2), std::cos(o.yaw_rad / 2)};
-    tf2_msgs_msg_dds__TFMessage_ tf{{1, 1, &ts, false}};
+  void write_tf(const ros2msg::TFMessage& m) {
+    tfs_.clear();
+    for (const auto& ts : m.transforms) {
+      geometry_msgs_msg_dds__TransformStamped_ o{};
+      o.header = c(ts.header);
+      o.child_frame_id = cstr(ts.child_frame_id);
+      o.transform.translation = c(ts.transform.translation);
+      o.transform.rotation = c(ts.transform.rotation);
+      tfs_.push_back(o);
+    }
+    if (tfs_.empty()) return;
+    tf2_msgs_msg_dds__TFMessage_ tf{seq<dds_sequence_geometry_msgs_msg_dds__TransformStamped_>(tfs_)};
     write(tf_, &tf);
   }
 
+  void write_markers(const ros2msg::MarkerArray& m) {
+    if (m.markers.empty()) return;
+    marks_.clear();
+    points_.clear();
+    colors_.clear();
+    uvs_.clear();
+    points_.reserve(m.markers.size());
+    colors_.reserve(m.markers.size());
+    uvs_.reserve(m.markers.size());
+    for (const auto& k : m.markers) {
+      visualization_msgs_msg_dds__Marker_ o{};
+      o.header = c(k.header);
+      o.ns = cstr(k.ns);
+      o.id = k.id;
+      o.type = k.type;
+      o.action = k.action;
+      o.pose = c(k.pose);
+      o.scale = c(k.scale);
+      o.color = c(k.color);
+      o.lifetime = c(k.lifetime);
+      o.frame_locked = k.frame_locked;
+      auto& pts = points_.emplace_back();
+      for (const auto& q : k.points) pts.push_back(c(q));
+      o.points = seq<dds_sequence_geometry_msgs_msg_dds__Point_>(pts);
+      auto& cols = colors_.emplace_back();
+      for (const auto& q : k.colors) cols.push_back(c(q));
+      o.colors = seq<dds_sequence_std_msgs_msg_dds__ColorRGBA_>(cols);
+      o.texture_resource = cstr(k.texture_resource);
+      o.texture.header = c(k.texture.header);
+      o.texture.format = cstr(k.texture.format);
+      o.texture.data = bytes(k.texture.data);
+      auto& uv = uvs_.emplace_back();
+      for (const auto& q : k.uv_coordinates) uv.push_back({q.u, q.v});
+      o.uv_coordinates = seq<dds_sequence_visualization_msgs_msg_dds__UVCoordinate_>(uv);
+      o.text = cstr(k.text);
+      o.mesh_resource = cstr(k.mesh_resource);
+      o.mesh_file.filename = cstr(k.mesh_file.filename);
+      o.mesh_file.data = bytes(k.mesh_file.data);
+      o.mesh_use_embedded_materials = k.mesh_use_embedded_materials;
+      marks_.push_back(o);
+    }
+    visualization_msgs_msg_dds__MarkerArray_ a{seq<dds_sequence_visualization_msgs_msg_dds__Marker_>(marks_)};
+    write(markers_, &a);
+  }
+
   void on_event(const Event& e) {
+    write_markers(scene_->on_event(e));
     if (e.kind == EventKind::kPointing) {
       attention_msgs_msg_dds__PointingGesture_ m{};
       const std::string id = e.person_id ? std::to_string(e.person_id) : "";
@@ -365,6 +433,14 @@ class Ros2Sink : public Sink {
   std::unique_ptr<dds::Participant> pp_;
   std::unique_ptr<dds::Graph> graph_;
   std::vector<std::pair<std::string, dds_entity_t>> named_;
+  dds_entity_t markers_ = 0;
+  hal::RobotGeometry geometry_;
+  std::unique_ptr<SceneBuilder> scene_;
+  bool have_odom_ = false, have_joints_ = false;
+  std::vector<visualization_msgs_msg_dds__Marker_> marks_;
+  std::vector<std::vector<geometry_msgs_msg_dds__Point_>> points_;
+  std::vector<std::vector<std_msgs_msg_dds__ColorRGBA_>> colors_;
+  std::vector<std::vector<visualization_msgs_msg_dds__UVCoordinate_>> uvs_;
   dds_entity_t tf_ = 0, people_ = 0, bodies_ = 0, pointing_ = 0, showing_ = 0, diag_ = 0;
   dds_entity_t scan_low_ = 0, scan_high_ = 0, joints_ = 0, look_at_ = 0;
   std::string look_at_topic_;
@@ -386,9 +462,9 @@ class Ros2Sink : public Sink {
 
 }  // namespace
 
-std::unique_ptr<Sink> make_ros2_sink(const Ros2Params& p, bool fake) {
+std::unique_ptr<Sink> make_ros2_sink(const Ros2Params& p, const hal::RobotGeometry& geometry, bool fake) {
   try {
-    return std::make_unique<Ros2Sink>(p, fake);
+    return std::make_unique<Ros2Sink>(p, geometry, fake);
   } catch (const dds::Error& e) {
     throw std::runtime_error(std::string("ros2: ") + e.what());
   }

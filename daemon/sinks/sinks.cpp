@@ -42,7 +42,7 @@ std::vector<std::unique_ptr<Sink>> make_sinks(const Settings& settings, const Op
   std::vector<std::unique_ptr<Sink>> out;
   if (settings.ros2.enabled || opt.ros2) {
 #ifdef ATT_HAVE_DDS
-    out.push_back(make_ros2_sink(settings.ros2, opt.fake));
+    out.push_back(make_ros2_sink(settings.ros2, settings.geometry, opt.fake));
 #else
     throw std::runtime_error("ros2: this attentiond was built without Cyclone DDS (tools/setup.sh installs it)");
 #endif

@@ -28,6 +28,7 @@ struct PointingMsg {
   double distance = 0, angle = 0;
 };
 struct ShowingMsg { RosHeader header; std::string person_id, object; double score = 0; Vec3 position, size; };
+struct MarkerMsg { RosHeader header; std::string ns; int32_t id = 0, type = 0, action = 0; Vec3 position; std::string text; };
 struct KeyValueMsg { std::string key, value; };
 struct DiagStatusMsg { uint8_t level = 0; std::string name, message, hardware_id; std::vector<KeyValueMsg> values; };
 struct DiagArrayMsg { RosHeader header; std::vector<DiagStatusMsg> status; };
@@ -139,6 +140,39 @@ inline DiagArrayMsg decode_diagnostics(const std::vector<uint8_t>& b) {
   }
   return m;
 }
+inline std::vector<MarkerMsg> decode_markers(const std::vector<uint8_t>& b) {
+  Dec d(b);
+  std::vector<MarkerMsg> out;
+  for (uint32_t i = 0, n = d.count(); i < n; ++i) {
+    MarkerMsg m;
+    m.header = d.header();
+    m.ns = d.get<std::string>();
+    m.id = d.get<int32_t>();
+    m.type = d.get<int32_t>();
+    m.action = d.get<int32_t>();
+    m.position = d.vec();
+    for (int k = 0; k < 4; ++k) d.get<double>();  // orientation
+    d.vec();                                       // scale
+    for (int k = 0; k < 4; ++k) d.get<float>();    // color
+    d.get<int32_t>(), d.get<uint32_t>();           // lifetime
+    d.get<bool>();                                 // frame_locked
+    for (uint32_t k = 0, np = d.count(); k < np; ++k) d.vec();
+    for (uint32_t k = 0, nc = d.count(); k < nc; ++k)
+      for (int j = 0; j < 4; ++j) d.get<float>();
+    d.get<std::string>();                          // texture_resource
+    d.header(), d.get<std::string>();              // texture: header, format
+    for (uint32_t k = 0, nd = d.count(); k < nd; ++k) d.get<uint8_t>();
+    for (uint32_t k = 0, nu = d.count(); k < nu; ++k) d.get<float>(), d.get<float>();
+    m.text = d.get<std::string>();
+    d.get<std::string>();                          // mesh_resource
+    d.get<std::string>();                          // mesh_file.filename
+    for (uint32_t k = 0, nd = d.count(); k < nd; ++k) d.get<uint8_t>();
+    d.get<bool>();                                 // mesh_use_embedded_materials
+    out.push_back(m);
+  }
+  return out;
+}
+
 /// gid_size: 24 (Humble) or 16 (Iron and later).
 inline ParticipantInfoMsg decode_participant_info(const std::vector<uint8_t>& b, std::size_t gid_size) {
   Dec d(b);

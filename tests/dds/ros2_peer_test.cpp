@@ -66,6 +66,8 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
   const int tf = peer.subscribe("rt/tf", "tf2_msgs::msg::dds_::TFMessage_", PeerQos::kTf);
   const int pointing =
       peer.subscribe("rt/attentiond/pointing", "attention_msgs::msg::dds_::PointingGesture_", PeerQos::kDefault);
+  const int markers =
+      peer.subscribe("rt/attentiond/markers", "visualization_msgs::msg::dds_::MarkerArray_", PeerQos::kDefault);
   const int diag = peer.subscribe("rt/diagnostics", "diagnostic_msgs::msg::dds_::DiagnosticArray_", PeerQos::kDefault);
   const int graph =
       peer.subscribe("ros_discovery_info", "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_", PeerQos::kLatched);
@@ -161,6 +163,16 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
       base = base || (t.child == "base_link" && t.header.frame_id == "odom");
     }
   EXPECT_TRUE(base) << "odom -> base_link";
+  for (const char* f : {"laser_low", "torso_yaw_link", "neck_pan_link", "neck_tilt_link", "tof_optical", "colour_optical"})
+    EXPECT_TRUE(frames.count(f)) << f;
+
+  // ---- the RViz markers: a cylinder per person, the pointing ray; gone ones deleted ----
+  std::map<std::string, int> adds, deletes;
+  for (const auto& s : peer.samples(markers))
+    for (const auto& m : decode_markers(s.bytes)) (m.action == 2 ? deletes : adds)[m.ns]++;
+  EXPECT_GT(adds["persons"], 20);
+  EXPECT_GT(adds["person_ids"], 20);
+  EXPECT_GE(adds["pointing_rays"], 1);
   for (const auto& id : ids_seen) EXPECT_TRUE(frames.count("body_" + id)) << "body_" << id;
 
   // ---- the pointing gesture: at the target the person points at ----
