@@ -117,6 +117,7 @@ class Ros2Sink : public Sink {
       ls.beat(hal::Clock::now());
       // tracks are latest-wins and do not ring the bell: poll them every 2 ms
       port_->bell().wait(std::chrono::milliseconds(2));
+      const auto work_start = hal::Clock::now();
       port_->drain_events([this](const Event& e) { on_event(e); });
       if (port_->odometry()->update()) have_odom_ = true;
       const bool joints = port_->joints()->update();
@@ -135,6 +136,7 @@ class Ros2Sink : public Sink {
         ask_status();
       }
       publish_diagnostics();
+      ls.loop_done(hal::Clock::now() - work_start);  // the pass's work (conversion + DDS writes)
     }
   }
 
