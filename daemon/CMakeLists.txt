@@ -40,3 +40,4 @@ att_test(daemon_stages_test
   DEPS att_daemon LABELS daemon)
 att_test(daemon_output_test SOURCES output_test.cpp DEPS att_daemon_core LABELS daemon tsan)
 att_test(daemon_scene_test SOURCES sinks/scene_test.cpp DEPS att_daemon LABELS daemon)
+att_test(daemon_ros2_params_test SOURCES sinks/ros2_params_test.cpp DEPS att_daemon LABELS daemon)

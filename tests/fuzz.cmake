@@ -42,7 +42,8 @@ att_fuzz(ros2msg DEPS att_ros2msg)
 att_fuzz(mcap DEPS att_mcap)
 att_fuzz(config DEPS att_daemon_core att_config att_config_people att_config_tracking att_config_gaze
          att_config_pointing att_config_showing att_config_verify att_core_people att_core_tracking att_core_gaze
-         att_core_pointing att_core_showing att_core_verify SOURCES ${PROJECT_SOURCE_DIR}/daemon/settings.cpp
+         att_core_pointing att_core_showing att_core_verify
+         SOURCES ${PROJECT_SOURCE_DIR}/daemon/settings.cpp ${PROJECT_SOURCE_DIR}/daemon/sinks/ros2_params.cpp
          SEEDS ${PROJECT_SOURCE_DIR}/config/attentiond.yaml ${PROJECT_SOURCE_DIR}/config/attentiond-fake.yaml)
 if(TARGET att_sim)
   att_fuzz(scenario DEPS att_sim SEEDS ${PROJECT_SOURCE_DIR}/config/scenarios)
