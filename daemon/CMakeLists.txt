@@ -16,9 +16,14 @@ set(_att_daemon_deps att_daemon_core att_drivers_registry att_config att_core_pe
 att_library(att_daemon
   SOURCES settings.cpp live_settings.cpp operations.cpp daemon.cpp
           stages/tracker.cpp stages/gaze.cpp stages/gesture.cpp stages/vision.cpp stages/watchdog.cpp stages/setup.cpp
-          sinks/sinks.cpp sinks/scene.cpp sinks/foxglove_config.cpp sinks/foxglove_protocol.cpp sinks/foxglove_client.cpp
+          sinks/sinks.cpp sinks/ros2_params.cpp sinks/scene.cpp sinks/foxglove_config.cpp sinks/foxglove_protocol.cpp sinks/foxglove_client.cpp
           sinks/foxglove_feed.cpp sinks/foxglove_sink.cpp sinks/record.cpp sinks/record_params.cpp sinks/record_sink.cpp sinks/replay.cpp
   DEPS ${_att_daemon_deps} att_ros2msg att_ros2msg_convert att_mcap)
+if(TARGET att_dds)
+  target_sources(att_daemon PRIVATE sinks/ros2.cpp)
+  target_link_libraries(att_daemon PUBLIC att_dds)
+  target_compile_definitions(att_daemon PRIVATE ATT_HAVE_DDS=1)
+endif()
 if(TARGET att_sim)
   target_compile_definitions(att_daemon PRIVATE ATT_HAVE_SIM_WORLD=1)
 endif()
@@ -37,3 +42,4 @@ att_test(daemon_stages_test
 att_test(daemon_output_test SOURCES output_test.cpp DEPS att_daemon_core LABELS daemon tsan)
 att_test(daemon_scene_test SOURCES sinks/scene_test.cpp DEPS att_daemon LABELS daemon)
 att_test(daemon_foxglove_test SOURCES sinks/foxglove_protocol_test.cpp DEPS att_daemon LABELS daemon)
+att_test(daemon_ros2_params_test SOURCES sinks/ros2_params_test.cpp DEPS att_daemon LABELS daemon)

@@ -24,6 +24,7 @@
 #include "core/tracking/person_tracker.hpp"
 #include "daemon/sinks/foxglove_config.hpp"
 #include "daemon/sinks/record_params.hpp"
+#include "daemon/sinks/ros2_params.hpp"
 #include "hal/geometry.hpp"
 
 namespace att::daemon {
@@ -54,6 +55,7 @@ struct Settings {
   FoxgloveParams foxglove;                ///< `foxglove:` (daemon/sinks/foxglove_config.hpp)
   RecordParams record;                    ///< `record:` (daemon/sinks/record.hpp)
   ReplayParams replay;                    ///< `replay:` (--replay FILE.mcap)
+  Ros2Params ros2;                        ///< `ros2:` (daemon/sinks/ros2_params.hpp)
 };
 
 /// Reads every section of doc. Throws config::ConfigError.

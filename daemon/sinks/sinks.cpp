@@ -5,6 +5,9 @@
 #include "daemon/sinks/foxglove_sink.hpp"
 #include "daemon/sinks/record.hpp"
 #include "daemon/sinks/sink.hpp"
+#ifdef ATT_HAVE_DDS
+#include "daemon/sinks/ros2.hpp"
+#endif
 
 namespace att::daemon {
 
@@ -43,6 +46,13 @@ std::vector<std::unique_ptr<Sink>> make_sinks(const Settings& settings, const Op
   if (!opt.foxglove.empty()) apply_listen_flag(opt.foxglove, fox);
   if (fox.enabled) out.push_back(make_foxglove_sink(settings.geometry, fox, opt.fake));
   if (auto r = make_record_sink(settings, opt)) out.push_back(std::move(r));
+  if (settings.ros2.enabled || opt.ros2) {
+#ifdef ATT_HAVE_DDS
+    out.push_back(make_ros2_sink(settings.ros2, settings.geometry, opt.fake));
+#else
+    throw std::runtime_error("ros2: this attentiond was built without Cyclone DDS (tools/setup.sh installs it)");
+#endif
+  }
   for (const auto& make : opt.extra_sinks) out.push_back(make());
   return out;
 }
