@@ -11,6 +11,7 @@ daemon:
   watchdog_period_ms: 500
   stall_timeout_ms: 2000
   stale_after_ms: 500
+  stale_after_periods: 1.5       # a missing sample is a fault half a period after it was due
   fault_log_interval_ms: 5000
   gaze_period_ms: 20
   actuator_period_ms: 10

@@ -357,7 +357,7 @@ struct Daemon::Impl {
   void spawn_sensor(const char* role, Dev& dev, SampleQueue<Sample>& q, Also also) {
     spawn(role, [this, role, &dev, &q, also](LoopStats& ls) {
       driver_loop<Sample>(
-          *slot_by_role[role], params.drivers, stop_flag, ls, [&dev](Sample& s) { return dev.read(s, kReadTimeout); },
+          *slot_by_role[role], params.drivers, stop_flag, ls, [&dev](Sample& s, hal::Duration t) { return dev.read(s, t); },
           [&q]() -> Sample& { return q.acquire(); },
           [&q, &also](Sample& s) {
             also(s);

@@ -45,6 +45,7 @@ void LiveSettings::apply_live(const Settings& s) {
   boxes_.socket.look_at_duration_s = s.daemon.look_at_duration_s;
   boxes_.socket.print_events = s.daemon.print_events;
   boxes_.drivers.stale_after_ms = s.daemon.stale_after_ms;
+  boxes_.drivers.stale_after_periods = s.daemon.stale_after_periods;
   boxes_.drivers.fault_log_interval_ms = s.daemon.fault_log_interval_ms;
   boxes_.gesture.write({s.pointing.target.max_distance_m});
   boxes_.vision.write({s.verify_rate_hz});
@@ -70,6 +71,7 @@ void LiveSettings::apply_changed(const Settings& fresh, const std::vector<std::s
   settings_.daemon.log_level = fresh.daemon.log_level;
   settings_.daemon.print_events = fresh.daemon.print_events;
   settings_.daemon.stale_after_ms = fresh.daemon.stale_after_ms;
+  settings_.daemon.stale_after_periods = fresh.daemon.stale_after_periods;
   settings_.daemon.fault_log_interval_ms = fresh.daemon.fault_log_interval_ms;
   settings_.gaze = fresh.gaze;
   settings_.pointing.target.max_distance_m = fresh.pointing.target.max_distance_m;

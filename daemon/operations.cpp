@@ -91,6 +91,9 @@ json Operations::op_status() {
         {"reconnects", c.reconnects},
         {"last_sample_age_s", rx ? json(round3(hal::to_seconds(now - hal::Time(hal::Duration(rx))))) : json(nullptr)},
         {"ended", d.ended.load()},
+        // t of the last change of the daemon's view (as the fault events' t), null if none
+        {"since_s", d.since_ns.load() ? json(round3(hal::to_seconds(hal::Time(hal::Duration(d.since_ns.load())) - origin_)))
+                                      : json(nullptr)},
     };
   }
   json queues = json::array();
@@ -128,9 +131,25 @@ json Operations::op_status() {
   }
   const std::size_t persons = tracks().size();
   const auto& ss = view_.server->stats();
+  json joints = nullptr;
+  if (auto* j = e_.sink.joints()) {
+    j->update();
+    const hal::JointStates& js = j->read();
+    if (js.header.stamp != hal::Time{}) {
+      joints = {{"position_rad", json::array()}, {"velocity_rad_s", json::array()}, {"valid", json::array()},
+                {"age_s", round3(hal::to_seconds(now - js.header.stamp))}};
+      for (std::size_t i = 0; i < hal::kJointCount; ++i) {
+        joints["position_rad"].push_back(round3(js.position_rad[i]));
+        joints["velocity_rad_s"].push_back(round3(js.velocity_rad_s[i]));
+        joints["valid"].push_back(js.valid[i]);
+      }
+    }
+  }
   return {
       {"version", ATT_VERSION},
       {"uptime_s", round3(hal::to_seconds(now - view_.started_at))},
+      {"t_s", round3(hal::to_seconds(now - origin_))},
+      {"joints", joints},
       {"mode", view_.mode},
       {"config", view_.config},
       {"scenario", view_.scenario},

@@ -4,7 +4,7 @@
 // ServerBackend on the server thread; this class sees the daemon only through the
 // narrow set of edges below, never its stages or devices.
 //
-//   reads:  the socket sink of the output stream (events, tracks, odometry),
+//   reads:  the socket sink of the output stream (events, tracks, odometry, joints),
 //           the StatusView (counters for `status`);
 //   writes: look_at requests (gaze), targets (gesture), live settings (LiveSettings).
 #include <functional>
@@ -52,7 +52,7 @@ struct StatusView {
 class Operations : public ServerBackend {
  public:
   /// The topics the socket sink consumes.
-  static Topics consumes() { return topics({Topic::kEvents, Topic::kTracks, Topic::kOdometry}); }
+  static Topics consumes() { return topics({Topic::kEvents, Topic::kTracks, Topic::kOdometry, Topic::kJoints}); }
 
   struct Edges {
     SinkPort& sink;

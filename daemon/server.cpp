@@ -280,6 +280,7 @@ void CommandServer::on_readable(Client& c) {
       }
       c.in.erase(0, start);
       if (c.in.size() > kMaxLineBytes) {
+        stats_.errors++;
         send(c, error_line("line_too_long", "request line over 64 KiB"));
         flush(c);
         drop(c, "request line over 64 KiB");

@@ -101,6 +101,7 @@ const std::vector<std::string>& live_prefixes() {
   // atomic; the showing stage is rebuilt off the real-time path and swapped in).
   static const std::vector<std::string> p{
       "daemon.look_at_duration_s", "daemon.log_level", "daemon.fault_log_interval_ms", "daemon.stale_after_ms",
+      "daemon.stale_after_periods",
       "daemon.print_events",
       "gaze.weights", "gaze.target_verifications", "gaze.discount_views", "gaze.comm_center_x_m",
       "gaze.comm_center_y_m", "gaze.comm_radius_m", "gaze.comm_falloff_m", "gaze.max_range_m", "gaze.dwell_s",

@@ -309,7 +309,11 @@ void register_builtin_drivers(Registry& reg) {
 #endif
 #ifdef ATT_HAVE_CANOPEN
   reg.add<hal::JointBus>("sim", [](DriverContext& ctx, const std::string&, config::Reader& r) {
-    return std::unique_ptr<hal::JointBus>(drivers::canopen::make_fake_canopen_joint_bus(r, ctx.geometry));
+    std::function<double()> now_s;  // sim_fault times on the simulated world's clock
+#ifdef ATT_HAVE_SIM
+    if (ctx.world) now_s = [w = ctx.world] { return w->sim_seconds(hal::Clock::now()); };
+#endif
+    return std::unique_ptr<hal::JointBus>(drivers::canopen::make_fake_canopen_joint_bus(r, ctx.geometry, now_s));
   });
   reg.add<hal::JointBus>("canopen-sim", [](DriverContext& ctx, const std::string&, config::Reader& r) {
     return std::unique_ptr<hal::JointBus>(drivers::canopen::make_fake_canopen_joint_bus(r, ctx.geometry));

@@ -77,6 +77,9 @@ void read(Reader& r, DaemonParams& p) {
                                  "a real-time loop without a heartbeat this long counts as stalled (no WATCHDOG=1)");
   p.stale_after_ms =
       r.get_int("stale_after_ms", p.stale_after_ms, 10, 60000, "ms", "a driver without samples this long is degraded");
+  p.stale_after_periods = r.get_double("stale_after_periods", p.stale_after_periods, 0, 1000, "",
+                                       "... or without samples for this many of its measured sample periods, if "
+                                       "that is shorter (0 = off; the robot config: 1.5)");
   p.fault_log_interval_ms = r.get_int("fault_log_interval_ms", p.fault_log_interval_ms, 0, 600000, "ms",
                                       "repeated identical faults are logged at most once per interval");
   p.gaze_period_ms = r.get_int("gaze_period_ms", p.gaze_period_ms, 5, 1000, "ms", "gaze scheduler period");

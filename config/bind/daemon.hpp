@@ -41,6 +41,7 @@ struct DaemonParams {
   int watchdog_period_ms = 500;       ///< liveness check period; sd_notify WATCHDOG=1 cadence
   int stall_timeout_ms = 2000;        ///< a real-time loop silent longer than this = stalled
   int stale_after_ms = 500;           ///< a driver without samples this long is degraded
+  double stale_after_periods = 0;     ///< ... or this many of its sample periods, if shorter (0 = off)
   int fault_log_interval_ms = 5000;   ///< rate limit for repeated fault messages
   int gaze_period_ms = 20;
   int actuator_period_ms = 10;

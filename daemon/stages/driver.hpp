@@ -1,8 +1,9 @@
 #pragma once
 // The generic read loop of every device thread (lasers, odometry, cameras; the joints
 // stage wraps it): read into a queue slot, publish, keep the counters and the health
-// state machine ok -> degraded (stale) / failed -> ok, with one driver_fault /
-// driver_recovered event per transition and a rate-limited log line.
+// state machine ok -> degraded (stale, or the device says so) / failed -> ok, with one
+// driver_fault / driver_recovered event per transition (ok -> not ok, not ok -> ok), the
+// time of the last transition, and a rate-limited log line.
 #include <spdlog/spdlog.h>
 
 #include <atomic>
@@ -17,11 +18,11 @@
 
 namespace att::daemon {
 
-/// Live parameters of the driver threads (daemon.stale_after_ms,
-/// daemon.fault_log_interval_ms); written under the settings mutex, read by every
-/// driver thread.
+/// Live parameters of the driver threads (daemon.stale_after_ms, stale_after_periods,
+/// fault_log_interval_ms); written under the settings mutex, read by every driver thread.
 struct DriverParams {
   std::atomic<int> stale_after_ms{500};
+  std::atomic<double> stale_after_periods{0};
   std::atomic<int> fault_log_interval_ms{5000};
 };
 
@@ -35,6 +36,7 @@ struct DriverSlot {
   std::atomic<std::int64_t> last_stamp_ns{0}, last_rx_ns{0};
   std::atomic<double> rate_hz{0};
   std::atomic<int> state{static_cast<int>(hal::HealthState::kOk)};
+  std::atomic<std::int64_t> since_ns{0};  ///< steady-clock time of the last state change (0 = none)
   std::atomic<bool> ended{false};
   // watchdog-only
   std::uint64_t prev_samples = 0;
@@ -45,6 +47,7 @@ inline constexpr auto kReadTimeout = std::chrono::milliseconds(100);
 inline constexpr auto kErrorBackoff = std::chrono::milliseconds(100);
 
 inline void emit_fault(DriverSlot& d, EventKind kind, const std::string& reason, hal::Time now) {
+  d.since_ns.store(ns(now), std::memory_order_relaxed);
   Event e;
   e.kind = kind;
   e.stamp = now;
@@ -53,17 +56,52 @@ inline void emit_fault(DriverSlot& d, EventKind kind, const std::string& reason,
   if (d.events) d.events->publish(e);
 }
 
-/// Runs until stop or the end of the data. read(slot) -> hal::ReadStatus,
-/// acquire() -> Sample& (the slot to read into), publish(slot) hands it on.
+/// The sample period a driver loop has seen: a slow running mean of the intervals between
+/// samples, gaps (> 3 periods) left out. 0 until 20 samples were seen.
+struct PeriodEstimate {
+  double period_s = 0;
+  int n = 0;
+  void add(double dt) {
+    if (dt <= 0) return;
+    if (n < 20) {
+      period_s = (period_s * n + dt) / (n + 1);
+      ++n;
+    } else if (dt < 3 * period_s) {
+      period_s += 0.05 * (dt - period_s);
+    }
+  }
+  double known() const { return n >= 20 ? period_s : 0.0; }
+};
+
+/// No sample for this long = stale: daemon.stale_after_ms, or stale_after_periods of the
+/// measured period if that is shorter (never below 5 ms).
+inline hal::Duration stale_threshold(const DriverParams& p, const PeriodEstimate& pe) {
+  hal::Duration t = std::chrono::milliseconds(p.stale_after_ms.load(std::memory_order_relaxed));
+  const double k = p.stale_after_periods.load(std::memory_order_relaxed);
+  if (k > 0 && pe.known() > 0) {
+    const auto by_period = std::chrono::duration_cast<hal::Duration>(std::chrono::duration<double>(k * pe.known()));
+    t = std::max<hal::Duration>(std::min(t, by_period), std::chrono::milliseconds(5));
+  }
+  return t;
+}
+
+/// Runs until stop or the end of the data. read(slot, timeout) -> hal::ReadStatus,
+/// acquire() -> Sample& (the slot to read into), publish(slot) hands it on. The read
+/// timeout is a third of the stale threshold (at most kReadTimeout), so staleness is
+/// noticed within a third of the threshold. stale_by_period = false: only stale_after_ms
+/// (the joints: the CAN master supervises its drives itself).
 template <class Sample, class ReadFn, class AcquireFn, class PublishFn>
 void driver_loop(DriverSlot& d, const DriverParams& params, const std::atomic<bool>& stop, LoopStats& ls, ReadFn read,
-                 AcquireFn acquire, PublishFn publish) {
+                 AcquireFn acquire, PublishFn publish, bool stale_by_period = true) {
   RateLimit limit(std::chrono::milliseconds(params.fault_log_interval_ms.load()));
   hal::Time last_rx = hal::Clock::now();
+  PeriodEstimate period;
+  bool have_rx = false;
   while (!stop.load(std::memory_order_relaxed)) {
     ls.beat(hal::Clock::now());
     Sample& slot = acquire();
-    const hal::ReadStatus st = read(slot);
+    const hal::Duration stale = stale_threshold(params, stale_by_period ? period : PeriodEstimate{});
+    const hal::ReadStatus st = read(slot, std::clamp<hal::Duration>(stale / 3, std::chrono::milliseconds(2), kReadTimeout));
     const hal::Time now = hal::Clock::now();
     auto state = static_cast<hal::HealthState>(d.state.load(std::memory_order_relaxed));
     switch (st) {
@@ -71,23 +109,36 @@ void driver_loop(DriverSlot& d, const DriverParams& params, const std::atomic<bo
         d.samples.fetch_add(1, std::memory_order_relaxed);
         d.last_stamp_ns.store(ns(slot.header.stamp), std::memory_order_relaxed);
         d.last_rx_ns.store(ns(now), std::memory_order_relaxed);
+        if (have_rx) period.add(hal::to_seconds(now - last_rx));
+        have_rx = true;
         last_rx = now;
         publish(slot);
-        if (state != hal::HealthState::kOk) {
+        // the device's own view counts too (a driver that drops bad scans, a CAN master
+        // holding a lost drive, a sensor clock that jumped): data flows, yet it is not ok.
+        // The health copy allocates only while there is a reason (a fault).
+        const hal::Health h = d.dev->health();
+        if (state == hal::HealthState::kOk && h.state != hal::HealthState::kOk) {
+          d.state.store(static_cast<int>(h.state));
+          emit_fault(d, EventKind::kDriverFault, h.reason.empty() ? "device reports a fault" : h.reason, now);
+          spdlog::warn("{}: {}", d.role, h.reason);
+        } else if (state != hal::HealthState::kOk && h.state == hal::HealthState::kOk) {
           d.state.store(static_cast<int>(hal::HealthState::kOk));
           emit_fault(d, EventKind::kDriverRecovered, "", now);
           spdlog::info("{}: recovered", d.role);
+        } else if (state != hal::HealthState::kOk && h.state != state) {
+          d.state.store(static_cast<int>(h.state));  // degraded <-> failed: no new event
         }
         break;
       }
       case hal::ReadStatus::kTimeout: {
         d.timeouts.fetch_add(1, std::memory_order_relaxed);
-        const auto stale = std::chrono::milliseconds(params.stale_after_ms.load(std::memory_order_relaxed));
         if (state == hal::HealthState::kOk && now - last_rx > stale) {
           d.state.store(static_cast<int>(hal::HealthState::kDegraded));
-          const std::string why = "no data for " + std::to_string(stale.count()) + " ms";
+          const std::string why =
+              "no data for " + std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(stale).count()) + " ms";
           emit_fault(d, EventKind::kDriverFault, why, now);
-          spdlog::warn("{}: {}", d.role, why);
+          std::uint64_t suppressed = 0;
+          if (limit.allow(now, &suppressed)) spdlog::warn("{}: {}", d.role, why);
         }
         break;
       }

@@ -34,7 +34,7 @@ class JointsStage {
     bool have_cmd = false;
     driver_loop<hal::JointStates>(
         e_.slot, params_, stop, ls,
-        [&](hal::JointStates& s) {
+        [&](hal::JointStates& s, hal::Duration) {
           if (e_.command.update()) {
             cmd = e_.command.read();
             have_cmd = true;
@@ -47,7 +47,8 @@ class JointsStage {
           e_.history.push(s);
           for (auto* b : e_.states) b->write(s);
           if (e_.states_out) e_.states_out->publish(s);
-        });
+        },
+        /*stale_by_period=*/false);
     // leaving: the actuators hold where they are
     hal::JointCommand hold{};
     hold.header.stamp = hal::Clock::now();

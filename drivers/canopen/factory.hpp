@@ -43,11 +43,31 @@ std::unique_ptr<hal::JointBus> make_canopen_joint_bus(config::Reader& params, st
 /// that the master's limits, not the drive's, are what is tested).
 SimDriveParams sim_drive_params_for(const CanopenJointParams& joint);
 
+/// One scripted fault of the fake actuator set (the fault campaign, tools/faults), from
+/// the optional `sim_fault` map of the driver's section:
+///   kind: bus_off | heartbeat_loss | emcy | reboot | sdo_timeout | silent
+///   joint: torso_yaw | neck_pan | neck_tilt (not for bus_off); start_s; duration_s.
+/// bus_off: the bus is off for duration_s. heartbeat_loss: the joint's heartbeats are
+/// lost on the bus for duration_s (PDOs still flow). emcy: the drive faults with EMCY
+/// 0x7300 and refuses fault resets for duration_s. reboot: the drive is off (silent) for
+/// duration_s, then boots (encoder reset, not homed). sdo_timeout: the drive reboots at
+/// start_s and its SDO answers are lost for duration_s. silent: no answers, no heartbeat
+/// (a cut cable) for duration_s. Times are seconds of `now_s` (the simulated world's
+/// clock in the daemon; else since start()).
+struct SimFault {
+  enum class Kind { kNone, kBusOff, kHeartbeatLoss, kEmcy, kReboot, kSdoTimeout, kSilent };
+  Kind kind = Kind::kNone;
+  std::size_t joint = 1;
+  double start_s = 0, duration_s = 1;
+};
+/// Reads the `sim_fault` map if the section has one (else kind kNone).
+SimFault read_sim_fault(config::Reader& params);
+
 /// The fake actuator set: in-process bus + three simulated CiA 402 drives + the master.
 /// It is a hal::JointBus; the drives are reachable for fault injection.
 class FakeCanopenJointBus final : public hal::JointBus {
  public:
-  FakeCanopenJointBus(CanopenParams params);
+  FakeCanopenJointBus(CanopenParams params, SimFault fault = {}, std::function<double()> now_s = {});
   ~FakeCanopenJointBus() override;
   void configure() override { master_->configure(); }
   void start() override;
@@ -68,10 +88,16 @@ class FakeCanopenJointBus final : public hal::JointBus {
   std::shared_ptr<InProcBus> bus_;
   std::array<std::unique_ptr<Cia402SimDrive>, hal::kJointCount> drives_;
   std::unique_ptr<CanopenMaster> master_;
+  SimFault fault_;
+  std::function<double()> now_s_;
+  int fault_phase_ = 0;  ///< 0 before, 1 during, 2 after (cycle thread)
+  void fault_step(hal::Time now);
 };
 
+/// now_s: the clock of sim_fault's times (empty: seconds since start()).
 std::unique_ptr<FakeCanopenJointBus> make_fake_canopen_joint_bus(config::Reader& params,
-                                                                 const hal::RobotGeometry& geometry);
+                                                                 const hal::RobotGeometry& geometry,
+                                                                 std::function<double()> now_s = {});
 /// Without config (defaults + geometry limits), for tools and tests.
 std::unique_ptr<FakeCanopenJointBus> make_fake_canopen_joint_bus(const hal::RobotGeometry& geometry);
 

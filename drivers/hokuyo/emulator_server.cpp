@@ -95,6 +95,10 @@ void EmulatorServer::serve_tcp() {
     if (::poll(&p, 1, 50) <= 0) continue;
     const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
     if (fd < 0) continue;
+    if (unplugged_) {
+      ::close(fd);
+      continue;
+    }
     ++connections_;
     session(fd, false);
     ::close(fd);
@@ -106,13 +110,40 @@ void EmulatorServer::serve_pty() {
   session(pty_master_, true);
 }
 
+void EmulatorServer::set_faults(const EmulatorFaults& f) {
+  std::lock_guard<std::mutex> l(control_m_);
+  faults_ = f;
+  faults_changed_ = true;
+}
+
+void EmulatorServer::jump_clock(double delta_ms) {
+  std::lock_guard<std::mutex> l(control_m_);
+  clock_jump_ms_ += delta_ms;
+}
+
 void EmulatorServer::session(int fd, bool is_pty) {
   auto emu = factory_();
   kick_ = false;
+  {
+    std::lock_guard<std::mutex> l(control_m_);
+    if (faults_) emu->set_faults(*faults_);
+    faults_changed_ = false;
+  }
   char buf[1024];
   while (!stop_) {
+    {
+      std::lock_guard<std::mutex> l(control_m_);
+      if (faults_changed_ && faults_) emu->set_faults(*faults_);
+      faults_changed_ = false;
+      emu->time_offset_ms += clock_jump_ms_;
+      clock_jump_ms_ = 0;
+    }
     const double t = now_s();
     const std::string scan = emu->tick(t);
+    if (!scan.empty() && unplugged_ && !is_pty) {
+      write_all(fd, scan.substr(0, scan.size() / 2), true);  // the cable goes mid-scan
+      return;
+    }
     if (!scan.empty()) {
       if (!write_all(fd, scan, !is_pty)) return;
       ++scans_;

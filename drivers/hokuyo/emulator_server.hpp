@@ -5,6 +5,8 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -29,6 +31,15 @@ class EmulatorServer {
   std::uint64_t scans_sent() const { return scans_.load(); }
   /// Closes the current client's connection now (as if the cable was pulled).
   void kick() { kick_ = true; }
+  // Faults while running (the fault campaign): applied by the session thread within
+  // one loop (<= 20 ms). They stay for later connections until changed.
+  /// New fault settings for the current and later emulators.
+  void set_faults(const EmulatorFaults& f);
+  /// The sensor clock jumps by delta_ms (negative: back in time), once.
+  void jump_clock(double delta_ms);
+  /// Unplugged: the current connection is cut in the middle of its next scan, and new
+  /// connections are closed at once, until set_unplugged(false).
+  void set_unplugged(bool u) { unplugged_ = u; }
 
  private:
   void serve_tcp();
@@ -38,7 +49,11 @@ class EmulatorServer {
 
   Factory factory_;
   std::thread thread_;
-  std::atomic<bool> stop_{false}, kick_{false};
+  std::atomic<bool> stop_{false}, kick_{false}, unplugged_{false};
+  std::mutex control_m_;
+  std::optional<EmulatorFaults> faults_;  ///< set_faults (kept for new sessions)
+  bool faults_changed_ = false;
+  double clock_jump_ms_ = 0;              ///< pending jump_clock
   int listen_fd_ = -1, pty_master_ = -1, pty_slave_ = -1;
   int port_ = 0;
   std::string pty_path_, link_path_;

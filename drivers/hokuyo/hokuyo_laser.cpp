@@ -10,6 +10,8 @@ namespace att::drivers::hokuyo {
 namespace {
 using std::chrono::milliseconds;
 using hal::Clock;
+/// A residual (receive time - mapped sensor time) beyond this is a jump of the sensor clock.
+constexpr double kClockJumpMs = 500.0;
 
 milliseconds ms(double s) { return milliseconds(static_cast<long>(s * 1000.0)); }
 double ms_between(hal::Time a, hal::Time b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
@@ -195,8 +197,20 @@ hal::Time HokuyoLaser::map_time(std::uint32_t sensor_ms, hal::Time received) {
     have_offset_ = true;
   }
   const double residual = rx_ms - (sensor + offset_ms_);  // >= 0 if the offset is right
-  if (residual < 0) offset_ms_ += residual;               // a scan cannot arrive before it was taken
-  else offset_ms_ += 0.002 * residual;                    // slow drift following
+  if (std::abs(residual) > kClockJumpMs) {
+    // the sensor clock jumped (reset, or a glitch): far more than any transfer delay or
+    // drift; re-anchor at once instead of following slowly with stamps seconds off
+    offset_ms_ = rx_ms - sensor;
+    ++errors_;
+    degraded_until_ = received + std::chrono::seconds(1);
+    health_.set(hal::HealthState::kDegraded, "sensor clock jumped " + std::string(residual > 0 ? "back" : "ahead") +
+                                                 " by " + std::to_string(static_cast<long>(std::abs(residual))) +
+                                                 " ms; re-anchored");
+  } else if (residual < 0) {
+    offset_ms_ += residual;  // a scan cannot arrive before it was taken
+  } else {
+    offset_ms_ += 0.002 * residual;  // slow drift following
+  }
   return hal::Time(std::chrono::duration_cast<hal::Duration>(std::chrono::duration<double, std::milli>(sensor + offset_ms_)));
 }
 

@@ -9,7 +9,8 @@
 // onto the host's monotonic clock with the offset from the best (shortest round-trip)
 // TM1 sample, then kept honest during streaming: a scan can never be stamped after it
 // was received, so a negative residual pulls the offset back at once, while a slow
-// filter follows drift.
+// filter follows drift. A residual over 500 ms is a jump of the sensor clock (reset, glitch):
+// the offset is re-anchored at once and health is degraded for 1 s, naming the jump.
 //
 // Faults: garbled/truncated lines and checksum errors drop that scan (error counter,
 // health degraded for a while); status errors restart streaming; a sensor that stops

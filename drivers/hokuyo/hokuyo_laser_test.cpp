@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include <cmath>
 
 #include "drivers/hokuyo/emulator_server.hpp"
@@ -128,6 +130,43 @@ TEST(HokuyoLaser, StatusErrorsDegradeAndRecover) {
   att::hal::LaserScan s;
   ASSERT_EQ(read_n(laser, 15, s, 10s), 15);
   EXPECT_GT(laser.counters().errors, 0u);
+}
+
+TEST(HokuyoLaser, ASensorClockJumpIsNamedAndReanchoredAtOnce) {
+  Rig rig(EmulatorFaults{});
+  HokuyoLaser& laser = *rig.laser;
+  att::hal::LaserScan s;
+  ASSERT_EQ(read_n(laser, 5, s), 5);
+  rig.server.jump_clock(-5000);  // the sensor's clock goes back 5 s
+  bool named = false;
+  for (int i = 0; i < 20 && !named; ++i) {
+    ASSERT_EQ(read_n(laser, 1, s), 1);
+    const auto h = laser.health();
+    named = h.state == att::hal::HealthState::kDegraded && h.reason.find("clock jumped back by 50") != std::string::npos;
+    // never stamped seconds in the past: re-anchored on the scan that showed the jump
+    EXPECT_LT(std::chrono::steady_clock::now() - s.header.stamp, 500ms);
+  }
+  EXPECT_TRUE(named) << laser.health().reason;
+  // 1 s without another jump clears it
+  std::this_thread::sleep_for(1100ms);
+  ASSERT_EQ(read_n(laser, 3, s), 3);
+  EXPECT_EQ(laser.health().state, att::hal::HealthState::kOk) << laser.health().reason;
+}
+
+TEST(HokuyoLaser, BabblingIsSurvivedAndStreamingComesBack) {
+  Rig rig(EmulatorFaults{});
+  HokuyoLaser& laser = *rig.laser;
+  att::hal::LaserScan s;
+  ASSERT_EQ(read_n(laser, 5, s), 5);
+  EmulatorFaults babble;
+  babble.babble_probability = 1;
+  rig.server.set_faults(babble);
+  const auto until = std::chrono::steady_clock::now() + 500ms;
+  while (std::chrono::steady_clock::now() < until) laser.read(s, 50ms);
+  EXPECT_NE(laser.health().state, att::hal::HealthState::kOk);
+  rig.server.set_faults({});
+  ASSERT_EQ(read_n(laser, 10, s, 10s), 10);
+  EXPECT_FLOAT_EQ(s.ranges_m[540], 1.5f);
 }
 
 TEST(HokuyoLaser, FailsClearlyWhenNothingListens) {

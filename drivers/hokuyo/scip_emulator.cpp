@@ -39,6 +39,7 @@ EmulatorFaults parse_faults(const std::string& spec) {
       else if (k == "checksum") f.checksum_probability = std::stod(v);
       else if (k == "truncate") f.truncate_probability = std::stod(v);
       else if (k == "status") f.status_error_probability = std::stod(v);
+      else if (k == "babble") f.babble_probability = std::stod(v);
       else if (k == "stall-after") f.stall_after_scans = std::stol(v);
       else if (k == "drop-after") f.drop_after_scans = std::stol(v);
       else if (k == "seed") f.seed = std::stoull(v);
@@ -221,6 +222,13 @@ std::string ScipEmulator::tick(double now_s) {
   char count[12];
   std::snprintf(count, sizeof count, "%02d", std::clamp(remaining, 0, 99));
   ++scans_sent_;
+  if (faults_.babble_probability > 0 && std::uniform_real_distribution<double>(0, 1)(rng_) < faults_.babble_probability) {
+    // a babbling sensor: about a scan's worth of random bytes, some of them newlines
+    std::string junk(3000, '\0');
+    for (auto& c : junk) c = static_cast<char>(rng_() & 0xFF);
+    for (std::size_t i = 0; i < junk.size(); i += 61) junk[i] = '\n';
+    return junk;
+  }
   return scan_reply(stream_.cmd_prefix + count, stream_.kind, stream_.start, stream_.end, stream_.cluster, "99",
                     now_s, true);
 }

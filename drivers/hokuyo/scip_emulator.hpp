@@ -5,8 +5,9 @@
 // MD/MS/ME (continuous, with remaining-count echo), SCIP2.0; unknown commands get 0E.
 //
 // Fault injection (all seeded): garble a byte of a scan line, corrupt a checksum,
-// truncate a scan, answer with a status error, stop streaming after N scans, drop the
-// connection after N scans.
+// truncate a scan, answer with a status error, babble (random bytes instead of a scan),
+// stop streaming after N scans, drop the connection after N scans. set_faults() and
+// time_offset_ms change them while running (the fault campaign, tools/faults).
 #include <cstdint>
 #include <functional>
 #include <random>
@@ -33,11 +34,12 @@ struct EmulatorFaults {
   double checksum_probability = 0;  ///< per scan: one line's checksum wrong
   double truncate_probability = 0;  ///< per scan: reply cut short (no terminating blank line kept)
   double status_error_probability = 0;  ///< per scan: status "50" (hardware trouble) instead of 99
+  double babble_probability = 0;    ///< per scan: random bytes (newlines included) instead of the scan
   long stall_after_scans = -1;      ///< stop streaming silently after this many scans
   long drop_after_scans = -1;       ///< ask for the connection to be closed after this many scans
   std::uint64_t seed = 1;
 };
-/// Parses "garble=0.01,checksum=0.01,truncate=0.01,status=0.01,stall-after=100,drop-after=50,seed=3".
+/// Parses "garble=0.01,checksum=0.01,truncate=0.01,status=0.01,babble=0.01,stall-after=100,drop-after=50,seed=3".
 EmulatorFaults parse_faults(const std::string& spec);
 
 /// Fills ranges_mm / intensities for steps [amin, amax] of scan number seq at time t_s.
@@ -57,6 +59,10 @@ class ScipEmulator {
   /// Period between scans (s), from the model's rpm.
   double scan_period_s() const { return 60.0 / model_.params.scan_rpm; }
   bool streaming() const { return stream_.active; }
+  /// Replaces the fault settings (the random stream goes on); stall/drop counts are
+  /// compared with the scans sent so far (stall_after_scans = 0 stalls at once).
+  void set_faults(const EmulatorFaults& f) { faults_ = f; }
+  const EmulatorFaults& faults() const { return faults_; }
   std::uint64_t scans_sent() const { return scans_sent_; }
   /// Sensor time in ms (24-bit wrap) at emulator time now_s; offset for tests.
   std::uint32_t sensor_ms(double now_s) const;

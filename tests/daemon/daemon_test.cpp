@@ -62,6 +62,12 @@ TEST(Daemon, GreetingStatusAndPersons) {
     EXPECT_GT(res["drivers"][role]["rate_hz"].get<double>(), 1.0) << role;
   }
   EXPECT_GT(res["uptime_s"].get<double>(), 1.0);
+  EXPECT_GT(res["t_s"].get<double>(), 1.0);
+  EXPECT_TRUE(res["drivers"]["laser_low"]["since_s"].is_null());  // no fault, no change
+  ASSERT_TRUE(res["joints"].is_object()) << res.dump();
+  EXPECT_EQ(res["joints"]["position_rad"].size(), 3u);
+  EXPECT_TRUE(res["joints"]["valid"][0].get<bool>());
+  EXPECT_LT(res["joints"]["age_s"].get<double>(), 0.5);
   std::set<std::string> threads;
   for (auto& [name, t] : res["threads"].items()) threads.insert(name);
   for (const char* t : {"tracker", "gaze", "gesture", "vision", "server", "watchdog", "laser_low", "joints"})
@@ -165,6 +171,9 @@ TEST(Daemon, DriverFaultEventsReachSubscribers) {
     std::this_thread::sleep_for(50ms);
   }
   EXPECT_EQ(s["result"]["drivers"]["laser_high"]["health"], "failed");
+  // since when: the t of the fault, on the events' scale, not after now
+  ASSERT_TRUE(s["result"]["drivers"]["laser_high"]["since_s"].is_number()) << s.dump();
+  EXPECT_LE(s["result"]["drivers"]["laser_high"]["since_s"].get<double>(), s["result"]["t_s"].get<double>());
   EXPECT_EQ(s["result"]["drivers"]["laser_low"]["health"], "ok");  // only the failed device goes down
   EXPECT_NE(s["result"]["drivers"]["laser_high"]["reason"].get<std::string>().find("off"), std::string::npos);
   const json bad = c.request("subscribe", {{"topics", {"nonsense"}}});
