@@ -174,7 +174,10 @@ int main(int argc, char** argv) {
     };
     sub->on_event = on_event;
     sub->request("subscribe");
-    att::ctl::Client ctl(sock);
+    // a `set` of a showing key rebuilds the showing pipeline on the server thread (it
+    // loads the object database): seconds on a loaded machine, hence the long timeout
+    att::ctl::Client ctl(sock, 30000ms);
+    double max_set_s = 0;
     std::printf("t_s,rss_kb,fds,threads,queue_dropped,sink_dropped,clients,events,gestures,persons_appeared,seq_gaps,"
                 "live_sets,visits\n");
     std::fflush(stdout);
@@ -207,8 +210,10 @@ int main(int argc, char** argv) {
       }
       if (t >= next_set) {  // live parameters: a gaze weight, the showing pipeline (rebuilt)
         const bool odd = live_sets % 2;
+        const double t_set = now_s();
         ctl.request("set", {{"key", "gaze.weights.angle"}, {"value", odd ? 1.0 : 1.5}});
         ctl.request("set", {{"key", "showing.track.hold_time_s"}, {"value", odd ? 0.5 : 0.6}});
+        max_set_s = std::max(max_set_s, now_s() - t_set);
         if (live_sets % 3 == 0) ctl.request("look_at", {{"point", {2.0, 1.0, 1.5}}, {"duration_s", 1.0}});
         live_sets += 2;
         next_set = t + 30.0;
@@ -250,11 +255,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "attention-soak: %.1f min; after the %.0f s warm-up: RSS %.1f -> %.1f MB, slope %.2f MB/h (limit %.2f); "
                  "fds %ld -> %ld (max %ld); threads %ld -> %ld (max %ld); %llu events, %llu gestures, %llu persons "
-                 "appeared, %llu seq gaps; %ld live sets, %ld client visits\n",
+                 "appeared, %llu seq gaps; %ld live sets (slowest pair %.2f s), %ld client visits\n",
                  minutes, warmup_s, rss.empty() ? 0.0 : rss.front(), rss.empty() ? 0.0 : rss.back(), sl, max_slope, fds0,
                  fds_last, fds_max, thr0, thr_last, thr_max, static_cast<unsigned long long>(events),
                  static_cast<unsigned long long>(gestures), static_cast<unsigned long long>(persons),
-                 static_cast<unsigned long long>(gaps), live_sets, visits);
+                 static_cast<unsigned long long>(gaps), live_sets, max_set_s, visits);
     if (!(sl <= max_slope)) why += "memory slope above the limit; ";
     if (fds_max > fds0) why += "descriptors grew; ";
     if (thr_max > thr0) why += "threads grew; ";
