@@ -96,7 +96,7 @@ void driver_loop(DriverSlot& d, const DriverParams& params, const std::atomic<bo
   RateLimit limit(std::chrono::milliseconds(params.fault_log_interval_ms.load()));
   hal::Time last_rx = hal::Clock::now();
   PeriodEstimate period;
-  bool have_rx = false;
+  bool have_rx = false, dev_ok_seen = false;
   while (!stop.load(std::memory_order_relaxed)) {
     ls.beat(hal::Clock::now());
     Sample& slot = acquire();
@@ -115,8 +115,11 @@ void driver_loop(DriverSlot& d, const DriverParams& params, const std::atomic<bo
         publish(slot);
         // the device's own view counts too (a driver that drops bad scans, a CAN master
         // holding a lost drive, a sensor clock that jumped): data flows, yet it is not ok.
-        // The health copy allocates only while there is a reason (a fault).
+        // Only once the device has been ok (a CAN head "starting" until it is homed is no
+        // fault; status shows it). The health copy allocates only while there is a reason.
         const hal::Health h = d.dev->health();
+        if (h.state == hal::HealthState::kOk) dev_ok_seen = true;
+        if (!dev_ok_seen) break;
         if (state == hal::HealthState::kOk && h.state != hal::HealthState::kOk) {
           d.state.store(static_cast<int>(h.state));
           emit_fault(d, EventKind::kDriverFault, h.reason.empty() ? "device reports a fault" : h.reason, now);

@@ -345,7 +345,8 @@ class Campaign {
     double rate_before = 0, max_req_ms = 0, status_since = NAN, status_first_bad = NAN, hold_t = NAN;
     int violations = 0, requests_failed = 0;
     double pos_excess = 0, speed_ratio = 0, prev_stamp = -1e9, settled_t = NAN;
-    std::array<double, 3> prev_q{NAN, NAN, NAN};
+    std::array<double, 3> prev_q{NAN, NAN, NAN}, last_q{NAN, NAN, NAN};
+    double last_stamp = -1e9;
     std::string status_reason;
     double next_look = 0;
     int look_k = 0;
@@ -405,7 +406,7 @@ class Campaign {
         const double stamp = tt - r["joints"]["age_s"].get<double>();
         for (int i = 0; i < 3; ++i) {
           if (!r["joints"]["valid"][i].get<bool>()) {
-            prev_q[i] = NAN;
+            prev_q[i] = last_q[i] = NAN;
             continue;
           }
           const double q = r["joints"]["position_rad"][i].get<double>();
@@ -423,13 +424,18 @@ class Campaign {
               std::fprintf(stderr, "  t %.3f joint %d at %.3f rad/s (%.3f -> %.3f rad in %.3f s), limit %.3f\n", tt, i, v,
                            prev_q[i], q, stamp - prev_stamp, vmax[i]);
             }
-            if (std::abs(v) > 0.02) moving = true;
-          } else if (!std::isnan(prev_q[i])) {
-            moving = moving || std::abs(q - prev_q[i]) > 1e-3;
           }
+          // still: no valid joint faster than 0.02 rad/s since the previous fresh state
+          if (!std::isnan(last_q[i]) && stamp - last_stamp > 0.01 && std::abs(q - last_q[i]) > 0.02 * (stamp - last_stamp))
+            moving = true;
+          last_q[i] = q;
           if (stamp - prev_stamp > 0.2 || std::isnan(prev_q[i])) prev_q[i] = q;
         }
         if (stamp - prev_stamp > 0.2) prev_stamp = stamp;
+        // a state older than 0.1 s says nothing about the head now (e.g. bus-off: no
+        // states reach the daemon): not "still"
+        if (r["joints"]["age_s"].get<double>() > 0.1) moving = true;
+        if (stamp - last_stamp > 0.01) last_stamp = stamp;
         if (begun && !ended && c.device == "joints" && std::isnan(hold_t) && !moving) hold_t = tt - F;
       }
       // keep the head moving: look_at alternately far left-up and far right-down (beyond

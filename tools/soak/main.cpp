@@ -116,6 +116,11 @@ int main(int argc, char** argv) {
   app.add_option("--warmup", warmup_s, "seconds before the reference sample (caches, pools, first allocations)");
   app.add_option("--cycle", cycle_s, "seconds between visitors")->check(CLI::Range(25.0, 3600.0));
   app.add_option("--max-rss-slope", max_slope, "limit on the resident-memory slope after the warm-up (MB/h)");
+  bool no_sets = false, no_visitors = false;
+  double set_every_s = 30;
+  app.add_option("--set-every", set_every_s, "seconds between live parameter changes")->check(CLI::Range(1.0, 3600.0));
+  app.add_flag("--no-sets", no_sets, "no live parameter changes (to find what memory growth comes from)");
+  app.add_flag("--no-visitors", no_visitors, "no clients coming and going");
   CLI11_PARSE(app, argc, argv);
   ::signal(SIGPIPE, SIG_IGN);
   const double duration = minutes * 60.0;
@@ -195,7 +200,7 @@ int main(int argc, char** argv) {
       while (auto e = sub->next(20ms)) {
         if (e->contains("event")) on_event(*e);
       }
-      if (!visitor && t >= next_client) {  // a client comes, catches up, reads for a while
+      if (!visitor && !no_visitors && t >= next_client) {  // a client comes, catches up, reads for a while
         visitor = std::make_unique<att::ctl::Client>(sock);
         visitor->request("subscribe", {{"since", last_seq > 5 ? last_seq - 5 : 0}});
         visitor->request("persons");
@@ -208,7 +213,7 @@ int main(int argc, char** argv) {
         visitor.reset();
         next_client = t + 3.0;
       }
-      if (t >= next_set) {  // live parameters: a gaze weight, the showing pipeline (rebuilt)
+      if (!no_sets && t >= next_set) {  // live parameters: a gaze weight, the showing pipeline (rebuilt)
         const bool odd = live_sets % 2;
         const double t_set = now_s();
         ctl.request("set", {{"key", "gaze.weights.angle"}, {"value", odd ? 1.0 : 1.5}});
@@ -216,7 +221,7 @@ int main(int argc, char** argv) {
         max_set_s = std::max(max_set_s, now_s() - t_set);
         if (live_sets % 3 == 0) ctl.request("look_at", {{"point", {2.0, 1.0, 1.5}}, {"duration_s", 1.0}});
         live_sets += 2;
-        next_set = t + 30.0;
+        next_set = t + set_every_s;
       }
       if (t >= next_sample && !visitor) {  // sampled between visits: their descriptors are closed
         std::this_thread::sleep_for(100ms);
