@@ -90,7 +90,7 @@ void LiveSettings::reload() {
     std::vector<std::string> applied, restart;
     for (const auto& k : changed) (is_live_key(k) ? applied : restart).push_back(k);
     apply_changed(fresh, changed);
-    settings_.doc = fresh.doc;
+    settings_.doc.reset(fresh.doc);  // reset, not =: yaml-cpp's operator= merges and keeps the old node memory
     for (const auto& k : applied) pending_restart_.erase(k);
     for (const auto& k : restart) pending_restart_.insert(k);
     spdlog::info("reload: {} re-read; {} changed; applied: [{}]; need a restart: [{}]", config_file_, changed.size(),
@@ -181,7 +181,9 @@ json LiveSettings::set(const json& req) {
   } catch (const std::exception& e) {
     throw ApiError("failed", std::string("cannot apply ") + key + ": " + e.what());
   }
-  settings_.doc = doc;
+  // reset, not =: yaml-cpp's Node::operator= merges the old document's node memory into
+  // the new one and never frees it (jbeder/yaml-cpp#232, #944): ~20 kB kept per `set`
+  settings_.doc.reset(doc);
   spdlog::info("set {} = {}", key, v.dump());
   return {{"key", key}, {"value", v}};
 }
