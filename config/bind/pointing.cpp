@@ -37,7 +37,9 @@ void read(Reader& r, core::pointing::PointingParams& p) {
     q.jump_edge_min_step_m = b.get_double("jump_edge_min_step_m", q.jump_edge_min_step_m, 0.0, 1.0, "m", "jump edge: shorter segments never count (plus 3 noise sd)");
     q.depth_median_px = b.get_int("depth_median_px", q.depth_median_px, 0, 5, "px", "median filter of the depth image (0 = off, 3 or 5)");
     if (q.depth_median_px != 0 && q.depth_median_px != 3 && q.depth_median_px != 5) b.fail("depth_median_px", "must be 0, 3 or 5");
+    q.min_amplitude_at_1m = b.get_double("min_amplitude_at_1m", q.min_amplitude_at_1m, 0.0, 1.0, "", "pixels whose amplitude x range^2 (of amplitude_max) is below this are invalid: a reflectivity threshold at every distance (0 = only the camera's)");
     q.depth_noise_sd_at_1m_m = b.get_double("depth_noise_sd_at_1m_m", q.depth_noise_sd_at_1m_m, 0.0, 0.1, "m", "depth noise sd at 1 m after the median (grows with z^2); widens the growth step and jump-edge minimum by 3 sd");
+    q.grow_bridge_invalid = b.get_bool("grow_bridge_invalid", q.grow_bridge_invalid, "region growing also steps over one pixel without depth (step doubled)");
     q.grow_max_step_m = b.get_double("grow_max_step_m", q.grow_max_step_m, 0.005, 0.5, "m", "region growing: max 3D distance between neighbouring pixels");
     q.below_head_m = b.get_double("below_head_m", q.below_head_m, 0.1, 3.0, "m", "body box extends this far below the head (paper: 1.0)");
     q.horizontal_m = b.get_double("horizontal_m", q.horizontal_m, 0.1, 3.0, "m", "body box extends this far in each horizontal direction (paper: 1.0)");
@@ -62,6 +64,8 @@ void read(Reader& r, core::pointing::PointingParams& p) {
     Reader h = r.child("phase", "gesture phases (HMM, paper V-4)");
     auto& q = p.phase;
     q.velocity_window_frames = h.get_int("velocity_window_frames", q.velocity_window_frames, 1, 15, "frames", "hand speed over this many frames");
+    q.hand_median_frames = h.get_int("hand_median_frames", q.hand_median_frames, 1, 15, "frames", "r and v from the per-axis median of the hand over this many frames with an arm (1 = raw hand)");
+    q.hand_median_ref_range_m = h.get_double("hand_median_ref_range_m", q.hand_median_ref_range_m, 0.0, 10.0, "m", "beyond this hand range the median window grows with range^2 (0 = fixed window)");
     q.min_hold_frames = h.get_int("min_hold_frames", q.min_hold_frames, 1, 300, "frames", "consecutive hold frames before a gesture is reported");
     q.hold_posterior_min = h.get_double("hold_posterior_min", q.hold_posterior_min, 0.0, 1.0, "", "hold if the hold states' posterior exceeds this");
     q.hold_gap_frames = h.get_int("hold_gap_frames", q.hold_gap_frames, 0, 100, "frames", "frames without the hold posterior that neither count nor end a hold run");

@@ -45,7 +45,7 @@ inline bool is_jump_edge(const Cloud& c, int u, int v, float cos2_th, float min_
 }
 }  // namespace
 
-void make_cloud(const hal::TofFrame& f, Cloud& out, int median_ksize) {
+void make_cloud(const hal::TofFrame& f, Cloud& out, int median_ksize, double min_amplitude_at_1m) {
   const int w = f.intrinsics.width, h = f.intrinsics.height;
   out.width = w;
   out.height = h;
@@ -59,13 +59,28 @@ void make_cloud(const hal::TofFrame& f, Cloud& out, int median_ksize) {
     return;
   }
   const float* depth = f.depth_m.data();
-  if (median_ksize == 3 || median_ksize == 5) {
+  const bool amp_check = min_amplitude_at_1m > 0 && f.amplitude.size() >= n;
+  if (amp_check || median_ksize == 3 || median_ksize == 5) {
     out.depth_in.resize(n);
-    out.depth_filtered.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const float z = f.depth_m[i];
-      out.depth_in[i] = (z > 0.f && std::isfinite(z)) ? z : 0.f;
+    const float amp_min = static_cast<float>(min_amplitude_at_1m) * (f.amplitude_max > 0 ? f.amplitude_max : 1.f);
+    for (int v = 0; v < h; ++v) {
+      const float yf = (static_cast<float>(v) - cy) / fy;
+      for (int u = 0; u < w; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * w + u;
+        float z = f.depth_m[i];
+        if (!(z > 0.f && std::isfinite(z))) z = 0.f;
+        if (amp_check && z > 0.f) {
+          const float xf = (static_cast<float>(u) - cx) / fx;
+          const float r2 = z * z * (1.f + xf * xf + yf * yf);  // squared range
+          if (f.amplitude[i] * r2 < amp_min) z = 0.f;
+        }
+        out.depth_in[i] = z;
+      }
     }
+    depth = out.depth_in.data();
+  }
+  if (median_ksize == 3 || median_ksize == 5) {
+    out.depth_filtered.resize(n);
     const cv::Mat src(h, w, CV_32F, out.depth_in.data());
     cv::Mat dst(h, w, CV_32F, out.depth_filtered.data());
     cv::medianBlur(src, dst, median_ksize);
@@ -181,6 +196,7 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
   out.label[static_cast<std::size_t>(seed)] = kLabelBody;
   out.cost_m[static_cast<std::size_t>(seed)] = std::sqrt(best);
   parent_[static_cast<std::size_t>(seed)] = -1;
+  const bool bridge = p_.grow_bridge_invalid;
   auto grow = [&]() {
     while (qh < qt) {
       const int i = queue_[qh++];
@@ -198,6 +214,24 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
         const Eigen::Vector3f& q = c.points[js];
         const float d2 = (q - p).squaredNorm();
         if (d2 > step2 || !in_bounds(q) || edge_at(uu, vv)) continue;
+        out.label[js] = kLabelBody;
+        out.cost_m[js] = ci + std::sqrt(d2);
+        parent_[js] = i;
+        queue_[qt++] = j;
+      }
+      if (!bridge) continue;
+      // Over one invalid pixel to the ring at pixel distance 2 (step criterion doubled).
+      for (int k = 8; k < 24; ++k) {
+        const int du = k5Du[k], dv = k5Dv[k];
+        const int uu = u + du, vv = v + dv;
+        if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+        if (c.valid[static_cast<std::size_t>(v + dv / 2) * w + (u + du / 2)]) continue;  // no gap in between
+        const int j = vv * w + uu;
+        const std::size_t js = static_cast<std::size_t>(j);
+        if (out.label[js] != kLabelNone || !c.valid[js]) continue;
+        const Eigen::Vector3f& q = c.points[js];
+        const float d2 = (q - p).squaredNorm();
+        if (d2 > 4.f * step2 || !in_bounds(q) || edge_at(uu, vv)) continue;
         out.label[js] = kLabelBody;
         out.cost_m[js] = ci + std::sqrt(d2);
         parent_[js] = i;

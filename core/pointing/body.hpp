@@ -30,7 +30,12 @@ struct Cloud {
 /// Back-projects a ToF frame (depth = optical z) into an organized cloud. Reuses buffers.
 /// median_ksize 3 or 5: median-filter the depth first (ToF depth noise at 2-3 m is a few
 /// cm; the SR4000 firmware filters likewise); 0 = raw. Invalid pixels stay invalid.
-void make_cloud(const hal::TofFrame& f, Cloud& out, int median_ksize = 0);
+/// min_amplitude_at_1m > 0 (not in the paper): a pixel is also invalid when its amplitude
+/// times its squared range, relative to f.amplitude_max, is below this: the amplitude a
+/// surface would return at 1 m, i.e. a threshold on the surface's reflectivity that is
+/// the same at every distance (a ToF amplitude falls with 1/r^2; a fixed amplitude
+/// threshold drops dark clothes beyond ~2.7 m and hair and faces beyond ~3.5 m).
+void make_cloud(const hal::TofFrame& f, Cloud& out, int median_ksize = 0, double min_amplitude_at_1m = 0);
 
 /// Pixel rectangle [u0, u1) x [v0, v1).
 struct PixelRect {

@@ -185,6 +185,34 @@ TEST_F(BodyFixture, ArmInFrontOfTheNeckStillGivesBodyAndArm) {
   EXPECT_LT((a.hand - to_optical(s, p.hand)).norm(), 0.10f) << "hand";
 }
 
+// Issue 15, cause (b): at 2-3 m a few pixels without depth (mixed with a background out of
+// range) can separate the arm from the torso at the shoulder; the growth from the head
+// must step over such a one-pixel gap, else the arm is never part of the body.
+TEST_F(BodyFixture, GrowthStepsOverAOnePixelGapAtTheShoulder) {
+  p.pos = Eigen::Vector3d(2.3, 0, 0);
+  p.arm_dir = Eigen::Vector3d(-0.6, 0.7, 0.15);
+  testing::add_person(s, p);
+  testing::render(s, kSr4000, f, 0.0);
+  // A column without depth across the upper arm, beside the torso.
+  const Eigen::Vector3f cut = to_optical(s, p.shoulder + 0.5 * (p.elbow - p.shoulder));
+  const int uc = static_cast<int>(std::lround(f.intrinsics.fx * cut.x() / cut.z() + f.intrinsics.cx));
+  ASSERT_GT(uc, 0);
+  ASSERT_LT(uc, f.intrinsics.width);
+  for (int v = 0; v < f.intrinsics.height; ++v) f.depth_m[static_cast<std::size_t>(v) * f.intrinsics.width + uc] = 0.f;
+  make_cloud(f, c);
+  const Eigen::Vector3f hand = to_optical(s, p.hand);
+  auto hand_error = [&](bool bridge) {
+    BodyParams bp;
+    bp.grow_bridge_invalid = bridge;
+    BodySegmenter seg(bp);
+    seg.segment(c, f.intrinsics, to_optical(s, p.eye), up_optical(s), r);
+    if (!r.ok || r.pointing_arm < 0) return 1e9f;
+    return (r.arms[static_cast<std::size_t>(r.pointing_arm)].hand - hand).norm();
+  };
+  EXPECT_LT(hand_error(true), 0.08f);
+  EXPECT_GT(hand_error(false), 0.3f);  // without the bridge: no arm, or a piece that is not the hand
+}
+
 TEST(HeadCentroid, RejectsBackgroundInFaceBox) {
   SynthScene s;
   s.wall_x_m = 3.0;

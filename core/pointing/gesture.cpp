@@ -4,6 +4,59 @@
 
 namespace att::core::pointing {
 
+HandFilter::HandFilter(int median_frames, int velocity_frames)
+    : median_frames_(std::clamp(median_frames, 1, kMaxFrames)), velocity_frames_(std::clamp(velocity_frames, 1, kMaxFrames)) {}
+
+int HandFilter::window_for_range(int base_frames, double ref_range_m, double range_m) {
+  const int b = std::clamp(base_frames, 1, kMaxFrames);
+  if (b <= 1 || !(ref_range_m > 0) || !(range_m > ref_range_m)) return b;
+  const double s = (range_m / ref_range_m) * (range_m / ref_range_m);
+  int m = static_cast<int>(std::lround(b * s));
+  if (m % 2 == 0) ++m;
+  return std::clamp(m, b, kMaxFrames);
+}
+
+void HandFilter::reset() {
+  raw_n_ = raw_head_ = hist_n_ = hist_head_ = 0;
+  filtered_ = Eigen::Vector3d::Zero();
+  speed_ = 0;
+}
+
+const Eigen::Vector3d& HandFilter::add(const Eigen::Vector3d& hand_m, double t_s, int median_frames) {
+  raw_[static_cast<std::size_t>(raw_head_)] = hand_m;
+  raw_head_ = (raw_head_ + 1) % kMaxFrames;
+  raw_n_ = std::min(raw_n_ + 1, kMaxFrames);
+  const int m_frames = median_frames > 0 ? std::min(median_frames, kMaxFrames) : median_frames_;
+  const int n = std::min(raw_n_, m_frames);  // the last n raw hands
+  if (n == 1) {
+    filtered_ = hand_m;
+  } else {
+    std::array<double, kMaxFrames> c{};
+    for (int a = 0; a < 3; ++a) {
+      for (int k = 0; k < n; ++k)
+        c[static_cast<std::size_t>(k)] = raw_[static_cast<std::size_t>((raw_head_ - 1 - k + kMaxFrames) % kMaxFrames)][a];
+      const int mid = n / 2;
+      std::nth_element(c.begin(), c.begin() + mid, c.begin() + n);
+      double m = c[static_cast<std::size_t>(mid)];
+      if (n % 2 == 0) m = 0.5 * (m + *std::max_element(c.begin(), c.begin() + mid));  // even: mean of the middle two
+      filtered_[a] = m;
+    }
+  }
+  constexpr int kRing = kMaxFrames + 1;
+  hist_[static_cast<std::size_t>(hist_head_)] = filtered_;
+  t_[static_cast<std::size_t>(hist_head_)] = t_s;
+  hist_head_ = (hist_head_ + 1) % kRing;
+  hist_n_ = std::min(hist_n_ + 1, kRing);
+  speed_ = 0;
+  const int k = std::min(velocity_frames_, hist_n_ - 1);
+  if (k >= 1) {
+    const int old = (hist_head_ - 1 - k + 2 * kRing) % kRing;
+    const double dt = t_s - t_[static_cast<std::size_t>(old)];
+    speed_ = dt > 1e-6 ? (filtered_ - hist_[static_cast<std::size_t>(old)]).norm() / dt : 0.0;
+  }
+  return filtered_;
+}
+
 GestureDetector::GestureDetector(PhaseParams phase, TargetParams target, PhaseHmm model)
     : pp_(phase), tp_(target), hmm_(std::move(model)) {
   reset();

@@ -30,6 +30,38 @@ struct ArmObservation {
   bool hand_cut = false;  ///< Arm::hand_cut: the hand is no free end of the arm
 };
 
+/// Not in the paper: the hand position behind the HMM features (PhaseParams::
+/// hand_median_frames): the per-axis median of the last `median_frames` raw hands, and
+/// the speed of that median hand over `velocity_frames` frames (time from the stamps).
+/// A single wrong hand (another end of the arm segment) does not move the median, and
+/// the frame-to-frame noise of a still hand at 3-4 m no longer looks like motion.
+/// median_frames 1 = the raw hand. Fixed-size rings, no allocation.
+class HandFilter {
+ public:
+  static constexpr int kMaxFrames = 15;
+  explicit HandFilter(int median_frames = 3, int velocity_frames = 3);
+  void reset();
+  /// A frame with an arm: its raw hand (odom) at time t_s. Returns the filtered hand.
+  /// median_frames > 0 overrides the constructor's window for this frame (1..kMaxFrames).
+  const Eigen::Vector3d& add(const Eigen::Vector3d& hand_m, double t_s, int median_frames = 0);
+  /// The window for a hand at `range_m` from the camera (PhaseParams::hand_median_frames
+  /// up to ref_range_m, then growing with range^2, odd, <= kMaxFrames).
+  static int window_for_range(int base_frames, double ref_range_m, double range_m);
+  /// Speed of the filtered hand over the last velocity_frames frames (0 until two frames).
+  double speed_m_s() const { return speed_; }
+  const Eigen::Vector3d& hand() const { return filtered_; }
+  int frames() const { return raw_n_; }
+
+ private:
+  int median_frames_, velocity_frames_;
+  std::array<Eigen::Vector3d, kMaxFrames> raw_{};
+  std::array<Eigen::Vector3d, kMaxFrames + 1> hist_{};
+  std::array<double, kMaxFrames + 1> t_{};
+  int raw_n_ = 0, raw_head_ = 0, hist_n_ = 0, hist_head_ = 0;
+  Eigen::Vector3d filtered_ = Eigen::Vector3d::Zero();
+  double speed_ = 0;
+};
+
 class GestureDetector {
  public:
   GestureDetector(PhaseParams phase, TargetParams target, PhaseHmm model);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 namespace att::core::pointing {
 namespace {
 
@@ -124,6 +126,100 @@ TEST(GestureDetector, CutOrClippedHandsDoNotEnterTheRays) {
   EXPECT_EQ(gestures(clipped, pb).size(), 1u);
   pb.reject_hand_at_border = true;
   EXPECT_TRUE(gestures(clipped, pb).empty());
+}
+
+
+// Issue 15, cause (a): beyond ~2.5 m the hand estimate of a still arm jitters by a few cm
+// and jumps to another end of the arm segment every few frames. The raw speed then looks
+// like motion and the HMM never decodes the hold; the median hand does not move.
+// `hand(i)` of a still hand at 3.5 m: 1.5 cm noise per axis, every 5th frame 0.5 m off.
+std::vector<Eigen::Vector3d> jittery_still_hand(int n) {
+  std::mt19937 rng(15);
+  std::normal_distribution<double> noise(0.0, 0.015);
+  std::vector<Eigen::Vector3d> out;
+  for (int i = 0; i < n; ++i) {
+    Eigen::Vector3d h(3.0, 0.4, 1.45);
+    h += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    if (i % 5 == 2) h += Eigen::Vector3d(0.1, -0.45, -0.2);  // the other end of the segment
+    out.push_back(h);
+  }
+  return out;
+}
+
+TEST(HandFilter, StillHandWithJumpsIsStill) {
+  const auto hands = jittery_still_hand(60);
+  auto speeds = [&](int median_frames) {
+    HandFilter f(median_frames, 3);
+    std::vector<double> v;
+    for (std::size_t i = 0; i < hands.size(); ++i) {
+      f.add(hands[i], static_cast<double>(i) / 30.0);
+      if (i >= 10) v.push_back(f.speed_m_s());
+    }
+    std::sort(v.begin(), v.end());
+    return v;
+  };
+  // The pipeline's window for a hand 3.5 m from the camera (PhaseParams defaults).
+  const PhaseParams def;
+  const int window = HandFilter::window_for_range(def.hand_median_frames, def.hand_median_ref_range_m, 3.5);
+  const auto raw = speeds(1), filtered = speeds(window);
+  // Raw (the paper's hand): most frames look like a moving hand (the trained still hold
+  // is ~0.07 m/s, the preparation 0.5-3 m/s).
+  EXPECT_GT(raw[raw.size() / 2], 0.5);
+  // Median hand: still in every frame.
+  EXPECT_LT(filtered.back(), 0.35);
+  EXPECT_LT(filtered[filtered.size() / 2], 0.2);
+  // The filtered hand is the still hand, not pulled towards the jumps.
+  HandFilter f(window, 3);
+  for (std::size_t i = 0; i < hands.size(); ++i) f.add(hands[i], static_cast<double>(i) / 30.0);
+  EXPECT_LT((f.hand() - Eigen::Vector3d(3.0, 0.4, 1.45)).norm(), 0.04);
+  f.reset();
+  EXPECT_EQ(f.frames(), 0);
+  EXPECT_DOUBLE_EQ(f.speed_m_s(), 0.0);
+  // The window grows with the depth noise (range^2) beyond the reference range.
+  EXPECT_EQ(HandFilter::window_for_range(3, 2.2, 1.5), 3);
+  EXPECT_EQ(HandFilter::window_for_range(3, 2.2, 3.5), 9);
+  EXPECT_EQ(HandFilter::window_for_range(3, 2.2, 6.0), HandFilter::kMaxFrames);
+  EXPECT_EQ(HandFilter::window_for_range(1, 2.2, 3.5), 1);
+  EXPECT_EQ(HandFilter::window_for_range(3, 0.0, 3.5), 3);
+}
+
+// The same hold through the detector, features as the pipeline makes them: with the
+// filter a gesture, with the raw hand (hand_median_frames 1, before issue 15) none.
+TEST(HandFilter, HoldWithAJitteryHandGivesAGesture) {
+  auto run = [](int median_frames) {
+    PhaseParams pp;
+    pp.hand_median_frames = median_frames;
+    HandFilter filt(HandFilter::window_for_range(pp.hand_median_frames, pp.hand_median_ref_range_m, 3.5),
+                    pp.velocity_window_frames);
+    std::vector<ArmObservation> seq;
+    double t = 0;
+    auto push = [&](bool arm, const Eigen::Vector3d& hand, double phi) {
+      ArmObservation o = obs(arm, phi, 0);
+      o.stamp = hal::time_from_seconds(t);
+      if (arm) {
+        o.hand_m = hand;
+        filt.add(hand, t);
+        o.features.v_m_s = filt.speed_m_s();
+        o.features.r_m = (filt.hand() - o.head_m).norm();
+      } else {
+        filt.reset();
+      }
+      seq.push_back(o);
+      t += 1.0 / 30;
+    };
+    const Eigen::Vector3d rest(3.05, 0.25, 0.9), held(3.0, 0.4, 1.45);
+    for (int i = 0; i < 30; ++i) push(false, rest, 0);
+    for (int i = 0; i < 15; ++i) push(true, rest + (held - rest) * (i / 15.0), 0.2 + 0.08 * i);
+    const auto hands = jittery_still_hand(45);
+    for (const auto& h : hands) push(true, h, 1.4);
+    for (int i = 0; i < 15; ++i) push(true, held + (rest - held) * (i / 15.0), 1.4 - 0.08 * i);
+    for (int i = 0; i < 40; ++i) push(false, rest, 0);
+    return gestures(seq, pp);
+  };
+  const auto with = run(PhaseParams{}.hand_median_frames);
+  ASSERT_EQ(with.size(), 1u);
+  EXPECT_LT((with[0].hand_m - Eigen::Vector3d(3.0, 0.4, 1.45)).norm(), 0.05);
+  EXPECT_TRUE(run(1).empty());
 }
 
 }  // namespace

@@ -57,11 +57,21 @@ struct BodyParams {
   double jump_edge_angle_rad = 0.1745;  ///< 10 deg
   double jump_edge_min_step_m = 0.03;   ///< shorter segments never count (plus the noise term)
   int depth_median_px = 3;              ///< median filter of the depth before everything (0 = off)
+  /// Not in the paper: pixels whose amplitude x range^2 (relative to the frame's
+  /// amplitude_max) is below this are invalid (make_cloud): a reflectivity threshold that
+  /// does not depend on the distance. 0 = only the sensor's own threshold.
+  double min_amplitude_at_1m = 0.05;
   /// Depth noise sd at 1 m (grows with z^2), after the median filter; the region-growing
   /// step and the jump-edge minimum step grow by 3 sd(z). SR4000 datasheet ~5 mm at 1 m.
   double depth_noise_sd_at_1m_m = 0.004;
   // Region growing over the 8-neighbourhood with a 3D distance criterion (V-2).
   double grow_max_step_m = 0.06;        ///< max 3D distance between neighbouring pixels
+  /// Not in the paper: the growth also steps over one invalid pixel (to the 5x5 ring, step
+  /// criterion doubled) when the pixel in between has no depth. The simulated arm meets
+  /// the torso only at the shoulder, and between them at 2-3 m lie a few pixels without
+  /// depth (mixed with a background out of range or too dark); the arm was then never
+  /// grown. false = the paper's 8-neighbourhood only.
+  bool grow_bridge_invalid = false;
   double below_head_m = 1.00;           ///< paper V-2: box extends 100 cm below the head
   double horizontal_m = 1.00;           ///< paper V-2: and 100 cm in each horizontal direction
   double above_head_m = 0.50;           ///< not in the paper: room for a hand raised above the head
@@ -99,6 +109,16 @@ struct BodyParams {
 
 struct PhaseParams {
   int velocity_window_frames = 3;   ///< hand speed over this many frames (noise)
+  /// Not in the paper: the HMM features r and v use the per-axis median of the hand over
+  /// the last this-many frames with an arm (HandFilter), up to hand_median_ref_range_m
+  /// from the camera; beyond, the window grows with the depth noise (range^2; odd, <= 15).
+  /// Beyond ~2.5 m the hand estimate jitters by 4-9 cm from frame to frame with single
+  /// jumps of up to 1 m (depth noise, the maximum-cost end flipping between pieces), so
+  /// the raw speed of a still hand was 0.4-0.8 m/s and the HMM, whose still hold has
+  /// v ~0.07 m/s, never decoded a hold. 1 = the raw hand (the paper). The rays and the
+  /// hand-at-rest check still use the raw hands.
+  int hand_median_frames = 3;
+  double hand_median_ref_range_m = 2.2;  ///< 0 = hand_median_frames at every range
   int min_hold_frames = 4;          ///< consecutive hold frames before a gesture is reported
   double hold_posterior_min = 0.5;  ///< hold if the posterior of the hold states exceeds this
   /// Not in the paper: up to this many frames without the hold posterior inside a hold run

@@ -25,14 +25,16 @@ PointingPipeline::PointingPipeline(PointingParams params, PhaseHmm model, const 
     : p_(params),
       det_(params.phase, params.target, std::move(model)),
       head_(params.head, cascades.frontal, cascades.profile),
-      seg_(params.body) {
+      seg_(params.body),
+      hand_filter_(params.phase.hand_median_frames, params.phase.velocity_window_frames) {
   reset();
 }
 
 void PointingPipeline::reset() {
   head_.reset();
   det_.reset();
-  hist_n_ = hist_head_ = 0;
+  hand_filter_.reset();
+  no_arm_frames_ = 0;
   last_ = FrameResult{};
 }
 
@@ -46,7 +48,7 @@ std::optional<PointingGesture> PointingPipeline::process(const hal::TofFrame& fr
   last_.odom_T_optical = odom_T_optical;
   last_.body_ok = last_.arm_ok = false;
   last_.features = Features{};
-  make_cloud(frame, cloud_, p_.body.depth_median_px);
+  make_cloud(frame, cloud_, p_.body.depth_median_px, p_.body.min_amplitude_at_1m);
   intr_ = frame.intrinsics;
   amp_store_.resize(cloud_.points.size());
   std::copy_n(frame.amplitude.begin(), std::min(frame.amplitude.size(), amp_store_.size()), amp_store_.begin());
@@ -88,25 +90,23 @@ std::optional<PointingGesture> PointingPipeline::process(const hal::TofFrame& fr
     const Eigen::Vector3d head = odom_T_optical * d3(head_centre_optical());
     const Eigen::Vector3d elbow = odom_T_optical * d3(last_.arm.elbow);
     f.valid = true;
-    f.r_m = (hand - head).norm();
     f.phi_rad = last_.arm.phi_rad;
-    // Hand speed over a few frames (odom frame, so head motion does not count).
-    hand_hist_[static_cast<std::size_t>(hist_head_)] = hand;
-    t_hist_[static_cast<std::size_t>(hist_head_)] = t;
-    hist_head_ = (hist_head_ + 1) % kHistory;
-    hist_n_ = std::min(hist_n_ + 1, kHistory);
-    const int k = std::min(std::max(1, p_.phase.velocity_window_frames), hist_n_ - 1);
-    if (k >= 1) {
-      const int old = (hist_head_ - 1 - k + 2 * kHistory) % kHistory;
-      const double dt = t - t_hist_[static_cast<std::size_t>(old)];
-      f.v_m_s = dt > 1e-6 ? (hand - hand_hist_[static_cast<std::size_t>(old)]).norm() / dt : 0.0;
-    }
+    // r and the hand speed from the filtered hand (HandFilter; odom frame, so head motion
+    // does not count; the window grows with the hand's range). A frame without an arm
+    // restarts the filter, as the raw speed did.
+    if (no_arm_frames_ > 0) hand_filter_.reset();
+    no_arm_frames_ = 0;
+    const int window = HandFilter::window_for_range(p_.phase.hand_median_frames, p_.phase.hand_median_ref_range_m,
+                                                    last_.arm.hand.norm());
+    const Eigen::Vector3d& hand_f = hand_filter_.add(hand, t, window);
+    f.r_m = (hand_f - head).norm();
+    f.v_m_s = hand_filter_.speed_m_s();
     last_.eye_hand_odom.origin_m = head;
     last_.eye_hand_odom.direction = (hand - head).normalized();
     last_.elbow_hand_odom.origin_m = elbow;
     last_.elbow_hand_odom.direction = (hand - elbow).normalized();
   } else {
-    hist_n_ = 0;
+    no_arm_frames_ = std::min(no_arm_frames_ + 1, 1 << 20);
   }
 
   ArmObservation& o = last_.observation;

@@ -125,11 +125,9 @@ class PointingPipeline {
   std::vector<float> amp_store_;   // last amplitude image (debug view)
   hal::Intrinsics intr_;
 
-  // hand history (odom) for the speed
-  static constexpr int kHistory = 16;
-  std::array<Eigen::Vector3d, kHistory> hand_hist_{};
-  std::array<double, kHistory> t_hist_{};
-  int hist_n_ = 0, hist_head_ = 0;
+  // hand (odom) behind the features r and v, and the frames without an arm since the last
+  HandFilter hand_filter_;
+  int no_arm_frames_ = 0;
 };
 
 }  // namespace att::core::pointing

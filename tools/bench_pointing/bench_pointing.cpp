@@ -201,7 +201,7 @@ SimFrames sim_frames(const SimCase& c) {
   sc.people.push_back(p);
   sc.duration_s = 6;
   att::hal::RobotGeometry g;
-  sim::World w(sc, g, att::pointing_eval::sensors_for(c.tof));
+  sim::World w(sc, g, att::pointing_eval::sensors_for(c.tof, att::pointing_eval::kPointingTofAmplitudeMin));
   const auto q = sim::aim_tof_at(g, Eigen::Vector3d(P.x(), P.y(), 0.80 * c.height_m));
   SimFrames out;
   out.pose = g.base_to_tof_optical(q);

@@ -76,11 +76,12 @@ std::vector<sim::TargetSpec> make_targets(std::uint64_t seed) {
 
 }  // namespace
 
-sim::SensorProfiles sensors_for(const std::string& tof) {
+sim::SensorProfiles sensors_for(const std::string& tof, double tof_amplitude_min) {
   sim::SensorProfiles s;
   if (tof == "sr4000") s.tof = sim::tof_profile_sr4000();
   else if (tof == "modern") s.tof = sim::tof_profile_modern();
   else throw std::invalid_argument("unknown --tof '" + tof + "' (sr4000|modern)");
+  if (tof_amplitude_min >= 0) s.tof.amplitude_min = tof_amplitude_min;
   return s;
 }
 
@@ -312,7 +313,7 @@ void index_gestures(PersonRun& run) {
 
 PersonRun run_scenario(const sim::Scenario& sc, const ExperimentOptions& o, const cp::PointingParams& params,
                        int person_index, const DebugFrameFn& debug_frame) {
-  sim::World world(sc, hal::RobotGeometry{}, sensors_for(o.tof));
+  sim::World world(sc, hal::RobotGeometry{}, sensors_for(o.tof, o.tof_amplitude_min));
   sim::LockstepOptions lo;
   lo.laser_low = lo.laser_high = lo.colour = lo.odometry = lo.joints = false;
   lo.tof = true;

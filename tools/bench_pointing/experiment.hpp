@@ -19,6 +19,13 @@ namespace att::pointing_eval {
 
 namespace cp = core::pointing;
 
+/// The camera's amplitude threshold in the pointing experiments (issue 15): the SR4000's
+/// amplitude threshold is a driver setting (libMesaSR); the profile's 0.02 (of a white
+/// surface at 1 m) removes dark clothes beyond ~2.7 m and faces and hair beyond ~3.5 m.
+/// The experiments run the camera at 0.002 (twice the amplitude noise floor) and let the
+/// pipeline's distance-independent threshold (BodyParams::min_amplitude_at_1m) decide.
+inline constexpr double kPointingTofAmplitudeMin = 0.002;
+
 struct ExperimentOptions {
   std::uint64_t seed = 1;
   int persons = 16;
@@ -26,6 +33,9 @@ struct ExperimentOptions {
   double distance_min_m = 2.0;   ///< person distance from the robot, drawn per person in [min, max]
   double distance_max_m = 2.0;
   std::string tof = "sr4000";    ///< "sr4000" or "modern"
+  /// >= 0: the simulated camera's amplitude threshold (TofProfile::amplitude_min, the
+  /// driver setting below which pixels carry no depth) instead of the profile's (0.02).
+  double tof_amplitude_min = kPointingTofAmplitudeMin;
   bool faces_away = false;       ///< persons turned 45-70 deg away from the robot
   bool second_person = false;    ///< a bystander in view beside the person
   std::string scenario_file;     ///< run this file's people and targets instead (room included)
@@ -73,7 +83,7 @@ struct PersonRun {
 /// Builds person i's scenario (room, targets, the person's script; the bystander if
 /// asked). Deterministic in (options.seed, i).
 sim::Scenario make_scenario(const ExperimentOptions& o, int i);
-sim::SensorProfiles sensors_for(const std::string& tof);
+sim::SensorProfiles sensors_for(const std::string& tof, double tof_amplitude_min = -1);
 
 /// Called after every frame with the pipeline, the frame index and the frame's record.
 using DebugFrameFn = std::function<void(const cp::PointingPipeline&, int, const FrameRecord&)>;

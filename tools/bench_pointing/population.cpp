@@ -225,6 +225,7 @@ std::vector<PersonRun> run_population(const PopulationOptions& o, const cp::Poin
                                       const std::function<void(const cp::PointingPipeline&, int, int)>& debug) {
   ExperimentOptions eo;
   eo.tof = o.tof;
+  eo.tof_amplitude_min = o.tof_amplitude_min;
   eo.gaze = true;
   eo.verbose = false;
   std::vector<PersonRun> runs;

@@ -22,6 +22,7 @@ struct PopulationOptions {
   int gestures_per_session = 8;
   double distance_min_m = 1.0, distance_max_m = 4.0;  ///< person distance from the robot
   std::string tof = "sr4000";
+  double tof_amplitude_min = kPointingTofAmplitudeMin;  ///< ExperimentOptions::tof_amplitude_min
   int only_session = -1;  ///< >= 0: simulate only this session (debugging)
   bool verbose = true;
 };

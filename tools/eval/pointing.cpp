@@ -35,6 +35,8 @@ struct Args {
   double hold_spread_m = -1;  ///< < 0: the default of PhaseParams
   bool reject_border = false, keep_cut = false;
   double hold_posterior = -1;        ///< < 0: the default of PhaseParams
+  double min_amplitude_at_1m = -1;   ///< < 0: the default of BodyParams
+  int hand_median = -1;              ///< < 1: the default of PhaseParams
   std::array<int, cp::kPhaseCount> states{};  ///< gestures: HMM states per phase (0: default topology)
   bool on_train = false;             ///< gestures: score on the training persons (threshold choice)
   double still_speed = pe::kStillHandSpeedMS;  ///< gestures: relabelling of the training phases (0 = simulator's)
@@ -49,6 +51,8 @@ cp::PointingParams params_of(const Args& a) {
   if (a.reject_border) p.phase.reject_hand_at_border = true;
   if (a.keep_cut) p.phase.reject_cut_hand = false;
   if (a.hold_posterior >= 0) p.phase.hold_posterior_min = a.hold_posterior;
+  if (a.min_amplitude_at_1m >= 0) p.body.min_amplitude_at_1m = a.min_amplitude_at_1m;
+  if (a.hand_median >= 1) p.phase.hand_median_frames = a.hand_median;
   return p;
 }
 
@@ -72,6 +76,9 @@ void usage(const char* cmd, bool gestures) {
       "  --reject-border    phase.reject_hand_at_border true for this run\n"
       "  --keep-cut         phase.reject_cut_hand false for this run\n"
       "  --hold-posterior P phase.hold_posterior_min for this run\n"
+      "  --hand-median N    phase.hand_median_frames for this run (1 = the raw hand)\n"
+      "  --min-amplitude-at-1m A  body.min_amplitude_at_1m for this run (0 = only the camera's threshold)\n"
+      "  --tof-amplitude-min A    the simulated camera's amplitude threshold (default 0.002; -1 = the profile's 0.02)\n"
       "  --states R,P,H,T   gestures: HMM states of rest, preparation, hold, retraction (default: the model's)\n"
       "  --on-train         gestures: score on the training persons (to choose settings without the test persons)\n"
       "  --still-speed V    gestures: training labels, still hand frames (true speed < V m/s) at the ends of a\n"
@@ -115,6 +122,9 @@ Args parse(int argc, char** argv, bool gestures) {
       std::exit(0);
     } else if (s == "--json") a.json = true;
     else if (s == "--tof") a.exp.tof = val();
+    else if (s == "--tof-amplitude-min") a.exp.tof_amplitude_min = std::stod(val());
+    else if (s == "--min-amplitude-at-1m") a.min_amplitude_at_1m = std::stod(val());
+    else if (s == "--hand-median") a.hand_median = std::stoi(val());
     else if (s == "--seed") a.exp.seed = std::stoull(val()), a.seed_given = true;
     else if (s == "--persons") a.exp.persons = std::stoi(val());
     else if (s == "--distance") {
@@ -159,6 +169,7 @@ Args parse(int argc, char** argv, bool gestures) {
     a.pop.sessions = a.population;
     a.pop.seed = a.exp.seed;
     a.pop.tof = a.exp.tof;
+    a.pop.tof_amplitude_min = a.exp.tof_amplitude_min;
     if (a.distance_given) {
       a.pop.distance_min_m = a.exp.distance_min_m;
       a.pop.distance_max_m = a.exp.distance_max_m;
