@@ -1,7 +1,7 @@
 #pragma once
 // The daemon's output stream: what the stages publish for the consumers outside the
-// real-time loops (the command socket today; ROS 2, the Foxglove live view and MCAP
-// recording next). Each consumer is a *sink* that runs on its own non-real-time thread.
+// real-time loops: the command socket, and the sinks of daemon/sinks/ (MCAP recording,
+// the Foxglove live view, ROS 2). Each consumer runs on its own non-real-time thread.
 //
 // What a sink gets (it declares the topics it consumes when it is added, before the
 // threads start; nothing is built for a topic nobody consumes):

@@ -244,6 +244,22 @@ TEST(Ros2Peer, BadLookAtSamplesAreDroppedAndTheDaemonStaysUp) {
   d.start();
   for (int i = 0; i < 100 && peer.matched_readers(w) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_EQ(peer.matched_readers(w), 1);
+  // discovery is not symmetric: the daemon's reader must have matched the peer's writer
+  // too, or it drops the first samples as coming from a writer it does not know yet
+  auto look_at_state = [&o] {
+    nlohmann::json la;
+    att::ctl::Client c(o.socket_path);
+    const auto st = c.request("status");
+    for (const auto& s : st["result"]["sinks"])
+      if (s["name"] == "ros2") la = s["state"]["look_at"];
+    if (la.is_null()) std::fprintf(stderr, "peer: status without the ros2 sink's look_at: %s\n", st.dump().substr(0, 300).c_str());
+    return la;
+  };
+  for (int i = 0; i < 100; ++i) {
+    const auto la = look_at_state();
+    if (!la.is_null() && la.value("matched_writers", 0) >= 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
 
   const auto good = point_stamped("odom", 2.0, 1.0, 1.5);
   std::vector<std::uint8_t> short_sample(good.begin(), good.begin() + 10);
@@ -263,10 +279,7 @@ TEST(Ros2Peer, BadLookAtSamplesAreDroppedAndTheDaemonStaysUp) {
   const auto t0 = std::chrono::steady_clock::now();
   do {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    att::ctl::Client c(o.socket_path);
-    const auto st = c.request("status");
-    for (const auto& s : st["result"]["sinks"])
-      if (s["name"] == "ros2") la = s["state"]["look_at"];
+    la = look_at_state();
   } while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10) &&
            (la.is_null() || la["accepted"].get<int>() + la["rejected"].get<int>() < 4));
   std::fprintf(stderr, "peer: look_at state %s\n", la.dump().c_str());
