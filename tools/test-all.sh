@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs every test (what CI runs, .ci/run):
 #   1. the ci preset (RelWithDebInfo, -Werror): build everything, ctest;
-#   2. the asan preset (ASan + UBSan, -Werror, no benchmarks): build only what its tests
-#      run (cmake/test-targets.cmake), ctest without the heavy evaluation tests (ctest
-#      label "heavy" or "eval");
+#   2. the asan preset (ASan + UBSan, -Werror, no benchmarks): build, ctest without the
+#      heavy evaluation tests (ctest label "heavy" or "eval");
 #   3. the tsan preset: only the tests labelled "tsan" (the threaded queue code);
 #   4. the fuzz preset (clang, libFuzzer, ASan+UBSan): every harness for
 #      ATT_FUZZ_SECONDS (default 60) seconds (tools/fuzz.sh; its CSV goes to stderr here).
@@ -26,14 +25,7 @@ ctest --preset ci -j"$jobs" --timeout 600
 if [[ "${ATT_SKIP_SANITIZERS:-0}" != 1 ]]; then
   echo "== asan preset ==" >&2
   cmake --preset asan >/dev/null
-  # only the targets the stage's tests run (not attention-eval, attention-train, the
-  # heavy tests' executables ...): docs/dev/ci.md
-  ctest --preset asan -LE 'heavy|eval' --show-only=json-v1 >build/asan/asan-tests.json
-  mapfile -t asan_targets < <(
-    comm -12 <(cmake -DJSON=build/asan/asan-tests.json -DBUILD_DIR=build/asan -P cmake/test-targets.cmake 2>&1 | sort -u) \
-             <(ninja -C build/asan -t targets all | sed -n 's/^\([^/:]*\): phony$/\1/p' | sort -u))
-  if ((${#asan_targets[@]} == 0)); then echo "test-all: no ASan test targets found" >&2; exit 1; fi
-  cmake --build --preset asan -j"$jobs" --target "${asan_targets[@]}"
+  cmake --build --preset asan -j"$jobs"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     LSAN_OPTIONS=suppressions="$root/tools/lsan.supp" \
     ctest --preset asan -j"$jobs" -LE 'heavy|eval' --timeout 900
