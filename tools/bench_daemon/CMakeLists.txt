@@ -6,6 +6,7 @@ if(TARGET bench_daemon_handoff AND TARGET attentiond)
 endif()
 if(TARGET attentiond)
   add_executable(bench_daemon_idle idle.cpp)
+  target_link_libraries(bench_daemon_idle PRIVATE att_tools_common)
   target_compile_definitions(bench_daemon_idle PRIVATE ATTENTIOND_BIN="$<TARGET_FILE:attentiond>"
                              ATT_SOURCE_ROOT="${ATT_SOURCE_ROOT}")
   att_warnings(bench_daemon_idle)

@@ -5,7 +5,6 @@
 // render the simulated world inside read(); the canopen-sim drive threads simulate the
 // motors).
 //   bench_daemon_idle [--seconds N] [--scenario FILE]
-#include <dirent.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -16,36 +15,12 @@
 #include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
 #include <string>
 #include <thread>
 
-namespace {
+#include "tools/common/proc.hpp"
 
-std::map<int, std::pair<std::string, long long>> sample(pid_t pid) {
-  std::map<int, std::pair<std::string, long long>> out;
-  const std::string dir = "/proc/" + std::to_string(pid) + "/task";
-  DIR* d = opendir(dir.c_str());
-  if (!d) return out;
-  while (dirent* e = readdir(d)) {
-    if (e->d_name[0] == '.') continue;
-    std::ifstream f(dir + "/" + e->d_name + "/stat");
-    std::string s((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-    const auto l = s.find('('), r = s.rfind(')');
-    if (l == std::string::npos || r == std::string::npos) continue;
-    const std::string name = s.substr(l + 1, r - l - 1);
-    std::istringstream rest(s.substr(r + 2));
-    std::string tok;
-    long long utime = 0, stime = 0;
-    for (int i = 3; i <= 15 && rest >> tok; ++i) {
-      if (i == 14) utime = std::stoll(tok);
-      if (i == 15) stime = std::stoll(tok);
-    }
-    out[std::atoi(e->d_name)] = {name, utime + stime};
-  }
-  closedir(d);
-  return out;
-}
+namespace {
 
 long rss_kb(pid_t pid) {
   std::ifstream f("/proc/" + std::to_string(pid) + "/status");
@@ -82,10 +57,10 @@ int main(int argc, char** argv) {
     _exit(127);
   }
   std::this_thread::sleep_for(std::chrono::seconds(3));
-  const auto a = sample(pid);
+  const auto a = att::tools::thread_ticks(pid);
   const auto t0 = std::chrono::steady_clock::now();
   std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
-  const auto b = sample(pid);
+  const auto b = att::tools::thread_ticks(pid);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const long rss = rss_kb(pid);
   kill(pid, SIGTERM);
@@ -95,8 +70,8 @@ int main(int argc, char** argv) {
   std::map<std::string, double> by_name;
   for (const auto& [tid, v] : b) {
     const auto it = a.find(tid);
-    const long long d = v.second - (it == a.end() ? 0 : it->second.second);
-    by_name[v.first] += 100.0 * static_cast<double>(d) / hz / wall;
+    const long long d = v.ticks - (it == a.end() ? 0 : it->second.ticks);
+    by_name[v.name] += 100.0 * static_cast<double>(d) / hz / wall;
   }
   double total = 0, non_sim = 0;
   std::fprintf(stderr, "%-16s %8s\n", "THREAD", "CPU_%");

@@ -1,1 +1,1 @@
-att_library(att_tools_common SOURCES cli.cpp DEPS)
+att_library(att_tools_common SOURCES cli.cpp proc.cpp DEPS)

@@ -9,7 +9,7 @@ target_link_libraries(liveview-snapshot PRIVATE att_liveview_client att_ros2msg 
 att_warnings(liveview-snapshot)
 if(TARGET attentiond)
   add_executable(bench_liveview bench_liveview.cpp)
-  target_link_libraries(bench_liveview PRIVATE att_liveview_client nlohmann_json::nlohmann_json)
+  target_link_libraries(bench_liveview PRIVATE att_liveview_client att_tools_common nlohmann_json::nlohmann_json)
   target_compile_definitions(bench_liveview PRIVATE ATTENTIOND_BIN="$<TARGET_FILE:attentiond>")
   att_warnings(bench_liveview)
 endif()

@@ -9,7 +9,6 @@
 // steady time of log time 0: sinks[foxglove].state.log_time_zero_steady_ns).
 //   bench_liveview [--seconds N] [--warmup S] [--port P] [--scenario FILE]
 // JSON on stdout, progress on stderr. Exit 1 with a reason when a run fails.
-#include <dirent.h>
 #include <sched.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -24,13 +23,13 @@
 #include <cstring>
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "tools/common/proc.hpp"
 #include "tools/liveview/ws_client.hpp"
 
 namespace {
@@ -48,26 +47,10 @@ struct Ticks {
 };
 Ticks ticks(pid_t pid) {
   Ticks t;
-  const std::string dir = "/proc/" + std::to_string(pid) + "/task";
-  DIR* d = opendir(dir.c_str());
-  if (!d) return t;
-  while (dirent* e = readdir(d)) {
-    if (e->d_name[0] == '.') continue;
-    std::ifstream f(dir + "/" + e->d_name + "/stat");
-    std::string s((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-    const auto l = s.find('('), r = s.rfind(')');
-    if (l == std::string::npos || r == std::string::npos) continue;
-    std::istringstream rest(s.substr(r + 2));
-    std::string tok;
-    long long u = 0, st = 0;
-    for (int i = 3; i <= 15 && rest >> tok; ++i) {
-      if (i == 14) u = std::stoll(tok);
-      if (i == 15) st = std::stoll(tok);
-    }
-    t.total += u + st;
-    if (s.substr(l + 1, r - l - 1) == "foxglove") t.foxglove += u + st;
+  for (const auto& [tid, th] : att::tools::thread_ticks(pid)) {
+    t.total += th.ticks;
+    if (th.name == "foxglove") t.foxglove += th.ticks;
   }
-  closedir(d);
   return t;
 }
 
