@@ -158,6 +158,7 @@ TEST(Scene, PointingRayReachesItsTargetAndEndsAfterTheHold) {
   EXPECT_EQ(m.markers[1].ns, "pointing_targets");
   EXPECT_DOUBLE_EQ(m.markers[1].pose.position.y, -3);
   EXPECT_EQ(s.stamp(e.stamp).sec, ray.header.stamp.sec);
+  const auto ray_id = ray.id;  // `ray` refers into `m`, which the next call replaces
 
   Event none = e;
   none.name.set("");
@@ -165,14 +166,14 @@ TEST(Scene, PointingRayReachesItsTargetAndEndsAfterTheHold) {
   m = s.on_event(none);
   ASSERT_EQ(m.markers.size(), 1u) << "no target: the ray alone, 3 m long";
   EXPECT_NEAR(m.markers[0].points[1].y, -3, 1e-12);
-  EXPECT_NE(m.markers[0].id, ray.id);
+  EXPECT_NE(m.markers[0].id, ray_id);
 
   EXPECT_TRUE(s.expire(at(11.9)).markers.empty());
   m = s.expire(at(12.0));
   ASSERT_EQ(m.markers.size(), 2u) << "the first ray and its target";
   for (const auto& mk : m.markers) {
     EXPECT_EQ(mk.action, ros2msg::Marker::DELETE);
-    EXPECT_EQ(mk.id, ray.id);
+    EXPECT_EQ(mk.id, ray_id);
   }
   m = s.expire(at(13.5));
   ASSERT_EQ(m.markers.size(), 1u);

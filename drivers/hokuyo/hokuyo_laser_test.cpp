@@ -3,9 +3,9 @@
 
 #include <gtest/gtest.h>
 
-#include <thread>
-
 #include <cmath>
+#include <cstdlib>
+#include <thread>
 
 #include "drivers/hokuyo/emulator_server.hpp"
 
@@ -142,7 +142,11 @@ TEST(HokuyoLaser, ASensorClockJumpIsNamedAndReanchoredAtOnce) {
   for (int i = 0; i < 20 && !named; ++i) {
     ASSERT_EQ(read_n(laser, 1, s), 1);
     const auto h = laser.health();
-    named = h.state == att::hal::HealthState::kDegraded && h.reason.find("clock jumped back by 50") != std::string::npos;
+    // the size named is the sensor's 5 s less the milliseconds between two of its stamps: 4.9-5.1 s
+    const std::string tag = "clock jumped back by ";
+    const auto at = h.reason.find(tag);
+    const long ms = at == std::string::npos ? 0 : std::strtol(h.reason.c_str() + at + tag.size(), nullptr, 10);
+    named = h.state == att::hal::HealthState::kDegraded && ms >= 4900 && ms <= 5100;
     // never stamped seconds in the past: re-anchored on the scan that showed the jump
     EXPECT_LT(std::chrono::steady_clock::now() - s.header.stamp, 500ms);
   }
