@@ -4,7 +4,7 @@ if(TARGET attentiond)
   att_test(daemon_integration_test
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/daemon/daemon_test.cpp ${ATT_SOURCE_ROOT}/tools/attentionctl/client.cpp
     DEPS nlohmann_json::nlohmann_json
-    LABELS daemon integration TIMEOUT 240)
+    LABELS daemon integration TIMEOUT 600)  # ~50 s in the ci build, ~100 s under ASan on a quiet 2-core machine
   target_compile_definitions(daemon_integration_test PRIVATE ATTENTIOND_BIN="$<TARGET_FILE:attentiond>")
   target_include_directories(daemon_integration_test PRIVATE ${ATT_SOURCE_ROOT})
   add_dependencies(daemon_integration_test attentiond)

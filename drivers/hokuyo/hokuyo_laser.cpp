@@ -73,7 +73,11 @@ bool HokuyoLaser::command(const std::string& cmd, ScipReply& reply, std::string&
   while (Clock::now() < deadline) {
     for (; next_reply_ < replies_.size(); ++next_reply_) {
       ScipReply& r = replies_[next_reply_];
-      if (!r.lines.empty() && r.lines[0] == cmd) {
+      // Status 99 is a scan frame of a measurement already running, never the answer to
+      // a command: an MD's frames echo the MD itself, and one sent before a QT can still
+      // arrive after it, while the driver waits for the next MD's "00".
+      const bool scan_frame = r.lines.size() >= 2 && r.lines[1].compare(0, 2, "99") == 0;
+      if (!r.lines.empty() && r.lines[0] == cmd && !scan_frame) {
         reply = std::move(r);
         ++next_reply_;
         return true;

@@ -132,6 +132,66 @@ TEST(HokuyoLaser, StatusErrorsDegradeAndRecover) {
   EXPECT_GT(laser.counters().errors, 0u);
 }
 
+// The emulator in-process behind a ByteStream: after `stall_after` scans it goes quiet
+// until the host sends QT, and the scan frame that was on the wire when QT went out
+// arrives after it (as on a real link: QT does not recall bytes already sent).
+class LateFrameStream final : public ByteStream {
+ public:
+  explicit LateFrameStream(long stall_after)
+      : emu_(emulator_model("utm30lx"), room), stall_after_(stall_after), t0_(std::chrono::steady_clock::now()) {}
+  bool open(std::string&) override { return open_ = true; }
+  void close() override { open_ = false; }
+  bool is_open() const override { return open_; }
+  bool write_all(std::string_view bytes) override {
+    if (bytes.substr(0, 2) == "QT" && quiet_) {
+      out_ += last_frame_;  // the frame in flight
+      quiet_ = false;
+      stall_after_ = -1;
+    }
+    out_ += emu_.on_bytes(bytes, now());
+    return true;
+  }
+  long read_some(char* buf, std::size_t size, std::chrono::milliseconds timeout) override {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    while (out_.empty() && std::chrono::steady_clock::now() < until) {
+      const std::string f = emu_.tick(now());
+      if (!f.empty()) {
+        last_frame_ = f;
+        if (stall_after_ >= 0 && ++frames_ > stall_after_) quiet_ = true;
+        if (!quiet_) out_ += f;
+      }
+      if (out_.empty()) std::this_thread::sleep_for(2ms);
+    }
+    const std::size_t n = std::min(size, out_.size());
+    out_.copy(buf, n);
+    out_.erase(0, n);
+    return static_cast<long>(n);
+  }
+  std::string describe() const override { return "in-process emulator"; }
+
+ private:
+  double now() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  ScipEmulator emu_;
+  long stall_after_;
+  long frames_ = 0;
+  bool quiet_ = false, open_ = false;
+  std::string out_, last_frame_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+TEST(HokuyoLaser, AScanFrameArrivingAfterQuitIsNotTakenForTheRestartsAnswer) {
+  HokuyoLaser laser(fast_params(), std::make_unique<LateFrameStream>(5));
+  laser.configure();
+  laser.start();
+  att::hal::LaserScan s;
+  ASSERT_EQ(read_n(laser, 5, s), 5);
+  // the sensor goes quiet: the driver restarts the measurement (QT, then MD) on the same
+  // connection; the late frame carries status 99 and the same echo as the new MD
+  ASSERT_EQ(read_n(laser, 3, s), 3);
+  EXPECT_GE(laser.counters().errors, 1u);
+  EXPECT_EQ(laser.counters().reconnects, 0u) << laser.health().reason;
+}
+
 TEST(HokuyoLaser, ASensorClockJumpIsNamedAndReanchoredAtOnce) {
   Rig rig(EmulatorFaults{});
   HokuyoLaser& laser = *rig.laser;

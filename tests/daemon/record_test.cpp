@@ -122,6 +122,10 @@ TEST(Record, RecordsEverySensorTracksAndEventsAndTheFileHoldsWhatTheDaemonSays) 
     ASSERT_FALSE(st.is_null());
     EXPECT_EQ(st["state"]["state"], "recording") << st.dump();
     EXPECT_EQ(st["consumes"].size(), 8u) << st.dump();
+    const json twice = run.probe->ask({{"id", 1}, {"op", "record_start"}, {"path", temp("second.mcap")}});
+    ASSERT_TRUE(twice.contains("error")) << twice.dump();
+    EXPECT_EQ(twice["error"]["code"], "busy") << twice.dump();
+    EXPECT_FALSE(fs::exists(temp("second.mcap")));
     stopped = run.probe->ask({{"id", 2}, {"op", "record_stop"}});
     ASSERT_TRUE(stopped["ok"].get<bool>()) << stopped.dump();
     const json again = run.probe->ask({{"id", 3}, {"op", "record_stop"}});
@@ -241,9 +245,14 @@ TEST(Record, ASizeLimitAFullDiskAndAFailingWriteStopTheRecordingNotTheDaemon) {
   EXPECT_EQ(run.probe->ask({{"id", 7}, {"op", "record_start"}, {"path", 7}})["error"]["code"], "bad_args");
   const json again = run.probe->ask({{"id", 8}, {"op", "record_start"}, {"path", limited + ".2"}});
   EXPECT_TRUE(again["ok"].get<bool>()) << again.dump();  // the failed recording is replaced
-  const json twice = run.probe->ask({{"id", 9}, {"op", "record_start"}, {"path", limited + ".3"}});
-  EXPECT_EQ(twice["error"]["code"], "busy") << twice.dump();
   const json stop = run.probe->ask({{"id", 10}, {"op", "record_stop"}});
-  EXPECT_EQ(stop["result"]["state"], "closed") << stop.dump();
+  if (stop.value("ok", false)) {
+    EXPECT_EQ(stop["result"]["state"], "closed") << stop.dump();
+  } else {  // on a slow machine the new recording can reach its 2 MB before the stop arrives
+    ASSERT_TRUE(stop.contains("error")) << stop.dump();
+    EXPECT_EQ(stop["error"]["code"], "not_recording") << stop.dump();
+    const json last = run.record_state()["state"];
+    EXPECT_NE(last.value("reason", std::string()).find("max_file_mb"), std::string::npos) << last.dump();
+  }
   for (const auto& p : {limited, limited + ".2", cut, o.config_path}) fs::remove(p);
 }
