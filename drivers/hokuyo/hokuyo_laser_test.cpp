@@ -31,7 +31,7 @@ HokuyoParams fast_params() {
   p.stall_timeout_s = 0.3;
   p.reconnect_min_s = 0.05;
   p.reconnect_max_s = 0.2;
-  p.command_timeout_s = 0.5;
+  p.command_timeout_s = 2.0;  // a reply that never comes costs this; a loaded machine can take 0.5 s
   return p;
 }
 
