@@ -316,7 +316,7 @@ TEST(Daemon, SigtermStopsWithinOneSecondAndRemovesTheSocket) {
   const std::string cfg = dir.file("attentiond.yaml", fake_config());
   Daemon d({"--config", cfg, "--socket", sock}, dir, {"NOTIFY_SOCKET=" + notify.path, "WATCHDOG_USEC=400000"});
   std::vector<std::string> seen;
-  ASSERT_TRUE(notify.wait_for("READY=1", 20s, &seen)) << d.err();
+  ASSERT_TRUE(notify.wait_for("READY=1", 60s, &seen)) << d.err();
   EXPECT_TRUE(std::filesystem::exists(sock));
   EXPECT_TRUE(notify.wait_for("WATCHDOG=1", 3s, &seen));
   att::ctl::Client c(sock);  // a connected client must not delay the stop

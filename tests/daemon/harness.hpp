@@ -117,8 +117,9 @@ class Daemon {
       ::waitpid(pid_, nullptr, 0);
     }
   }
-  /// Waits until the socket accepts connections (or the process died).
-  bool wait_socket(const std::string& path, std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
+  /// Waits until the socket accepts connections (or the process died). Under ASan on a loaded
+  /// 2-core machine the daemon takes 10-25 s to start (model files parsed at -O1).
+  bool wait_socket(const std::string& path, std::chrono::milliseconds timeout = std::chrono::seconds(60)) {
     const auto end = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < end) {
       if (poll_exit()) return false;

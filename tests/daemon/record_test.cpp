@@ -246,13 +246,12 @@ TEST(Record, ASizeLimitAFullDiskAndAFailingWriteStopTheRecordingNotTheDaemon) {
   const json again = run.probe->ask({{"id", 8}, {"op", "record_start"}, {"path", limited + ".2"}});
   EXPECT_TRUE(again["ok"].get<bool>()) << again.dump();  // the failed recording is replaced
   const json stop = run.probe->ask({{"id", 10}, {"op", "record_stop"}});
-  if (stop.value("ok", false)) {
-    EXPECT_EQ(stop["result"]["state"], "closed") << stop.dump();
-  } else {  // on a slow machine the new recording can reach its 2 MB before the stop arrives
-    ASSERT_TRUE(stop.contains("error")) << stop.dump();
-    EXPECT_EQ(stop["error"]["code"], "not_recording") << stop.dump();
-    const json last = run.record_state()["state"];
-    EXPECT_NE(last.value("reason", std::string()).find("max_file_mb"), std::string::npos) << last.dump();
+  ASSERT_TRUE(stop.value("ok", false)) << stop.dump();
+  const json& ended = stop["result"];
+  if (ended["state"] != "closed") {  // on a slow machine the new recording can reach its 2 MB first
+    EXPECT_EQ(ended["state"], "failed") << stop.dump();
+    EXPECT_NE(ended.value("reason", std::string()).find("max_file_mb"), std::string::npos) << stop.dump();
   }
+  EXPECT_EQ(ended["path"], limited + ".2") << stop.dump();
   for (const auto& p : {limited, limited + ".2", cut, o.config_path}) fs::remove(p);
 }
