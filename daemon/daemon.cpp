@@ -168,6 +168,7 @@ struct Daemon::Impl {
     ctx.geometry = settings.geometry;
     ctx.sim_sensors = settings.sim_sensors;
     ctx.config_file = settings.file;
+    ctx.dds = [this] { return dds_domain_and_config(settings.ros2, opt.fake); };  // the ros2 drivers
     const std::string scen_rel = opt.scenario.empty() ? settings.scenario : opt.scenario;
     ctx.scenario_path = find_data(scen_rel);
     if (ctx.scenario_path.empty()) ctx.scenario_path = scen_rel;  // the sim reports it missing

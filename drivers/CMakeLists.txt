@@ -1,5 +1,5 @@
 # drivers: real backends and fakes behind the hal interfaces.
-foreach(area canopen sim hokuyo camera tof replay ros2msg mcap dds)
+foreach(area canopen sim hokuyo camera tof replay ros2msg mcap dds ros2in)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -21,6 +21,9 @@
 #ifdef ATT_HAVE_TOF
 #include "drivers/tof/factory.hpp"
 #endif
+#ifdef ATT_HAVE_ROS2IN
+#include "drivers/ros2in/ros2in.hpp"
+#endif
 #ifdef ATT_HAVE_REPLAY
 #include "drivers/replay/mcap_driver.hpp"
 #include "drivers/replay/replay_driver.hpp"
@@ -324,6 +327,20 @@ void register_builtin_drivers(Registry& reg) {
     return replay::make_mcap_joints(r, role);
   });
 #endif
+#ifdef ATT_HAVE_ROS2IN
+  reg.add<hal::LaserScanner>("ros2", [](DriverContext& ctx, const std::string& role, config::Reader& r) {
+    return ros2in::make_laser(r, role, ctx.dds);
+  });
+  reg.add<hal::OdometrySource>("ros2", [](DriverContext& ctx, const std::string& role, config::Reader& r) {
+    return ros2in::make_odometry(r, role, ctx.dds);
+  });
+  reg.add<hal::ColourCamera>("ros2", [](DriverContext& ctx, const std::string& role, config::Reader& r) {
+    return ros2in::make_colour(r, role, ctx.dds);
+  });
+  reg.add<hal::TofCamera>("ros2", [](DriverContext& ctx, const std::string& role, config::Reader& r) {
+    return ros2in::make_tof(r, role, ctx.dds);
+  });
+#endif
 #ifdef ATT_HAVE_CANOPEN
   reg.add<hal::JointBus>("sim", [](DriverContext& ctx, const std::string&, config::Reader& r) {
     std::function<double()> now_s;  // sim_fault times on the simulated world's clock
@@ -362,6 +379,9 @@ std::vector<std::string> builtin_driver_families() {
 #endif
 #ifdef ATT_HAVE_REPLAY
   f.push_back("replay");
+#endif
+#ifdef ATT_HAVE_ROS2IN
+  f.push_back("ros2");
 #endif
   return f;
 }

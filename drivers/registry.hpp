@@ -21,6 +21,7 @@
 //         (drivers/canopen, "canopen-sim"), or the fake joints if canopen is absent.
 //   canopen  real CiA 402 drives over SocketCAN (params: see config/bind/canopen.hpp).
 //   none  (handled by the daemon) the device is absent.
+//   ros2  ROS 2 topics over DDS (drivers/ros2in) for lasers, odometry, colour and ToF.
 // Others (hokuyo, canopen, replay, v4l2, ...) are registered when their libraries are.
 #include <array>
 #include <functional>
@@ -28,6 +29,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "config/src/reader.hpp"
@@ -63,6 +65,9 @@ struct DriverContext {
   double scenario_duration_s = 0.0;
   /// Time origin of the world (steady clock) once it exists.
   hal::Time world_t0{};
+  /// The process's DDS domain and Cyclone configuration file (the `ros2:` section), for
+  /// the ros2 drivers (drivers/ros2in); called only by them.
+  std::function<std::pair<int, std::string>()> dds;
 };
 
 template <class Dev>

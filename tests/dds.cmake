@@ -7,3 +7,11 @@ if(TARGET att_fastdds_peer AND TARGET att_daemon AND TARGET att_dds AND ATT_BUIL
   add_test(NAME ros2_peer_test COMMAND ${CMAKE_CURRENT_LIST_DIR}/dds/netns.sh $<TARGET_FILE:ros2_peer_test>)
   set_tests_properties(ros2_peer_test PROPERTIES TIMEOUT 180 LABELS "dds;heavy")
 endif()
+# ROS 2 topics as the daemon's sensors (drivers/ros2in): the peer plays the demo's scans and
+# odometry into DDS; the daemon on the ros2 drivers must track what it tracks on the sim ones.
+if(TARGET att_fastdds_peer AND TARGET att_daemon AND TARGET att_ros2in AND ATT_BUILD_TESTS)
+  att_executable(ros2_backends_test "${CMAKE_CURRENT_LIST_DIR}/dds/ros2_backends_test.cpp;${ATT_SOURCE_ROOT}/tools/attentionctl/client.cpp"
+                 "att_daemon;att_sim;att_fastdds_peer;GTest::gtest;GTest::gtest_main")
+  add_test(NAME ros2_backends_test COMMAND ${CMAKE_CURRENT_LIST_DIR}/dds/netns.sh $<TARGET_FILE:ros2_backends_test>)
+  set_tests_properties(ros2_backends_test PROPERTIES TIMEOUT 240 LABELS "dds;heavy")
+endif()

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <mutex>
 #include <string>
+#include <tuple>
 #include <vector>
 
-#include "daemon/paths.hpp"
 #include "daemon/settings.hpp"
 #include "daemon/sinks/scene.hpp"
 #include "drivers/dds/dds.hpp"
@@ -54,17 +54,13 @@ class Ros2Sink : public Sink {
  public:
   Ros2Sink(const Ros2Params& p, const hal::RobotGeometry& geometry, bool fake) : p_(p), geometry_(geometry) {
     dds::ParticipantOptions o;
-    o.domain = effective_domain(p);
-    o.config_file = p.dds_config;
-    if (o.config_file.empty() && fake) {
-      o.config_file = find_data("dds/cyclonedds-loopback.xml");
-      if (o.config_file.empty()) throw std::runtime_error("ros2: the loopback DDS profile dds/cyclonedds-loopback.xml is not installed");
-    }
+    std::tie(o.domain, o.config_file) = dds_domain_and_config(p, fake);
     config_used_ = o.config_file.empty() ? "cyclone default" : o.config_file;
     domain_ = o.domain;
-    pp_ = std::make_unique<dds::Participant>(o);
+    pp_ = dds::shared_participant(o);  // shared with the ros2 drivers (drivers/ros2in)
     const std::string pre = p.ns == "/" ? "rt/" : "rt" + p.ns + "/";
     tf_ = writer("rt/tf", &tf2_msgs_msg_dds__TFMessage__desc, "tf2_msgs/msg/TFMessage", Qos::kTf);
+    tf_static_ = writer("rt/tf_static", &tf2_msgs_msg_dds__TFMessage__desc, "tf2_msgs/msg/TFMessage", Qos::kLatched);
     markers_ = writer(pre + "attentiond/markers", &visualization_msgs_msg_dds__MarkerArray__desc,
                       "visualization_msgs/msg/MarkerArray", Qos::kDefault);
     people_ = writer(pre + "people", &people_msgs_msg_dds__People__desc, "people_msgs/msg/People", Qos::kDefault);
@@ -87,7 +83,7 @@ class Ros2Sink : public Sink {
     look_at_ = pp_->reader(pre + "attentiond/look_at", &geometry_msgs_msg_dds__PointStamped__desc,
                            "geometry_msgs/msg/PointStamped", Qos::kDefault);
     graph_ = std::make_unique<dds::Graph>(*pp_, dds::parse_distro(p.distribution), p.ns, "attentiond");
-    graph_->publish();
+    publish_graph();
   }
 
   const char* name() const override { return "ros2"; }
@@ -112,6 +108,9 @@ class Ros2Sink : public Sink {
   }
 
   void run(const std::atomic<bool>& stop, LoopStats& ls) override {
+    // the ros2 drivers' readers were made after this sink (devices after sinks): the node
+    // graph lists them too
+    if (pp_->readers().size() != graph_readers_) publish_graph();
     auto next_diag = hal::Clock::now();
     while (!stop.load()) {
       ls.beat(hal::Clock::now());
@@ -162,6 +161,10 @@ class Ros2Sink : public Sink {
   }
 
  private:
+  void publish_graph() {
+    graph_->publish();
+    graph_readers_ = pp_->readers().size();
+  }
   dds_entity_t writer(const std::string& topic, const dds_topic_descriptor_t* d, const char* type, Qos q) {
     const dds_entity_t e = pp_->writer(topic, d, type, q);
     named_.emplace_back(topic.substr(2), e);  // ROS name: without "rt"
@@ -220,15 +223,29 @@ class Ros2Sink : public Sink {
     write_markers(scene_->persons(tracks, t));
   }
 
+  // the fixed sensor mounts (base -> lasers, neck tilt -> cameras) go once on /tf_static
+  // (RELIABLE, TRANSIENT_LOCAL, depth 1: late joiners get them), the rest on /tf
   void write_tf(const ros2msg::TFMessage& m) {
+    static const SceneFrames f;
     tfs_.clear();
+    std::vector<geometry_msgs_msg_dds__TransformStamped_> statics;
     for (const auto& ts : m.transforms) {
       geometry_msgs_msg_dds__TransformStamped_ o{};
       o.header = c(ts.header);
       o.child_frame_id = cstr(ts.child_frame_id);
       o.transform.translation = c(ts.transform.translation);
       o.transform.rotation = c(ts.transform.rotation);
-      tfs_.push_back(o);
+      const std::string& k = ts.child_frame_id;
+      if (k == f.laser_low || k == f.laser_high || k == f.colour || k == f.tof) {
+        if (!static_sent_) statics.push_back(o);
+      } else {
+        tfs_.push_back(o);
+      }
+    }
+    if (!statics.empty()) {
+      tf2_msgs_msg_dds__TFMessage_ st{seq<dds_sequence_geometry_msgs_msg_dds__TransformStamped_>(statics)};
+      write(tf_static_, &st);
+      static_sent_ = true;
     }
     if (tfs_.empty()) return;
     tf2_msgs_msg_dds__TFMessage_ tf{seq<dds_sequence_geometry_msgs_msg_dds__TransformStamped_>(tfs_)};
@@ -432,8 +449,9 @@ class Ros2Sink : public Sink {
   Ros2Params p_;
   std::string config_used_;
   int domain_ = 0;
-  std::unique_ptr<dds::Participant> pp_;
+  std::shared_ptr<dds::Participant> pp_;
   std::unique_ptr<dds::Graph> graph_;
+  std::size_t graph_readers_ = 0;
   std::vector<std::pair<std::string, dds_entity_t>> named_;
   dds_entity_t markers_ = 0;
   hal::RobotGeometry geometry_;
@@ -443,7 +461,8 @@ class Ros2Sink : public Sink {
   std::vector<std::vector<geometry_msgs_msg_dds__Point_>> points_;
   std::vector<std::vector<std_msgs_msg_dds__ColorRGBA_>> colors_;
   std::vector<std::vector<visualization_msgs_msg_dds__UVCoordinate_>> uvs_;
-  dds_entity_t tf_ = 0, people_ = 0, bodies_ = 0, pointing_ = 0, showing_ = 0, diag_ = 0;
+  bool static_sent_ = false;
+  dds_entity_t tf_ = 0, tf_static_ = 0, people_ = 0, bodies_ = 0, pointing_ = 0, showing_ = 0, diag_ = 0;
   dds_entity_t scan_low_ = 0, scan_high_ = 0, joints_ = 0, look_at_ = 0;
   std::string look_at_topic_;
   std::uint64_t look_at_received_ = 0, look_at_accepted_ = 0, look_at_rejected_ = 0;

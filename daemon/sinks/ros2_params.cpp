@@ -3,6 +3,8 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "daemon/paths.hpp"
+
 namespace att::daemon {
 
 void read(config::Reader& r, Ros2Params& p) {
@@ -30,6 +32,15 @@ int effective_domain(const Ros2Params& p) {
   const long v = std::strtol(env, &end, 10);
   if (*end != '\0' || v < 0 || v > 232) throw std::runtime_error(std::string("ROS_DOMAIN_ID '") + env + "' is not 0..232");
   return static_cast<int>(v);
+}
+
+std::pair<int, std::string> dds_domain_and_config(const Ros2Params& p, bool fake) {
+  std::string file = p.dds_config;
+  if (file.empty() && fake) {
+    file = find_data("dds/cyclonedds-loopback.xml");
+    if (file.empty()) throw std::runtime_error("ros2: the loopback DDS profile dds/cyclonedds-loopback.xml is not installed");
+  }
+  return {effective_domain(p), file};
 }
 
 }  // namespace att::daemon

@@ -14,6 +14,7 @@
 //     joint_states: false     # publish the head's joint states
 //     diagnostics_period_s: 1.0
 #include <string>
+#include <utility>
 
 #include "config/src/reader.hpp"
 
@@ -35,5 +36,10 @@ struct Ros2Params {
 void read(config::Reader& r, Ros2Params& p);
 /// domain_id, or ROS_DOMAIN_ID (0..232) when it is -1, else 0. Throws on a bad variable.
 int effective_domain(const Ros2Params& p);
+/// The DDS domain and Cyclone configuration file of the process (the sink and the ros2
+/// drivers share one participant): effective_domain(), and dds_config, or in fake mode
+/// the shipped loopback-only profile when that is empty ("" = Cyclone's default). Throws
+/// std::runtime_error on a bad ROS_DOMAIN_ID or a loopback profile that is not installed.
+std::pair<int, std::string> dds_domain_and_config(const Ros2Params& p, bool fake);
 
 }  // namespace att::daemon

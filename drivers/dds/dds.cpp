@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
 
 #include "ros2_types.h"
 
@@ -86,6 +87,25 @@ Participant::Participant(const ParticipantOptions& o) {
 
 Participant::~Participant() {
   if (pp_ > 0) dds_delete(pp_);
+}
+
+std::shared_ptr<Participant> shared_participant(const ParticipantOptions& o) {
+  static std::mutex mu;
+  static std::weak_ptr<Participant> one;
+  static ParticipantOptions one_options;
+  std::lock_guard<std::mutex> l(mu);
+  if (auto p = one.lock()) {
+    if (o.domain != one_options.domain || o.config_file != one_options.config_file || o.enclave != one_options.enclave)
+      throw Error("a DDS participant on domain " + std::to_string(one_options.domain) + " with configuration '" +
+                  one_options.config_file + "' exists in this process; domain " + std::to_string(o.domain) +
+                  " with '" + o.config_file + "' asked for (ros2.domain_id / ros2.dds_config serve the sink and the "
+                  "ros2 drivers alike)");
+    return p;
+  }
+  auto p = std::make_shared<Participant>(o);
+  one = p;
+  one_options = o;
+  return p;
 }
 
 Gid Participant::gid_of(dds_entity_t e) {

@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -83,6 +84,14 @@ class Participant {
   std::map<std::string, dds_entity_t> topics_;
   std::vector<dds_entity_t> writers_, readers_;
 };
+
+/// The one participant of this process on a domain (ROS 2's rmw makes one per context):
+/// the ros2 sink and the ros2 HAL backends (drivers/ros2in) share it, so the node graph
+/// (ros_discovery_info) lists their readers too. The first call creates it; later calls
+/// with the same domain and configuration file get the same one; different options while
+/// it lives throw Error (one process, one DDS configuration). Entities are made on one
+/// thread (start-up), before the threads that use them run.
+std::shared_ptr<Participant> shared_participant(const ParticipantOptions& o);
 
 /// The QoS of a profile, with USER_DATA typehash=<hash>; (caller deletes).
 dds_qos_t* make_qos(Qos q, std::string_view ros_type);

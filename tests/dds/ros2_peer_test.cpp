@@ -64,6 +64,7 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
   const int people = peer.subscribe("rt/people", "people_msgs::msg::dds_::People_", PeerQos::kDefault);
   const int bodies = peer.subscribe("rt/humans/bodies/tracked", "hri_msgs::msg::dds_::IdsList_", PeerQos::kDefault);
   const int tf = peer.subscribe("rt/tf", "tf2_msgs::msg::dds_::TFMessage_", PeerQos::kTf);
+  const int tf_static = peer.subscribe("rt/tf_static", "tf2_msgs::msg::dds_::TFMessage_", PeerQos::kLatched);
   const int pointing =
       peer.subscribe("rt/attentiond/pointing", "attention_msgs::msg::dds_::PointingGesture_", PeerQos::kDefault);
   const int markers =
@@ -85,7 +86,11 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
   while (std::chrono::steady_clock::now() - t_start < std::chrono::seconds(40) && peer.samples(pointing).empty())
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   std::this_thread::sleep_for(std::chrono::seconds(1));
+  // a late joiner gets /tf_static (TRANSIENT_LOCAL), written long before it existed
+  const int late_static = peer.subscribe("rt/tf_static", "tf2_msgs::msg::dds_::TFMessage_", PeerQos::kLatched);
+  for (int i = 0; i < 100 && peer.samples(late_static).empty(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   d.stop();
+  EXPECT_EQ(peer.samples(late_static).size(), 1u) << "a late-joining /tf_static reader";
 
   // ---- the node ----
   const auto infos = peer.samples(graph);
@@ -163,8 +168,19 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
       base = base || (t.child == "base_link" && t.header.frame_id == "odom");
     }
   EXPECT_TRUE(base) << "odom -> base_link";
-  for (const char* f : {"laser_low", "torso_yaw_link", "neck_pan_link", "neck_tilt_link", "tof_optical", "colour_optical"})
-    EXPECT_TRUE(frames.count(f)) << f;
+  for (const char* f : {"torso_yaw_link", "neck_pan_link", "neck_tilt_link"}) EXPECT_TRUE(frames.count(f)) << f;
+  // the fixed mounts: on /tf_static once (RELIABLE, TRANSIENT_LOCAL: this reader matched
+  // it), not on /tf
+  const auto statics = peer.samples(tf_static);
+  ASSERT_EQ(statics.size(), 1u) << "/tf_static is written once";
+  std::map<std::string, std::string> mounts;
+  for (const auto& t : decode_tf(statics[0].bytes)) mounts[t.child] = t.header.frame_id;
+  EXPECT_EQ(mounts["laser_low"], "base_link");
+  EXPECT_EQ(mounts["laser_high"], "base_link");
+  EXPECT_EQ(mounts["colour_optical"], "neck_tilt_link");
+  EXPECT_EQ(mounts["tof_optical"], "neck_tilt_link");
+  EXPECT_EQ(mounts.size(), 4u);
+  for (const auto& [child, parent] : mounts) EXPECT_FALSE(frames.count(child)) << child << " also on /tf";
 
   // ---- the RViz markers: a cylinder per person, the pointing ray; gone ones deleted ----
   std::map<std::string, int> adds, deletes;

@@ -19,6 +19,7 @@ const TOP = [
   "tf2_msgs/msg/TFMessage", "people_msgs/msg/People", "hri_msgs/msg/IdsList",
   "visualization_msgs/msg/MarkerArray", "diagnostic_msgs/msg/DiagnosticArray",
   "sensor_msgs/msg/LaserScan", "sensor_msgs/msg/PointCloud2", "sensor_msgs/msg/JointState",
+  "sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage",
   "nav_msgs/msg/Odometry", "geometry_msgs/msg/PointStamped",
   "attention_msgs/msg/PointingGesture", "attention_msgs/msg/ShowingGesture",
   "rmw_dds_common/msg/ParticipantEntitiesInfo", "rmw_dds_common_humble/msg/ParticipantEntitiesInfo",
