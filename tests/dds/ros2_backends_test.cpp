@@ -164,6 +164,8 @@ TEST(Ros2Backends, TheFastDdsPeersScansAndOdometryGiveTheSamePersonsAsTheSimDriv
   const int w_low = peer.advertise("rt/laser_low/scan", "sensor_msgs::msg::dds_::LaserScan_", PeerQos::kSensor);
   const int w_high = peer.advertise("rt/laser_high/scan", "sensor_msgs::msg::dds_::LaserScan_", PeerQos::kSensor);
   const int w_odom = peer.advertise("rt/odom", "nav_msgs::msg::dds_::Odometry_", PeerQos::kDefault);  // RELIABLE
+  const int graph =
+      peer.subscribe("ros_discovery_info", "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_", PeerQos::kLatched);
 
   // ---- run 1: the daemon on the ros2 drivers, the peer plays the scenario ----
   Score via_ros2;
@@ -245,6 +247,12 @@ TEST(Ros2Backends, TheFastDdsPeersScansAndOdometryGiveTheSamePersonsAsTheSimDriv
       EXPECT_GT(running[role]["samples"].get<int>(), role[0] == 'o' ? 100 : 500) << role << ": " << running[role].dump();
       EXPECT_EQ(running[role]["errors"], 0) << role << ": " << running[role].dump();
     }
+    // one participant: the node lists the sink's look_at reader and the three drivers' readers
+    const auto infos = peer.samples(graph);
+    ASSERT_FALSE(infos.empty()) << "no ros_discovery_info";
+    const auto info = decode_participant_info(infos.back().bytes, 24);
+    ASSERT_EQ(info.nodes.size(), 1u);
+    EXPECT_EQ(info.nodes[0].readers.size(), 4u) << "look_at + laser_low + laser_high + odometry";
     via_ros2 = score(peer.samples(people), *world, offset);
     print("ros2 drivers", via_ros2);
   }
