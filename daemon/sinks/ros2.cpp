@@ -156,6 +156,7 @@ class Ros2Sink : public Sink {
                          {"accepted", look_at_accepted_},
                          {"rejected", look_at_rejected_},
                          {"last_error", look_at_error_},
+                         {"dds_malformed", dds::deserialization_failures("rt" + look_at_topic_)},
                          {"dds_lost", dds::samples_lost(look_at_)},
                          {"dds_rejected", dds::samples_rejected(look_at_)}}}};
   }

@@ -89,6 +89,46 @@ Participant::~Participant() {
   if (pp_ > 0) dds_delete(pp_);
 }
 
+namespace {
+struct Failures {
+  std::mutex mu;
+  std::map<std::string, std::pair<std::uint64_t, std::string>> by_topic;
+};
+Failures& failures() {
+  static Failures f;
+  return f;
+}
+// Cyclone's log sink: counts "deserialization <topic>/<type> failed (<why>)" warnings, and
+// writes every message to stderr as the default sink does
+void log_sink(void*, const dds_log_data_t* d) {
+  std::fwrite(d->message - d->hdrsize, 1, d->size + d->hdrsize, stderr);
+  if (d->size == 0 || d->message[d->size - 1] != '\n') std::fputc('\n', stderr);
+  const std::string_view m(d->message, d->size);
+  const auto a = m.find("deserialization ");
+  const auto b = m.find(" failed (", a);
+  if (a == std::string_view::npos || b == std::string_view::npos) return;
+  const std::string_view topic_type = m.substr(a + 16, b - a - 16);
+  const auto slash = topic_type.rfind('/');
+  if (slash == std::string_view::npos) return;
+  std::string_view why = m.substr(b + 9);
+  if (const auto e = why.rfind(')'); e != std::string_view::npos) why = why.substr(0, e);
+  auto& f = failures();
+  std::lock_guard<std::mutex> l(f.mu);
+  auto& e = f.by_topic[std::string(topic_type.substr(0, slash))];
+  ++e.first;
+  e.second = std::string(why);
+}
+}  // namespace
+
+std::uint64_t deserialization_failures(const std::string& dds_topic, std::string* last_reason) {
+  auto& f = failures();
+  std::lock_guard<std::mutex> l(f.mu);
+  const auto it = f.by_topic.find(dds_topic);
+  if (it == f.by_topic.end()) return 0;
+  if (last_reason) *last_reason = it->second.second;
+  return it->second.first;
+}
+
 std::shared_ptr<Participant> shared_participant(const ParticipantOptions& o) {
   static std::mutex mu;
   static std::weak_ptr<Participant> one;
@@ -102,6 +142,11 @@ std::shared_ptr<Participant> shared_participant(const ParticipantOptions& o) {
                   "ros2 drivers alike)");
     return p;
   }
+  static const bool sink = [] {
+    dds_set_log_sink(&log_sink, nullptr);
+    return true;
+  }();
+  (void)sink;
   auto p = std::make_shared<Participant>(o);
   one = p;
   one_options = o;

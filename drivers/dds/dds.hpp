@@ -104,6 +104,14 @@ int matched_writers(dds_entity_t reader);
 long samples_lost(dds_entity_t reader);
 long samples_rejected(dds_entity_t reader);
 
+/// Samples of DDS topic `dds_topic` ("rt/scan") that Cyclone dropped because they did not
+/// deserialise (short, a wrong encapsulation, a length past the end) since the process
+/// started, and the reason Cyclone gave for the last one. Cyclone has no status for them,
+/// only a warning in its log ("deserialization <topic>/<type> failed (<why>)"): a log sink
+/// installed with the first shared_participant() counts those per topic (and writes every
+/// log line to stderr as Cyclone's default sink does).
+std::uint64_t deserialization_failures(const std::string& dds_topic, std::string* last_reason = nullptr);
+
 /// The topic descriptor of ParticipantEntitiesInfo for a distribution (Humble: the
 /// 24-byte Gid layout under the real type name).
 const dds_topic_descriptor_t* discovery_descriptor(Distro d);

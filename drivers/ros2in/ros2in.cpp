@@ -146,6 +146,7 @@ class TopicDevice : public Base {
       throw std::runtime_error(c_.role + ": " + e.what());
     }
     names_.push_back(ros_topic);
+    cyclone_seen_.push_back(dds::deserialization_failures("rt" + ros_topic));  // before this device: not ours
   }
   /// Decodes one sample of reader `which` into `out`; true when `out` is a new sample
   /// (a ToF depth image waits for its intensity image). Throws on malformed input.
@@ -180,6 +181,21 @@ class TopicDevice : public Base {
       dds_attach_t trig[4];
       dds_waitset_wait(ws_, trig, 4, DDS_MSECS(100));
       for (std::size_t i = 0; i < readers_.size(); ++i) drain(i, bytes);
+      count_cyclone_drops();
+    }
+  }
+  // samples Cyclone could not deserialise never reach the reader: counted from its log
+  // (dds::deserialization_failures), as errors like the ones convert() throws on
+  void count_cyclone_drops() {
+    for (std::size_t i = 0; i < names_.size(); ++i) {
+      std::string why;
+      const std::uint64_t n = dds::deserialization_failures("rt" + names_[i], &why);
+      if (n == cyclone_seen_[i]) continue;
+      std::lock_guard<std::mutex> l(mu_);
+      errors_ += n - cyclone_seen_[i];
+      cyclone_seen_[i] = n;
+      last_bad_ = hal::Clock::now();
+      last_error_ = "not deserialisable (Cyclone DDS: " + why + ")";
     }
   }
   void drain(std::size_t i, std::vector<std::uint8_t>& bytes) {
@@ -244,6 +260,7 @@ class TopicDevice : public Base {
   std::shared_ptr<dds::Participant> pp_;
   std::vector<dds_entity_t> readers_, conds_;
   std::vector<std::string> names_;
+  std::vector<std::uint64_t> cyclone_seen_;  // reader thread (after construction)
   dds_entity_t ws_ = 0, guard_ = 0;
   std::thread thread_;
   std::atomic<bool> running_{false};

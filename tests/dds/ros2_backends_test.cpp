@@ -296,8 +296,9 @@ TEST(Ros2Backends, TheFastDdsPeersScansAndOdometryGiveTheSamePersonsAsTheSimDriv
   EXPECT_EQ(names_ros2, names_sim) << "the persons tracked in >= 20 samples";
 }
 
-// Malformed scans from the peer: what Cyclone rejects never arrives, what decodes but is
-// not a scan (no ranges, a stamp of another clock) is counted; the daemon stays up.
+// Malformed scans from the peer: what Cyclone cannot deserialise never arrives but is
+// counted from Cyclone's log, what decodes but is not a scan (no ranges, a stamp of
+// another clock) is counted by the driver; the daemon stays up.
 TEST(Ros2Backends, MalformedScansAreDroppedAndCountedTheDaemonStaysUp) {
   const std::string others = non_loopback_interfaces();
   ASSERT_TRUE(others.empty()) << "network interfaces besides lo: " << others << "-- run through tests/dds/netns.sh";
@@ -343,11 +344,12 @@ TEST(Ros2Backends, MalformedScansAreDroppedAndCountedTheDaemonStaysUp) {
   nlohmann::json st;
   for (int i = 0; i < 100; ++i) {
     st = drivers_status(o.socket_path)["laser_low"];
-    if (st["errors"].get<int>() >= 2) break;
+    if (st["errors"].get<int>() >= 4) break;
     std::this_thread::sleep_for(50ms);
   }
   std::fprintf(stderr, "peer: laser_low after the malformed scans: %s\n", st.dump().c_str());
-  EXPECT_EQ(st["errors"], 2) << "no ranges, a stamp 100 s off; the three Cyclone rejects are not seen";
+  EXPECT_EQ(st["errors"], 4) << "short and 2^31 ranges (Cyclone drops them: counted from its log), no ranges and a "
+                                "stamp 100 s off (the driver); the empty one shows up nowhere";
   EXPECT_EQ(st["samples"], 0);
   for (int i = 0; i < 20; ++i) {
     EXPECT_TRUE(peer.write(w, encode_scan(ros_time(hal::Clock::now(), offset), "laser", v)));
@@ -359,7 +361,7 @@ TEST(Ros2Backends, MalformedScansAreDroppedAndCountedTheDaemonStaysUp) {
     std::this_thread::sleep_for(50ms);
   }
   EXPECT_GE(st["samples"].get<int>(), 18) << st.dump() << " (BEST_EFFORT: a lost one is possible)";
-  EXPECT_EQ(st["errors"], 2);
+  EXPECT_EQ(st["errors"], 4);
   att::ctl::Client c(o.socket_path);
   EXPECT_TRUE(c.request("ping")["ok"].get<bool>());
   d.stop();

@@ -301,7 +301,10 @@ TEST(Ros2Peer, BadLookAtSamplesAreDroppedAndTheDaemonStaysUp) {
   std::fprintf(stderr, "peer: look_at state %s\n", la.dump().c_str());
   ASSERT_FALSE(la.is_null());
   // the malformed samples never reach the sink: Cyclone drops them while deserialising
+  // and logs a warning for each, which drivers/dds counts
   EXPECT_EQ(la["received"], 4) << "only the four well-formed samples arrive";
+  EXPECT_EQ(la["dds_malformed"], 3) << "short, wrong encapsulation and 2 GB counted from Cyclone's log (the empty one "
+                                      "shows up nowhere)";
   EXPECT_EQ(la["accepted"], 1);
   EXPECT_EQ(la["rejected"], 3);
   // the daemon is up and answers; the good look_at went through the socket's operation
