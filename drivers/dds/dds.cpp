@@ -95,8 +95,8 @@ struct Failures {
   std::map<std::string, std::pair<std::uint64_t, std::string>> by_topic;
 };
 Failures& failures() {
-  static Failures f;
-  return f;
+  static Failures* f = new Failures;  // never destroyed: Cyclone may log during exit
+  return *f;
 }
 // Cyclone's log sink: counts "deserialization <topic>/<type> failed (<why>)" warnings, and
 // writes every message to stderr as the default sink does
