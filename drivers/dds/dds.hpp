@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -84,6 +85,14 @@ class Participant {
   std::vector<dds_entity_t> writers_, readers_;
 };
 
+/// The one participant of this process on a domain (ROS 2's rmw makes one per context):
+/// the ros2 sink and the ros2 HAL backends (drivers/ros2in) share it, so the node graph
+/// (ros_discovery_info) lists their readers too. The first call creates it; later calls
+/// with the same domain and configuration file get the same one; different options while
+/// it lives throw Error (one process, one DDS configuration). Entities are made on one
+/// thread (start-up), before the threads that use them run.
+std::shared_ptr<Participant> shared_participant(const ParticipantOptions& o);
+
 /// The QoS of a profile, with USER_DATA typehash=<hash>; (caller deletes).
 dds_qos_t* make_qos(Qos q, std::string_view ros_type);
 
@@ -94,6 +103,14 @@ int matched_writers(dds_entity_t reader);
 /// A reader's SAMPLE_LOST and SAMPLE_REJECTED totals (Cyclone's own counts); -1 on error.
 long samples_lost(dds_entity_t reader);
 long samples_rejected(dds_entity_t reader);
+
+/// Samples of DDS topic `dds_topic` ("rt/scan") that Cyclone dropped because they did not
+/// deserialise (short, a wrong encapsulation, a length past the end) since the process
+/// started, and the reason Cyclone gave for the last one. Cyclone has no status for them,
+/// only a warning in its log ("deserialization <topic>/<type> failed (<why>)"): a log sink
+/// installed with the first shared_participant() counts those per topic (and writes every
+/// log line to stderr as Cyclone's default sink does).
+std::uint64_t deserialization_failures(const std::string& dds_topic, std::string* last_reason = nullptr);
 
 /// The topic descriptor of ParticipantEntitiesInfo for a distribution (Humble: the
 /// 24-byte Gid layout under the real type name).
