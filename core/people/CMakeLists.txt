@@ -1,12 +1,13 @@
 # core/people: laser leg and torso detection (issue 4). Tracking lives in core/tracking.
 att_library(att_core_people
-  SOURCES scan_segments.cpp leg_detector.cpp leg_detector_augment.cpp torso_detector.cpp leg_evaluation.cpp
+  SOURCES scan_segments.cpp leg_detector.cpp leg_detector_augment.cpp torso_detector.cpp leg_evaluation.cpp leg_autolabel.cpp
   DEPS att_hal Eigen3::Eigen opencv_core opencv_ml)
 att_test(core_people_segments_test SOURCES scan_segments_test.cpp DEPS att_core_people LABELS people)
 att_test(core_people_torso_test SOURCES torso_detector_test.cpp DEPS att_core_people LABELS people)
 att_test(core_people_leg_test SOURCES leg_detector_test.cpp DEPS att_core_people LABELS people)
 att_test(core_people_leg_augment_test SOURCES leg_detector_augment_test.cpp DEPS att_core_people LABELS people)
 att_test(core_people_evaluation_test SOURCES leg_evaluation_test.cpp DEPS att_core_people LABELS people)
+att_test(core_people_autolabel_test SOURCES leg_autolabel_test.cpp DEPS att_core_people LABELS people)
 # The shipped model on real held-out data; floors from docs/eval/legs.md minus a margin.
 att_test(core_people_leg_data_test SOURCES leg_detector_data_test.cpp DEPS att_core_people att_replay LABELS people)
 target_compile_definitions(core_people_leg_data_test PRIVATE

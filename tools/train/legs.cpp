@@ -10,6 +10,7 @@
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "config/bind/people.hpp"
@@ -33,6 +34,7 @@ constexpr const char* kDefaultRecede = "";
 constexpr double kDefaultRecedeMinRange = 4.0;
 constexpr double kDefaultPositiveWeight = 3.0;
 constexpr double kDefaultTwoLegWidth = 0.0;
+constexpr const char* kDefaultLabelBags = "";
 
 void usage(FILE* f) {
   std::fprintf(f,
@@ -53,6 +55,11 @@ void usage(FILE* f) {
                "  --ignore-radius M     segments between the two radii are left out (default 0.3)\n"
                "  --positive-weight W   class prior of legs vs non-legs (default %.1f)\n"
                "  --train-bags LIST     which positive_N bags to train on (default 1,2,3,4,6)\n"
+               "  --label-bags LIST     also train on these recordings with `attention-train annotate-legs` labels:\n"
+               "                        NAME[:FIRST-LAST] reads DIR/NAME.bag and DIR/labels/NAME.csv (scans FIRST..LAST\n"
+               "                        only); candidates labelled there are legs / two-leg segments / left out,\n"
+               "                        all others background (default %s; '' = none)\n"
+               "  --label-max-range M   of the labelled recordings' legs use only those nearer than M (default: all)\n"
                "  --no-positive-bag-negatives  take negatives only from negative_2.bag, not from the\n"
                "                        unannotated segments of the positive bags\n"
                "  --recede LIST         range augmentation: every training scan of the positive bags is\n"
@@ -76,7 +83,7 @@ void usage(FILE* f) {
                "  --features-csv FILE   also write every training row (source real/receded, label, features,\n"
                "                        training-set score)\n\n"
                "Prints a JSON summary on stdout, progress on stderr.\n",
-               ATT_LEGS_DATA_DIR, ATT_LEGS_MODEL, kDefaultPositiveWeight, kDefaultRecede, kDefaultRecedeMinRange,
+               ATT_LEGS_DATA_DIR, ATT_LEGS_MODEL, kDefaultPositiveWeight, kDefaultLabelBags, kDefaultRecede, kDefaultRecedeMinRange,
                kDefaultTwoLegWidth, kDefaultPositiveWeight);
 }
 
@@ -98,6 +105,53 @@ std::vector<double> parse_doubles(const std::string& s) {
   return parse_csv_items<double>(s, [](const std::string& x) { return std::stod(x); });
 }
 
+std::vector<std::string> parse_strings(const std::string& s) {
+  return parse_csv_items<std::string>(s, [](const std::string& x) { return x; });
+}
+
+/// One recording labelled by `attention-train annotate-legs`: per scan, the labelled
+/// candidate centroids and their labels (1 leg, 2 two legs, -1 ambiguous).
+struct LabelledBag {
+  std::string name;
+  long first = 0, last = -1;
+  std::vector<hal::LaserScan> scans;
+  std::vector<std::vector<std::pair<Eigen::Vector2d, int>>> rows;  // per scan
+};
+
+LabelledBag load_labelled_bag(const std::string& data, const std::string& spec) {
+  LabelledBag lb;
+  const auto colon = spec.find(':');
+  lb.name = spec.substr(0, colon);
+  if (lb.name.find("positive_7") != std::string::npos)
+    throw std::runtime_error("'" + lb.name + "' is from positive_7's session (held out); do not train on it");
+  if (colon != std::string::npos) {
+    const std::string r = spec.substr(colon + 1);
+    const auto dash = r.find('-');
+    if (dash == std::string::npos) throw std::runtime_error("--label-bags: expected NAME:FIRST-LAST, got '" + spec + "'");
+    lb.first = std::stol(r.substr(0, dash));
+    lb.last = std::stol(r.substr(dash + 1));
+  }
+  lb.scans = drivers::replay::load_scans(data + "/" + lb.name + ".bag");
+  lb.rows.resize(lb.scans.size());
+  const std::string csv = data + "/labels/" + lb.name + ".csv";
+  std::ifstream f(csv);
+  if (!f) throw std::runtime_error("cannot read labels '" + csv + "' (write them with `attention-train annotate-legs`)");
+  std::string line;
+  long n = 0;
+  while (std::getline(f, line)) {
+    ++n;
+    if (line.empty() || line[0] == '#' || line.rfind("scan,", 0) == 0) continue;
+    std::size_t k = 0;
+    double stamp = 0, x = 0, y = 0;
+    int label = 0;
+    if (std::sscanf(line.c_str(), "%zu,%lf,%lf,%lf,%d", &k, &stamp, &x, &y, &label) != 5 || k >= lb.scans.size())
+      throw std::runtime_error(csv + ":" + std::to_string(n) + ": malformed row or scan index beyond the bag's " +
+                               std::to_string(lb.scans.size()) + " scans");
+    lb.rows[k].emplace_back(Eigen::Vector2d(x, y), label);
+  }
+  return lb;
+}
+
 std::vector<int> parse_list(const std::string& s) {
   return parse_csv_items<int>(s, [](const std::string& x) { return std::stoi(x); });
 }
@@ -115,6 +169,8 @@ int legs(int argc, char** argv) {
   std::vector<double> recede = parse_doubles(kDefaultRecede);
   double recede_min_range = kDefaultRecedeMinRange, recede_increment_deg = 0.0;
   std::vector<double> scales = {1.0}, spread;
+  std::vector<std::string> label_bags = parse_strings(kDefaultLabelBags);
+  double label_max_range = 1e9;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto val = [&]() -> std::string {
@@ -164,6 +220,10 @@ int legs(int argc, char** argv) {
       recede_min_range = std::stod(val());
     } else if (a == "--recede-negatives") {
       recede_negatives = true;
+    } else if (a == "--label-max-range") {
+      label_max_range = std::stod(val());
+    } else if (a == "--label-bags") {
+      label_bags = parse_strings(val());
     } else if (a == "--train-bags") {
       bags = parse_list(val());
     } else {
@@ -286,6 +346,46 @@ int legs(int argc, char** argv) {
     }
     prog.done();
   }
+  // Recordings labelled by annotate-legs: the nearest labelled row within the positive
+  // radius gives the label, any row within the ignore radius leaves the candidate out.
+  long label_pos = 0, label_two = 0, label_neg = 0, label_scans = 0;
+  for (const auto& spec : label_bags) {
+    const LabelledBag lb = load_labelled_bag(data, spec);
+    tools::Progress prog("features " + lb.name, lb.scans.size());
+    for (std::size_t k = 0; k < lb.scans.size(); ++k) {
+      if (static_cast<long>(k) < lb.first || (lb.last >= 0 && static_cast<long>(k) > lb.last)) continue;
+      ++label_scans;
+      core::people::extract_leg_candidates(p, lb.scans[k], cands);
+      for (const auto& c : cands) {
+        double best = 1e9, any = 1e9;
+        int lab = 0;
+        for (const auto& [pos_m, l] : lb.rows[k]) {
+          const double d = (pos_m - c.centroid_m).norm();
+          any = std::min(any, d);
+          if (d < best && d <= pos_r) {
+            best = d;
+            lab = l;
+          }
+        }
+        if (lab == 0 && any <= ign_r) lab = -1;
+        if (lab > 0 && c.centroid_m.norm() >= label_max_range) lab = -1;
+        if (lab < 0) {
+          ++ignored;
+          continue;
+        }
+        if (lab == core::people::kTwoLegs && !(two_leg_width > 0)) lab = core::people::kLeg;
+        x.push_back(c.features);
+        y.push_back(lab);
+        augmented.push_back(3);
+        (lab == 2 ? label_two : lab ? label_pos : label_neg) += 1;
+      }
+      prog.update(k + 1);
+    }
+    prog.done();
+  }
+  if (!label_bags.empty())
+    std::fprintf(stderr, "attention-train legs: labelled recordings: %ld scans, %ld leg, %ld two-leg, %ld other segments\n",
+                 label_scans, label_pos, label_two, label_neg);
   const std::string negative = data + "/negative_2.bag";
   const auto neg_scans = drivers::replay::load_scans(negative);
   for (std::size_t k = 0; k < neg_scans.size(); ++k) {
@@ -337,7 +437,7 @@ int legs(int argc, char** argv) {
     f << "source,label,points,std_centroid,mean_dev_median,jump_prev,jump_next,width,linearity,circularity,radius,"
          "boundary_length,boundary_regularity,mean_curvature,mean_angular_diff,range,score\n";
     for (std::size_t i = 0; i < x.size(); ++i) {
-      f << (augmented[i] == 2 ? "spread" : augmented[i] ? "receded" : "real") << ',' << y[i];
+      f << (augmented[i] == 3 ? "labelled" : augmented[i] == 2 ? "spread" : augmented[i] ? "receded" : "real") << ',' << y[i];
       for (float v : x[i]) f << ',' << v;
       f << ',' << scores[i] << '\n';
     }
@@ -350,10 +450,11 @@ int legs(int argc, char** argv) {
               static_cast<unsigned long long>(tp.seed), two_leg_width > 0 ? "true" : "false", two_legs);
   for (std::size_t i = 0; i < bags.size(); ++i) std::printf("%s%d", i ? ", " : "", bags[i]);
   std::printf("], \"scans\": %ld, \"annotations\": %ld, \"positives\": %ld, \"negatives\": %ld, \"ignored\": %ld, "
-              "\"augmented_positives\": %ld, \"augmented_negatives\": %ld, "
+              "\"augmented_positives\": %ld, \"augmented_negatives\": %ld, \"labelled_scans\": %ld, "
+              "\"labelled_positives\": %ld, \"labelled_negatives\": %ld, "
               "\"train_precision\": %.4f, \"train_recall\": %.4f}\n",
               scans + static_cast<long>(neg_scans.size()), annotations, pos, neg_pos_bags + neg_bag, ignored, aug_pos,
-              aug_neg,
+              aug_neg, label_scans, label_pos + label_two, label_neg,
               tp_ + fp_ ? static_cast<double>(tp_) / static_cast<double>(tp_ + fp_) : 1.0,
               tp_ + fn_ ? static_cast<double>(tp_) / static_cast<double>(tp_ + fn_) : 0.0);
   return 0;

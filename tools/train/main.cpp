@@ -7,6 +7,7 @@ int main(int argc, char** argv) {
   return tools::dispatch("attention-train", "Trains the models attentiond ships.",
                          {
                              {"legs", "leg classifier from the annotated leg_tracker bags", train::legs},
+                             {"annotate-legs", "semi-automatic person labels for a stationary scanner's recording", train::annotate_legs},
                              {"pointing", "pointing-phase HMMs from labelled simulated sequences", train::pointing},
                              {"objects", "object database from a folder of reference images", train::objects},
                          },
