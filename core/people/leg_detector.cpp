@@ -14,8 +14,34 @@ namespace att::core::people {
 // allocates and dispatches per sample and costs ~10x more than walking the nodes here.
 // Walking them gives exactly OpenCV's votes (checked by a test): ordered splits go left
 // when x <= c (the other way if the split is inversed); leaves carry the class label.
+//
+// Or a gradient-boosted tree ensemble (binary, leg vs not), trained offline by
+// tools/train/legs_gbm.py (scikit-learn's HistGradientBoostingClassifier) and stored as
+// flat node arrays in an OpenCV FileStorage map `leg_gbm`: P(leg) = sigmoid(baseline +
+// sum of the reached leaves' values); a node goes left when x <= threshold (double, as
+// scikit-learn compares). Missing values cannot occur (every feature is finite).
 class LegClassifier {
  public:
+  struct Gbm {
+    std::vector<int> feature, left, right;  ///< feature < 0: leaf
+    std::vector<double> threshold, value;
+    std::vector<int> roots;
+    double baseline = 0.0;
+  };
+  explicit LegClassifier(Gbm g) : gbm(std::move(g)), is_gbm(true) {
+    const auto n = gbm.feature.size();
+    if (gbm.left.size() != n || gbm.right.size() != n || gbm.threshold.size() != n || gbm.value.size() != n ||
+        gbm.roots.empty())
+      throw std::runtime_error("leg model: leg_gbm node arrays of different lengths or no trees");
+    for (std::size_t i = 0; i < n; ++i) {
+      if (gbm.feature[i] >= kLegFeatureCount) throw std::runtime_error("leg model: leg_gbm feature index out of range");
+      if (gbm.feature[i] >= 0 && (gbm.left[i] <= static_cast<int>(i) || gbm.right[i] <= static_cast<int>(i) ||
+                                  gbm.left[i] >= static_cast<int>(n) || gbm.right[i] >= static_cast<int>(n)))
+        throw std::runtime_error("leg model: leg_gbm child index out of range");
+    }
+    for (int r : gbm.roots)
+      if (r < 0 || r >= static_cast<int>(n)) throw std::runtime_error("leg model: leg_gbm root index out of range");
+  }
   explicit LegClassifier(cv::Ptr<cv::ml::RTrees> m) : model(std::move(m)) {
     const auto& nodes = model->getNodes();
     const auto& splits = model->getSplits();
@@ -39,6 +65,19 @@ class LegClassifier {
   }
   /// Fractions of trees voting kLeg and kTwoLegs.
   LegVotes vote(const LegFeatures& x) const {
+    if (is_gbm) {
+      double raw = gbm.baseline;
+      for (int r : gbm.roots) {
+        auto i = static_cast<std::size_t>(r);
+        while (gbm.feature[i] >= 0)
+          i = static_cast<std::size_t>(static_cast<double>(x[static_cast<std::size_t>(gbm.feature[i])]) <=
+                                               gbm.threshold[i]
+                                           ? gbm.left[i]
+                                           : gbm.right[i]);
+        raw += gbm.value[i];
+      }
+      return {1.0 / (1.0 + std::exp(-raw)), 0.0};
+    }
     int leg = 0, two = 0;
     for (int r : roots) {
       int i = r;
@@ -55,6 +94,7 @@ class LegClassifier {
     return {static_cast<double>(leg) / n, static_cast<double>(two) / n};
   }
   bool two_leg_class() const {
+    if (is_gbm) return false;
     for (const auto& f : flat)
       if (f.var < 0 && f.value == 2.f) return true;
     return false;
@@ -69,11 +109,14 @@ class LegClassifier {
   cv::Ptr<cv::ml::RTrees> model;
   std::vector<FlatNode> flat;
   std::vector<int> roots;
+  Gbm gbm;
+  bool is_gbm = false;
 };
 
 void opencv_votes(const LegClassifier& m, const std::vector<LegCandidate>& c, std::vector<double>& out) {
   out.assign(c.size(), 0.0);
   if (c.empty()) return;
+  if (m.is_gbm) throw std::invalid_argument("opencv_votes: a boosted (leg_gbm) model is not an OpenCV model");
   cv::Mat samples(static_cast<int>(c.size()), kLegFeatureCount, CV_32F);
   for (std::size_t i = 0; i < c.size(); ++i) {
     float* row = samples.ptr<float>(static_cast<int>(i));
@@ -200,6 +243,7 @@ std::shared_ptr<const LegClassifier> train_leg_model(const std::vector<LegFeatur
 }
 
 void save_leg_model(const LegClassifier& model, const std::string& path) {
+  if (model.is_gbm) throw std::runtime_error("cannot write leg model '" + path + "': boosted models are written by tools/train/legs_gbm.py");
   try {
     model.model->save(path);
   } catch (const cv::Exception& e) {
@@ -210,6 +254,32 @@ void save_leg_model(const LegClassifier& model, const std::string& path) {
 std::shared_ptr<const LegClassifier> load_leg_model(const std::string& path) {
   if (!std::filesystem::is_regular_file(path))
     throw std::runtime_error("cannot read leg model '" + path + "': no such file (build it with `attention-train legs`)");
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::READ);
+    const cv::FileNode g = fs.isOpened() ? fs["leg_gbm"] : cv::FileNode();
+    if (!g.empty()) {
+      if (static_cast<int>(g["feature_count"]) != kLegFeatureCount ||
+          static_cast<int>(g["feature_version"]) != kLegFeatureVersion)
+        throw std::runtime_error("leg model '" + path + "' expects " + std::to_string(static_cast<int>(g["feature_count"])) +
+                                 " features of version " + std::to_string(static_cast<int>(g["feature_version"])) +
+                                 ", this build computes " + std::to_string(kLegFeatureCount) + " of version " +
+                                 std::to_string(kLegFeatureVersion) + " (retrain with tools/train/legs_gbm.py)");
+      LegClassifier::Gbm gb;
+      g["baseline"] >> gb.baseline;
+      g["feature"] >> gb.feature;
+      g["left"] >> gb.left;
+      g["right"] >> gb.right;
+      g["threshold"] >> gb.threshold;
+      g["value"] >> gb.value;
+      g["roots"] >> gb.roots;
+      return std::make_shared<const LegClassifier>(std::move(gb));
+    }
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error("cannot read leg model '" + path + "': " + e.err);
+  } catch (const std::runtime_error& e) {
+    const std::string w = e.what();
+    throw std::runtime_error(w.rfind("leg model", 0) == 0 || w.rfind("cannot", 0) == 0 ? w : "cannot read leg model '" + path + "': " + w);
+  }
   cv::Ptr<cv::ml::RTrees> m;
   try {
     m = cv::Algorithm::load<cv::ml::RTrees>(path);

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <fstream>
 #include <random>
+#include <string>
 
 #include "core/people/synthetic_scan.hpp"
 
@@ -220,6 +223,57 @@ TEST(LegDetector, PrefilterDropsSmallAndWideSegments) {
   ASSERT_EQ(c.size(), 1u);
   EXPECT_NEAR(c[0].centroid_m.norm(), std::sqrt(4.5) - 0.04, 0.03);
   (void)kPi;
+}
+
+}  // namespace
+}  // namespace att::core::people
+
+namespace att::core::people {
+namespace {
+
+// A boosted model as tools/train/legs_gbm.py writes it: two trees of one split each.
+// Tree 1 splits on the width (feature 5) at 0.2 m, tree 2 on the range (13) at 3 m;
+// P(leg) = sigmoid(baseline + leaves).
+std::string write_gbm(const std::string& name, int feature_count) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream f(path);
+  f << "%YAML:1.0\n---\nleg_gbm:\n   feature_version: " << kLegFeatureVersion << "\n   feature_count: " << feature_count
+    << "\n   baseline: -1.0\n   roots: [0, 3]\n   feature: [5, -1, -1, 13, -1, -1]\n   left: [1, -1, -1, 4, -1, -1]\n"
+       "   right: [2, -1, -1, 5, -1, -1]\n   threshold: [0.2, 0, 0, 3.0, 0, 0]\n   value: [0, 2.0, -3.0, 0, 0.5, -0.5]\n";
+  return path;
+}
+
+TEST(LegDetector, BoostedModelWalksItsTrees) {
+  const auto model = load_leg_model(write_gbm("legs_gbm.yaml", kLegFeatureCount));
+  LegDetector d({}, model);
+  EXPECT_FALSE(d.has_two_leg_class());
+  std::vector<LegCandidate> c(3);
+  c[0].features[kFeatWidth] = 0.1f;  // left, left: -1 + 2 + 0.5
+  c[0].features[kFeatRange] = 1.0f;
+  c[1].features[kFeatWidth] = 0.1f;  // left, right: -1 + 2 - 0.5
+  c[1].features[kFeatRange] = 5.0f;
+  c[2].features[kFeatWidth] = 0.5f;  // right, left: -1 - 3 + 0.5
+  c[2].features[kFeatRange] = 1.0f;
+  std::vector<double> s;
+  d.score(c, s);
+  auto sig = [](double r) { return 1.0 / (1.0 + std::exp(-r)); };
+  EXPECT_NEAR(s[0], sig(1.5), 1e-12);
+  EXPECT_NEAR(s[1], sig(0.5), 1e-12);
+  EXPECT_NEAR(s[2], sig(-3.5), 1e-12);
+  std::vector<double> ref;
+  EXPECT_THROW(opencv_votes(*model, c, ref), std::invalid_argument);
+  EXPECT_THROW(save_leg_model(*model, ::testing::TempDir() + "x.yaml"), std::runtime_error);
+}
+
+TEST(LegDetector, BoostedModelOfAnotherFeatureSetIsAClearError) {
+  const std::string path = write_gbm("legs_gbm_bad.yaml", kLegFeatureCount - 1);
+  try {
+    load_leg_model(path);
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("features"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -49,6 +49,8 @@ void usage(FILE* f) {
                "  --threshold T          vote fraction for a detection (default: the parameter's, 0.3)\n"
                "  --validation-bag NAME  annotated bag in DIR (default positive_7_extracted.bag)\n"
                "  --negative-bag NAME    bag without people in DIR (default negative_2.bag; all LaserScan topics)\n"
+               "  --negative-scans A-B   count only its scans A..B (time order, all topics; as attention-train legs\n"
+               "                         --negative-scans: the scans a model was not trained on)\n"
                "  --features-csv FILE    also write the features of every candidate segment (CSV, with label and score)\n\n"
                "With --scenario (a YAML file or a name in config/scenarios/), the same detector on the\n"
                "simulator's low laser against the simulator's leg ground truth instead: recall over visible\n"
@@ -551,6 +553,7 @@ int legs(int argc, char** argv) {
   bool json = false, strict_visibility = false;
   double threshold = -1, seconds = 0, laser_height = 0;
   int every = 4;
+  long neg_first = 0, neg_last = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto val = [&]() -> std::string {
@@ -574,6 +577,12 @@ int legs(int argc, char** argv) {
       val_bag = val();
     } else if (a == "--negative-bag") {
       neg_bag = val();
+    } else if (a == "--negative-scans") {
+      const std::string r = val();
+      const auto dash = r.find('-');
+      if (dash == std::string::npos) throw std::runtime_error("--negative-scans: expected A-B, got '" + r + "'");
+      neg_first = std::stol(r.substr(0, dash));
+      neg_last = std::stol(r.substr(dash + 1));
     } else if (a == "--scenario") {
       scenario = val();
     } else if (a == "--seconds") {
@@ -657,6 +666,7 @@ int legs(int argc, char** argv) {
     hal::LaserScan s;
     tools::Progress np("negatives " + neg_bag, msgs.size());
     for (std::size_t k = 0; k < msgs.size(); ++k) {
+      if (static_cast<long>(k) < neg_first || (neg_last >= 0 && static_cast<long>(k) > neg_last)) continue;
       bag.read(msgs[k], buf);
       drivers::replay::deserialize(buf.data(), buf.size(), rs);
       drivers::replay::to_hal(rs, s);

@@ -59,6 +59,8 @@ void usage(FILE* f) {
                "                        NAME[:FIRST-LAST] reads DIR/NAME.bag and DIR/labels/NAME.csv (scans FIRST..LAST\n"
                "                        only); candidates labelled there are legs / two-leg segments / left out,\n"
                "                        all others background (default %s; '' = none)\n"
+               "  --negative-scans A-B  of negative_2.bag use only scans A..B (time order, all topics; default all;\n"
+               "                        attention-eval legs --negative-scans counts false detections on the others)\n"
                "  --label-max-range M   of the labelled recordings' legs use only those nearer than M (default: all)\n"
                "  --no-positive-bag-negatives  take negatives only from negative_2.bag, not from the\n"
                "                        unannotated segments of the positive bags\n"
@@ -171,6 +173,7 @@ int legs(int argc, char** argv) {
   std::vector<double> scales = {1.0}, spread;
   std::vector<std::string> label_bags = parse_strings(kDefaultLabelBags);
   double label_max_range = 1e9;
+  long neg_first = 0, neg_last = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto val = [&]() -> std::string {
@@ -220,6 +223,12 @@ int legs(int argc, char** argv) {
       recede_min_range = std::stod(val());
     } else if (a == "--recede-negatives") {
       recede_negatives = true;
+    } else if (a == "--negative-scans") {
+      const std::string r = val();
+      const auto dash = r.find('-');
+      if (dash == std::string::npos) throw std::runtime_error("--negative-scans: expected A-B, got '" + r + "'");
+      neg_first = std::stol(r.substr(0, dash));
+      neg_last = std::stol(r.substr(dash + 1));
     } else if (a == "--label-max-range") {
       label_max_range = std::stod(val());
     } else if (a == "--label-bags") {
@@ -389,12 +398,13 @@ int legs(int argc, char** argv) {
   const std::string negative = data + "/negative_2.bag";
   const auto neg_scans = drivers::replay::load_scans(negative);
   for (std::size_t k = 0; k < neg_scans.size(); ++k) {
+    if (static_cast<long>(k) < neg_first || (neg_last >= 0 && static_cast<long>(k) > neg_last)) continue;
     const auto& s = neg_scans[k];
     core::people::extract_leg_candidates(p, s, cands);
     for (const auto& c : cands) {
       x.push_back(c.features);
       y.push_back(0);
-      augmented.push_back(0);
+      augmented.push_back(4);
       ++neg_bag;
     }
     if (!recede_negatives) continue;
@@ -437,7 +447,7 @@ int legs(int argc, char** argv) {
     f << "source,label,points,std_centroid,mean_dev_median,jump_prev,jump_next,width,linearity,circularity,radius,"
          "boundary_length,boundary_regularity,mean_curvature,mean_angular_diff,range,score\n";
     for (std::size_t i = 0; i < x.size(); ++i) {
-      f << (augmented[i] == 3 ? "labelled" : augmented[i] == 2 ? "spread" : augmented[i] ? "receded" : "real") << ',' << y[i];
+      f << (augmented[i] == 4 ? "negative_bag" : augmented[i] == 3 ? "labelled" : augmented[i] == 2 ? "spread" : augmented[i] ? "receded" : "real") << ',' << y[i];
       for (float v : x[i]) f << ',' << v;
       f << ',' << scores[i] << '\n';
     }
