@@ -20,7 +20,9 @@
 #include <algorithm>
 #include <map>
 #include <tuple>
+#include <utility>
 
+#include "core/people/leg_autolabel.hpp"
 #include "core/people/leg_detector.hpp"
 #include "core/tracking/person_tracker.hpp"
 #include "drivers/replay/annotated_scans.hpp"
@@ -157,6 +159,64 @@ TEST(PersonTrackerData, FewFalseTracksWithoutPeople) {
     rows_off += track_rows("negative_2.bag", topic, tp);
   EXPECT_GT(rows_off, rows);
   RecordProperty("track_rows_lone_leg_rule_off", static_cast<int>(rows_off));
+}
+
+
+// positive_not_extracted_positive_5 (the session of positives 1-4, never annotated, not
+// trained on by the shipped model): people walking and standing 0.3-2 m from the scanner.
+// Ground truth = the person labels of core/people/leg_autolabel (foreground segments
+// tracked, kept while the track moves), one person per labelled blob. At HEAD 569 of 591
+// person-scans are covered, the five people get a track after 0 / 0 / 0 / 0 / 2.3 s, and
+// one uncovered run lasts longer than 1 s (2.0 s).
+TEST(PersonTrackerData, NearAndStandingPeopleOfAnUntrainedRecordingAreTracked) {
+  const auto scans = drivers::replay::load_scans(kData + "positive_not_extracted_positive_5.bag");
+  ASSERT_EQ(scans.size(), 296u);
+  const auto labels = people::auto_label_people(scans, people::LegDetectorParams{}, people::AutoLabelParams{});
+  std::vector<std::map<int, std::pair<Eigen::Vector2d, int>>> gt(scans.size());  // scan -> person -> (sum, n)
+  for (const auto& l : labels)
+    if (l.label > 0) {
+      auto& e = gt[l.scan].try_emplace(l.track, Eigen::Vector2d::Zero(), 0).first->second;
+      e.first += l.position_m;
+      ++e.second;
+    }
+  const people::LegDetector det({}, kModel);
+  TrackerParams tp;
+  tp.single_laser = true;
+  PersonTracker tr(tp);
+  std::map<int, double> first_seen, first_cover, gap_start;
+  int frames = 0, covered = 0;
+  double long_gaps = 0;
+  for (std::size_t k = 0; k < scans.size(); ++k) {
+    const auto& s = scans[k];
+    const double t = hal::to_seconds(s.header.stamp.time_since_epoch());
+    tr.set_leg_scan(&s, Eigen::Isometry3d::Identity());
+    tr.update(s.header.stamp, Eigen::Isometry3d::Identity(), det.detect(s), {});
+    const auto tracks = tr.tracks();
+    for (const auto& [id, e] : gt[k]) {
+      const Eigen::Vector2d p = e.first / e.second;
+      bool c = false;
+      for (const auto& x : tracks) c = c || (x.position_base_m - p).norm() <= 0.75;
+      ++frames;
+      covered += c ? 1 : 0;
+      first_seen.try_emplace(id, t);
+      if (c) {
+        first_cover.try_emplace(id, t);
+        if (gap_start.count(id) && t - gap_start[id] > 1.0) long_gaps += t - gap_start[id];
+        gap_start.erase(id);
+      } else if (first_cover.count(id)) {
+        gap_start.try_emplace(id, t);
+      }
+    }
+  }
+  ASSERT_GE(first_seen.size(), 4u);
+  for (const auto& [id, t0] : first_seen) {
+    ASSERT_TRUE(first_cover.count(id)) << "person " << id << " never tracked";
+    EXPECT_LE(first_cover[id] - t0, 3.0) << "person " << id;
+  }
+  EXPECT_GE(covered, frames * 9 / 10) << covered << " of " << frames;
+  EXPECT_LE(long_gaps, 3.0);
+  RecordProperty("covered", covered);
+  RecordProperty("person_frames", frames);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <utility>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -36,13 +37,15 @@ void usage(FILE* f) {
                "  --params YAML    leg detector parameters (keys of people.legs; segmentation as the detector's)\n"
                "  --min-travel M   a track is a person if its positions span at least M (default 1.0)\n"
                "  --min-scans N    ... and it lives at least N scans (default 8)\n"
-               "  --first-scan K / --last-scan K  write only rows of scans K.. / ..K (the background uses all)\n");
+               "  --first-scan K / --last-scan K  write only rows of scans K.. / ..K (the background uses all)\n"
+               "  --gt-out FILE    also write person ground truth for `attention-eval track-bag --gt`:\n"
+               "                   stamp_s,id,x_m,y_m = mean of each person blob's labelled segments per scan\n");
 }
 
 }  // namespace
 
 int annotate_legs(int argc, char** argv) {
-  std::string bag, topic, out, params_file;
+  std::string bag, topic, out, params_file, gt_out;
   core::people::AutoLabelParams ap;
   long first = 0, last = -1;
   for (int i = 1; i < argc; ++i) {
@@ -66,6 +69,8 @@ int annotate_legs(int argc, char** argv) {
       ap.min_travel_m = std::stod(val());
     } else if (a == "--min-scans") {
       ap.min_scans = std::stoi(val());
+    } else if (a == "--gt-out") {
+      gt_out = val();
     } else if (a == "--first-scan") {
       first = std::stol(val());
     } else if (a == "--last-scan") {
@@ -115,9 +120,31 @@ int annotate_legs(int argc, char** argv) {
     f << line;
     ++rows;
   }
+  long gt_rows = 0;
+  if (!gt_out.empty()) {
+    std::ofstream g(gt_out);
+    if (!g) throw std::runtime_error("cannot write '" + gt_out + "'");
+    g << "stamp_s,id,x_m,y_m\n";
+    std::map<std::pair<std::size_t, int>, std::pair<Eigen::Vector2d, int>> blob;  // (scan, track) -> sum, n
+    for (const auto& l : labels) {
+      if (l.label <= 0 || static_cast<long>(l.scan) < first || (last >= 0 && static_cast<long>(l.scan) > last)) continue;
+      auto& e = blob.try_emplace({l.scan, l.track}, Eigen::Vector2d::Zero(), 0).first->second;
+      e.first += l.position_m;
+      ++e.second;
+    }
+    for (const auto& [key, e] : blob) {
+      const Eigen::Vector2d c = e.first / e.second;
+      char line[160];
+      std::snprintf(line, sizeof line, "%.6f,%d,%.4f,%.4f\n",
+                    std::chrono::duration<double>(scans[key.first].header.stamp.time_since_epoch()).count(), key.second,
+                    c.x(), c.y());
+      g << line;
+      ++gt_rows;
+    }
+  }
   std::printf("{\"bag\": \"%s\", \"scans\": %zu, \"legs\": %ld, \"two_legs\": %ld, \"ambiguous\": %ld, "
-              "\"background\": %ld, \"person_tracks\": %zu, \"rows\": %ld}\n",
-              bag.c_str(), scans.size(), count[1], count[2], count[-1], count[0], persons.size(), rows);
+              "\"background\": %ld, \"person_tracks\": %zu, \"rows\": %ld, \"gt_rows\": %ld}\n",
+              bag.c_str(), scans.size(), count[1], count[2], count[-1], count[0], persons.size(), rows, gt_rows);
   return 0;
 }
 
