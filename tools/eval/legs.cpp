@@ -27,6 +27,7 @@
 #include "drivers/sim/world.hpp"
 #include "hal/geometry.hpp"
 #include "tools/common/cli.hpp"
+#include "tools/train/leg_labels.hpp"
 #include "tools/eval/commands.hpp"
 
 namespace att::eval {
@@ -49,6 +50,9 @@ void usage(FILE* f) {
                "  --threshold T          vote fraction for a detection (default: the parameter's, 0.3)\n"
                "  --validation-bag NAME  annotated bag in DIR (default positive_7_extracted.bag)\n"
                "  --negative-bag NAME    bag without people in DIR (default negative_2.bag; all LaserScan topics)\n"
+               "  --label-bag NAME[:A-B]  score against the semi-automatic labels of DIR/labels/NAME.csv (attention-train\n"
+               "                         annotate-legs) instead of an annotated bag: labelled legs are the annotations,\n"
+               "                         candidates labelled ambiguous are left out\n"
                "  --negative-scans A-B   count only its scans A..B (time order, all topics; as attention-train legs\n"
                "                         --negative-scans: the scans a model was not trained on)\n"
                "  --features-csv FILE    also write the features of every candidate segment (CSV, with label and score)\n\n"
@@ -554,6 +558,7 @@ int legs(int argc, char** argv) {
   double threshold = -1, seconds = 0, laser_height = 0;
   int every = 4;
   long neg_first = 0, neg_last = -1;
+  std::string label_bag;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto val = [&]() -> std::string {
@@ -577,6 +582,8 @@ int legs(int argc, char** argv) {
       val_bag = val();
     } else if (a == "--negative-bag") {
       neg_bag = val();
+    } else if (a == "--label-bag") {
+      label_bag = val();
     } else if (a == "--negative-scans") {
       const std::string r = val();
       const auto dash = r.find('-');
@@ -617,7 +624,20 @@ int legs(int argc, char** argv) {
   }
 
   // Held-out annotated scans: score every candidate once, then sweep thresholds.
-  const auto frames = drivers::replay::load_annotated_scans(data + "/" + val_bag);
+  std::vector<drivers::replay::AnnotatedScan> frames;
+  std::vector<std::vector<Eigen::Vector2d>> ambiguous;  // per frame (labelled recordings only)
+  if (label_bag.empty()) {
+    frames = drivers::replay::load_annotated_scans(data + "/" + val_bag);
+  } else {
+    const tools::LabelledBag lb = tools::load_labelled_bag(data, label_bag);
+    val_bag = lb.name + " (semi-automatic labels)";
+    for (std::size_t k = 0; k < lb.scans.size(); ++k) {
+      if (!lb.used(k)) continue;
+      frames.push_back({lb.scans[k], {}});
+      ambiguous.emplace_back();
+      for (const auto& [pos_m, l] : lb.rows[k]) (l > 0 ? frames.back().annotations_m : ambiguous.back()).push_back(pos_m);
+    }
+  }
   std::vector<core::people::ScoredFrame> scored(frames.size());
   std::vector<core::people::LegCandidate> cands;
   std::vector<core::people::LegVotes> votes;
@@ -628,6 +648,14 @@ int legs(int argc, char** argv) {
   tools::Progress prog("scoring " + val_bag, frames.size());
   for (std::size_t k = 0; k < frames.size(); ++k) {
     core::people::extract_leg_candidates(p, frames[k].scan, cands);
+    if (!ambiguous.empty())  // the labelled recordings' ambiguous segments are neither legs nor not
+      cands.erase(std::remove_if(cands.begin(), cands.end(),
+                                 [&](const core::people::LegCandidate& c) {
+                                   for (const auto& a : ambiguous[k])
+                                     if ((a - c.centroid_m).norm() < 0.01) return true;
+                                   return false;
+                                 }),
+                  cands.end());
     auto& f = scored[k];
     for (const auto& c : cands) f.candidates_m.push_back(c.centroid_m);
     det.votes(cands, votes);

@@ -19,6 +19,7 @@
 #include "core/people/leg_evaluation.hpp"
 #include "drivers/replay/annotated_scans.hpp"
 #include "tools/common/cli.hpp"
+#include "tools/train/leg_labels.hpp"
 #include "tools/train/commands.hpp"
 
 namespace att::train {
@@ -109,49 +110,6 @@ std::vector<double> parse_doubles(const std::string& s) {
 
 std::vector<std::string> parse_strings(const std::string& s) {
   return parse_csv_items<std::string>(s, [](const std::string& x) { return x; });
-}
-
-/// One recording labelled by `attention-train annotate-legs`: per scan, the labelled
-/// candidate centroids and their labels (1 leg, 2 two legs, -1 ambiguous).
-struct LabelledBag {
-  std::string name;
-  long first = 0, last = -1;
-  std::vector<hal::LaserScan> scans;
-  std::vector<std::vector<std::pair<Eigen::Vector2d, int>>> rows;  // per scan
-};
-
-LabelledBag load_labelled_bag(const std::string& data, const std::string& spec) {
-  LabelledBag lb;
-  const auto colon = spec.find(':');
-  lb.name = spec.substr(0, colon);
-  if (lb.name.find("positive_7") != std::string::npos)
-    throw std::runtime_error("'" + lb.name + "' is from positive_7's session (held out); do not train on it");
-  if (colon != std::string::npos) {
-    const std::string r = spec.substr(colon + 1);
-    const auto dash = r.find('-');
-    if (dash == std::string::npos) throw std::runtime_error("--label-bags: expected NAME:FIRST-LAST, got '" + spec + "'");
-    lb.first = std::stol(r.substr(0, dash));
-    lb.last = std::stol(r.substr(dash + 1));
-  }
-  lb.scans = drivers::replay::load_scans(data + "/" + lb.name + ".bag");
-  lb.rows.resize(lb.scans.size());
-  const std::string csv = data + "/labels/" + lb.name + ".csv";
-  std::ifstream f(csv);
-  if (!f) throw std::runtime_error("cannot read labels '" + csv + "' (write them with `attention-train annotate-legs`)");
-  std::string line;
-  long n = 0;
-  while (std::getline(f, line)) {
-    ++n;
-    if (line.empty() || line[0] == '#' || line.rfind("scan,", 0) == 0) continue;
-    std::size_t k = 0;
-    double stamp = 0, x = 0, y = 0;
-    int label = 0;
-    if (std::sscanf(line.c_str(), "%zu,%lf,%lf,%lf,%d", &k, &stamp, &x, &y, &label) != 5 || k >= lb.scans.size())
-      throw std::runtime_error(csv + ":" + std::to_string(n) + ": malformed row or scan index beyond the bag's " +
-                               std::to_string(lb.scans.size()) + " scans");
-    lb.rows[k].emplace_back(Eigen::Vector2d(x, y), label);
-  }
-  return lb;
 }
 
 std::vector<int> parse_list(const std::string& s) {
@@ -359,10 +317,10 @@ int legs(int argc, char** argv) {
   // radius gives the label, any row within the ignore radius leaves the candidate out.
   long label_pos = 0, label_two = 0, label_neg = 0, label_scans = 0;
   for (const auto& spec : label_bags) {
-    const LabelledBag lb = load_labelled_bag(data, spec);
+    const tools::LabelledBag lb = tools::load_labelled_bag(data, spec);
     tools::Progress prog("features " + lb.name, lb.scans.size());
     for (std::size_t k = 0; k < lb.scans.size(); ++k) {
-      if (static_cast<long>(k) < lb.first || (lb.last >= 0 && static_cast<long>(k) > lb.last)) continue;
+      if (!lb.used(k)) continue;
       ++label_scans;
       core::people::extract_leg_candidates(p, lb.scans[k], cands);
       for (const auto& c : cands) {
