@@ -37,6 +37,8 @@ void usage(FILE* f) {
                "  --params YAML    leg detector parameters (keys of people.legs; segmentation as the detector's)\n"
                "  --min-travel M   a track is a person if its positions span at least M (default 1.0)\n"
                "  --min-scans N    ... and it lives at least N scans (default 8)\n"
+               "  --motion-window S  label a person track's blob only if the track moved 0.3 m within S\n"
+               "                   seconds of it (default 2; a large value labels standing phases too)\n"
                "  --first-scan K / --last-scan K  write only rows of scans K.. / ..K (the background uses all)\n"
                "  --gt-out FILE    also write person ground truth for `attention-eval track-bag --gt`:\n"
                "                   stamp_s,id,x_m,y_m = mean of each person blob's labelled segments per scan\n");
@@ -67,6 +69,8 @@ int annotate_legs(int argc, char** argv) {
       params_file = val();
     } else if (a == "--min-travel") {
       ap.min_travel_m = std::stod(val());
+    } else if (a == "--motion-window") {
+      ap.motion_window_s = std::stod(val());
     } else if (a == "--min-scans") {
       ap.min_scans = std::stoi(val());
     } else if (a == "--gt-out") {
