@@ -9,7 +9,7 @@ int main(int argc, char** argv) {
       "attention-eval", "Evaluates attentiond's algorithms on real recordings and simulated scenarios.",
       {
           {"legs", "leg detector precision/recall/AP on held-out annotated scans", eval::legs},
-          {"track-bag", "run the tracker over a recorded ROS 1 bag (CSV, CLEAR-MOT)", eval::track_bag},
+          {"track-bag", "run the tracker over a recorded ROS 1 bag or MCAP file (CSV, CLEAR-MOT)", eval::track_bag},
           {"tracking", "CLEAR-MOT and verification times on simulated scenarios", eval::tracking},
           {"pointing", "pointing accuracy experiment (paper Table I, Fig. 5)", eval::pointing},
           {"gestures", "HMM gesture recognition experiment (paper VI-B)", eval::gestures},

@@ -1,7 +1,7 @@
 // attention-eval track-bag / tracking (issue 4, tracking engineer).
 //
 // track-bag: leg detection + PersonTracker (single-laser mode) over a recorded ROS 1
-//   bag; CSV `stamp_s,id,x_m,y_m,state` per scan in the scan's frame (stamp = the scan
+//   bag or MCAP file (tools/eval/scan_input.hpp); CSV `stamp_s,id,x_m,y_m,state` per scan in the scan's frame (stamp = the scan
 //   header's stamp) on stdout or --out; with --gt CSV `stamp_s,id,x_m,y_m` also CLEAR-MOT
 //   at 0.75 m (Leigh et al., ICRA 2015) on stdout (text, or JSON with --json; the track
 //   CSV then needs --out).
@@ -34,6 +34,7 @@
 #include "core/verify/verifier.hpp"
 #include "drivers/replay/annotated_scans.hpp"
 #include "drivers/replay/rosbag.hpp"
+#include "tools/eval/scan_input.hpp"
 #include "drivers/sim/lockstep.hpp"
 #include "drivers/sim/world.hpp"
 #include "hal/geometry.hpp"
@@ -394,11 +395,12 @@ void usage_bag(FILE* f) {
                "usage: attention-eval track-bag --bag FILE --scan-topic T [--odom-topic O] [--gt CSV]\n"
                "                                [--out FILE] [--json] [--leg-model FILE] [--params YAML]\n"
                "                                [--match-distance M] [--leg-threshold P]\n\n"
-               "Runs leg detection and the person tracker (single-laser mode) over a ROS 1 bag and writes\n"
+               "Runs leg detection and the person tracker (single-laser mode) over a ROS 1 bag or an MCAP\n"
+               "file (attentiond --record, rosbag2) and writes\n"
                "CSV stamp_s,id,x_m,y_m,state per scan, in the scan's frame (stamp = scan header stamp),\n"
                "to stdout or --out. With --gt (CSV stamp_s,id,x_m,y_m, same frame and stamps) it also\n"
                "prints CLEAR-MOT figures (MOTA, MOTP, identity switches, misses, false positives).\n\n"
-               "  --bag FILE           ROS 1 bag (v2.0)\n"
+               "  --bag FILE           ROS 1 bag (v2.0) or MCAP file (told apart by the MCAP magic)\n"
                "  --scan-topic T       sensor_msgs/LaserScan topic\n"
                "  --odom-topic O       nav_msgs/Odometry topic to compensate robot motion (default: none;\n"
                "                       the laser is taken to sit at the odometry child frame)\n"
@@ -473,28 +475,25 @@ int track_bag(int argc, char** argv) {
   if (json && !have_gt) throw std::runtime_error("--json needs --gt or --gt-legs-topic (it prints CLEAR-MOT)");
   if (json && out_path.empty()) throw std::runtime_error("--json needs --out for the track CSV");
 
-  replay::BagReader bag(bag_path);
-  if (!replay::is_laser_scan_type(bag.topic_type(scan_topic))) {
-    std::string have;
-    for (const auto& t : bag.topics())
-      if (replay::is_laser_scan_type(bag.topic_type(t))) have += (have.empty() ? "" : ", ") + t;
-    throw std::runtime_error("topic '" + scan_topic + "' is not a sensor_msgs/LaserScan topic in " + bag_path +
-                             " (LaserScan topics: " + (have.empty() ? "none" : have) + ")");
-  }
-  if (!odom_topic.empty() && !replay::is_odometry_type(bag.topic_type(odom_topic)))
-    throw std::runtime_error("topic '" + odom_topic + "' is not a nav_msgs/Odometry topic in " + bag_path);
+  ScanInput input(bag_path, scan_topic, odom_topic);
   // annotated legs, one message per scan in file order (as load_annotated_scans pairs them:
   // the extracted bags' annotation headers do not carry the scan's stamp)
   std::vector<std::vector<Eigen::Vector2d>> gt_legs;
   if (!gt_legs_topic.empty()) {
+    if (input.is_mcap()) throw std::runtime_error("--gt-legs-topic needs a ROS 1 bag (" + bag_path + " is MCAP)");
     gt_legs = replay::load_annotations(bag_path, gt_legs_topic);
-    if (gt_legs.size() != bag.message_count(scan_topic))
-      throw std::runtime_error(bag_path + ": " + std::to_string(bag.message_count(scan_topic)) + " scans but " +
+    if (gt_legs.size() != input.scan_count())
+      throw std::runtime_error(bag_path + ": " + std::to_string(input.scan_count()) + " scans but " +
                                std::to_string(gt_legs.size()) + " annotation messages on " + gt_legs_topic);
   }
   LegGtBuilder leg_gt(gt_pair, 0.5);
   std::optional<ForegroundGt> fg_gt;
-  if (gt_foreground) fg_gt.emplace(replay::load_scans(bag_path, {scan_topic}), 0.3);
+  if (gt_foreground) {
+    std::vector<hal::LaserScan> all;
+    if (input.is_mcap()) ScanInput(bag_path, scan_topic, "").run([&](const hal::LaserScan& s, double) { all.push_back(s); }, {});
+    else all = replay::load_scans(bag_path, {scan_topic});
+    fg_gt.emplace(std::move(all), 0.3);
+  }
   std::unique_ptr<FILE, int (*)(FILE*)> gt_out(nullptr, &std::fclose);
   if (!gt_out_path.empty()) {
     if (gt_legs_topic.empty() && !gt_foreground) throw std::runtime_error("--gt-out needs --gt-legs-topic or --gt-foreground");
@@ -527,45 +526,31 @@ int track_bag(int argc, char** argv) {
   }
   std::fprintf(out, "stamp_s,id,x_m,y_m,state\n");
 
-  std::vector<std::string> topics{scan_topic};
-  if (!odom_topic.empty()) topics.push_back(odom_topic);
-  const auto msgs = bag.messages(topics);
-  tools::Progress progress("track-bag", msgs.size());
-  std::vector<std::uint8_t> buf;
-  replay::RosLaserScan ros_scan;
-  replay::RosOdometry ros_odom;
-  hal::LaserScan scan;
+  tools::Progress progress("track-bag", input.message_count());
   Eigen::Isometry3d odom_T_base = Eigen::Isometry3d::Identity();
   core::people::Tracks tracks;
   std::vector<MotObject> hyp;
   std::size_t scans = 0, track_rows = 0, k = 0, leg_count = 0;
   std::set<std::uint32_t> ids;
-  for (const auto& m : msgs) {
+  std::fprintf(stderr, "track-bag: %s (%s), %zu scans on %s\n", bag_path.c_str(), input.format(), input.scan_count(),
+               scan_topic.c_str());
+  const auto on_odom = [&](const hal::Odometry& o) {
     progress.update(++k);
-    bag.read(m, buf);
-    const std::string& topic = bag.connection(m).topic;
-    if (topic == odom_topic) {
-      replay::deserialize(buf.data(), buf.size(), ros_odom);
-      hal::Odometry o;
-      replay::to_hal(ros_odom, o);
-      odom_T_base = hal::odom_to_base(o);
-      continue;
-    }
-    replay::deserialize(buf.data(), buf.size(), ros_scan);
-    replay::to_hal(ros_scan, scan);
-    scan.header.stamp = replay::to_hal_time(ros_scan.header.stamp);
+    odom_T_base = hal::odom_to_base(o);
+  };
+  const auto on_scan = [&](const hal::LaserScan& scan, double stamp_s) {
+    progress.update(++k);
     ++scans;
     // The scan frame is the tracking "base" frame: the output is in the scan's frame.
     const core::people::Detections d = legs.detect(scan);
     leg_count += d.size();
     if (det_out)
       for (const auto& x : d)
-        std::fprintf(det_out.get(), "%.6f,%.4f,%.4f,%.3f,%d\n", ros_scan.header.stamp.seconds(), x.position_m.x(),
+        std::fprintf(det_out.get(), "%.6f,%.4f,%.4f,%.3f,%d\n", stamp_s, x.position_m.x(),
                      x.position_m.y(), x.confidence, x.two_leg_segment ? 1 : 0);
     if (scan_evidence) tracker.set_leg_scan(&scan, Eigen::Isometry3d::Identity());
     tracker.update(scan.header.stamp, odom_T_base, d, {});
     tracker.tracks(tracks);
-    const double stamp_s = ros_scan.header.stamp.seconds();
     hyp.clear();
     for (const auto& t : tracks) {
       std::fprintf(out, "%.6f,%u,%.4f,%.4f,%s\n", stamp_s, t.id, t.position_base_m.x(), t.position_base_m.y(),
@@ -600,7 +585,8 @@ int track_bag(int argc, char** argv) {
         life.add_frame(stamp_s, hit ? it->second : kNone, hyp);
       }
     }
-  }
+  };
+  input.run(on_scan, on_odom);
   progress.done();
   std::fprintf(stderr, "track-bag: %zu scans, %zu leg detections (%.2f per scan), %zu track rows, %zu distinct tracks\n",
                scans, leg_count, scans ? static_cast<double>(leg_count) / scans : 0.0, track_rows, ids.size());
