@@ -18,6 +18,7 @@ att_library(att_daemon
           stages/tracker.cpp stages/gaze.cpp stages/gesture.cpp stages/vision.cpp stages/watchdog.cpp stages/setup.cpp
           sinks/sinks.cpp sinks/ros2_params.cpp sinks/scene.cpp sinks/foxglove_config.cpp sinks/foxglove_protocol.cpp sinks/foxglove_client.cpp
           sinks/foxglove_feed.cpp sinks/foxglove_sink.cpp sinks/record.cpp sinks/record_params.cpp sinks/record_sink.cpp sinks/replay.cpp
+          sinks/diagnostics.cpp
   DEPS ${_att_daemon_deps} att_ros2msg att_ros2msg_convert att_mcap)
 if(TARGET att_dds)
   target_sources(att_daemon PRIVATE sinks/ros2.cpp)
@@ -40,6 +41,6 @@ att_test(daemon_stages_test
   SOURCES stages/tracker_test.cpp stages/gaze_test.cpp stages/gesture_test.cpp stages/vision_test.cpp
   DEPS att_daemon LABELS daemon)
 att_test(daemon_output_test SOURCES output_test.cpp DEPS att_daemon_core LABELS daemon tsan)
-att_test(daemon_scene_test SOURCES sinks/scene_test.cpp DEPS att_daemon LABELS daemon)
+att_test(daemon_scene_test SOURCES sinks/scene_test.cpp sinks/diagnostics_test.cpp DEPS att_daemon LABELS daemon)
 att_test(daemon_foxglove_test SOURCES sinks/foxglove_protocol_test.cpp DEPS att_daemon LABELS daemon)
 att_test(daemon_ros2_params_test SOURCES sinks/ros2_params_test.cpp DEPS att_daemon LABELS daemon)

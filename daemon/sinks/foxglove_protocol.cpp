@@ -4,17 +4,12 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "daemon/sinks/diagnostics.hpp"
 #include "drivers/ros2msg/messages.hpp"
 
 namespace att::daemon::foxglove {
 
 namespace {
-
-// The /diagnostics channel carries the `status` result (docs/protocol.md) as JSON.
-constexpr const char* kStatusSchema =
-    R"J({"type":"object","title":"attentiond status (docs/protocol.md, status)","properties":{)J"
-    R"J("drivers":{"type":"object"},"threads":{"type":"object"},"queues":{"type":"array"},)J"
-    R"J("sinks":{"type":"array"},"persons":{"type":"integer"},"uptime_s":{"type":"number"}}})J";
 
 template <class T>
 void put_le(std::uint8_t* p, T v) {
@@ -25,17 +20,17 @@ void put_le(std::uint8_t* p, T v) {
 
 const std::array<ChannelDef, kChannels>& channels() {
   static const std::array<ChannelDef, kChannels> c{{
-      {Ch::kScanLow, "/scan_low", "sensor_msgs/msg/LaserScan", true, false},
-      {Ch::kScanHigh, "/scan_high", "sensor_msgs/msg/LaserScan", true, false},
-      {Ch::kCloud, "/tof/points", "sensor_msgs/msg/PointCloud2", true, false},
-      {Ch::kImage, "/colour/image/compressed", "sensor_msgs/msg/CompressedImage", true, false},
-      {Ch::kTf, "/tf", "tf2_msgs/msg/TFMessage", false, false},
-      {Ch::kPersons, "/persons", "visualization_msgs/msg/MarkerArray", false, false},
-      {Ch::kGestures, "/gestures", "visualization_msgs/msg/MarkerArray", false, false},
-      {Ch::kEvents, "/events", "rcl_interfaces/msg/Log", false, false},
-      {Ch::kDiagnostics, "/diagnostics", "attentiond/Status", false, true},
-      {Ch::kJoints, "/joint_states", "sensor_msgs/msg/JointState", false, false},
-      {Ch::kOdom, "/odom", "nav_msgs/msg/Odometry", false, false},
+      {Ch::kScanLow, "/scan_low", "sensor_msgs/msg/LaserScan", true},
+      {Ch::kScanHigh, "/scan_high", "sensor_msgs/msg/LaserScan", true},
+      {Ch::kCloud, "/tof/points", "sensor_msgs/msg/PointCloud2", true},
+      {Ch::kImage, "/colour/image/compressed", "sensor_msgs/msg/CompressedImage", true},
+      {Ch::kTf, "/tf", "tf2_msgs/msg/TFMessage", false},
+      {Ch::kPersons, "/persons", "visualization_msgs/msg/MarkerArray", false},
+      {Ch::kGestures, "/gestures", "visualization_msgs/msg/MarkerArray", false},
+      {Ch::kEvents, "/events", "rcl_interfaces/msg/Log", false},
+      {Ch::kDiagnostics, "/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", false},
+      {Ch::kJoints, "/joint_states", "sensor_msgs/msg/JointState", false},
+      {Ch::kOdom, "/odom", "nav_msgs/msg/Odometry", false},
   }};
   return c;
 }
@@ -58,15 +53,9 @@ nlohmann::json advertise_all() {
   nlohmann::json list = nlohmann::json::array();
   for (const auto& c : channels()) {
     nlohmann::json ch{{"id", static_cast<std::uint32_t>(c.id)}, {"topic", c.topic}, {"schemaName", c.schema_name}};
-    if (c.json) {
-      ch["encoding"] = "json";
-      ch["schemaEncoding"] = "jsonschema";
-      ch["schema"] = kStatusSchema;
-    } else {
-      ch["encoding"] = "cdr";
-      ch["schemaEncoding"] = "ros2msg";
-      ch["schema"] = std::string(ros2msg::schema_text(c.schema_name));
-    }
+    ch["encoding"] = "cdr";
+    ch["schemaEncoding"] = "ros2msg";
+    ch["schema"] = std::string(ros2msg::schema_text(c.schema_name));
     list.push_back(std::move(ch));
   }
   return {{"op", "advertise"}, {"channels", std::move(list)}};
@@ -74,6 +63,12 @@ nlohmann::json advertise_all() {
 
 nlohmann::json status_msg(int level, const std::string& message) {
   return {{"op", "status"}, {"level", level}, {"message", message}};
+}
+
+std::shared_ptr<const Bytes> diagnostics_payload(const nlohmann::json& status, std::uint64_t log_ns) {
+  auto b = std::make_shared<Bytes>();
+  encode_diagnostics(status, log_ns, *b);
+  return b;
 }
 
 std::shared_ptr<const Bytes> text_payload(const nlohmann::json& j) {

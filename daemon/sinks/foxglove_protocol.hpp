@@ -37,9 +37,8 @@ inline constexpr std::size_t kChannels = static_cast<std::size_t>(Ch::kCount) - 
 struct ChannelDef {
   Ch id;
   const char* topic;
-  const char* schema_name;  ///< ROS type ("sensor_msgs/msg/LaserScan") or the JSON schema's name
+  const char* schema_name;  ///< ROS type ("sensor_msgs/msg/LaserScan"): every channel is cdr with its ros2msg schema
   bool big;                 ///< dropped oldest-first from a client's queue when it falls behind
-  bool json;                ///< encoding json (schema: jsonschema) instead of cdr (schema: ros2msg)
 };
 const std::array<ChannelDef, kChannels>& channels();
 const ChannelDef* channel(std::uint32_t id);
@@ -57,6 +56,9 @@ std::array<std::uint8_t, 9> time_frame(std::uint64_t ns);
 /// client that gets it.
 using Bytes = std::vector<std::uint8_t>;
 std::shared_ptr<const Bytes> text_payload(const nlohmann::json& j);
+/// /diagnostics: the `status` result as diagnostic_msgs/DiagnosticArray in CDR (daemon/sinks/diagnostics.hpp),
+/// header stamp `log_ns`.
+std::shared_ptr<const Bytes> diagnostics_payload(const nlohmann::json& status, std::uint64_t log_ns);
 
 struct Outgoing {
   bool binary = false;

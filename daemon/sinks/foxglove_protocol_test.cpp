@@ -44,12 +44,11 @@ TEST(Foxglove, EveryCdrChannelHasItsRos2msgSchema) {
   std::set<std::string> topics;
   for (const auto& c : a["channels"]) {
     topics.insert(c["topic"].get<std::string>());
-    if (c["encoding"] == "cdr") {
-      EXPECT_EQ(c["schemaEncoding"], "ros2msg");
-      EXPECT_FALSE(c["schema"].get<std::string>().empty()) << c["schemaName"];
-    } else {
-      EXPECT_EQ(c["encoding"], "json");
-      EXPECT_FALSE(json::parse(c["schema"].get<std::string>()).is_discarded());
+    EXPECT_EQ(c["encoding"], "cdr") << c["topic"];
+    EXPECT_EQ(c["schemaEncoding"], "ros2msg");
+    EXPECT_FALSE(c["schema"].get<std::string>().empty()) << c["schemaName"];
+    if (c["topic"] == "/diagnostics") {
+      EXPECT_EQ(c["schemaName"], "diagnostic_msgs/msg/DiagnosticArray");
     }
     EXPECT_EQ(channel(c["id"].get<std::uint32_t>())->topic, c["topic"].get<std::string>());
   }

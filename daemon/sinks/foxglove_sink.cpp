@@ -387,7 +387,7 @@ void FoxgloveSink::tick() {
     request(R"({"op":"status"})", [this](json r) {
       if (!r.value("ok", false)) return;
       const hal::Time t = hal::Clock::now();
-      broadcast_payload(Ch::kDiagnostics, text_payload(r["result"]), t, false);
+      broadcast_payload(Ch::kDiagnostics, diagnostics_payload(r["result"], log_ns(t)), t, false);
     });
   }
   if (now >= next_params_) {

@@ -11,6 +11,7 @@
 #include "daemon/daemon.hpp"
 #include "daemon/server.hpp"
 #include "daemon/settings.hpp"
+#include "daemon/sinks/diagnostics.hpp"
 #include "daemon/sinks/sink.hpp"
 #include "drivers/mcap/mcap.hpp"
 #include "drivers/ros2msg/convert.hpp"
@@ -34,7 +35,13 @@ constexpr std::array<ChannelSpec, kRecChannels> kSpecs{{
     {"/joint_states", "sensor_msgs/msg/JointState"},
     {"/attentiond/tracks", "attentiond/Tracks"},
     {"/attentiond/events", "attentiond/Event"},
+    {"/diagnostics", "diagnostic_msgs/msg/DiagnosticArray"},
 }};
+
+bool is_json(std::size_t i) {
+  return i == static_cast<std::size_t>(RecChannel::kTracks) || i == static_cast<std::size_t>(RecChannel::kEvents);
+}
+bool is_reliable(std::size_t i) { return i >= static_cast<std::size_t>(RecChannel::kTracks); }
 
 // rosbag2 (Humble) QoS as `ros2 bag record` stores it: sensor data best effort, volatile;
 // tracks, events reliable. Durations "infinite" as rmw writes them.
@@ -135,7 +142,7 @@ std::uint16_t Recording::channel(RecChannel c, const std::string& meta) {
   const auto i = static_cast<std::size_t>(c);
   if (ids_[i]) return static_cast<std::uint16_t>(ids_[i] - 1);
   const ChannelSpec& s = kSpecs[i];
-  const bool json = c == RecChannel::kTracks || c == RecChannel::kEvents;
+  const bool json = is_json(i);
   auto it = schemas_.find(s.type);
   std::uint16_t sid = 0;
   if (it != schemas_.end()) {
@@ -145,7 +152,7 @@ std::uint16_t Recording::channel(RecChannel c, const std::string& meta) {
                : w_->add_schema(s.type, "ros2msg", ros2msg::schema_text(s.type));
     schemas_[s.type] = sid;
   }
-  mcap::KeyValues md{{"offered_qos_profiles", qos_yaml(json)}};
+  mcap::KeyValues md{{"offered_qos_profiles", qos_yaml(is_reliable(i))}};
   if (!meta.empty()) md["attentiond.intrinsics"] = meta;
   const std::uint16_t id = w_->add_channel(sid, s.topic, json ? "json" : "cdr", md);
   ids_[i] = id + 1;
@@ -252,6 +259,11 @@ void Recording::event(const Event& e) {
   put(RecChannel::kEvents, e.stamp, buf_);
 }
 
+void Recording::diagnostics(const nlohmann::json& status, hal::Time stamp) {
+  encode_diagnostics(status, ns_of(stamp), buf_);
+  put(RecChannel::kDiagnostics, stamp, buf_);
+}
+
 void Recording::flush(bool force) {
   if (failed() || closed_) return;
   const hal::Time now = hal::Clock::now();
@@ -276,8 +288,8 @@ void Recording::close() {
     y += "  message_count: " + std::to_string(written()) + "\n  topics_with_message_count:\n";
     for (std::size_t i = 0; i < kRecChannels; ++i) {
       if (!ids_[i]) continue;
-      const bool json = i >= static_cast<std::size_t>(RecChannel::kTracks);
-      const std::string qos = qos_yaml(json);
+      const bool json = is_json(i);
+      const std::string qos = qos_yaml(is_reliable(i));
       std::string esc;  // the QoS YAML as one double-quoted scalar
       for (char ch : qos) esc += ch == '\n' ? std::string("\\n") : std::string(1, ch);
       y += "    - topic_metadata:\n        name: " + std::string(kSpecs[i].topic) + "\n        type: " +

@@ -5,7 +5,8 @@
 // every sensor sample as its ROS 2 message (schema encoding ros2msg, message encoding
 // cdr, drivers/ros2msg/convert.hpp), the tracks and events as JSON (schema encoding
 // jsonschema), the config used as a Metadata record "attentiond.config", and at close
-// the rosbag2 Metadata record ("rosbag2" / serialized_bag_info). Channels are made when
+// the rosbag2 Metadata record ("rosbag2" / serialized_bag_info); the sink adds the
+// daemon's `status` as diagnostic_msgs/DiagnosticArray on /diagnostics once a second. Channels are made when
 // their first message comes; each carries rosbag2's offered_qos_profiles.
 // A write that fails (a full disk, an I/O error) or a file that reaches max_file_mb
 // ends the recording: from then on every message is counted as lost, never written;
@@ -50,7 +51,9 @@ struct RecordingInfo {
 RecordingInfo recording_info(const Settings& s);
 
 /// Channels of a recording, in this order (topic names: channel_topic()).
-enum class RecChannel : std::uint8_t { kScanLow, kScanHigh, kTof, kColour, kOdometry, kJoints, kTracks, kEvents, kCount };
+enum class RecChannel : std::uint8_t {
+  kScanLow, kScanHigh, kTof, kColour, kOdometry, kJoints, kTracks, kEvents, kDiagnostics, kCount
+};
 inline constexpr std::size_t kRecChannels = static_cast<std::size_t>(RecChannel::kCount);
 const char* channel_topic(RecChannel c);
 
@@ -69,6 +72,8 @@ class Recording {
   void colour(const hal::ColourImage& c);
   void tracks(const core::people::Tracks& t);
   void event(const Event& e);
+  /// The `status` result (or reply) as diagnostic_msgs/DiagnosticArray (daemon/sinks/diagnostics.hpp).
+  void diagnostics(const nlohmann::json& status, hal::Time stamp);
   /// The open chunk to disk now (when flush_s has passed since the last one, unless forced).
   void flush(bool force = false);
   /// rosbag2 metadata, summary, footer. Idempotent; a failure is counted like a write's.

@@ -57,6 +57,7 @@ class RecordSink final : public Sink {
       const hal::Time t0 = hal::Clock::now();
       commands();
       drain();
+      diagnostics();
       if (rec_) rec_->flush();
       check_failure();
       publish_status();
@@ -208,6 +209,27 @@ class RecordSink final : public Sink {
     if (auto* t = port_->tracks(); t && t->update() && rec_) rec_->tracks(t->read());
   }
 
+  // /diagnostics: `status` once a second while recording (asked through the request
+  // channel; the server thread answers, the reply is written on this thread)
+  void diagnostics() {
+    std::string reply;
+    {
+      std::lock_guard<std::mutex> l(diag_mu_);
+      reply.swap(diag_reply_);
+    }
+    const hal::Time now = hal::Clock::now();
+    if (rec_ && !reply.empty()) {
+      const auto j = json::parse(reply, nullptr, false);
+      if (!j.is_discarded() && j.value("ok", false)) rec_->diagnostics(j["result"], now);
+    }
+    if (!rec_ || !ctx_.requests || now < next_diag_) return;
+    next_diag_ = now + std::chrono::seconds(1);
+    ctx_.requests->submit(R"({"id":"record","op":"status"})", [this](std::string r) {
+      std::lock_guard<std::mutex> l(diag_mu_);
+      diag_reply_ = std::move(r);
+    });
+  }
+
   void publish_status() {
     json s;
     if (rec_) {
@@ -234,6 +256,9 @@ class RecordSink final : public Sink {
   std::vector<std::shared_ptr<Cmd>> cmds_;
   mutable std::mutex status_mu_;
   json status_ = {{"state", "idle"}};
+  std::mutex diag_mu_;
+  std::string diag_reply_;
+  hal::Time next_diag_{};
 };
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "daemon/paths.hpp"
 #include "daemon/settings.hpp"
+#include "daemon/sinks/diagnostics.hpp"
 #include "daemon/sinks/scene.hpp"
 #include "drivers/dds/dds.hpp"
 #include "ros2_types.h"
@@ -404,23 +405,19 @@ class Ros2Sink : public Sink {
     }
     if (reply.empty()) return;
     const auto j = nlohmann::json::parse(reply, nullptr, false);
-    if (j.is_discarded() || !j.value("ok", false) || !j["result"].contains("drivers")) return;
-    Strings str;
+    ros2msg::DiagnosticArray da;  // daemon/sinks/diagnostics.hpp, shared with the live view and the recorder
+    if (j.is_discarded() || !diagnostics_from_status(j, da)) return;
     std::vector<diagnostic_msgs_msg_dds__DiagnosticStatus_> st;
     std::vector<std::vector<diagnostic_msgs_msg_dds__KeyValue_>> kvs;
-    const auto& drivers = j["result"]["drivers"];
-    str.s.reserve(drivers.size() * 40);
-    kvs.reserve(drivers.size());
-    for (const auto& [role, d] : drivers.items()) {
-      const std::string health = d.value("health", "unknown");
+    kvs.reserve(da.status.size());
+    for (const auto& d : da.status) {
       diagnostic_msgs_msg_dds__DiagnosticStatus_ s{};
-      s.level = health == "ok" ? 0 : health == "failed" ? 2 : health == "degraded" ? 1 : 3;
-      s.name = str.add("attentiond: " + role);
-      s.message = str.add(health + (d.value("reason", "").empty() ? "" : ": " + d.value("reason", "")));
-      s.hardware_id = str.add(d.value("driver", ""));
+      s.level = d.level;
+      s.name = cstr(d.name);
+      s.message = cstr(d.message);
+      s.hardware_id = cstr(d.hardware_id);
       auto& kv = kvs.emplace_back();
-      for (const auto& [k, v] : d.items())
-        kv.push_back({str.add(k), str.add(v.is_string() ? v.get<std::string>() : v.dump())});
+      for (const auto& v : d.values) kv.push_back({cstr(v.key), cstr(v.value)});
       s.values = seq<dds_sequence_diagnostic_msgs_msg_dds__KeyValue_>(kv);
       st.push_back(s);
     }

@@ -154,6 +154,9 @@ ATT_ROS2_CODEC(MeshFile)
 ATT_ROS2_CODEC(Marker)
 ATT_ROS2_CODEC(MarkerArray)
 ATT_ROS2_CODEC(Log)
+ATT_ROS2_CODEC(KeyValue)
+ATT_ROS2_CODEC(DiagnosticStatus)
+ATT_ROS2_CODEC(DiagnosticArray)
 #undef ATT_ROS2_CODEC
 
 namespace {

@@ -113,6 +113,16 @@ struct Log {
   uint32_t line = 0;
 };
 
+/// diagnostic_msgs/msg/KeyValue, DiagnosticStatus, DiagnosticArray (what /diagnostics carries).
+struct KeyValue { std::string key, value; };
+struct DiagnosticStatus {
+  enum : uint8_t { OK = 0, WARN = 1, ERROR = 2, STALE = 3 };
+  uint8_t level = 0;
+  std::string name, message, hardware_id;
+  std::vector<KeyValue> values;
+};
+struct DiagnosticArray { Header header; std::vector<DiagnosticStatus> status; };
+
 // ---- field lists, in wire order ----
 #define ATT_ROS2_FIELDS(T, ...)                                   \
   template <class V, class M>                                     \
@@ -178,6 +188,9 @@ ATT_ROS2_FIELDS(Marker, header, ns, id, type, action, pose, scale, color, lifeti
                 mesh_use_embedded_materials)
 ATT_ROS2_FIELDS(MarkerArray, markers)
 ATT_ROS2_FIELDS(Log, stamp, level, name, msg, file, function, line)
+ATT_ROS2_FIELDS(KeyValue, key, value)
+ATT_ROS2_FIELDS(DiagnosticStatus, level, name, message, hardware_id, values)
+ATT_ROS2_FIELDS(DiagnosticArray, header, status)
 
 // ---- names and schemas ----
 template <class T> constexpr std::string_view type_name();
@@ -210,6 +223,9 @@ ATT_ROS2_NAME(MeshFile, "visualization_msgs/msg/MeshFile")
 ATT_ROS2_NAME(Marker, "visualization_msgs/msg/Marker")
 ATT_ROS2_NAME(MarkerArray, "visualization_msgs/msg/MarkerArray")
 ATT_ROS2_NAME(Log, "rcl_interfaces/msg/Log")
+ATT_ROS2_NAME(KeyValue, "diagnostic_msgs/msg/KeyValue")
+ATT_ROS2_NAME(DiagnosticStatus, "diagnostic_msgs/msg/DiagnosticStatus")
+ATT_ROS2_NAME(DiagnosticArray, "diagnostic_msgs/msg/DiagnosticArray")
 #undef ATT_ROS2_NAME
 
 /// The ros2msg schema text of a type by name ("sensor_msgs/msg/LaserScan"): its .msg,
@@ -251,6 +267,9 @@ ATT_ROS2_CODEC(MeshFile)
 ATT_ROS2_CODEC(Marker)
 ATT_ROS2_CODEC(MarkerArray)
 ATT_ROS2_CODEC(Log)
+ATT_ROS2_CODEC(KeyValue)
+ATT_ROS2_CODEC(DiagnosticStatus)
+ATT_ROS2_CODEC(DiagnosticArray)
 #undef ATT_ROS2_CODEC
 
 }  // namespace att::ros2msg

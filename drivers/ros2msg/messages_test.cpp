@@ -157,6 +157,7 @@ TEST(Ros2Msg, SchemaTextsHaveTheirDependencies) {
                           "MSG: geometry_msgs/Quaternion", "MSG: builtin_interfaces/Time"})
     EXPECT_NE(s.find(dep), std::string_view::npos) << dep;
   EXPECT_NE(schema_text<Marker>().find("MSG: visualization_msgs/MeshFile"), std::string_view::npos);
-  EXPECT_EQ(known_types().size(), 27u);
+  EXPECT_EQ(known_types().size(), 30u);
+  EXPECT_NE(schema_text<DiagnosticArray>().find("MSG: diagnostic_msgs/KeyValue"), std::string_view::npos);
   EXPECT_TRUE(schema_text("foo_msgs/msg/Bar").empty());
 }

@@ -14,6 +14,7 @@
 #include <condition_variable>
 #include <filesystem>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "daemon/daemon.hpp"
@@ -150,6 +151,23 @@ TEST(Record, RecordsEverySensorTracksAndEventsAndTheFileHoldsWhatTheDaemonSays) 
   EXPECT_EQ(types["/camera/image_raw"], "sensor_msgs/msg/Image");
   EXPECT_EQ(types["/odom"], "nav_msgs/msg/Odometry");
   EXPECT_EQ(types["/joint_states"], "sensor_msgs/msg/JointState");
+  // the daemon's status once a second as diagnostic_msgs/DiagnosticArray, one status per device
+  EXPECT_EQ(types["/diagnostics"], "diagnostic_msgs/msg/DiagnosticArray");
+  EXPECT_GE(n.count("/diagnostics") ? n.at("/diagnostics") : 0, 3u);
+  {
+    att::mcap::Reader dr(path);
+    std::size_t full = 0, msgs = 0;
+    dr.read_messages([&](const att::mcap::Message& m) {
+      if (m.channel->topic != "/diagnostics") return;
+      att::ros2msg::DiagnosticArray a;
+      att::ros2msg::decode(m.data.data(), m.data.size(), a);
+      ++msgs;
+      std::set<std::string> names;
+      for (const auto& x : a.status) names.insert(x.name);
+      if (names.count("attentiond: laser_low") && names.count("attentiond: joints") && a.status.size() == 6) ++full;
+    });
+    EXPECT_EQ(full, msgs) << "every /diagnostics message has the six devices";
+  }
   // the config and the rosbag2 record
   att::mcap::Reader r(path);
   r.read_messages([](const att::mcap::Message&) {});

@@ -90,7 +90,8 @@ using AllTypes = std::tuple<ros2msg::Time, ros2msg::Duration, ros2msg::Header, r
                             ros2msg::PoseWithCovariance, ros2msg::TwistWithCovariance, ros2msg::LaserScan,
                             ros2msg::PointField, ros2msg::PointCloud2, ros2msg::CompressedImage, ros2msg::Image,
                             ros2msg::JointState, ros2msg::Odometry, ros2msg::TFMessage, ros2msg::UVCoordinate,
-                            ros2msg::MeshFile, ros2msg::Marker, ros2msg::MarkerArray, ros2msg::Log>;
+                            ros2msg::MeshFile, ros2msg::Marker, ros2msg::MarkerArray, ros2msg::Log,
+                            ros2msg::KeyValue, ros2msg::DiagnosticStatus, ros2msg::DiagnosticArray>;
 
 template <class Fn> void for_each_type(Fn&& fn) {
   std::apply([&](auto... t) { (fn(t), ...); }, AllTypes{});
@@ -131,7 +132,7 @@ void write_cdr(const fs::path& dir) {
     }
   });
   write_json(dir / "cdr_ours.json", out);
-  std::cerr << "npm_fixtures: wrote " << out.size() << " CDR samples of 27 types\n";
+  std::cerr << "npm_fixtures: wrote " << out.size() << " CDR samples of " << std::tuple_size_v<AllTypes> << " types\n";
 }
 
 json write_mcap(const fs::path& path, const std::string& compression, int scans) {
@@ -269,7 +270,8 @@ void check_cdr(const fs::path& dir) {
     if (!known) fail("unknown type " + type);
     types.insert(type);
   }
-  if (types.size() != 27) fail("their samples cover " + std::to_string(types.size()) + " types, not 27");
+  if (types.size() != std::tuple_size_v<AllTypes>)
+    fail("their samples cover " + std::to_string(types.size()) + " types, not " + std::to_string(std::tuple_size_v<AllTypes>));
   std::cerr << "npm_fixtures: ok: " << n << " CDR samples written by @foxglove/rosmsg2-serialization decode to their values and re-encode byte for byte\n";
 }
 

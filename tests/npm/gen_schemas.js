@@ -20,7 +20,8 @@ const TYPES = [
   "sensor_msgs/msg/CompressedImage", "sensor_msgs/msg/Image", "sensor_msgs/msg/JointState",
   "nav_msgs/msg/Odometry", "tf2_msgs/msg/TFMessage", "visualization_msgs/msg/UVCoordinate",
   "visualization_msgs/msg/MeshFile", "visualization_msgs/msg/Marker", "visualization_msgs/msg/MarkerArray",
-  "rcl_interfaces/msg/Log",
+  "rcl_interfaces/msg/Log", "diagnostic_msgs/msg/KeyValue", "diagnostic_msgs/msg/DiagnosticStatus",
+  "diagnostic_msgs/msg/DiagnosticArray",
 ];
 const PRIMITIVES = new Set(["bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16",
   "int32", "uint32", "int64", "uint64", "string", "wstring"]);

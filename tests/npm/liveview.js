@@ -220,13 +220,13 @@ async function main() {
     "/events": "rcl_interfaces/msg/Log",
     "/joint_states": "sensor_msgs/msg/JointState",
     "/odom": "nav_msgs/msg/Odometry",
+    "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
   };
   for (const [topic, type] of Object.entries(want)) {
     const ch = a.channels.find((c) => c.topic === topic);
     check(ch && ch.schemaName === type && ch.encoding === "cdr" && ch.schemaEncoding === "ros2msg",
           `channel ${topic} is ${type} in CDR with a ros2msg schema`);
   }
-  check(a.channels.some((c) => c.topic === "/diagnostics" && c.encoding === "json"), "channel /diagnostics (JSON)");
   // the layout in the tree names only channels the server has
   const layout = JSON.parse(fs.readFileSync(path.join(root, "config/foxglove/attentiond-layout.json"), "utf8"));
   const named = [];
@@ -240,7 +240,7 @@ async function main() {
   check(layout.configById["3D!attentiond"].publish.pointTopic === "/clicked_point", "its 3D panel publishes points on /clicked_point");
 
   // collect what the simulator's persons look like on /persons, and sample content
-  const seen = { alice: 0, windowMsgs: 0, scan: null, cloud: null, image: null, tf: null, log: null, body: false };
+  const seen = { alice: 0, windowMsgs: 0, scan: null, cloud: null, image: null, tf: null, log: null, body: false, diag: null };
   a.onMessage = (topic, v) => {
     const t = a.simTime();
     if (topic === "/persons" && t > 7.5 && t < 9.5) {
@@ -254,6 +254,7 @@ async function main() {
     if (topic === "/tof/points") seen.cloud = v;
     if (topic === "/colour/image/compressed") seen.image = v;
     if (topic === "/events") seen.log = v;
+    if (topic === "/diagnostics") seen.diag = v;
     if (topic === "/tf") {
       seen.tf = v;
       if (v.transforms.some((x) => x.child_frame_id.startsWith("body_"))) seen.body = true;
@@ -273,6 +274,23 @@ async function main() {
   check(seen.image && seen.image.format === "jpeg" && seen.image.data[0] === 0xff && seen.image.data[1] === 0xd8,
         "/colour/image/compressed is a JPEG");
   check(seen.log && seen.log.msg.includes("person"), "/events carries the event lines: " + (seen.log && seen.log.msg));
+  {
+    // /diagnostics decoded with its advertised diagnostic_msgs/DiagnosticArray schema: one
+    // status per device as the socket's status has it, the level from its health
+    const st = (await ctl.request({ op: "status" })).result;
+    const d = seen.diag;
+    const lv = { ok: 0, degraded: 1, failed: 2 };
+    const names = d ? d.status.map((x) => x.name) : [];
+    check(d && Object.keys(st.drivers).every((r) => names.includes("attentiond: " + r)) && d.status.length === Object.keys(st.drivers).length,
+          "/diagnostics has one DiagnosticStatus per device: " + names.join(", "));
+    check(d && d.status.every((x) => {
+      const h = (x.values.find((kv) => kv.key === "health") || {}).value;
+      return h !== undefined && x.level === (h in lv ? lv[h] : 3) && x.message.startsWith(h);
+    }), "each status's level and message are its device's health");
+    const low = d && d.status.find((x) => x.name === "attentiond: laser_low");
+    check(low && low.hardware_id === "sim" && low.values.some((kv) => kv.key === "samples" && Number(kv.value) > 0),
+          "laser_low: driver sim, samples counted: " + JSON.stringify(low && low.values));
+  }
   for (const topic of ["/scan_low", "/scan_high", "/tf", "/persons", "/joint_states", "/odom", "/diagnostics", "/tof/points",
                        "/colour/image/compressed", "/events"])
     check((a.counts[topic] || 0) > 0, `${topic}: ${a.counts[topic] || 0} messages`);

@@ -133,6 +133,13 @@ async function judgeOurRecording(handlers) {
   }
   for (const t of ["/scan_low", "/scan_high", "/tof/points", "/camera/image_raw", "/odom", "/joint_states", "/attentiond/tracks"])
     if (!(said.channels[t] > 10)) fail(`${t}: only ${said.channels[t]} messages in 6 s`);
+  // /diagnostics: the daemon's status once a second as diagnostic_msgs/DiagnosticArray
+  const diagCh = [...reader.channelsById.values()].find((c) => c.topic === "/diagnostics");
+  if (!diagCh || reader.schemasById.get(diagCh.schemaId).name !== "diagnostic_msgs/msg/DiagnosticArray" ||
+      diagCh.messageEncoding !== "cdr")
+    fail("no /diagnostics channel of diagnostic_msgs/msg/DiagnosticArray in cdr");
+  if (!(said.channels["/diagnostics"] >= 3)) fail(`/diagnostics: only ${said.channels["/diagnostics"]} messages in 6 s (1 Hz)`);
+  let diagOk = 0;
   assert.ok(reader.chunkIndexes.length > 0);
   for (const c of reader.chunkIndexes) assert.ok(c.messageIndexOffsets.size > 0);
   const bag = [...reader.metadataIndexes].map((m) => m.name);
@@ -154,6 +161,15 @@ async function judgeOurRecording(handlers) {
         for (const n of msg.name) assert.ok(["torso_yaw", "neck_pan", "neck_tilt"].includes(n), n);
         if (msg.name.length === 3) allJoints++;
       }
+      if (t === "/diagnostics") {  // one status per device, its level from its health
+        const lv = { ok: 0, degraded: 1, failed: 2 };
+        for (const x of msg.status) {
+          const h = (x.values.find((kv) => kv.key === "health") || {}).value;
+          assert.ok(h !== undefined && x.level === (h in lv ? lv[h] : 3), `${x.name}: level ${x.level}, health ${h}`);
+        }
+        const names = msg.status.map((x) => x.name);
+        if (["laser_low", "laser_high", "tof", "colour", "odometry", "joints"].every((r) => names.includes("attentiond: " + r))) diagOk++;
+      }
       if (big) decodedBig.add(t);
     } else {
       const j = JSON.parse(new TextDecoder().decode(m.data));
@@ -162,6 +178,7 @@ async function judgeOurRecording(handlers) {
   }
   assert.deepStrictEqual(counts, said.channels);
   assert.ok(allJoints > 0, "no joint state with all three joints");
+  assert.strictEqual(diagOk, said.channels["/diagnostics"], "every /diagnostics message names the six devices");
   log(`ok: @mcap/core reads our recording: ros2 profile, ${reader.schemasById.size} schemas parse, ${reader.channelsById.size} channels with QoS, ` +
       `${said.messages} messages = what record_stop said per channel, ${reader.chunkIndexes.length} chunks with message indexes, rosbag2 + config metadata, the messages decode`);
 
