@@ -25,6 +25,7 @@
 #include <cstdio>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -87,6 +88,10 @@ struct WriterOptions {
   int zstd_level = 3;
 };
 
+namespace detail {
+class Compressor;
+}
+
 /// Writes one MCAP file. Not thread-safe (the recorder owns it on its own thread).
 /// I/O errors (full disk) throw Error; the file is then unusable but what was flushed
 /// before stays readable by Reader's linear scan.
@@ -121,6 +126,7 @@ class Writer {
   void out(const uint8_t* p, size_t n);
   void out(const std::vector<uint8_t>& v) { out(v.data(), v.size()); }
   void close_chunk();
+  void stage();
 
   std::FILE* f_ = nullptr;
   std::string path_;
@@ -138,6 +144,9 @@ class Writer {
   std::vector<MetaIndex> meta_indexes_;
   // the open chunk
   std::vector<uint8_t> chunk_;
+  std::unique_ptr<detail::Compressor> comp_;  // null for compression ""
+  uint64_t staged_ = 0;      // uncompressed bytes of the open chunk already given to comp_
+  uint32_t chunk_crc_ = 0;   // CRC32 of those bytes
   uint64_t chunk_start_ = 0, chunk_end_ = 0;
   bool chunk_has_messages_ = false;
   std::map<uint16_t, std::vector<std::pair<uint64_t, uint64_t>>> chunk_index_;

@@ -209,7 +209,7 @@ ScanResult Reader::read_messages(const std::function<void(const Message&)>& on_m
   ScanResult r;
   metadata_.clear();
   // the data CRC covers the magic, the header and every data record before DataEnd
-  std::vector<uint8_t> buf(data_start_);
+  std::vector<uint8_t> buf(data_start_), inflated;
   read_at(0, buf.data(), buf.size());
   uint32_t crc = crc32(buf.data(), buf.size());
   uint64_t at = data_start_;
@@ -236,10 +236,11 @@ ScanResult Reader::read_messages(const std::function<void(const Message&)>& on_m
     if (len > opt_.max_record_bytes)
       throw Error("mcap: " + path_ + ": " + detail::op_name(op) + " record at byte " + std::to_string(at) + " of " +
                   std::to_string(len) + " bytes exceeds the limit of " + std::to_string(opt_.max_record_bytes));
-    buf.resize(len);
+    if (buf.size() < len) buf.resize(len);  // grows only: no zeroing per chunk once warm
     read_at(at + kRecordPrefix, buf.data(), len);
+    const std::span<const uint8_t> body(buf.data(), len);
     if (op == detail::kDataEnd) {
-      Parser p(buf, "DataEnd", at);
+      Parser p(body, "DataEnd", at);
       uint32_t want = p.num<uint32_t>();
       if (want != 0) {
         if (want != crc)
@@ -251,9 +252,9 @@ ScanResult Reader::read_messages(const std::function<void(const Message&)>& on_m
       return r;
     }
     crc = crc32(prefix, sizeof prefix, crc);
-    crc = crc32(buf.data(), buf.size(), crc);
+    crc = crc32(body.data(), body.size(), crc);
     if (op == detail::kChunk) {
-      Parser p(buf, "Chunk", at);
+      Parser p(body, "Chunk", at);
       p.num<uint64_t>();  // message start / end time
       p.num<uint64_t>();
       uint64_t usize = p.num<uint64_t>();
@@ -263,9 +264,9 @@ ScanResult Reader::read_messages(const std::function<void(const Message&)>& on_m
       auto packed = p.bytes(csize);
       if (usize > opt_.max_uncompressed_bytes)
         p.fail("uncompressed size " + std::to_string(usize) + " exceeds the limit of " + std::to_string(opt_.max_uncompressed_bytes));
-      std::vector<uint8_t> records;
+      std::span<const uint8_t> records;
       try {
-        records = detail::decompress(compression, packed, usize);
+        records = detail::decompress(compression, packed, usize, inflated);
       } catch (const Error& e) {
         p.fail(e.what());
       }
@@ -278,11 +279,11 @@ ScanResult Reader::read_messages(const std::function<void(const Message&)>& on_m
         if (ilen > records.size() - in - kRecordPrefix)
           p.fail(std::string("its ") + detail::op_name(iop) + " record at chunk byte " + std::to_string(in) + " claims " +
                  std::to_string(ilen) + " bytes, past the chunk");
-        parse_record(iop, std::span<const uint8_t>(records).subspan(in + kRecordPrefix, ilen), at, true, &on_message, &r);
+        parse_record(iop, records.subspan(in + kRecordPrefix, ilen), at, true, &on_message, &r);
         in += kRecordPrefix + ilen;
       }
     } else {
-      parse_record(op, buf, at, false, &on_message, &r);
+      parse_record(op, body, at, false, &on_message, &r);
     }
     at += kRecordPrefix + len;
   }

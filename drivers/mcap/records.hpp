@@ -106,9 +106,36 @@ class Parser {
   size_t off_ = 0;
 };
 
-/// Compresses records with "", "lz4" (frame) or "zstd"; throws Error for another name.
-std::vector<uint8_t> compress(const std::string& compression, std::span<const uint8_t> in, int zstd_level);
-/// Decompresses into exactly `size` bytes; throws Error on failure or a size mismatch.
-std::vector<uint8_t> decompress(const std::string& compression, std::span<const uint8_t> in, uint64_t size);
+/// Compresses one chunk at a time with "lz4" (frame) or "zstd", streaming: the writer
+/// adds the chunk's records in pieces while they are still in the CPU's cache (a 4 MiB
+/// chunk compressed in one call at its end is read back from memory), and gets the
+/// compressed bytes at the end. The zstd / lz4 context and the output buffer are reused
+/// from chunk to chunk. Throws Error for another name (and for "": nothing to compress).
+class Compressor {
+ public:
+  Compressor(std::string compression, int zstd_level);
+  ~Compressor();
+  Compressor(const Compressor&) = delete;
+  Compressor& operator=(const Compressor&) = delete;
+  /// Starts a chunk (what the last one produced is dropped).
+  void begin();
+  void add(std::span<const uint8_t> in);
+  /// Ends the chunk: its compressed bytes, valid until the next begin().
+  std::span<const uint8_t> finish();
+
+ private:
+  void room(size_t n);
+  std::string c_;
+  int level_;
+  void* zstd_ = nullptr;  // ZSTD_CCtx
+  void* lz4_ = nullptr;   // LZ4F_cctx
+  bool started_ = false;
+  std::vector<uint8_t> out_;
+  size_t n_ = 0;  // bytes of out_ in use
+};
+/// Decompresses into exactly `size` bytes (in scratch, which only grows, so a reused one
+/// costs no allocation; for "": `in` itself); throws Error on failure or a size mismatch.
+std::span<const uint8_t> decompress(const std::string& compression, std::span<const uint8_t> in, uint64_t size,
+                                    std::vector<uint8_t>& scratch);
 
 }  // namespace att::mcap::detail

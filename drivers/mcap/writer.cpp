@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -7,9 +8,19 @@ namespace att::mcap {
 
 using detail::Builder;
 
+namespace {
+// A compressed chunk's records go to the compressor in pieces of this size, while they
+// are still in the cache (detail::Compressor).
+constexpr uint64_t kStage = 256 * 1024;
+}  // namespace
+
 Writer::Writer(const std::string& path, WriterOptions options) : path_(path), opt_(std::move(options)) {
-  if (!opt_.compression.empty() && opt_.compression != "lz4" && opt_.compression != "zstd")
-    throw Error("mcap: unknown compression '" + opt_.compression + "' (supported: \"\", lz4, zstd)");
+  if (!opt_.compression.empty()) {
+    comp_ = std::make_unique<detail::Compressor>(opt_.compression, opt_.zstd_level);  // throws for an unknown name
+    comp_->begin();
+  }
+  // one allocation for the chunk buffer, kept from chunk to chunk (compressed: the stage)
+  chunk_.reserve(static_cast<size_t>(std::min<uint64_t>(comp_ ? kStage : opt_.chunk_size, 64ull << 20)) + 4096);
   f_ = std::fopen(path.c_str(), "wb");
   if (!f_) throw Error("mcap: cannot create " + path + ": " + std::strerror(errno));
   out(detail::kMagic, sizeof detail::kMagic);
@@ -79,7 +90,7 @@ void Writer::write(uint16_t channel_id, uint64_t log_time, uint64_t publish_time
                    uint32_t sequence) {
   if (closed_) throw Error("mcap: " + path_ + " is closed");
   if (channel_id >= channels_.size()) throw Error("mcap: message on unknown channel " + std::to_string(channel_id));
-  chunk_index_[channel_id].emplace_back(log_time, chunk_.size());
+  chunk_index_[channel_id].emplace_back(log_time, staged_ + chunk_.size());
   chunk_.push_back(detail::kMessage);
   uint64_t n = 2 + 4 + 8 + 8 + data.size();
   uint8_t x[8];
@@ -102,31 +113,57 @@ void Writer::write(uint16_t channel_id, uint64_t log_time, uint64_t publish_time
   chunk_has_messages_ = true;
   ++stats_.message_count;
   ++stats_.channel_message_counts[channel_id];
-  if (chunk_.size() >= opt_.chunk_size) close_chunk();
+  if (staged_ + chunk_.size() >= opt_.chunk_size) close_chunk();
+  else if (comp_ && chunk_.size() >= kStage) stage();
+}
+
+void Writer::stage() {
+  if (chunk_.empty()) return;
+  chunk_crc_ = crc32(chunk_.data(), chunk_.size(), chunk_crc_);
+  comp_->add(chunk_);
+  staged_ += chunk_.size();
+  chunk_.clear();
 }
 
 void Writer::close_chunk() {
-  if (chunk_.empty()) return;
-  std::vector<uint8_t> packed = detail::compress(opt_.compression, chunk_, opt_.zstd_level);
+  if (chunk_.empty() && staged_ == 0) return;
+  std::span<const uint8_t> packed = chunk_;
+  uint64_t usize = chunk_.size();
+  uint32_t ucrc = 0;
+  if (comp_) {
+    stage();
+    packed = comp_->finish();
+    usize = staged_;
+    ucrc = chunk_crc_;
+  } else {
+    ucrc = crc32(chunk_.data(), chunk_.size());
+  }
   ChunkIndex ci;
   ci.message_start_time = chunk_has_messages_ ? chunk_start_ : 0;
   ci.message_end_time = chunk_has_messages_ ? chunk_end_ : 0;
   ci.chunk_start_offset = offset_;
   ci.compression = opt_.compression;
   ci.compressed_size = packed.size();
-  ci.uncompressed_size = chunk_.size();
+  ci.uncompressed_size = usize;
   Builder b;
   b.num<uint64_t>(ci.message_start_time);
   b.num<uint64_t>(ci.message_end_time);
   b.num<uint64_t>(ci.uncompressed_size);
-  b.num<uint32_t>(crc32(chunk_.data(), chunk_.size()));
+  b.num<uint32_t>(ucrc);
   b.str(ci.compression);
   b.num<uint64_t>(packed.size());
-  b.raw(packed);
+  // the Chunk record: opcode, length, the fields above, then the packed records written
+  // from the compressor's buffer (not copied into the record)
   std::vector<uint8_t> rec;
-  Builder::record(rec, detail::kChunk, b.b);
-  ci.chunk_length = rec.size();
+  rec.push_back(detail::kChunk);
+  const uint64_t len = b.b.size() + packed.size();
+  uint8_t x[8];
+  std::memcpy(x, &len, 8);
+  rec.insert(rec.end(), x, x + 8);
+  rec.insert(rec.end(), b.b.begin(), b.b.end());
+  ci.chunk_length = rec.size() + packed.size();
   out(rec);
+  out(packed.data(), packed.size());
   uint64_t index_start = offset_;
   for (const auto& [channel, entries] : chunk_index_) {
     Builder m;
@@ -145,6 +182,9 @@ void Writer::close_chunk() {
   chunk_indexes_.push_back(std::move(ci));
   ++stats_.chunk_count;
   chunk_.clear();
+  if (comp_) comp_->begin();
+  staged_ = 0;
+  chunk_crc_ = 0;
   chunk_index_.clear();
   chunk_has_messages_ = false;
   if (std::fflush(f_) != 0) throw Error("mcap: flushing " + path_ + " failed: " + std::strerror(errno));

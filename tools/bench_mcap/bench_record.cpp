@@ -5,6 +5,8 @@
 // compression. One iteration = one second of recording, so the CPU time per iteration is
 // the share of one core the recording takes; counters: MB per minute of recording, and
 // the compression ratio. Writes to $TMPDIR (page cache: the disk's own speed is not in it).
+// Each iteration makes a new Recording (file, writer, buffers), as a recording of one
+// second would; a long recording reuses its buffers, so it costs a little less.
 //   bench_record [--benchmark_min_time=2]
 #include <benchmark/benchmark.h>
 #include <unistd.h>
@@ -66,6 +68,7 @@ void BM_RecordDemoSecond(benchmark::State& state) {
   RecordParams p;
   p.compression = kComp[state.range(0)];
   p.zstd_level = static_cast<int>(state.range(1));
+  if (state.range(2) > 0) p.chunk_kb = static_cast<int>(state.range(2));
   const std::string path = (std::filesystem::temp_directory_path() / ("bench_record_" + std::to_string(::getpid()) + ".mcap")).string();
   std::uint64_t bytes = 0, raw = 0;
   core::people::Tracks tracks(2);
@@ -97,9 +100,12 @@ void BM_RecordDemoSecond(benchmark::State& state) {
   std::filesystem::remove(path);
   state.counters["MB_per_min"] = static_cast<double>(bytes) * 60.0 / 1e6;
   state.counters["ratio"] = static_cast<double>(raw) / static_cast<double>(bytes);
-  state.SetLabel(p.compression + (p.compression == "zstd" ? " level " + std::to_string(p.zstd_level) : ""));
+  state.SetLabel(p.compression + (p.compression == "zstd" ? " level " + std::to_string(p.zstd_level) : "") + ", " +
+                 std::to_string(p.chunk_kb) + " KiB chunks");
 }
-BENCHMARK(BM_RecordDemoSecond)->Args({0, 0})->Args({1, 0})->Args({2, 1})->Args({2, 3})->Unit(benchmark::kMillisecond);
+// args: compression (0 none, 1 lz4, 2 zstd), zstd level, chunk KiB (0 = the default, 4096)
+BENCHMARK(BM_RecordDemoSecond)->Args({0, 0, 0})->Args({1, 0, 0})->Args({2, 1, 0})->Args({2, 3, 0})->Args({2, 1, 512})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
