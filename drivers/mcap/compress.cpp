@@ -35,7 +35,11 @@ Compressor::Compressor(std::string compression, int zstd_level) : c_(std::move(c
     if (!z) throw Error("mcap: cannot create a zstd context");
     zstd_ = z;
     const size_t r = ZSTD_CCtx_setParameter(z, ZSTD_c_compressionLevel, level_);
-    if (ZSTD_isError(r)) throw Error(std::string("mcap: zstd level ") + std::to_string(level_) + ": " + ZSTD_getErrorName(r));
+    if (ZSTD_isError(r)) {
+      ZSTD_freeCCtx(z);
+      zstd_ = nullptr;
+      throw Error(std::string("mcap: zstd level ") + std::to_string(level_) + ": " + ZSTD_getErrorName(r));
+    }
   } else if (c_ == "lz4") {
     LZ4F_cctx* l = nullptr;
     if (LZ4F_isError(LZ4F_createCompressionContext(&l, LZ4F_VERSION))) throw Error("mcap: cannot create an lz4 context");

@@ -93,6 +93,46 @@ TEST_P(McapCompression, RoundTripsWithSummaryAndCrcs) {
   fs::remove(p);
 }
 
+// Chunks of 1 MiB compressed streaming in 256 KiB pieces (the writer's stage): messages
+// of 1 byte to 300 kB land on every side of a piece boundary; every byte comes back in
+// order and the chunk and data CRCs check.
+TEST_P(McapCompression, StreamedChunksAcrossStageBoundariesReadBackExactly) {
+  const std::string path = temp_path("stream_" + GetParam() + ".mcap");
+  mcap::WriterOptions o;
+  o.compression = GetParam();
+  o.chunk_size = 1 << 20;
+  std::vector<std::vector<uint8_t>> sent;
+  {
+    mcap::Writer w(path, o);
+    const uint16_t s = w.add_schema("raw", "", std::string_view("x"));
+    const uint16_t c = w.add_channel(s, "/blob", "");
+    uint32_t seed = 7;
+    for (int i = 0; i < 60; ++i) {
+      seed = seed * 1664525u + 1013904223u;
+      const size_t n = i % 7 == 0 ? 300000 : 1 + seed % 70000;
+      std::vector<uint8_t> m(n);
+      for (size_t k = 0; k < n; ++k) m[k] = static_cast<uint8_t>((k * 31 + static_cast<size_t>(i)) % 251);
+      w.write(c, static_cast<uint64_t>(i), static_cast<uint64_t>(i), m, static_cast<uint32_t>(i));
+      sent.push_back(std::move(m));
+    }
+    w.close();
+  }
+  mcap::Reader r(path);
+  ASSERT_TRUE(r.has_summary());
+  EXPECT_GT(r.chunk_indexes().size(), 3u);
+  std::size_t k = 0;
+  const auto res = r.read_messages([&](const mcap::Message& m) {
+    ASSERT_LT(k, sent.size());
+    EXPECT_EQ(m.sequence, k);
+    EXPECT_TRUE(std::equal(m.data.begin(), m.data.end(), sent[k].begin(), sent[k].end())) << "message " << k;
+    ++k;
+  });
+  EXPECT_TRUE(res.complete) << res.reason;
+  EXPECT_TRUE(res.data_crc_checked);
+  EXPECT_EQ(k, sent.size());
+  fs::remove(path);
+}
+
 INSTANTIATE_TEST_SUITE_P(All, McapCompression, ::testing::Values("", "lz4", "zstd"),
                          [](const auto& info) { return info.param.empty() ? std::string("none") : info.param; });
 
