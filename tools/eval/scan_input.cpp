@@ -50,7 +50,11 @@ ScanInput::ScanInput(const std::string& path, const std::string& scan_topic, con
   }
   mcap_ = is_mcap_file(path);
   if (!mcap_) {
-    d.bag.emplace(path);
+    try {
+      d.bag.emplace(path);
+    } catch (const replay::BagError& e) {
+      throw std::runtime_error(std::string("not MCAP (no MCAP magic) and not a readable ROS 1 bag: ") + e.what());
+    }
     replay::BagReader& bag = *d.bag;
     if (!replay::is_laser_scan_type(bag.topic_type(scan_topic))) {
       std::vector<std::string> have;
@@ -69,6 +73,7 @@ ScanInput::ScanInput(const std::string& path, const std::string& scan_topic, con
   // scan then finds out as it goes)
   try {
     mcap::Reader r(path);
+    summary_ = r.has_summary();
     if (r.has_summary()) {
       std::vector<std::string> scans;
       bool have_scan = false, have_odom = odom_topic.empty();

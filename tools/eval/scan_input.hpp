@@ -27,6 +27,8 @@ class ScanInput {
   /// Messages on the scan topic and on both topics (MCAP: from the summary's statistics,
   /// 0 for a file without one).
   std::size_t scan_count() const { return scan_count_; }
+  /// false for an MCAP file without a summary (cut short): the counts are unknown (0).
+  bool has_counts() const { return !mcap_ || summary_; }
   std::size_t message_count() const { return message_count_; }
 
   /// Calls on_odom / on_scan for each message of the two topics in file order. The scan's
@@ -40,7 +42,7 @@ class ScanInput {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  bool mcap_ = false;
+  bool mcap_ = false, summary_ = false;
   std::size_t scan_count_ = 0, message_count_ = 0, skipped_ = 0;
 };
 

@@ -532,8 +532,12 @@ int track_bag(int argc, char** argv) {
   std::vector<MotObject> hyp;
   std::size_t scans = 0, track_rows = 0, k = 0, leg_count = 0;
   std::set<std::uint32_t> ids;
-  std::fprintf(stderr, "track-bag: %s (%s), %zu scans on %s\n", bag_path.c_str(), input.format(), input.scan_count(),
-               scan_topic.c_str());
+  if (input.has_counts())
+    std::fprintf(stderr, "track-bag: %s (%s), %zu scans on %s\n", bag_path.c_str(), input.format(), input.scan_count(),
+                 scan_topic.c_str());
+  else
+    std::fprintf(stderr, "track-bag: %s (%s without a summary: cut short?), reading %s to the end\n", bag_path.c_str(),
+                 input.format(), scan_topic.c_str());
   const auto on_odom = [&](const hal::Odometry& o) {
     progress.update(++k);
     odom_T_base = hal::odom_to_base(o);
