@@ -2,9 +2,13 @@
 
 #include <unistd.h>
 
+#include <cctype>
+#include <cerrno>
+#include <climits>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <stdexcept>
 
 namespace att::tools {
 
@@ -35,6 +39,56 @@ int dispatch(const char* prog, const char* description, const std::vector<Subcom
   }
   std::fprintf(stderr, "%s: error: unknown command '%s' (try --help)\n", prog, argv[1]);
   return 2;
+}
+
+std::string ArgCursor::value() {
+  if (i_ + 1 >= argc_) throw std::invalid_argument("option " + opt_ + " needs a value");
+  return argv_[++i_];
+}
+
+std::pair<long, long> ArgCursor::range() {
+  const std::string r = value();
+  const auto dash = r.find('-');
+  if (dash == std::string::npos) throw std::invalid_argument(opt_ + ": expected A-B, got '" + r + "'");
+  return {parse_long(opt_, r.substr(0, dash)), parse_long(opt_, r.substr(dash + 1))};
+}
+
+namespace {
+
+// strtod / strtol / strtoull over all of text; what = "a number" / "a whole number".
+template <class T, class F>
+T parse_all(const std::string& option, const std::string& text, const char* what, F conv) {
+  const char* b = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const T v = conv(b, &end);
+  if (text.empty() || end == b || *end != '\0' || std::isspace(static_cast<unsigned char>(*b)))
+    throw std::invalid_argument("option " + option + ": '" + text + "' is not " + what);
+  if (errno == ERANGE) throw std::invalid_argument("option " + option + ": '" + text + "' is out of range");
+  return v;
+}
+
+}  // namespace
+
+double ArgCursor::parse_real(const std::string& option, const std::string& text) {
+  return parse_all<double>(option, text, "a number", [](const char* s, char** e) { return std::strtod(s, e); });
+}
+
+long ArgCursor::parse_long(const std::string& option, const std::string& text) {
+  return parse_all<long>(option, text, "a whole number", [](const char* s, char** e) { return std::strtol(s, e, 10); });
+}
+
+int ArgCursor::parse_int(const std::string& option, const std::string& text) {
+  const long v = parse_long(option, text);
+  if (v < INT_MIN || v > INT_MAX) throw std::invalid_argument("option " + option + ": '" + text + "' is out of range");
+  return static_cast<int>(v);
+}
+
+unsigned long long ArgCursor::parse_u64(const std::string& option, const std::string& text) {
+  if (text.find('-') != std::string::npos)
+    throw std::invalid_argument("option " + option + ": '" + text + "' is not a whole number >= 0");
+  return parse_all<unsigned long long>(option, text, "a whole number >= 0",
+                                       [](const char* s, char** e) { return std::strtoull(s, e, 10); });
 }
 
 Progress::Progress(std::string label, std::size_t total)

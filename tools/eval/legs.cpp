@@ -16,6 +16,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "config/bind/people.hpp"
@@ -559,49 +560,41 @@ int legs(int argc, char** argv) {
   int every = 4;
   long neg_first = 0, neg_last = -1;
   std::string label_bag;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto val = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::runtime_error("option " + a + " needs a value");
-      return argv[++i];
-    };
+  for (tools::ArgCursor args(argc, argv); args.next();) {
+    const std::string& a = args.option();
     if (a == "--help" || a == "-h") {
       usage(stdout);
       return 0;
     } else if (a == "--json") {
       json = true;
     } else if (a == "--data") {
-      data = val();
+      data = args.value();
     } else if (a == "--model") {
-      model = val();
+      model = args.value();
     } else if (a == "--params") {
-      params_file = val();
+      params_file = args.value();
     } else if (a == "--threshold") {
-      threshold = std::stod(val());
+      threshold = args.real();
     } else if (a == "--validation-bag") {
-      val_bag = val();
+      val_bag = args.value();
     } else if (a == "--negative-bag") {
-      neg_bag = val();
+      neg_bag = args.value();
     } else if (a == "--label-bag") {
-      label_bag = val();
+      label_bag = args.value();
     } else if (a == "--negative-scans") {
-      const std::string r = val();
-      const auto dash = r.find('-');
-      if (dash == std::string::npos) throw std::runtime_error("--negative-scans: expected A-B, got '" + r + "'");
-      neg_first = std::stol(r.substr(0, dash));
-      neg_last = std::stol(r.substr(dash + 1));
+      std::tie(neg_first, neg_last) = args.range();
     } else if (a == "--scenario") {
-      scenario = val();
+      scenario = args.value();
     } else if (a == "--seconds") {
-      seconds = std::stod(val());
+      seconds = args.real();
     } else if (a == "--every") {
-      every = std::stoi(val());
+      every = args.integer();
     } else if (a == "--laser-height") {
-      laser_height = std::stod(val());
+      laser_height = args.real();
     } else if (a == "--own-beams") {
       strict_visibility = true;
     } else if (a == "--features-csv") {
-      features_csv = val();
+      features_csv = args.value();
     } else {
       std::fprintf(stderr, "attention-eval legs: error: unknown option '%s' (try --help)\n", a.c_str());
       return 2;

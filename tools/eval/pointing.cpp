@@ -14,6 +14,7 @@
 #include "core/pointing/pointing_pipeline.hpp"
 #include "tools/bench_pointing/experiment.hpp"
 #include "tools/bench_pointing/population.hpp"
+#include "tools/common/cli.hpp"
 #include "tools/eval/commands.hpp"
 
 #ifndef ATT_POINTING_DEFAULT_MODEL
@@ -111,52 +112,49 @@ void usage(const char* cmd, bool gestures) {
 
 Args parse(int argc, char** argv, bool gestures) {
   Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string s = argv[i];
-    auto val = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument(s + " needs a value");
-      return argv[++i];
-    };
+  for (tools::ArgCursor args(argc, argv); args.next();) {
+    const std::string& s = args.option();
     if (s == "--help" || s == "-h") {
       usage(argv[0], gestures);
       std::exit(0);
     } else if (s == "--json") a.json = true;
-    else if (s == "--tof") a.exp.tof = val();
-    else if (s == "--tof-amplitude-min") a.exp.tof_amplitude_min = std::stod(val());
-    else if (s == "--min-amplitude-at-1m") a.min_amplitude_at_1m = std::stod(val());
-    else if (s == "--hand-median") a.hand_median = std::stoi(val());
-    else if (s == "--seed") a.exp.seed = std::stoull(val()), a.seed_given = true;
-    else if (s == "--persons") a.exp.persons = std::stoi(val());
+    else if (s == "--tof") a.exp.tof = args.value();
+    else if (s == "--tof-amplitude-min") a.exp.tof_amplitude_min = args.real();
+    else if (s == "--min-amplitude-at-1m") a.min_amplitude_at_1m = args.real();
+    else if (s == "--hand-median") a.hand_median = args.integer();
+    else if (s == "--seed") a.exp.seed = args.u64(), a.seed_given = true;
+    else if (s == "--persons") a.exp.persons = args.integer();
     else if (s == "--distance") {
-      const std::string v = val();
+      const std::string v = args.value();
       const auto c = v.find(':');
-      a.exp.distance_min_m = std::stod(v.substr(0, c));
-      a.exp.distance_max_m = c == std::string::npos ? a.exp.distance_min_m : std::stod(v.substr(c + 1));
+      a.exp.distance_min_m = tools::ArgCursor::parse_real(s, v.substr(0, c));
+      a.exp.distance_max_m =
+          c == std::string::npos ? a.exp.distance_min_m : tools::ArgCursor::parse_real(s, v.substr(c + 1));
       a.distance_given = true;
     }
-    else if (!gestures && s == "--population") a.population = std::stoi(val());
-    else if (!gestures && s == "--session-gestures") a.pop.gestures_per_session = std::stoi(val());
-    else if (!gestures && s == "--only-session") a.pop.only_session = std::stoi(val()); else if (s == "--faces-away") a.exp.faces_away = true;
+    else if (!gestures && s == "--population") a.population = args.integer();
+    else if (!gestures && s == "--session-gestures") a.pop.gestures_per_session = args.integer();
+    else if (!gestures && s == "--only-session") a.pop.only_session = args.integer(); else if (s == "--faces-away") a.exp.faces_away = true;
     else if (s == "--second-person") a.exp.second_person = true;
-    else if (s == "--save-runs") a.save_runs = val();
-    else if (s == "--hold-spread") a.hold_spread_m = std::stod(val());
+    else if (s == "--save-runs") a.save_runs = args.value();
+    else if (s == "--hold-spread") a.hold_spread_m = args.real();
     else if (s == "--reject-border") a.reject_border = true;
     else if (s == "--keep-cut") a.keep_cut = true;
-    else if (s == "--load-runs") a.load_runs = val();
-    else if (s == "--hold-posterior") a.hold_posterior = std::stod(val());
+    else if (s == "--load-runs") a.load_runs = args.value();
+    else if (s == "--hold-posterior") a.hold_posterior = args.real();
     else if (gestures && s == "--on-train") a.on_train = true;
-    else if (gestures && s == "--still-speed") a.still_speed = std::stod(val());
+    else if (gestures && s == "--still-speed") a.still_speed = args.real();
     else if (gestures && s == "--states") {
-      const std::string v = val();
+      const std::string v = args.value();
       if (std::sscanf(v.c_str(), "%d,%d,%d,%d", &a.states[0], &a.states[1], &a.states[2], &a.states[3]) != 4)
         throw std::invalid_argument("--states needs R,P,H,T (states of rest, preparation, hold, retraction)");
     }
-    else if (!gestures && s == "--scenario") a.exp.scenario_file = val();
-    else if (!gestures && s == "--plot") a.plot = val();
-    else if (!gestures && s == "--model") a.model = val();
-    else if (!gestures && s == "--debug-png") a.debug_dir = val();
-    else if (s == "--gestures-csv") a.gestures_csv = val();
-    else if (!gestures && s == "--debug-every") a.debug_every = std::max(1, std::stoi(val()));
+    else if (!gestures && s == "--scenario") a.exp.scenario_file = args.value();
+    else if (!gestures && s == "--plot") a.plot = args.value();
+    else if (!gestures && s == "--model") a.model = args.value();
+    else if (!gestures && s == "--debug-png") a.debug_dir = args.value();
+    else if (s == "--gestures-csv") a.gestures_csv = args.value();
+    else if (!gestures && s == "--debug-every") a.debug_every = std::max(1, args.integer());
     else throw std::invalid_argument("unknown option '" + s + "' (see --help)");
   }
   if (a.exp.persons < (gestures ? 2 : 1)) throw std::invalid_argument("--persons too small");

@@ -432,30 +432,26 @@ int track_bag(int argc, char** argv) {
   bool json = false, scan_evidence = true, gt_foreground = false;
   double match = 0.75, leg_threshold = -1, gt_pair = 0.6;
   std::string gt_legs_topic, gt_out_path, det_out_path;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto val = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::runtime_error("option " + a + " needs a value");
-      return argv[++i];
-    };
+  for (tools::ArgCursor args(argc, argv); args.next();) {
+    const std::string& a = args.option();
     if (a == "--help" || a == "-h") {
       usage_bag(stdout);
       return 0;
-    } else if (a == "--bag") bag_path = val();
-    else if (a == "--scan-topic") scan_topic = val();
-    else if (a == "--odom-topic") odom_topic = val();
-    else if (a == "--gt") gt_path = val();
-    else if (a == "--out") out_path = val();
+    } else if (a == "--bag") bag_path = args.value();
+    else if (a == "--scan-topic") scan_topic = args.value();
+    else if (a == "--odom-topic") odom_topic = args.value();
+    else if (a == "--gt") gt_path = args.value();
+    else if (a == "--out") out_path = args.value();
     else if (a == "--json") json = true;
-    else if (a == "--leg-model") model = val();
-    else if (a == "--params") params_file = val();
-    else if (a == "--match-distance") match = std::stod(val());
-    else if (a == "--leg-threshold") leg_threshold = std::stod(val());
+    else if (a == "--leg-model") model = args.value();
+    else if (a == "--params") params_file = args.value();
+    else if (a == "--match-distance") match = args.real();
+    else if (a == "--leg-threshold") leg_threshold = args.real();
     else if (a == "--no-scan-evidence") scan_evidence = false;
-    else if (a == "--gt-legs-topic") gt_legs_topic = val();
-    else if (a == "--gt-pair-distance") gt_pair = std::stod(val());
-    else if (a == "--gt-out") gt_out_path = val();
-    else if (a == "--detections-out") det_out_path = val();
+    else if (a == "--gt-legs-topic") gt_legs_topic = args.value();
+    else if (a == "--gt-pair-distance") gt_pair = args.real();
+    else if (a == "--gt-out") gt_out_path = args.value();
+    else if (a == "--detections-out") det_out_path = args.value();
     else if (a == "--gt-foreground") gt_foreground = true;
     else {
       usage_bag(stderr);
@@ -844,23 +840,19 @@ int tracking(int argc, char** argv) {
   std::string scenario, model = default_model(), params_file, frames_path;
   bool json = false, single_laser = false, scan_evidence = true;
   double duration = -1, verify_rate = 5.0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto val = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::runtime_error("option " + a + " needs a value");
-      return argv[++i];
-    };
+  for (tools::ArgCursor args(argc, argv); args.next();) {
+    const std::string& a = args.option();
     if (a == "--help" || a == "-h") {
       usage_sim(stdout);
       return 0;
-    } else if (a == "--scenario") scenario = val();
+    } else if (a == "--scenario") scenario = args.value();
     else if (a == "--json") json = true;
-    else if (a == "--duration") duration = std::stod(val());
-    else if (a == "--leg-model") model = val();
-    else if (a == "--params") params_file = val();
+    else if (a == "--duration") duration = args.real();
+    else if (a == "--leg-model") model = args.value();
+    else if (a == "--params") params_file = args.value();
     else if (a == "--single-laser") single_laser = true;
-    else if (a == "--verify-rate") verify_rate = std::stod(val());
-    else if (a == "--frames-csv") frames_path = val();
+    else if (a == "--verify-rate") verify_rate = args.real();
+    else if (a == "--frames-csv") frames_path = args.value();
     else if (a == "--no-scan-evidence") scan_evidence = false;
     else {
       usage_sim(stderr);

@@ -16,6 +16,7 @@
 #include "config/bind/people.hpp"
 #include "core/people/leg_autolabel.hpp"
 #include "drivers/replay/annotated_scans.hpp"
+#include "tools/common/cli.hpp"
 #include "tools/train/commands.hpp"
 
 namespace att::train {
@@ -50,35 +51,31 @@ int annotate_legs(int argc, char** argv) {
   std::string bag, topic, out, params_file, gt_out;
   core::people::AutoLabelParams ap;
   long first = 0, last = -1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto val = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::runtime_error("option " + a + " needs a value");
-      return argv[++i];
-    };
+  for (tools::ArgCursor args(argc, argv); args.next();) {
+    const std::string& a = args.option();
     if (a == "--help" || a == "-h") {
       usage(stdout);
       return 0;
     } else if (a == "--bag") {
-      bag = val();
+      bag = args.value();
     } else if (a == "--topic") {
-      topic = val();
+      topic = args.value();
     } else if (a == "--out") {
-      out = val();
+      out = args.value();
     } else if (a == "--params") {
-      params_file = val();
+      params_file = args.value();
     } else if (a == "--min-travel") {
-      ap.min_travel_m = std::stod(val());
+      ap.min_travel_m = args.real();
     } else if (a == "--motion-window") {
-      ap.motion_window_s = std::stod(val());
+      ap.motion_window_s = args.real();
     } else if (a == "--min-scans") {
-      ap.min_scans = std::stoi(val());
+      ap.min_scans = args.integer();
     } else if (a == "--gt-out") {
-      gt_out = val();
+      gt_out = args.value();
     } else if (a == "--first-scan") {
-      first = std::stol(val());
+      first = args.whole();
     } else if (a == "--last-scan") {
-      last = std::stol(val());
+      last = args.whole();
     } else {
       std::fprintf(stderr, "attention-train annotate-legs: error: unknown option '%s' (try --help)\n", a.c_str());
       return 2;

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -90,7 +91,7 @@ void usage(FILE* f) {
                kDefaultTwoLegWidth, kDefaultPositiveWeight);
 }
 
-// "a,b,c" -> {a, b, c}; parse(text) converts one item (std::stod, std::stoi).
+// "a,b,c" -> {a, b, c}; parse(text) converts one item.
 template <class T, class Parse>
 std::vector<T> parse_csv_items(const std::string& s, Parse parse) {
   std::vector<T> out;
@@ -104,16 +105,17 @@ std::vector<T> parse_csv_items(const std::string& s, Parse parse) {
   return out;
 }
 
-std::vector<double> parse_doubles(const std::string& s) {
-  return parse_csv_items<double>(s, [](const std::string& x) { return std::stod(x); });
+// option names the option (or the default) that s is the value of, for the error on a bad number.
+std::vector<double> parse_doubles(const std::string& s, const std::string& option) {
+  return parse_csv_items<double>(s, [&](const std::string& x) { return tools::ArgCursor::parse_real(option, x); });
 }
 
 std::vector<std::string> parse_strings(const std::string& s) {
   return parse_csv_items<std::string>(s, [](const std::string& x) { return x; });
 }
 
-std::vector<int> parse_list(const std::string& s) {
-  return parse_csv_items<int>(s, [](const std::string& x) { return std::stoi(x); });
+std::vector<int> parse_list(const std::string& s, const std::string& option) {
+  return parse_csv_items<int>(s, [&](const std::string& x) { return tools::ArgCursor::parse_int(option, x); });
 }
 
 }  // namespace
@@ -126,73 +128,65 @@ int legs(int argc, char** argv) {
   std::vector<int> bags = {1, 2, 3, 4, 6};
   bool positive_bag_negatives = true, recede_negatives = false;
   double two_leg_width = kDefaultTwoLegWidth;
-  std::vector<double> recede = parse_doubles(kDefaultRecede);
+  std::vector<double> recede = parse_doubles(kDefaultRecede, "--recede (default)");
   double recede_min_range = kDefaultRecedeMinRange, recede_increment_deg = 0.0;
   std::vector<double> scales = {1.0}, spread;
   std::vector<std::string> label_bags = parse_strings(kDefaultLabelBags);
   double label_max_range = 1e9;
   long neg_first = 0, neg_last = -1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto val = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::runtime_error("option " + a + " needs a value");
-      return argv[++i];
-    };
+  for (tools::ArgCursor args(argc, argv); args.next();) {
+    const std::string& a = args.option();
     if (a == "--help" || a == "-h") {
       usage(stdout);
       return 0;
     } else if (a == "--data") {
-      data = val();
+      data = args.value();
     } else if (a == "--out") {
-      out = val();
+      out = args.value();
     } else if (a == "--params") {
-      params_file = val();
+      params_file = args.value();
     } else if (a == "--trees") {
-      tp.trees = std::stoi(val());
+      tp.trees = args.integer();
     } else if (a == "--depth") {
-      tp.max_depth = std::stoi(val());
+      tp.max_depth = args.integer();
     } else if (a == "--min-samples") {
-      tp.min_sample_count = std::stoi(val());
+      tp.min_sample_count = args.integer();
     } else if (a == "--seed") {
-      tp.seed = std::stoull(val());
+      tp.seed = args.u64();
     } else if (a == "--positive-radius") {
-      pos_r = std::stod(val());
+      pos_r = args.real();
     } else if (a == "--ignore-radius") {
-      ign_r = std::stod(val());
+      ign_r = args.real();
     } else if (a == "--positive-weight") {
-      tp.positive_weight = std::stod(val());
+      tp.positive_weight = args.real();
     } else if (a == "--no-positive-bag-negatives") {
       positive_bag_negatives = false;
     } else if (a == "--two-leg-width") {
-      two_leg_width = std::stod(val());
+      two_leg_width = args.real();
     } else if (a == "--two-leg-weight") {
-      tp.two_leg_weight = std::stod(val());
+      tp.two_leg_weight = args.real();
     } else if (a == "--features-csv") {
-      features_csv = val();
+      features_csv = args.value();
     } else if (a == "--recede") {
-      recede = parse_doubles(val());
+      recede = parse_doubles(args.value(), a);
     } else if (a == "--spread") {
-      spread = parse_doubles(val());
+      spread = parse_doubles(args.value(), a);
     } else if (a == "--scales") {
-      scales = parse_doubles(val());
+      scales = parse_doubles(args.value(), a);
     } else if (a == "--recede-increment-deg") {
-      recede_increment_deg = std::stod(val());
+      recede_increment_deg = args.real();
     } else if (a == "--recede-min-range") {
-      recede_min_range = std::stod(val());
+      recede_min_range = args.real();
     } else if (a == "--recede-negatives") {
       recede_negatives = true;
     } else if (a == "--negative-scans") {
-      const std::string r = val();
-      const auto dash = r.find('-');
-      if (dash == std::string::npos) throw std::runtime_error("--negative-scans: expected A-B, got '" + r + "'");
-      neg_first = std::stol(r.substr(0, dash));
-      neg_last = std::stol(r.substr(dash + 1));
+      std::tie(neg_first, neg_last) = args.range();
     } else if (a == "--label-max-range") {
-      label_max_range = std::stod(val());
+      label_max_range = args.real();
     } else if (a == "--label-bags") {
-      label_bags = parse_strings(val());
+      label_bags = parse_strings(args.value());
     } else if (a == "--train-bags") {
-      bags = parse_list(val());
+      bags = parse_list(args.value(), a);
     } else {
       std::fprintf(stderr, "attention-train legs: error: unknown option '%s' (try --help)\n", a.c_str());
       return 2;

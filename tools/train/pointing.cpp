@@ -8,6 +8,7 @@
 
 #include "core/pointing/hmm.hpp"
 #include "tools/bench_pointing/experiment.hpp"
+#include "tools/common/cli.hpp"
 #include "tools/train/commands.hpp"
 
 namespace att::train {
@@ -17,12 +18,8 @@ int pointing(int argc, char** argv) {
   pointing_eval::ExperimentOptions o;
   o.seed = 101;  // not the evaluation's seed: the shipped model is not tested on its training persons
   o.persons = 8;
-  for (int i = 1; i < argc; ++i) {
-    const std::string s = argv[i];
-    auto val = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument(s + " needs a value");
-      return argv[++i];
-    };
+  for (tools::ArgCursor args(argc, argv); args.next();) {
+    const std::string& s = args.option();
     if (s == "--help" || s == "-h") {
       std::printf(
           "usage: attention-train pointing [--out FILE] [--persons N] [--seed N] [--tof sr4000|modern]\n"
@@ -33,12 +30,12 @@ int pointing(int argc, char** argv) {
           "the daemon's is config/models/pointing_hmm.yaml). Seed default 101 (the evaluation uses 1).\n"
           "--save-runs / --load-runs: write / replay the simulated records (attention-eval's cache format).\n");
       return 0;
-    } else if (s == "--out") out = val();
-    else if (s == "--persons") o.persons = std::stoi(val());
-    else if (s == "--seed") o.seed = std::stoull(val());
-    else if (s == "--tof") o.tof = val();
-    else if (s == "--save-runs") save_runs = val();
-    else if (s == "--load-runs") load_runs = val();
+    } else if (s == "--out") out = args.value();
+    else if (s == "--persons") o.persons = args.integer();
+    else if (s == "--seed") o.seed = args.u64();
+    else if (s == "--tof") o.tof = args.value();
+    else if (s == "--save-runs") save_runs = args.value();
+    else if (s == "--load-runs") load_runs = args.value();
     else throw std::invalid_argument("unknown option '" + s + "' (see --help)");
   }
   if (o.persons < 1) throw std::invalid_argument("--persons must be >= 1");
