@@ -67,6 +67,26 @@ double pct(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
 }
 
+// people_n, people_p50_ms, people_p99_ms, people_max_ms: scan stamp (the /people header's)
+// -> receive time at the peer, over the non-empty /people samples received in [wall0, wall1].
+// Returns people_n.
+std::size_t set_people_latency(benchmark::State& state, const FastDdsPeer& peer, int people,
+                               std::chrono::system_clock::time_point wall0, std::chrono::system_clock::time_point wall1) {
+  std::vector<double> lat;
+  for (const auto& s : peer.samples(people)) {
+    if (s.received < wall0 || s.received > wall1) continue;
+    const auto m = att::testing::decode_people(s.bytes);
+    if (m.people.empty()) continue;
+    const double rx = std::chrono::duration<double>(s.received.time_since_epoch()).count();
+    lat.push_back((rx - m.header.stamp.seconds()) * 1e3);
+  }
+  state.counters["people_n"] = static_cast<double>(lat.size());
+  state.counters["people_p50_ms"] = pct(lat, 0.5);
+  state.counters["people_p99_ms"] = pct(lat, 0.99);
+  state.counters["people_max_ms"] = lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end());
+  return lat.size();
+}
+
 long long ticks(const std::map<int, att::tools::ThreadTicks>& t, const char* only = nullptr) {
   long long n = 0;
   for (const auto& [tid, v] : t)
@@ -144,21 +164,10 @@ void BM_Daemon(benchmark::State& state) {
     state.counters["tracker_p50_us"] = pct(loop_us, 0.5);
     state.counters["tracker_p99_us"] = pct(loop_us, 0.99);
     state.counters["tracker_max_us"] = max_us;
-    std::vector<double> lat;
-    for (const auto& s : peer.samples(people)) {
-      if (s.received < wall0 || s.received > wall1) continue;
-      const auto m = att::testing::decode_people(s.bytes);
-      if (m.people.empty()) continue;
-      const double rx = std::chrono::duration<double>(s.received.time_since_epoch()).count();
-      lat.push_back((rx - m.header.stamp.seconds()) * 1e3);
-    }
-    state.counters["people_n"] = static_cast<double>(lat.size());
-    state.counters["people_p50_ms"] = pct(lat, 0.5);
-    state.counters["people_p99_ms"] = pct(lat, 0.99);
-    state.counters["people_max_ms"] = lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end());
+    const std::size_t people_n = set_people_latency(state, peer, people, wall0, wall1);
     std::fprintf(stderr, "bench_ros2: dds %d: cpu %.1f %% of a core, tracker p50 %.0f us p99 %.0f us, %zu /people samples\n",
                  dds ? 1 : 0, state.counters["cpu_pct"].value, state.counters["tracker_p50_us"].value,
-                 state.counters["tracker_p99_us"].value, lat.size());
+                 state.counters["tracker_p99_us"].value, people_n);
   }
 }
 BENCHMARK(BM_Daemon)->ArgName("dds")->Arg(0)->Arg(1)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
@@ -270,20 +279,9 @@ void BM_Ros2In(benchmark::State& state) {
     for (const char* n : {"ros2_laser_low", "ros2_laser_high", "ros2_odometry"})
       readers += 100.0 * static_cast<double>(ticks(b, n) - ticks(a, n)) / hz / wall;
     state.counters["readers_cpu_pct"] = readers;
-    std::vector<double> lat;
-    for (const auto& s : peer.samples(people)) {
-      if (s.received < wall0 || s.received > wall1) continue;
-      const auto m = att::testing::decode_people(s.bytes);
-      if (m.people.empty()) continue;
-      const double rx = std::chrono::duration<double>(s.received.time_since_epoch()).count();
-      lat.push_back((rx - m.header.stamp.seconds()) * 1e3);
-    }
-    state.counters["people_n"] = static_cast<double>(lat.size());
-    state.counters["people_p50_ms"] = pct(lat, 0.5);
-    state.counters["people_p99_ms"] = pct(lat, 0.99);
-    state.counters["people_max_ms"] = lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end());
+    const std::size_t people_n = set_people_latency(state, peer, people, wall0, wall1);
     std::fprintf(stderr, "bench_ros2: ros2 drivers: cpu %.1f %% (readers %.1f %%), %zu /people samples, p99 %.2f ms\n",
-                 state.counters["cpu_pct"].value, readers, lat.size(), state.counters["people_p99_ms"].value);
+                 state.counters["cpu_pct"].value, readers, people_n, state.counters["people_p99_ms"].value);
   }
   std::remove(cfg.c_str());
 }
