@@ -32,6 +32,7 @@
 #include "tests/dds/fastcdr_encode.hpp"
 #include "tests/dds/fastdds_peer.hpp"
 #include "tests/dds/only_loopback.hpp"
+#include "tests/dds/origin_probe.hpp"
 #include "tools/attentionctl/client.hpp"
 
 namespace {
@@ -52,29 +53,6 @@ RosTime ros_time(hal::Time t, std::chrono::nanoseconds offset) {
   const std::int64_t n = (t.time_since_epoch() + offset).count();
   return {static_cast<int32_t>(n / 1000000000), static_cast<uint32_t>(n % 1000000000)};
 }
-
-/// Remembers the daemon's time origin (the sim world's t = 0 in the sim run).
-class OriginProbe : public daemon::Sink {
- public:
-  explicit OriginProbe(std::atomic<std::int64_t>& origin) : origin_(origin) {}
-  const char* name() const override { return "record"; }
-  daemon::Topics consumes() const override { return daemon::topics({daemon::Topic::kEvents}); }
-  void attach(daemon::SinkPort& port, const daemon::SinkContext& ctx) override {
-    port_ = &port;
-    origin_ = ctx.origin.time_since_epoch().count();
-  }
-  void run(const std::atomic<bool>& stop, daemon::LoopStats& ls) override {
-    while (!stop.load()) {
-      ls.beat(hal::Clock::now());
-      port_->bell().wait(100ms);
-      port_->drain_events([](const daemon::Event&) {});
-    }
-  }
-
- private:
-  std::atomic<std::int64_t>& origin_;
-  daemon::SinkPort* port_ = nullptr;
-};
 
 std::string write_config(const std::string& lasers_and_odometry) {
   const std::string path = "/tmp/att-ros2-backends-" + std::to_string(::getpid()) + ".yaml";

@@ -24,35 +24,13 @@
 #include "tests/dds/fastcdr_decode.hpp"
 #include "tests/dds/fastdds_peer.hpp"
 #include "tests/dds/only_loopback.hpp"
+#include "tests/dds/origin_probe.hpp"
 #include "tools/attentionctl/client.hpp"
 
 namespace {
 
 using namespace att;
 using namespace att::testing;
-
-/// Remembers the daemon's time origin (scenario t = 0) for the ground truth.
-class OriginProbe : public daemon::Sink {
- public:
-  explicit OriginProbe(std::atomic<std::int64_t>& origin) : origin_(origin) {}
-  const char* name() const override { return "record"; }
-  daemon::Topics consumes() const override { return daemon::topics({daemon::Topic::kEvents}); }
-  void attach(daemon::SinkPort& port, const daemon::SinkContext& ctx) override {
-    port_ = &port;
-    origin_ = ctx.origin.time_since_epoch().count();
-  }
-  void run(const std::atomic<bool>& stop, daemon::LoopStats& ls) override {
-    while (!stop.load()) {
-      ls.beat(hal::Clock::now());
-      port_->bell().wait(std::chrono::milliseconds(100));
-      port_->drain_events([](const daemon::Event&) {});
-    }
-  }
-
- private:
-  std::atomic<std::int64_t>& origin_;
-  daemon::SinkPort* port_ = nullptr;
-};
 
 TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
   const std::string others = non_loopback_interfaces();
