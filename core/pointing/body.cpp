@@ -280,6 +280,70 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
       }
     }
   }
+  // Shoulder bridge (BodyParams::shoulder_bridge_m): a multi-source breadth-first search
+  // in the image from the boundary of the body's shoulder zone, through pixels of any
+  // kind, up to the bridge length in pixels at the source's depth; a valid pixel not grown
+  // yet within the bridge length in 3D of its source joins the body (cost and parent from
+  // the source), and the growth goes on from it.
+  if (p_.shoulder_bridge_m > 0) {
+    const float gap = static_cast<float>(p_.shoulder_bridge_m);
+    const float zone = static_cast<float>(p_.shoulder_bridge_below_head_m);
+    bridge_src_.assign(n, -1);
+    bridge_steps_.assign(n, 0);
+    bridge_queue_.clear();
+    const int grown = qt;
+    for (int k = 0; k < grown; ++k) {
+      const int i = queue_[k];
+      const std::size_t is = static_cast<std::size_t>(i);
+      const float dz = -(c.points[is] - head).dot(up);
+      if (dz < 0.f || dz > zone) continue;
+      const int u = i % w, v = i / w;
+      bool boundary = false;
+      for (int kk = 0; kk < 8 && !boundary; ++kk) {
+        const int uu = u + kDu[kk], vv = v + kDv[kk];
+        boundary = uu >= 0 && vv >= 0 && uu < w && vv < h && out.label[static_cast<std::size_t>(vv) * w + uu] == kLabelNone;
+      }
+      if (!boundary) continue;
+      bridge_src_[is] = i;
+      bridge_queue_.push_back(i);
+    }
+    std::size_t bh = 0;
+    const int before = qt;
+    while (bh < bridge_queue_.size()) {
+      const int i = bridge_queue_[bh++];
+      const std::size_t is = static_cast<std::size_t>(i);
+      const int src = bridge_src_[is];
+      const Eigen::Vector3f& ps = c.points[static_cast<std::size_t>(src)];
+      const int max_steps = std::min(255, static_cast<int>(std::ceil(gap * intr.fx / std::max(0.3f, ps.z()))));
+      if (bridge_steps_[is] >= max_steps) continue;
+      const int u = i % w, v = i / w;
+      for (int kk = 0; kk < 8; ++kk) {
+        const int uu = u + kDu[kk], vv = v + kDv[kk];
+        if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+        const int j = vv * w + uu;
+        const std::size_t js = static_cast<std::size_t>(j);
+        if (bridge_src_[js] >= 0 || out.label[js] != kLabelNone) continue;
+        bridge_src_[js] = src;
+        bridge_steps_[js] = static_cast<std::uint8_t>(bridge_steps_[is] + 1);
+        if (c.valid[js]) {
+          const Eigen::Vector3f& q = c.points[js];
+          const float d2 = (q - ps).squaredNorm();
+          if (d2 <= gap * gap && in_bounds(q) && !edge_at(uu, vv)) {
+            out.label[js] = kLabelBody;
+            out.cost_m[js] = out.cost_m[static_cast<std::size_t>(src)] + std::sqrt(d2);
+            parent_[js] = src;
+            queue_[qt++] = j;
+            continue;  // grown below; the search does not pass through new body pixels
+          }
+        }
+        bridge_queue_.push_back(j);
+      }
+    }
+    if (qt > before) {
+      qh = before;
+      grow();
+    }
+  }
   const int body_n = qt;
   out.body_points = body_n;
   out.ok = true;

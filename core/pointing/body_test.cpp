@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/pointing/head.hpp"
+#include "core/pointing/pointing_pipeline.hpp"
 #include "core/pointing/testing/synthetic.hpp"
 
 namespace att::core::pointing {
@@ -12,6 +13,7 @@ using testing::SynthPerson;
 using testing::SynthScene;
 
 const hal::Intrinsics kSr4000 = testing::intrinsics(176, 144, 43.6, 34.6);
+
 
 Eigen::Vector3f up_optical(const SynthScene& s) {
   return (testing::camera_pose(s).linear().transpose() * Eigen::Vector3d::UnitZ()).cast<float>();
@@ -204,6 +206,7 @@ TEST_F(BodyFixture, GrowthStepsOverAOnePixelGapAtTheShoulder) {
   auto hand_error = [&](bool bridge) {
     BodyParams bp;
     bp.grow_bridge_invalid = bridge;
+    bp.shoulder_bridge_m = 0;  // this test is about the one-pixel bridge alone
     BodySegmenter seg(bp);
     seg.segment(c, f.intrinsics, to_optical(s, p.eye), up_optical(s), r);
     if (!r.ok || r.pointing_arm < 0) return 1e9f;
@@ -211,6 +214,36 @@ TEST_F(BodyFixture, GrowthStepsOverAOnePixelGapAtTheShoulder) {
   };
   EXPECT_LT(hand_error(true), 0.08f);
   EXPECT_GT(hand_error(false), 0.3f);  // without the bridge: no arm, or a piece that is not the hand
+}
+
+// Issue 15: a raised arm 2-3 cm beside the shoulders (background between them, no pixel
+// of the arm touches the torso: a narrow chest under broad shoulders) is never grown from
+// the head; the shoulder bridge reaches it.
+TEST_F(BodyFixture, ShoulderBridgeReachesAnArmBesideTheShoulder) {
+  p.pos = Eigen::Vector3d(2.3, 0, 0);
+  p.arm_dir = Eigen::Vector3d(-0.3, 0.8, 0.5).normalized();
+  testing::add_person(s, p);
+  // Move the right arm (the last two capsules) 12 cm outwards: its inner surface is then
+  // 2.5 cm beside the shoulder capsule's end.
+  const Eigen::Vector3d shift(0, 0.12, 0);
+  for (std::size_t k = s.capsules.size() - 2; k < s.capsules.size(); ++k) {
+    s.capsules[k].a += shift;
+    s.capsules[k].b += shift;
+  }
+  p.hand += shift;
+  testing::render(s, kSr4000, f, 0.0);
+  make_cloud(f, c);
+  const Eigen::Vector3f hand = to_optical(s, p.hand);
+  auto hand_error = [&](double bridge_m) {
+    BodyParams bp;
+    bp.shoulder_bridge_m = bridge_m;
+    BodySegmenter seg(bp);
+    seg.segment(c, f.intrinsics, to_optical(s, p.eye), up_optical(s), r);
+    if (!r.ok || r.pointing_arm < 0) return 1e9f;
+    return (r.arms[static_cast<std::size_t>(r.pointing_arm)].hand - hand).norm();
+  };
+  EXPECT_GT(hand_error(0.0), 0.3f);  // without the bridge: no arm
+  EXPECT_LT(hand_error(BodyParams{}.shoulder_bridge_m), 0.08f);
 }
 
 TEST(HeadCentroid, RejectsBackgroundInFaceBox) {
@@ -233,6 +266,41 @@ TEST(HeadCentroid, RejectsBackgroundInFaceBox) {
   ASSERT_TRUE(ht.centroid_from_box(c, cv::Rect(u - half, v - half, 2 * half, 2 * half), m, n));
   EXPECT_LT((m - h).norm(), 0.12f);
   EXPECT_LT(m.z(), 2.0f);  // on the face, not pulled towards the wall
+}
+
+// Issue 15: while no head is found, every other face search runs at the far scale (a face
+// at head.max_range_m >= far_face_px_at_max_range px); with it off, always at `upsample`.
+TEST(HeadTracker, EveryOtherSearchWithoutAHeadRunsAtTheFarScale) {
+  SynthScene s;
+  s.wall_x_m = 3.0;  // a wall, nobody: no face is found
+  hal::TofFrame f;
+  testing::render(s, kSr4000, f);
+  Cloud c;
+  make_cloud(f, c);
+  const Eigen::Vector3f up = up_optical(s);
+  const CascadePaths cascades = default_cascades();
+  auto scales = [&](int far_px) {
+    HeadParams hp;
+    hp.search_every_frames = 1;
+    hp.far_face_px_at_max_range = far_px;
+    HeadTracker ht(hp, cascades.frontal, "");
+    std::vector<double> sc;
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_FALSE(ht.update(f, c, up).valid);
+      sc.push_back(ht.last_search_scale());
+    }
+    return sc;
+  };
+  const double base = HeadParams{}.upsample;
+  const double far = 24 * HeadParams{}.max_range_m / (kSr4000.fx * 0.16);  // head.cpp's nominal 16 cm face
+  ASSERT_GT(far, base);
+  const std::vector<double> on = scales(24), off = scales(0);
+  ASSERT_EQ(on.size(), 4u);
+  EXPECT_NEAR(on[0], base, 1e-9);
+  EXPECT_NEAR(on[1], far, 1e-6);
+  EXPECT_NEAR(on[2], base, 1e-9);
+  EXPECT_NEAR(on[3], far, 1e-6);
+  for (double x : off) EXPECT_NEAR(x, base, 1e-9);
 }
 
 TEST(HeadTracker, FollowsMovingHeadIn3D) {

@@ -29,6 +29,7 @@ void HeadTracker::reset() {
   state_ = HeadState{};
   lost_frames_ = 0;
   search_skip_ = 0;
+  searches_ = 0;
 }
 
 void HeadTracker::seed(const Eigen::Vector3f& c) {
@@ -88,7 +89,7 @@ bool HeadTracker::centroid_from_box(const Cloud& c, const cv::Rect& box, Eigen::
   return true;
 }
 
-bool HeadTracker::detect(const hal::TofFrame& f, const Cloud& c, const Eigen::Vector3f& up,
+bool HeadTracker::detect(const hal::TofFrame& f, const Cloud& c, const Eigen::Vector3f& up, bool far_scale,
                          const std::optional<Eigen::Vector3f>& prefer) {
   ++detector_runs_;
   const int w = f.intrinsics.width, h = f.intrinsics.height;
@@ -114,6 +115,9 @@ bool HeadTracker::detect(const hal::TofFrame& f, const Cloud& c, const Eigen::Ve
   double sc = std::max(1.0, p_.upsample);
   if (p_.min_face_px_at_max_range > 0 && f.intrinsics.fx > 0)
     sc = std::max(sc, std::min(4.0, p_.min_face_px_at_max_range * p_.max_range_m / (f.intrinsics.fx * kFaceWidthM)));
+  if (far_scale && p_.far_face_px_at_max_range > 0 && f.intrinsics.fx > 0)
+    sc = std::max(sc, std::min(4.0, p_.far_face_px_at_max_range * p_.max_range_m / (f.intrinsics.fx * kFaceWidthM)));
+  last_scale_ = sc;
   cv::resize(amp8_, up8_, cv::Size(), sc, sc, cv::INTER_LINEAR);
   const double fx = f.intrinsics.fx;
   const int min_px = std::max(kCascadeFloorPx, static_cast<int>(fx * kFaceWidthM / p_.max_range_m * sc * 0.7));
@@ -220,8 +224,11 @@ const HeadState& HeadTracker::update(const hal::TofFrame& f, const Cloud& c, con
   const bool search_now = state_.valid || p_.search_every_frames <= 1 || search_skip_ <= 0;
   if (!state_.valid && search_now) search_skip_ = p_.search_every_frames - 1;
   else if (!state_.valid) --search_skip_;
-  if (has_cascades() && search_now && detect(f, c, up, prefer)) {
+  // Every other search without a tracked head at the far scale (HeadParams::far_face_px_at_max_range).
+  const bool far = search_now && !state_.valid && (searches_++ % 2) == 1;
+  if (has_cascades() && search_now && detect(f, c, up, far, prefer)) {
     lost_frames_ = 0;
+    searches_ = 0;
     // Measure where the head top is relative to the face centroid, for tracking.
     const Eigen::Vector3f m = state_.centroid;
     float top = m.dot(up);

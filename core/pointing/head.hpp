@@ -49,13 +49,15 @@ class HeadTracker {
   bool has_cascades() const { return !frontal_.empty() || !profile_.empty(); }
   /// Number of face-detector runs so far (benchmarks, tests).
   long detector_runs() const { return detector_runs_; }
+  /// Amplitude upsampling of the last face search (HeadParams::far_face_px_at_max_range; tests).
+  double last_search_scale() const { return last_scale_; }
 
   /// Centroid of the face box's 3D points with outlier rejection (paper V-1). Exposed
   /// for tests. Returns false if too few points.
   bool centroid_from_box(const Cloud& c, const cv::Rect& box, Eigen::Vector3f& centroid, int& n) const;
 
  private:
-  bool detect(const hal::TofFrame& f, const Cloud& c, const Eigen::Vector3f& up,
+  bool detect(const hal::TofFrame& f, const Cloud& c, const Eigen::Vector3f& up, bool far_scale,
               const std::optional<Eigen::Vector3f>& prefer);
   bool track(const Cloud& c, const hal::Intrinsics& intr, const Eigen::Vector3f& up);
 
@@ -69,6 +71,8 @@ class HeadTracker {
   int lost_frames_ = 0;
   int search_skip_ = 0;  ///< frames to skip before the next face search (search_every_frames)
   long detector_runs_ = 0;
+  double last_scale_ = 0;
+  long searches_ = 0;    ///< face searches since the last head (HeadParams::far_face_px_at_max_range alternates)
   cv::Mat amp8_, up8_, flipped_;
   std::vector<cv::Rect> faces_;
   std::vector<float> scratch_;

@@ -16,6 +16,13 @@ struct HeadParams {
   /// no gesture there, and the paper protocol's eye-hand perception error rose from 2.8 to
   /// 3.3 deg; docs/eval/pointing.md).
   int min_face_px_at_max_range = 0;
+  /// Not in the paper: while no head is tracked, every other face search runs the cascades
+  /// at the scale that makes a face at max_range_m this many pixels wide (up to x4; SR4000:
+  /// x3.07 for 24 px), the others at `upsample` (or min_face_px_at_max_range). A head
+  /// that is found at the first search keeps the paper's scale (the paper protocol is
+  /// unchanged); an SR4000 face at 3.5-4 m (9-10 px) is found at the second. The search
+  /// cost per run rises by ~(3.07 / 2.5)^2 on every other search only. 0 = off.
+  int far_face_px_at_max_range = 24;
   /// Not in the paper: while no head is tracked, the cascades run on every this-many-th
   /// frame only (one run costs ~100x a tracked frame); 1 = every frame.
   int search_every_frames = 3;
@@ -72,6 +79,15 @@ struct BodyParams {
   /// depth (mixed with a background out of range or too dark); the arm was then never
   /// grown. false = the paper's 8-neighbourhood only.
   bool grow_bridge_invalid = false;
+  /// Not in the paper: after the growth, body pixels in the shoulder zone (up to
+  /// shoulder_bridge_below_head_m below the head) reach across the image up to this 3D
+  /// distance (the pixels in between of any kind: without depth, background, jump edges)
+  /// to valid pixels not grown yet, and the growth goes on from there. An arm whose
+  /// junction with the torso is lost (a narrow chest under broad shoulders, mixed pixels
+  /// or no depth at the shoulder) is otherwise never part of the body: the simulator's
+  /// slim persons (girth < 0.95) hold their raised arms 2-4 cm beside the chest. 0 = off.
+  double shoulder_bridge_m = 0.08;
+  double shoulder_bridge_below_head_m = 0.40;
   double below_head_m = 1.00;           ///< paper V-2: box extends 100 cm below the head
   double horizontal_m = 1.00;           ///< paper V-2: and 100 cm in each horizontal direction
   double above_head_m = 0.50;           ///< not in the paper: room for a hand raised above the head
