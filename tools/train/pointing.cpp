@@ -68,7 +68,8 @@ int pointing(int argc, char** argv) {
       auto r = pointing_eval::load_runs(file);
       runs.insert(runs.end(), std::make_move_iterator(r.begin()), std::make_move_iterator(r.end()));
     }
-    source = "runs from " + std::to_string(load_runs.size()) + " file(s)";
+    source = "runs from";
+    for (const auto& file : load_runs) source += " " + file;
   } else if (population > 0) {
     pointing_eval::PopulationOptions po;
     po.seed = o.seed;
