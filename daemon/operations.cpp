@@ -38,7 +38,7 @@ Operations::Operations(Edges edges, LiveSettings& live, const SocketParams& para
     : e_(edges), live_(live), params_(params), targets_(std::move(targets)), view_(status), origin_(origin) {}
 
 std::vector<std::string> Operations::ops() const {
-  std::vector<std::string> o{"ping", "status", "persons", "subscribe", "unsubscribe", "look_at", "targets", "get", "set"};
+  std::vector<std::string> o{"ping", "status", "persons", "subscribe", "unsubscribe", "look_at", "targets", "get", "set", "rearm"};
   for (const auto& [name, f] : view_.sink_ops) o.push_back(name);
   return o;
 }
@@ -50,6 +50,7 @@ json Operations::handle(const std::string& op, const json& req) {
   if (op == "targets") return op_targets(req);
   if (op == "get") return live_.get(req);
   if (op == "set") return live_.set(req);
+  if (op == "rearm") return op_rearm(req);
   if (auto it = view_.sink_ops.find(op); it != view_.sink_ops.end()) return it->second(req);
   std::string known;
   for (const auto& o : ops()) known += (known.empty() ? "" : ", ") + o;
@@ -267,6 +268,17 @@ json Operations::op_targets(const json& req) {
     arr.push_back({{"name", t.name}, {"position_m", {t.position_m.x(), t.position_m.y(), t.position_m.z()}}});
   }
   return {{"frame", "odom"}, {"targets", arr}};
+}
+
+json Operations::op_rearm(const json& req) {
+  const std::string dev = req.contains("device") && req["device"].is_string() ? req["device"].get<std::string>() : "joints";
+  for (const auto& d : *view_.drivers) {
+    if (d.role != dev) continue;
+    const int n = d.dev ? d.dev->rearm() : -1;
+    if (n < 0) throw ApiError("bad_args", "device '" + dev + "' (driver " + d.driver + ") has nothing to re-arm");
+    return {{"device", dev}, {"rearmed", n}};
+  }
+  throw ApiError("not_found", "no device '" + dev + "'");
 }
 
 }  // namespace att::daemon

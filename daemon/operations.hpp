@@ -76,6 +76,7 @@ class Operations : public ServerBackend {
   nlohmann::json op_persons();
   nlohmann::json op_look_at(const nlohmann::json& req);
   nlohmann::json op_targets(const nlohmann::json& req);
+  nlohmann::json op_rearm(const nlohmann::json& req);
   const core::people::Tracks& tracks();
 
   Edges e_;

@@ -58,6 +58,9 @@ class Device {
   virtual DriverCounters counters() const { return {}; }
   /// Driver name as in the registry ("sim", "hokuyo", ...).
   virtual std::string driver_name() const = 0;
+  /// Ends a state the driver does not leave by itself (a CAN drive parked in fault):
+  /// how many parts were in it; -1 if the driver has nothing to re-arm.
+  virtual int rearm() { return -1; }
 };
 
 class LaserScanner : public Device {

@@ -21,6 +21,10 @@ void read(Reader& r, drivers::canopen::CanopenParams& p) {
                                  "fault resets per drive within fault_reset_window_s before giving up");
   p.fault_reset_window_s = r.get_double("fault_reset_window_s", p.fault_reset_window_s, 0, 86400, "s",
                                         "window for max_fault_resets");
+  p.fault_retry_s = r.get_double("fault_retry_s", p.fault_retry_s, 0, 3600, "s",
+                                 "a drive parked in fault: first further reset after this, 0 = none until rearm");
+  p.fault_retry_max_s = r.get_double("fault_retry_max_s", p.fault_retry_max_s, 0, 3600, "s",
+                                     "longest interval of those resets (the interval doubles up to it)");
   p.command_timeout_s = r.get_double("command_timeout_s", p.command_timeout_s, 0, 60, "s",
                                      "hold if no joint command this long (0 = off)");
   p.homing_method = r.get_int("homing_method", p.homing_method, 35, 37, "",

@@ -77,6 +77,7 @@ class FakeCanopenJointBus final : public hal::JointBus {
   std::string driver_name() const override { return "canopen-sim"; }
   void command(const hal::JointCommand& cmd) override { master_->command(cmd); }
   hal::ReadStatus read(hal::JointStates& out, hal::Duration timeout) override { return master_->read(out, timeout); }
+  int rearm() override { return master_->rearm(); }
 
   CanopenMaster& master() { return *master_; }
   Cia402SimDrive& drive(std::size_t joint) { return *drives_.at(joint); }

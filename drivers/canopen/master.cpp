@@ -19,6 +19,12 @@ std::string hex(std::uint32_t v, int width) {
   std::snprintf(b, sizeof b, "0x%0*X", width, static_cast<unsigned>(v));
   return b;
 }
+std::string fmt_seconds(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", s);
+  return b;
+}
+
 std::string joint_name(std::size_t j) { return std::string(hal::kJointNames[j]); }
 }  // namespace
 
@@ -315,6 +321,7 @@ void CanopenMaster::pump_sdo(Link& l, hal::Time now) {
 void CanopenMaster::enter(Link& l, LinkState s, hal::Time now, std::string reason) {
   l.st = s;
   l.since = now;
+  if (s != LinkState::kFailed) l.parked = false;
   l.phase = 0;
   l.phase_cycles = 0;
   if (!reason.empty()) l.reason = std::move(reason);
@@ -434,7 +441,8 @@ void CanopenMaster::supervise(Link& l, hal::Time now) {
       }
       return;
     case LinkState::kFailed:
-      return;
+      if (!l.parked) return;
+      break;  // a parked drive is still watched (heartbeat, TPDO1): it may be lost or reboot
     default: break;
   }
   // SDO supervision.
@@ -545,11 +553,10 @@ void CanopenMaster::run_link(Link& l, hal::Time now, bool follow, const hal::Joi
         if (l.fault_resets == 0 || now - l.fault_window_start > std::chrono::duration<double>(p_.fault_reset_window_s)) {
           l.fault_window_start = now;
           l.fault_resets = 0;
+          l.retry_delay_s = 0;
         }
         if (l.fault_resets >= p_.max_fault_resets) {
-          l.cw = kCwDisableVoltage;
-          enter(l, LinkState::kFailed, now,
-                "fault persists after " + std::to_string(l.fault_resets) + " resets (last EMCY " + hex(l.last_emcy, 4) + ")");
+          park(l, now);
           return;
         }
         ++l.fault_resets;
@@ -566,6 +573,32 @@ void CanopenMaster::run_link(Link& l, hal::Time now, bool follow, const hal::Joi
           enter(l, LinkState::kEnable, now);
         } else if (++l.phase_cycles > 10) {
           l.phase = 0;  // try again (counted against max_fault_resets)
+        }
+      }
+      return;
+    }
+    case LinkState::kFailed: {
+      // Parked in fault: disabled; one fault reset per retry interval while the fault
+      // persists (the interval doubles up to fault_retry_max_s).
+      if (!l.parked) return;
+      hold_here();
+      if (l.phase == 0) {
+        l.cw = kCwDisableVoltage;
+        if (l.retry_at != hal::Time::max() && now >= l.retry_at) {
+          ++c_.fault_resets;
+          l.phase = 1;
+        }
+      } else if (l.phase == 1) {
+        l.cw = kCwFaultReset;  // rising edge of bit 7
+        l.phase = 2;
+        l.phase_cycles = 0;
+      } else {
+        l.cw = kCwDisableVoltage;
+        if (s != State402::kFault && s != State402::kFaultReactionActive && s != State402::kUnknown) {
+          enter(l, LinkState::kEnable, now);  // the reset took: the fault is gone
+        } else if (++l.phase_cycles > 10) {
+          l.phase = 0;
+          schedule_retry(l, now);
         }
       }
       return;
@@ -631,6 +664,51 @@ void CanopenMaster::run_link(Link& l, hal::Time now, bool follow, const hal::Joi
   }
 }
 
+void CanopenMaster::schedule_retry(Link& l, hal::Time now) {
+  if (p_.fault_retry_s <= 0) {
+    l.retry_at = hal::Time::max();
+    return;
+  }
+  l.retry_delay_s = l.retry_delay_s <= 0 ? p_.fault_retry_s
+                                         : std::min(2 * l.retry_delay_s, std::max(p_.fault_retry_s, p_.fault_retry_max_s));
+  l.retry_at = now + std::chrono::duration_cast<hal::Duration>(std::chrono::duration<double>(l.retry_delay_s));
+}
+
+void CanopenMaster::park(Link& l, hal::Time now) {
+  l.cw = kCwDisableVoltage;
+  const std::string what =
+      "fault persists after " + std::to_string(l.fault_resets) + " resets (last EMCY " + hex(l.last_emcy, 4) + "); ";
+  enter(l, LinkState::kFailed, now,
+        what + (p_.fault_retry_s > 0 ? "disabled, reset retried every " + fmt_seconds(std::max(p_.fault_retry_s, p_.fault_retry_max_s)) + " s at most"
+                                     : "disabled until re-armed"));
+  l.parked = true;
+  schedule_retry(l, now);
+}
+
+int CanopenMaster::rearm() {
+  rearm_.store(true);
+  return failed_links_.load();
+}
+
+void CanopenMaster::apply_rearm(hal::Time now) {
+  for (Link& l : links_) {
+    if (l.st != LinkState::kFailed) continue;
+    l.fault_resets = 0;
+    l.fault_window_start = now;
+    l.retry_delay_s = 0;
+    if (l.parked) {
+      l.retry_at = now;  // reset at once (unless one is under way)
+      continue;
+    }
+    if (l.homed) {  // NMT reset: re-home at the last known position, as after a reboot
+      l.need_home = true;
+      l.home_offset = l.pos;
+    }
+    ++c_.reinits;
+    enter(l, LinkState::kWaitBoot, now, "re-armed");
+  }
+}
+
 // ---------------------------------------------------------------- cycle ----
 
 void CanopenMaster::cycle(hal::Time now) {
@@ -680,6 +758,7 @@ void CanopenMaster::cycle(hal::Time now) {
     return;
   }
 
+  if (rearm_.exchange(false)) apply_rearm(now);
   for (Link& l : links_) supervise(l, now);
   const bool all_running =
       std::all_of(links_.begin(), links_.end(), [](const Link& l) { return l.st == LinkState::kRunning; });
@@ -701,7 +780,7 @@ void CanopenMaster::cycle(hal::Time now) {
   // 4. RPDO1 to every drive that is operational, then SYNC.
   for (Link& l : links_) {
     if (l.st == LinkState::kEnable || l.st == LinkState::kHoming || l.st == LinkState::kRunning ||
-        l.st == LinkState::kFaultReset) {
+        l.st == LinkState::kFaultReset || (l.st == LinkState::kFailed && l.parked)) {
       // RPDO1 = controlword U16 + target position I32, encoded in place (no allocation).
       CanFrame f;
       f.id = kCobRpdo1 + l.node;
@@ -769,13 +848,16 @@ void CanopenMaster::update_health(hal::Time now) {
   std::uint32_t sig = bus_off_ ? 1u : 0u;
   bool failed = bus_off_;
   bool degraded = false;
+  int n_failed = 0;
   for (const Link& l : links_) {
+    if (l.st == LinkState::kFailed) ++n_failed;
     const bool long_lost = l.st == LinkState::kLost && now - l.since > std::chrono::duration<double>(p_.lost_failed_after_s);
     sig = sig * 31u + static_cast<std::uint32_t>(l.st) * 2u + (long_lost ? 1u : 0u);
     sig = sig * 31u + static_cast<std::uint32_t>(std::hash<std::string>{}(l.reason));  // no allocation
     if (l.st == LinkState::kFailed || long_lost) failed = true;
     if (l.st != LinkState::kRunning) degraded = true;
   }
+  failed_links_.store(n_failed, std::memory_order_relaxed);
   if (sig == health_sig_) return;
   health_sig_ = sig;
   if (!failed && !degraded) {

@@ -27,7 +27,14 @@
 // Faults: heartbeat lost (consumer timeout), SDO timeouts, EMCY, fault state, bus-off:
 // health() kDegraded / kFailed with the joint and reason; counters; recovery: fault
 // reset (at most max_fault_resets per window), re-enable, re-init (and re-home at the
-// last known position if the drive rebooted) when a lost drive reappears.
+// last known position if the drive rebooted) when a lost drive reappears. A fault that
+// outlasts those resets parks the drive (disabled, kFailed "fault persists after N
+// resets (last EMCY ...)"); it gets one more reset after fault_retry_s, then at doubling
+// intervals up to fault_retry_max_s, and is enabled again (holding) once a reset takes,
+// i.e. once the drive no longer reports the fault. rearm() (any thread) ends every
+// kFailed state at the next cycle: a parked drive is reset at once with its resets
+// counted afresh, a drive failed for another reason (SDO abort, homing) is initialised
+// again from NMT reset.
 //
 // Threads: start() starts the master's own cycle thread ("canopen-master"), which alone
 // touches the transport and the per-drive state; it waits for frames until the next
@@ -114,6 +121,10 @@ class CanopenMaster final : public hal::JointBus {
   void start_stepped(hal::Time now);
   void step(hal::Time now);
 
+  /// Re-arms every failed drive at the next cycle (see the header comment); returns how
+  /// many were failed at the last cycle.
+  int rearm() override;
+
   CanopenCounters canopen_counters() const;
   DriveStatus drive_status(std::size_t joint) const;
   bool all_running() const;
@@ -172,6 +183,9 @@ class CanopenMaster final : public hal::JointBus {
     std::uint32_t profile_velocity = 0;  ///< last value written to 0x6081
     int fault_resets = 0;
     hal::Time fault_window_start{};
+    bool parked = false;          ///< kFailed because a fault persisted: resets retried
+    hal::Time retry_at{};         ///< next reset of a parked drive
+    double retry_delay_s = 0;     ///< its interval (0 = not parked in this window yet)
     std::uint16_t last_emcy = 0;
     std::string reason;
   };
@@ -183,6 +197,9 @@ class CanopenMaster final : public hal::JointBus {
   void pump_sdo(Link& l, hal::Time now);
   void enter(Link& l, LinkState s, hal::Time now, std::string reason = {});
   void queue_configuration(Link& l);
+  void park(Link& l, hal::Time now);
+  void schedule_retry(Link& l, hal::Time now);
+  void apply_rearm(hal::Time now);
   void update_health(hal::Time now);
   void publish(hal::Time stamp);
   void send(const CanFrame& f);
@@ -225,6 +242,8 @@ class CanopenMaster final : public hal::JointBus {
 
   hal::HealthCell health_;
   std::atomic<bool> run_{false};
+  std::atomic<bool> rearm_{false};
+  std::atomic<int> failed_links_{0};
   std::thread thread_;
 };
 

@@ -215,17 +215,76 @@ TEST(CanopenMaster, EmcyFaultResetAndGivingUp) {
   EXPECT_GE(r.master->canopen_counters().fault_resets, 1u);
   r.run(50ms);
   EXPECT_EQ(r.master->health().state, hal::HealthState::kOk);
-  // A fault that cannot be reset: the master gives up after max_fault_resets.
+  // A fault that cannot be reset: after max_fault_resets the drive is parked in fault.
   r.drives[2]->set_sticky_fault(true);
   r.drives[2]->inject_fault(0x2310);
   r.run(2s);
   const hal::Health h = r.master->health();
   EXPECT_EQ(h.state, hal::HealthState::kFailed);
   EXPECT_NE(h.reason.find("neck_tilt"), std::string::npos) << h.reason;
-  EXPECT_NE(h.reason.find("fault persists"), std::string::npos) << h.reason;
+  EXPECT_NE(h.reason.find("fault persists after 3 resets (last EMCY 0x2310)"), std::string::npos) << h.reason;
   EXPECT_EQ(r.master->drive_status(2).link, LinkState::kFailed);
   hal::DriverCounters dc = r.master->counters();
   EXPECT_GE(dc.errors, 2u);
+}
+
+TEST(CanopenMaster, PersistentFaultIsRetriedWithBackoffAndRecoversWhenItClears) {
+  Rig r;  // fault_retry_s 0.25, fault_retry_max_s 2 (defaults)
+  r.bring_up();
+  r.drives[1]->set_sticky_fault(true);
+  r.drives[1]->inject_fault(0x7300);
+  ASSERT_TRUE(r.run_until([&] { return r.master->drive_status(1).link == LinkState::kFailed; }, 1s))
+      << r.master->health().reason;
+  const std::uint64_t parked_at = r.master->canopen_counters().fault_resets;
+  EXPECT_EQ(parked_at, 3u);  // the quick resets
+  // 6 s with the fault: parked throughout (failed, the drive disabled and in fault), and
+  // the further resets spaced out: 0.25, 0.5, 1, 2 s apart (plus 0.1 s each for the
+  // reset to be refused) -> 4 in 6 s (one every few cycles would be hundreds).
+  for (int i = 0; i < 60; ++i) {
+    r.run(100ms);
+    ASSERT_EQ(r.master->health().state, hal::HealthState::kFailed) << i;
+    ASSERT_EQ(r.drives[1]->state(), State402::kFault) << i;
+  }
+  const std::uint64_t retries = r.master->canopen_counters().fault_resets - parked_at;
+  EXPECT_GE(retries, 4u);
+  EXPECT_LE(retries, 6u);
+  EXPECT_NE(r.master->health().reason.find("neck_pan (node 2): failed: fault persists"), std::string::npos)
+      << r.master->health().reason;
+  // The fault clears: recovered by itself within the longest interval (2 s) plus the
+  // reset and the enable walk, and the head holds where it is.
+  const double pos = r.state().position_rad[1];
+  r.drives[1]->set_sticky_fault(false);
+  ASSERT_TRUE(r.run_until([&] { return r.master->all_running(); }, 2500ms)) << r.master->health().reason;
+  r.run(50ms);
+  EXPECT_EQ(r.master->health().state, hal::HealthState::kOk) << r.master->health().reason;
+  EXPECT_EQ(r.drives[1]->state(), State402::kOperationEnabled);
+  EXPECT_NEAR(r.state().position_rad[1], pos, 1e-3);
+  EXPECT_TRUE(r.state().valid[1]);
+}
+
+TEST(CanopenMaster, ParkedDriveWithoutRetriesWaitsForRearm) {
+  CanopenParams p = test_params();
+  p.fault_retry_s = 0;  // no retries: parked until rearm()
+  Rig r(p);
+  r.bring_up();
+  EXPECT_EQ(r.master->rearm(), 0);  // nothing failed: a no-op
+  r.run(50ms);
+  EXPECT_TRUE(r.master->all_running());
+  r.drives[0]->set_sticky_fault(true);
+  r.drives[0]->inject_fault(0x7300);
+  ASSERT_TRUE(r.run_until([&] { return r.master->drive_status(0).link == LinkState::kFailed; }, 1s));
+  EXPECT_NE(r.master->health().reason.find("disabled until re-armed"), std::string::npos) << r.master->health().reason;
+  const std::uint64_t resets = r.master->canopen_counters().fault_resets;
+  r.drives[0]->set_sticky_fault(false);  // the fault is gone, but no reset is tried
+  r.run(3s);
+  EXPECT_EQ(r.master->canopen_counters().fault_resets, resets);
+  EXPECT_EQ(r.master->drive_status(0).link, LinkState::kFailed);
+  EXPECT_EQ(r.master->rearm(), 1);
+  ASSERT_TRUE(r.run_until([&] { return r.master->all_running(); }, 500ms)) << r.master->health().reason;
+  EXPECT_EQ(r.master->canopen_counters().fault_resets, resets + 1);
+  // Re-armed: the resets are counted afresh (a new fault gets its 3 quick resets again).
+  r.drives[0]->inject_fault(0x7300);
+  ASSERT_TRUE(r.run_until([&] { return r.master->all_running(); }, 1s)) << r.master->health().reason;
 }
 
 TEST(CanopenMaster, BusOffReportedAndRecovered) {

@@ -42,7 +42,13 @@ struct CanopenParams {
   int boot_timeout_ms = 1000;          ///< resend NMT reset node if no boot-up within this
   int enable_timeout_ms = 2000;        ///< state machine walk / homing must finish within this
   int max_fault_resets = 3;            ///< fault resets per drive within fault_reset_window_s ...
-  double fault_reset_window_s = 60.0;  ///< ... before the drive is left in fault (health failed)
+  double fault_reset_window_s = 60.0;  ///< ... before the drive is parked in fault (health failed)
+  /// A drive parked in fault (disabled, health failed "fault persists ...") gets one more
+  /// fault reset fault_retry_s later, then at doubling intervals up to fault_retry_max_s,
+  /// for as long as it reports the fault; when a reset takes, it is enabled again (and
+  /// holds). fault_retry_s = 0: no retries, the drive stays parked until rearm().
+  double fault_retry_s = 0.25;
+  double fault_retry_max_s = 2.0;
   double command_timeout_s = 0.0;      ///< hold if no command() this long; 0 = off
   int homing_method = 37;              ///< 35 or 37: "current position is home"
   bool home_at_start = true;           ///< home (current position = home_rad) at start-up

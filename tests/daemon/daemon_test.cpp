@@ -180,6 +180,40 @@ TEST(Daemon, DriverFaultEventsReachSubscribers) {
   EXPECT_EQ(bad["error"]["code"], "bad_args");
 }
 
+TEST(Daemon, RearmEndsACanDriveParkedInFault) {
+  // neck_pan faults (EMCY 0x7300, resets refused) from simulated second 1 to 2; without
+  // retries (fault_retry_s: 0) the master parks it until it is re-armed
+  std::string cfg = fake_config();
+  cfg.replace(cfg.find("joints: {driver: fake}"), std::string("joints: {driver: fake}").size(),
+              "joints: {driver: sim, fault_retry_s: 0, sim_fault: {kind: emcy, joint: neck_pan, start_s: 1, duration_s: 1}}");
+  Running r(cfg);
+  att::ctl::Client c(r.sock);
+  auto joints = [&] { return c.request("status")["result"]["drivers"]["joints"]; };
+  json j;
+  for (int i = 0; i < 100; ++i) {
+    j = joints();
+    if (j["health"] == "failed") break;
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_EQ(j["health"], "failed") << j.dump();
+  EXPECT_NE(j["reason"].get<std::string>().find("neck_pan (node 2): failed: fault persists after 3 resets (last EMCY 0x7300)"),
+            std::string::npos)
+      << j.dump();
+  std::this_thread::sleep_for(2s);  // the fault has ended: still parked
+  EXPECT_EQ(joints()["health"], "failed");
+  EXPECT_EQ(c.request("rearm", {{"device", "laser_low"}})["error"]["code"], "bad_args");
+  EXPECT_EQ(c.request("rearm", {{"device", "wheels"}})["error"]["code"], "not_found");
+  const json re = c.request("rearm", {{"device", "joints"}});
+  ASSERT_TRUE(re["ok"].get<bool>()) << re.dump();
+  EXPECT_EQ(re["result"]["rearmed"], 1);
+  for (int i = 0; i < 60; ++i) {
+    j = joints();
+    if (j["health"] == "ok") break;
+    std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_EQ(j["health"], "ok") << j.dump();
+}
+
 TEST(Daemon, StuckDriverRaisesAFaultEvent) {
   Running r(fake_config("  stale_after_ms: 300\n", "{driver: fake, fault: stuck}"));
   att::ctl::Client c(r.sock);
