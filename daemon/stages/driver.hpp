@@ -101,9 +101,15 @@ void driver_loop(DriverSlot& d, const DriverParams& params, const std::atomic<bo
     ls.beat(hal::Clock::now());
     Sample& slot = acquire();
     const hal::Duration stale = stale_threshold(params, stale_by_period ? period : PeriodEstimate{});
-    const hal::ReadStatus st = read(slot, std::clamp<hal::Duration>(stale / 3, std::chrono::milliseconds(2), kReadTimeout));
-    const hal::Time now = hal::Clock::now();
+    hal::ReadStatus st = read(slot, std::clamp<hal::Duration>(stale / 3, std::chrono::milliseconds(2), kReadTimeout));
+    hal::Time now = hal::Clock::now();
     auto state = static_cast<hal::HealthState>(d.state.load(std::memory_order_relaxed));
+    if (st == hal::ReadStatus::kTimeout && state == hal::HealthState::kOk && now - last_rx > stale) {
+      // Before calling it stale, one more read without waiting: a sample that is there by
+      // now was late because this thread ran late (a loaded machine), not the device.
+      st = read(slot, hal::Duration::zero());
+      now = hal::Clock::now();
+    }
     switch (st) {
       case hal::ReadStatus::kOk: {
         d.samples.fetch_add(1, std::memory_order_relaxed);
@@ -135,6 +141,17 @@ void driver_loop(DriverSlot& d, const DriverParams& params, const std::atomic<bo
       }
       case hal::ReadStatus::kTimeout: {
         d.timeouts.fetch_add(1, std::memory_order_relaxed);
+        if (state == hal::HealthState::kOk && dev_ok_seen) {
+          // no sample, but the device may say why (a SCIP laser dropping garbled scans):
+          // reported now, not a stale threshold later
+          const hal::Health h = d.dev->health();
+          if (h.state != hal::HealthState::kOk) {
+            d.state.store(static_cast<int>(h.state));
+            emit_fault(d, EventKind::kDriverFault, h.reason.empty() ? "device reports a fault" : h.reason, now);
+            spdlog::warn("{}: {}", d.role, h.reason);
+            break;
+          }
+        }
         if (state == hal::HealthState::kOk && now - last_rx > stale) {
           d.state.store(static_cast<int>(hal::HealthState::kDegraded));
           const std::string why =

@@ -253,6 +253,7 @@ hal::ReadStatus HokuyoLaser::read(hal::LaserScan& out, hal::Duration timeout) {
     backoff_s_ = 0;
   }
   char buf[8192];
+  int late_reads = 0;
   while (true) {
     for (; next_reply_ < replies_.size(); ++next_reply_) {
       const ScipReply& r = replies_[next_reply_];
@@ -274,7 +275,10 @@ hal::ReadStatus HokuyoLaser::read(hal::LaserScan& out, hal::Duration timeout) {
         ++errors_;
         degraded_until_ = Clock::now() + std::chrono::seconds(1);
         health_.set(hal::HealthState::kDegraded, std::string("scan dropped: ") + to_string(e));
-        continue;
+        // No sample this time: return at once, so the caller sees the degraded health now
+        // rather than when its read times out.
+        ++next_reply_;
+        return hal::ReadStatus::kTimeout;
       }
       ++next_reply_;
       const hal::Time rx = Clock::now();
@@ -304,15 +308,20 @@ hal::ReadStatus HokuyoLaser::read(hal::LaserScan& out, hal::Duration timeout) {
         return hal::ReadStatus::kError;
       }
     }
-    if (now >= deadline) return hal::ReadStatus::kTimeout;
+    // At the deadline, take what has arrived without waiting before saying "no scan": a
+    // thread that runs late (a loaded machine) must not report a scan that is already in
+    // the socket as missing. Bounded, so a babbling sensor cannot keep read() here.
+    const bool late = now >= deadline;
+    if (late && ++late_reads > 4) return hal::ReadStatus::kTimeout;
     const auto left = std::chrono::duration_cast<milliseconds>(deadline - now);
-    const long n = stream_->read_some(buf, sizeof buf, std::clamp(left, milliseconds(1), milliseconds(100)));
+    const long n =
+        stream_->read_some(buf, sizeof buf, late ? milliseconds(0) : std::clamp(left, milliseconds(1), milliseconds(100)));
     if (n < 0) {
       drop_connection("connection lost (" + stream_->describe() + ")");
       return hal::ReadStatus::kError;
     }
     if (n > 0) parser_.feed(std::string_view(buf, static_cast<std::size_t>(n)), replies_);
-    if (!running_ && n == 0) return hal::ReadStatus::kTimeout;
+    if ((!running_ || late) && n == 0) return hal::ReadStatus::kTimeout;
   }
 }
 

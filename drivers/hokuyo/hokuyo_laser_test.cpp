@@ -96,6 +96,34 @@ TEST(HokuyoLaser, SkipsCorruptScansAndCountsThem) {
   EXPECT_FLOAT_EQ(s.ranges_m[540], 1.5f);  // what does come through is intact
 }
 
+TEST(HokuyoLaser, AGarbledScanIsReportedByTheReadThatDropsIt) {
+  EmulatorFaults f;
+  f.garble_probability = 1.0;  // every scan
+  Rig rig(f);
+  HokuyoLaser& laser = *rig.laser;
+  att::hal::LaserScan s;
+  // the read that meets a garbled scan returns without a sample, the health naming it
+  // (so the daemon reports it then, not a stale threshold later)
+  att::hal::ReadStatus st = att::hal::ReadStatus::kOk;
+  for (int i = 0; i < 50 && laser.health().state == att::hal::HealthState::kOk; ++i) st = laser.read(s, 200ms);
+  EXPECT_EQ(st, att::hal::ReadStatus::kTimeout);
+  EXPECT_EQ(laser.health().state, att::hal::HealthState::kDegraded);
+  EXPECT_NE(laser.health().reason.find("scan dropped"), std::string::npos) << laser.health().reason;
+  EXPECT_GT(laser.counters().errors, 0u);
+  EXPECT_EQ(laser.counters().samples, 0u);
+}
+
+TEST(HokuyoLaser, AReaderThatRunsLateTakesTheScansThatArrivedMeanwhile) {
+  Rig rig(EmulatorFaults{});
+  HokuyoLaser& laser = *rig.laser;
+  att::hal::LaserScan s;
+  ASSERT_EQ(read_n(laser, 3, s), 3);
+  std::this_thread::sleep_for(150ms);  // ~6 scans at 40 Hz wait in the socket (stall_timeout_s 0.3)
+  // a read whose deadline has already passed (timeout 0) still takes what is there
+  EXPECT_EQ(laser.read(s, 0ms), att::hal::ReadStatus::kOk);
+  EXPECT_EQ(s.ranges_m.size(), 1081u);
+}
+
 TEST(HokuyoLaser, ReconnectsAfterTheConnectionDrops) {
   EmulatorFaults f;
   f.drop_after_scans = 8;
