@@ -121,6 +121,10 @@ int main(int argc, char** argv) {
   app.add_option("--set-every", set_every_s, "seconds between live parameter changes")->check(CLI::Range(1.0, 3600.0));
   app.add_flag("--no-sets", no_sets, "no live parameter changes (to find what memory growth comes from)");
   app.add_flag("--no-visitors", no_visitors, "no clients coming and going");
+  double start_timeout_s = 20;
+  app.add_option("--start-timeout", start_timeout_s,
+                 "seconds to wait for the daemon's socket (longer under a heap profiler, e.g. --attentiond a heaptrack wrapper)")
+      ->check(CLI::Range(1.0, 600.0));
   CLI11_PARSE(app, argc, argv);
   ::signal(SIGPIPE, SIG_IGN);
   const double duration = minutes * 60.0;
@@ -158,7 +162,7 @@ int main(int argc, char** argv) {
   std::string why;
   try {
     std::unique_ptr<att::ctl::Client> sub;
-    for (int i = 0; i < 400 && !sub; ++i) {
+    for (int i = 0; i < static_cast<int>(start_timeout_s * 20) && !sub; ++i) {
       try {
         sub = std::make_unique<att::ctl::Client>(sock, 2000ms);
       } catch (...) {
