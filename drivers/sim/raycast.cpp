@@ -547,6 +547,13 @@ const MipEntry& mips_of(const Texture& t) {
     e.data = nullptr;  // stale: same address, other pixels
   }
   const std::uint64_t sig = signature_of(t);
+  // Entries of textures no frame has sampled for a while (a person who left; a buffer
+  // reused for other pixels) go, so the cache holds about the textures in view rather
+  // than filling up to kMaxEntries with visitors long gone (a soak's slow memory growth).
+  constexpr std::uint64_t kIdleFrames = 300;
+  cache.erase(std::remove_if(cache.begin(), cache.end(),
+                             [&](const MipEntry& x) { return x.data == nullptr || mc.epoch - x.epoch > kIdleFrames; }),
+              cache.end());
   constexpr std::size_t kMaxEntries = 64;
   if (cache.size() >= kMaxEntries) cache.erase(cache.begin());
   MipEntry e;
