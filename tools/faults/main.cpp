@@ -507,8 +507,14 @@ class Campaign {
     double detect = !std::isnan(fault_t) ? fault_t - F : NAN;
     if (c.device == "server" && std::isnan(detect) && !std::isnan(server_flag_t)) detect = server_flag_t - F;
     bool all_ok = up && last.is_object();
+    std::string not_ok;  // which devices were not ok at the end, and why
     if (all_ok) {
-      for (auto& [role, d] : last["drivers"].items()) all_ok = all_ok && d["health"] == "ok";
+      for (auto& [role, d] : last["drivers"].items()) {
+        if (d["health"] == "ok") continue;
+        all_ok = false;
+        not_ok += (not_ok.empty() ? "" : ", ") + role + ": " + d.value("health", std::string("?")) + " " +
+                  d.value("reason", std::string());
+      }
     }
     // recovery: the recovered event after the fault's end (or during it: then 0)
     double recover = !std::isnan(rec_t) ? rec_t - E : NAN;
@@ -519,7 +525,7 @@ class Campaign {
     if (c.expect_event && std::isnan(detect)) miss("not detected");
     if (c.expect_event && !std::isnan(detect) && detect > target + 1e-3) miss("detection > target");
     if (c.device != "server" && std::isnan(status_first_bad)) miss("status never named it");
-    if (!all_ok) miss("not recovered");
+    if (!all_ok) miss("not recovered" + (not_ok.empty() ? std::string() : " (" + not_ok + ")"));
     if (!std::isnan(recover) && recover > 3.0) miss("recovery > 3 s");
     if (c.device != "server" && c.expect_event && std::isnan(recover)) miss("no recovered event");
     if (violations) miss("joint limits");
