@@ -4,7 +4,7 @@
 # bench_liveview (CPU and stamp-to-client delay of the live view; a measuring tool).
 att_library(att_liveview_client SOURCES ws_client.cpp DEPS)
 add_executable(liveview-snapshot snapshot.cpp)
-target_link_libraries(liveview-snapshot PRIVATE att_liveview_client att_ros2msg att_hal nlohmann_json::nlohmann_json
+target_link_libraries(liveview-snapshot PRIVATE att_liveview_client att_tools_common att_ros2msg att_hal nlohmann_json::nlohmann_json
                       opencv_core opencv_imgproc opencv_imgcodecs)
 att_warnings(liveview-snapshot)
 if(TARGET attentiond)

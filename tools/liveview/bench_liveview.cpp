@@ -29,6 +29,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tools/common/cli.hpp"
 #include "tools/common/proc.hpp"
 #include "tools/liveview/ws_client.hpp"
 
@@ -141,38 +142,38 @@ int main(int argc, char** argv) {
   double seconds = 20, warmup = 4;
   int port = 18765;
   std::string scenario, trace;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) die(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::printf(
-          "usage: bench_liveview [--seconds N] [--warmup S] [--port P] [--scenario FILE] [--trace CSV]\n"
-          "                      [--daemon-fifo PRIO]\n"
-          "CPU of attentiond --fake without and with the Foxglove live view and one client on\n"
-          "every channel, and the delay from sensor stamp to client per channel (JSON on stdout).\n"
-          "--trace CSV: one line per sensor frame received (t_s,topic,delay_ms).\n"
-          "--daemon-fifo PRIO: start the daemon at SCHED_FIFO PRIO (its non-real-time threads\n"
-          "inherit it; run this tool itself higher, e.g. chrt -f 2): on a machine shared with\n"
-          "other work, to separate the live view's own delay from the machine's scheduling.\n");
-      return 0;
-    } else if (a == "--seconds") {
-      seconds = std::stod(next());
-    } else if (a == "--warmup") {
-      warmup = std::stod(next());
-    } else if (a == "--port") {
-      port = std::stoi(next());
-    } else if (a == "--scenario") {
-      scenario = next();
-    } else if (a == "--daemon-fifo") {
-      g_daemon_fifo = std::stoi(next());
-    } else if (a == "--trace") {
-      trace = next();
-    } else {
-      die("unknown option " + a);
+  try {
+    for (att::tools::ArgCursor args(argc, argv); args.next();) {
+      const std::string& a = args.option();
+      if (a == "--help" || a == "-h") {
+        std::printf(
+            "usage: bench_liveview [--seconds N] [--warmup S] [--port P] [--scenario FILE] [--trace CSV]\n"
+            "                      [--daemon-fifo PRIO]\n"
+            "CPU of attentiond --fake without and with the Foxglove live view and one client on\n"
+            "every channel, and the delay from sensor stamp to client per channel (JSON on stdout).\n"
+            "--trace CSV: one line per sensor frame received (t_s,topic,delay_ms).\n"
+            "--daemon-fifo PRIO: start the daemon at SCHED_FIFO PRIO (its non-real-time threads\n"
+            "inherit it; run this tool itself higher, e.g. chrt -f 2): on a machine shared with\n"
+            "other work, to separate the live view's own delay from the machine's scheduling.\n");
+        return 0;
+      } else if (a == "--seconds") {
+        seconds = args.real();
+      } else if (a == "--warmup") {
+        warmup = args.real();
+      } else if (a == "--port") {
+        port = args.integer();
+      } else if (a == "--scenario") {
+        scenario = args.value();
+      } else if (a == "--daemon-fifo") {
+        g_daemon_fifo = args.integer();
+      } else if (a == "--trace") {
+        trace = args.value();
+      } else {
+        die("unknown option " + a);
+      }
     }
+  } catch (const std::invalid_argument& e) {
+    die(e.what());
   }
   const long hz = ::sysconf(_SC_CLK_TCK);
   const std::string sock = "/tmp/bench-liveview-" + std::to_string(::getpid()) + ".sock";

@@ -28,6 +28,7 @@
 #include <nlohmann/json.hpp>
 
 #include "drivers/ros2msg/messages.hpp"
+#include "tools/common/cli.hpp"
 #include "tools/liveview/ws_client.hpp"
 
 namespace {
@@ -83,37 +84,37 @@ int main(int argc, char** argv) {
   int port = 8765;
   double at = -1, timeout = 60;
   View v;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) die(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::printf(
-          "usage: liveview-snapshot --at SEC --out FILE.png [--port 8765] [--host 127.0.0.1] [--timeout SEC]\n"
-          "                         [--view XMIN,XMAX,YMIN,YMAX]\n"
-          "Draws what attentiond's Foxglove live view shows at log time SEC (simulated time in fake\n"
-          "mode) from its channels: top view of the odom frame, the colour image, the last events.\n");
-      return 0;
-    } else if (a == "--at") {
-      at = std::stod(next());
-    } else if (a == "--out") {
-      out = next();
-    } else if (a == "--port") {
-      port = std::stoi(next());
-    } else if (a == "--host") {
-      host = next();
-    } else if (a == "--timeout") {
-      timeout = std::stod(next());
-    } else if (a == "--view") {
-      char c;
-      std::istringstream s(next());
-      if (!(s >> v.xmin >> c >> v.xmax >> c >> v.ymin >> c >> v.ymax) || v.xmin >= v.xmax || v.ymin >= v.ymax)
-        die("--view needs XMIN,XMAX,YMIN,YMAX");
-    } else {
-      die("unknown option " + a);
+  try {
+    for (att::tools::ArgCursor args(argc, argv); args.next();) {
+      const std::string& a = args.option();
+      if (a == "--help" || a == "-h") {
+        std::printf(
+            "usage: liveview-snapshot --at SEC --out FILE.png [--port 8765] [--host 127.0.0.1] [--timeout SEC]\n"
+            "                         [--view XMIN,XMAX,YMIN,YMAX]\n"
+            "Draws what attentiond's Foxglove live view shows at log time SEC (simulated time in fake\n"
+            "mode) from its channels: top view of the odom frame, the colour image, the last events.\n");
+        return 0;
+      } else if (a == "--at") {
+        at = args.real();
+      } else if (a == "--out") {
+        out = args.value();
+      } else if (a == "--port") {
+        port = args.integer();
+      } else if (a == "--host") {
+        host = args.value();
+      } else if (a == "--timeout") {
+        timeout = args.real();
+      } else if (a == "--view") {
+        char c;
+        std::istringstream s(args.value());
+        if (!(s >> v.xmin >> c >> v.xmax >> c >> v.ymin >> c >> v.ymax) || v.xmin >= v.xmax || v.ymin >= v.ymax)
+          die("--view needs XMIN,XMAX,YMIN,YMAX");
+      } else {
+        die("unknown option " + a);
+      }
     }
+  } catch (const std::invalid_argument& e) {
+    die(e.what());
   }
   if (at < 0 || out.empty()) die("--at SEC and --out FILE.png are required (--help)");
 
