@@ -34,7 +34,6 @@ constexpr double kMaxQueryArea = 128.0 * 128.0;
 // scale, where at 0 deg only a camera-high can fitted).
 constexpr int kCylinderViews = 8;
 constexpr double kCylinderElevationsDeg[] = {0.0, 15.0, 30.0, 45.0};
-constexpr double kElevationStepDeg = 15.0;
 
 cv::Ptr<cv::SIFT> make_sift(int nfeatures, double contrast) {
   return cv::SIFT::create(nfeatures, 3, contrast, 10, 1.6, CV_32F);

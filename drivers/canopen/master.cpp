@@ -816,7 +816,11 @@ void CanopenMaster::publish(hal::Time stamp) {
                      l.st == LinkState::kFaultReset) &&
                     (l.homed || !p_.home_at_start);
     s.position_rad[l.joint] = l.pos_valid ? a.to_rad(l.pos) : 0.0;
-    s.velocity_rad_s[l.joint] = (ok && l.prev_valid) ? (l.pos - l.prev_pos) / a.counts_per_rad / dt : 0.0;
+    s.velocity_rad_s[l.joint] = (ok && l.prev_valid)
+                                  // in 64 bits: a drive (or a frame on the bus) can report any int32,
+                                  // and the step from INT32_MIN to a positive count overflows 32
+                                  ? static_cast<double>(std::int64_t{l.pos} - std::int64_t{l.prev_pos}) / a.counts_per_rad / dt
+                                  : 0.0;
     s.valid[l.joint] = ok;
     l.prev_valid = ok;
     l.prev_pos = l.pos;
