@@ -38,7 +38,7 @@ att_test(daemon_queue_test SOURCES queue_test.cpp DEPS att_daemon_core LABELS da
 att_test(daemon_unit_test SOURCES threads_test.cpp sdnotify_test.cpp events_test.cpp DEPS att_daemon_core LABELS daemon)
 att_test(daemon_server_test SOURCES server_test.cpp DEPS att_daemon_core LABELS daemon)
 att_test(daemon_stages_test
-  SOURCES stages/tracker_test.cpp stages/gaze_test.cpp stages/gesture_test.cpp stages/vision_test.cpp
+  SOURCES stages/tracker_test.cpp stages/gaze_test.cpp stages/gesture_test.cpp stages/vision_test.cpp stages/driver_test.cpp
   DEPS att_daemon LABELS daemon)
 att_test(daemon_output_test SOURCES output_test.cpp DEPS att_daemon_core LABELS daemon tsan)
 att_test(daemon_scene_test SOURCES sinks/scene_test.cpp sinks/diagnostics_test.cpp DEPS att_daemon LABELS daemon)

@@ -6,6 +6,8 @@
 // time of the last transition, and a rate-limited log line.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <string>
 #include <thread>
@@ -56,21 +58,34 @@ inline void emit_fault(DriverSlot& d, EventKind kind, const std::string& reason,
   if (d.events) d.events->publish(e);
 }
 
-/// The sample period a driver loop has seen: a slow running mean of the intervals between
-/// samples, gaps (> 3 periods) left out. 0 until 20 samples were seen.
+/// The sample period of a device: the median of the last kWindow intervals between the
+/// stamps of its samples, 0 until kMinSamples were seen. The median, because samples come
+/// in bursts when the reading thread or the device's process ran late (a loaded machine:
+/// four scans read within a millisecond, then 100 ms of nothing) and leave gaps when the
+/// device has a fault; a mean that left gaps out and kept the bursts ratcheted down to a
+/// few milliseconds under load, and the laser then flapped "no data for 5 ms" for good.
+/// The sensor's stamps rather than the arrival times: they keep its period through a burst.
 struct PeriodEstimate {
-  double period_s = 0;
-  int n = 0;
+  static constexpr int kWindow = 31;
+  static constexpr int kMinSamples = 20;
   void add(double dt) {
-    if (dt <= 0) return;
-    if (n < 20) {
-      period_s = (period_s * n + dt) / (n + 1);
-      ++n;
-    } else if (dt < 3 * period_s) {
-      period_s += 0.05 * (dt - period_s);
-    }
+    if (!(dt > 0)) return;  // a clock that jumped back, a repeated stamp
+    ring_[static_cast<std::size_t>(next_)] = dt;
+    next_ = (next_ + 1) % kWindow;
+    n_ = std::min(n_ + 1, kWindow);
+    if (n_ < kMinSamples) return;
+    std::array<double, kWindow> v{};
+    std::copy_n(ring_.begin(), n_, v.begin());
+    auto mid = v.begin() + n_ / 2;
+    std::nth_element(v.begin(), mid, v.begin() + n_);
+    period_s_ = *mid;
   }
-  double known() const { return n >= 20 ? period_s : 0.0; }
+  double known() const { return period_s_; }
+
+ private:
+  std::array<double, kWindow> ring_{};
+  int next_ = 0, n_ = 0;
+  double period_s_ = 0;
 };
 
 /// No sample for this long = stale: daemon.stale_after_ms, or stale_after_periods of the
@@ -95,6 +110,7 @@ void driver_loop(DriverSlot& d, const DriverParams& params, const std::atomic<bo
                  AcquireFn acquire, PublishFn publish, bool stale_by_period = true) {
   RateLimit limit(std::chrono::milliseconds(params.fault_log_interval_ms.load()));
   hal::Time last_rx = hal::Clock::now();
+  hal::Time last_stamp{};
   PeriodEstimate period;
   bool have_rx = false, dev_ok_seen = false;
   while (!stop.load(std::memory_order_relaxed)) {
@@ -115,8 +131,9 @@ void driver_loop(DriverSlot& d, const DriverParams& params, const std::atomic<bo
         d.samples.fetch_add(1, std::memory_order_relaxed);
         d.last_stamp_ns.store(ns(slot.header.stamp), std::memory_order_relaxed);
         d.last_rx_ns.store(ns(now), std::memory_order_relaxed);
-        if (have_rx) period.add(hal::to_seconds(now - last_rx));
+        if (have_rx) period.add(hal::to_seconds(slot.header.stamp - last_stamp));
         have_rx = true;
+        last_stamp = slot.header.stamp;
         last_rx = now;
         publish(slot);
         // the device's own view counts too (a driver that drops bad scans, a CAN master
