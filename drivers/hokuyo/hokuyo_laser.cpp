@@ -122,6 +122,7 @@ bool HokuyoLaser::sync_time(std::string& err) {
   }
   if (!command("TM2", r, err)) return false;
   unwrap_.reset();
+  have_prev_scan_ = false;
   return true;
 }
 
@@ -201,7 +202,15 @@ hal::Time HokuyoLaser::map_time(std::uint32_t sensor_ms, hal::Time received) {
     have_offset_ = true;
   }
   const double residual = rx_ms - (sensor + offset_ms_);  // >= 0 if the offset is right
-  if (std::abs(residual) > kClockJumpMs) {
+  // A scan that arrives late (residual > 0) is a late delivery -- the host or the link was
+  // slow, its stamp is still when it was taken -- unless the sensor's own clock went back
+  // against the scan before it. (Read as a jump, one scan delayed 0.8 s on a loaded
+  // machine re-anchored the clock 0.8 s late and the driver called itself degraded.)
+  // Arriving before it was taken (residual < 0) by this much can only be a jump ahead.
+  const bool went_back = have_prev_scan_ && sensor - prev_sensor_ms_ < -kClockJumpMs;
+  prev_sensor_ms_ = sensor;
+  have_prev_scan_ = true;
+  if (residual < -kClockJumpMs || (residual > kClockJumpMs && went_back)) {
     // the sensor clock jumped (reset, or a glitch): far more than any transfer delay or
     // drift; re-anchor at once instead of following slowly with stamps seconds off
     offset_ms_ = rx_ms - sensor;

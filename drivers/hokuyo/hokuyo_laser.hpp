@@ -95,6 +95,8 @@ class HokuyoLaser final : public hal::LaserScanner {
   TimestampUnwrapper unwrap_;
   double offset_ms_ = 0;
   bool have_offset_ = false;
+  double prev_sensor_ms_ = 0;  ///< the previous scan's unwrapped sensor time
+  bool have_prev_scan_ = false;
   std::uint64_t seq_ = 0;
   hal::Time degraded_until_{};
 };

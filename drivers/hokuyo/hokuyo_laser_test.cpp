@@ -207,6 +207,74 @@ class LateFrameStream final : public ByteStream {
   std::chrono::steady_clock::time_point t0_;
 };
 
+// The in-process emulator's frames, with every frame from the hold_at-th on held back
+// for hold_ms: a reading host (or link) that stalled. They then arrive late, in a burst.
+class HeldStream final : public ByteStream {
+ public:
+  HeldStream(long hold_at, int hold_ms)
+      : emu_(emulator_model("utm30lx"), room), hold_at_(hold_at), hold_(hold_ms), t0_(std::chrono::steady_clock::now()) {}
+  bool open(std::string&) override { return open_ = true; }
+  void close() override { open_ = false; }
+  bool is_open() const override { return open_; }
+  bool write_all(std::string_view bytes) override {
+    out_ += emu_.on_bytes(bytes, now());
+    return true;
+  }
+  long read_some(char* buf, std::size_t size, std::chrono::milliseconds timeout) override {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+      const std::string f = emu_.tick(now());
+      if (!f.empty()) {
+        if (++frames_ == hold_at_) release_ = std::chrono::steady_clock::now() + hold_;
+        out_ += f;
+      }
+      const auto t = std::chrono::steady_clock::now();
+      if (!out_.empty() && t >= release_) break;
+      if (t >= until) return 0;
+      std::this_thread::sleep_for(2ms);
+    }
+    const std::size_t n = std::min(size, out_.size());
+    out_.copy(buf, n);
+    out_.erase(0, n);
+    return static_cast<long>(n);
+  }
+  std::string describe() const override { return "in-process emulator, held"; }
+
+ private:
+  double now() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  ScipEmulator emu_;
+  long hold_at_;
+  std::chrono::milliseconds hold_;
+  long frames_ = 0;
+  bool open_ = false;
+  std::string out_;
+  std::chrono::steady_clock::time_point t0_, release_{};
+};
+
+TEST(HokuyoLaser, ScansDeliveredLateKeepTheirStampsAndAreNoClockJump) {
+  HokuyoParams p = fast_params();
+  p.stall_timeout_s = 2.0;  // the hold is a late delivery, not a stopped sensor
+  HokuyoLaser laser(p, std::make_unique<HeldStream>(3, 800));
+  laser.configure();
+  laser.start();
+  att::hal::LaserScan s;
+  std::vector<att::hal::Time> stamps;
+  const auto end = std::chrono::steady_clock::now() + 10s;
+  while (stamps.size() < 30 && std::chrono::steady_clock::now() < end) {
+    if (laser.read(s, 500ms) == att::hal::ReadStatus::kOk) stamps.push_back(s.header.stamp);
+  }
+  ASSERT_EQ(stamps.size(), 30u);
+  // before: the first held scan, 0.8 s late, read as "sensor clock jumped back by 8xx ms"
+  EXPECT_EQ(laser.counters().errors, 0u) << laser.health().reason;
+  EXPECT_EQ(laser.health().state, att::hal::HealthState::kOk) << laser.health().reason;
+  // the held scans keep the times they were taken at: 25 ms apart, no 0.8 s hole
+  for (std::size_t i = 1; i < stamps.size(); ++i) {
+    const double gap_ms = std::chrono::duration<double, std::milli>(stamps[i] - stamps[i - 1]).count();
+    EXPECT_GT(gap_ms, 10.0) << "scan " << i;
+    EXPECT_LT(gap_ms, 200.0) << "scan " << i;
+  }
+}
+
 TEST(HokuyoLaser, AScanFrameArrivingAfterQuitIsNotTakenForTheRestartsAnswer) {
   HokuyoLaser laser(fast_params(), std::make_unique<LateFrameStream>(5));
   laser.configure();
