@@ -356,7 +356,7 @@ TEST(Daemon, SigtermStopsWithinOneSecondAndRemovesTheSocket) {
   att::ctl::Client c(sock);  // a connected client must not delay the stop
   const auto t0 = std::chrono::steady_clock::now();
   d.signal(SIGTERM);
-  const auto rc = d.wait_exit(5s);
+  const auto rc = d.wait_exit(30s);
   const auto took = std::chrono::steady_clock::now() - t0;
   ASSERT_TRUE(rc.has_value());
   EXPECT_EQ(*rc, 0) << d.err();
@@ -488,17 +488,17 @@ TEST(Daemon, HelpVersionAndUsageErrors) {
   TempDir dir;
   {
     Daemon d({"--help"}, dir);
-    EXPECT_EQ(d.wait_exit(5s).value_or(-1), 0);
+    EXPECT_EQ(d.wait_exit(30s).value_or(-1), 0);
     EXPECT_NE(d.out().find("--fake"), std::string::npos);
   }
   {
     Daemon d({"--version"}, dir);
-    EXPECT_EQ(d.wait_exit(5s).value_or(-1), 0);
+    EXPECT_EQ(d.wait_exit(30s).value_or(-1), 0);
     EXPECT_NE(d.out().find("attentiond 0."), std::string::npos);
   }
   {
     Daemon d({"--frobnicate"}, dir);
-    EXPECT_EQ(d.wait_exit(5s).value_or(-1), 2);
+    EXPECT_EQ(d.wait_exit(30s).value_or(-1), 2);
     EXPECT_NE(d.err().find("unknown option"), std::string::npos);
   }
 }

@@ -403,7 +403,10 @@ class Campaign {
       // within limits; hold = head still
       if (r["joints"].is_object() && !std::isnan(settled_t)) {  // after start-up (homing moves the reading)
         bool moving = false;
-        const double stamp = tt - r["joints"]["age_s"].get<double>();
+        // the state's stamp in the daemon's clock (t_s and age_s come from the same instant);
+        // tt - age_s would add the reply's transit, which under load varies by 100s of ms
+        // and made a head at its speed limit look up to 1.8x faster
+        const double stamp = dt - r["joints"]["age_s"].get<double>();
         for (int i = 0; i < 3; ++i) {
           if (!r["joints"]["valid"][i].get<bool>()) {
             prev_q[i] = last_q[i] = NAN;
