@@ -5,6 +5,16 @@
 #include <stdexcept>
 
 namespace att::daemon {
+namespace {
+
+// "localhost" is 127.0.0.1 (no name lookup); anything else must be a dotted IPv4 address
+bool normalise_ipv4(std::string& addr) {
+  if (addr == "localhost") addr = "127.0.0.1";
+  in_addr a{};
+  return ::inet_pton(AF_INET, addr.c_str(), &a) == 1;
+}
+
+}  // namespace
 
 void read(config::Reader& r, FoxgloveParams& p) {
   p.enabled = r.get_bool("enabled", p.enabled, "Foxglove WebSocket live view (docs/liveview.md); --foxglove ADDR:PORT turns it on");
@@ -27,8 +37,7 @@ void read(config::Reader& r, FoxgloveParams& p) {
                                  "a client message larger than this closes its connection");
   if (p.client_hard_limit_kib <= p.client_queue_kib)
     r.fail("client_hard_limit_kib", "must be larger than client_queue_kib");
-  in_addr a{};
-  if (::inet_pton(AF_INET, p.address.c_str(), &a) != 1) r.fail("address", "not an IPv4 address: '" + p.address + "'");
+  if (!normalise_ipv4(p.address)) r.fail("address", "not an IPv4 address: '" + p.address + "'");
 }
 
 void apply_listen_flag(const std::string& flag, FoxgloveParams& p) {
@@ -45,8 +54,7 @@ void apply_listen_flag(const std::string& flag, FoxgloveParams& p) {
   if (port.empty() || used != port.size() || n < 0 || n > 65535)
     throw std::invalid_argument("--foxglove needs ADDR:PORT (e.g. 127.0.0.1:8765), got '" + flag + "'");
   if (!addr.empty()) {
-    in_addr a{};
-    if (::inet_pton(AF_INET, addr.c_str(), &a) != 1)
+    if (!normalise_ipv4(addr))
       throw std::invalid_argument("--foxglove: not an IPv4 address: '" + addr + "'");
     p.address = addr;
   }

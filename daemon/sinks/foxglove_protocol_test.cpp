@@ -192,7 +192,10 @@ TEST(Foxglove, TheListenFlag) {
   apply_listen_flag("8765", p);
   EXPECT_EQ(p.address, "0.0.0.0");
   EXPECT_EQ(p.port, 8765);
-  for (const char* bad : {"", "localhost:80", "1.2.3.4:", "1.2.3.4:70000", "1.2.3.4:8a", ":-1"})
+  apply_listen_flag("localhost:8766", p);  // no name lookup: localhost is 127.0.0.1
+  EXPECT_EQ(p.address, "127.0.0.1");
+  EXPECT_EQ(p.port, 8766);
+  for (const char* bad : {"", "example.org:80", "localhost.:80", "1.2.3.4:", "1.2.3.4:70000", "1.2.3.4:8a", ":-1"})
     EXPECT_THROW(apply_listen_flag(bad, p), std::invalid_argument) << bad;
 }
 
