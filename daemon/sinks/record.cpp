@@ -103,6 +103,7 @@ Recording::Recording(const std::string& path, const RecordParams& p, RecordingIn
   o.compression = p.compression == "none" ? "" : p.compression;
   o.chunk_size = static_cast<uint64_t>(p.chunk_kb) * 1024;
   o.zstd_level = p.zstd_level;
+  o.chunk_crc = p.chunk_crc;
   w_ = std::make_unique<mcap::Writer>(path, o);
   mcap::Metadata m{"attentiond.config",
                    {{"config_file", info_.config_file},
@@ -296,9 +297,14 @@ void Recording::close() {
            kSpecs[i].type + "\n        serialization_format: " + (json ? "json" : "cdr") +
            "\n        offered_qos_profiles: \"" + esc + "\"\n      message_count: " + std::to_string(counts_[i]) + "\n";
     }
-    y += "  compression_format: \"\"\n  compression_mode: \"\"\n  relative_file_paths:\n    - " +
-         path_.substr(path_.find_last_of('/') + 1) + "\n";
-    w_->write_metadata({"rosbag2", {{"serialized_bag_info", y}}});
+    const std::string file = path_.substr(path_.find_last_of('/') + 1);
+    y += "  compression_format: \"\"\n  compression_mode: \"\"\n  relative_file_paths:\n    - " + file + "\n";
+    // version 5 has the per-file list (rosbag2's metadata reader requires it)
+    y += "  files:\n    - path: " + file + "\n      starting_time:\n        nanoseconds_since_epoch: " +
+         std::to_string(first_ns_) + "\n      duration:\n        nanoseconds: " + std::to_string(last_ns_ - first_ns_) +
+         "\n      message_count: " + std::to_string(written()) + "\n";
+    // rosbag2's own record (Iron and later write and read ROS_DISTRO in it; the schemas are Humble's)
+    w_->write_metadata({"rosbag2", {{"ROS_DISTRO", "humble"}, {"serialized_bag_info", y}}});
     w_->close();
   } catch (const std::exception& e) {
     fail(e.what());

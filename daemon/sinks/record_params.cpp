@@ -14,6 +14,9 @@ void read(config::Reader& r, RecordParams& p) {
   p.compression = r.get_string("compression", p.compression, "MCAP chunk compression", {"none", "lz4", "zstd"});
   p.chunk_kb = r.get_int("chunk_kb", p.chunk_kb, 64, 65536, "KiB", "uncompressed size of an MCAP chunk");
   p.zstd_level = r.get_int("zstd_level", p.zstd_level, 1, 19, "", "zstd level (compression: zstd)");
+  p.chunk_crc = r.get_bool("chunk_crc", p.chunk_crc,
+                           "CRC-32 of each chunk's uncompressed records (false: 0 as rosbag2 writes, a compressed "
+                           "chunk carries its codec's checksum instead; the data section CRC is written either way)");
   p.max_file_mb = r.get_double("max_file_mb", p.max_file_mb, 0, 1e7, "MB",
                                "stop writing beyond this file size (the rest is counted as lost); 0 = no limit");
   p.flush_s = r.get_double("flush_s", p.flush_s, 0.05, 60, "s", "the open chunk is written at least this often");

@@ -14,6 +14,7 @@ struct RecordParams {
   std::string compression = "zstd";  ///< chunk compression: none, lz4, zstd (bench_record: zstd 1 is smaller than lz4 at the same CPU)
   int chunk_kb = 4096;            ///< uncompressed chunk size
   int zstd_level = 1;
+  bool chunk_crc = false;         ///< CRC-32 of each chunk's records (else the codec's checksum; mcap::WriterOptions)
   double max_file_mb = 0;         ///< stop writing (and count the drops) beyond this size; 0 = no limit
   double flush_s = 1.0;           ///< the open chunk goes to disk at least this often
 };

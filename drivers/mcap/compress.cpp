@@ -29,12 +29,14 @@ const char* op_name(uint8_t op) {
   return op < 16 ? names[op] : "unknown";
 }
 
-Compressor::Compressor(std::string compression, int zstd_level) : c_(std::move(compression)), level_(zstd_level) {
+Compressor::Compressor(std::string compression, int zstd_level, bool checksum)
+    : c_(std::move(compression)), level_(zstd_level), checksum_(checksum) {
   if (c_ == "zstd") {
     auto* z = ZSTD_createCCtx();
     if (!z) throw Error("mcap: cannot create a zstd context");
     zstd_ = z;
-    const size_t r = ZSTD_CCtx_setParameter(z, ZSTD_c_compressionLevel, level_);
+    size_t r = ZSTD_CCtx_setParameter(z, ZSTD_c_compressionLevel, level_);
+    if (!ZSTD_isError(r) && checksum_) r = ZSTD_CCtx_setParameter(z, ZSTD_c_checksumFlag, 1);
     if (ZSTD_isError(r)) {
       ZSTD_freeCCtx(z);
       zstd_ = nullptr;
@@ -66,8 +68,11 @@ void Compressor::begin() {
 }
 
 namespace {
-LZ4F_preferences_t lz4_prefs() {
-  return LZ4F_preferences_t{};  // 64 KiB blocks, no content size (the Chunk record has it)
+// 64 KiB blocks, no content size (the Chunk record has it), the content checksum if asked
+LZ4F_preferences_t lz4_prefs(bool checksum) {
+  LZ4F_preferences_t p{};
+  if (checksum) p.frameInfo.contentChecksumFlag = LZ4F_contentChecksumEnabled;
+  return p;
 }
 }  // namespace
 
@@ -84,7 +89,7 @@ void Compressor::add(std::span<const uint8_t> in) {
     return;
   }
   auto* l = static_cast<LZ4F_cctx*>(lz4_);
-  const LZ4F_preferences_t prefs = lz4_prefs();
+  const LZ4F_preferences_t prefs = lz4_prefs(checksum_);
   if (!started_) {
     room(LZ4F_HEADER_SIZE_MAX);
     const size_t h = LZ4F_compressBegin(l, out_.data() + n_, out_.size() - n_, &prefs);
@@ -112,7 +117,7 @@ std::span<const uint8_t> Compressor::finish() {
     return {out_.data(), n_};
   }
   if (!started_) add({});
-  const LZ4F_preferences_t prefs = lz4_prefs();
+  const LZ4F_preferences_t prefs = lz4_prefs(checksum_);
   room(LZ4F_compressBound(0, &prefs));
   const size_t k = LZ4F_compressEnd(static_cast<LZ4F_cctx*>(lz4_), out_.data() + n_, out_.size() - n_, nullptr);
   if (LZ4F_isError(k)) throw Error(std::string("mcap: lz4 compression failed: ") + LZ4F_getErrorName(k));

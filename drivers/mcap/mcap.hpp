@@ -86,6 +86,12 @@ struct WriterOptions {
   std::string compression = "zstd";  // "", "lz4" or "zstd"
   uint64_t chunk_size = 1 << 20;     // uncompressed bytes per chunk
   int zstd_level = 3;
+  /// false: each Chunk record's uncompressed_crc is 0 (the spec's "not computed", the
+  /// default of rosbag2's MCAP writer); a compressed chunk then carries its codec's own
+  /// checksum of its content instead (zstd: XXH64, lz4: the frame's content checksum),
+  /// which every decoder checks. The data section CRC (DataEnd) and the summary CRC are
+  /// written either way.
+  bool chunk_crc = true;
 };
 
 namespace detail {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -26,10 +27,12 @@ void spit(const std::string& p, const std::vector<uint8_t>& b) {
 }
 
 // Writes n scans on /scan and n/2 odometry messages, returns the file size.
-void write_sample(const std::string& path, const std::string& compression, int n, uint64_t chunk_size = 4096) {
+void write_sample(const std::string& path, const std::string& compression, int n, uint64_t chunk_size = 4096,
+                  bool chunk_crc = true) {
   mcap::WriterOptions o;
   o.compression = compression;
   o.chunk_size = chunk_size;
+  o.chunk_crc = chunk_crc;
   mcap::Writer w(path, o);
   uint16_t ss = w.add_schema("sensor_msgs/msg/LaserScan", "ros2msg", ros2msg::schema_text<ros2msg::LaserScan>());
   uint16_t so = w.add_schema("nav_msgs/msg/Odometry", "ros2msg", ros2msg::schema_text<ros2msg::Odometry>());
@@ -182,6 +185,39 @@ TEST(Mcap, CorruptChunkIsAClearError) {
     EXPECT_NE(std::string(e.what()).find("CRC"), std::string::npos) << e.what();
   }
   fs::remove(p);
+}
+
+// Without the chunk CRC (rosbag2's default) a compressed chunk carries its codec's own
+// checksum: a corrupt chunk still fails when it is read, before any of its messages.
+TEST(Mcap, WithoutChunkCrcTheCodecChecksumCatchesACorruptChunk) {
+  for (const std::string c : {"zstd", "lz4"}) {
+    std::string p = temp_path("nocrc_" + c + ".mcap");
+    write_sample(p, c, 60, 4096, false);
+    std::vector<uint8_t> b = slurp(p);
+    mcap::ChunkIndex first;
+    {
+      mcap::Reader r(p);
+      first = r.chunk_indexes().at(0);
+      uint64_t n = 0;
+      EXPECT_TRUE(r.read_messages([&](const mcap::Message&) { ++n; }).complete) << c;  // intact, it reads
+      EXPECT_EQ(n, 90u) << c;
+    }
+    uint32_t ucrc = 1;  // the Chunk record: opcode, length, start, end, uncompressed size, CRC
+    std::memcpy(&ucrc, b.data() + first.chunk_start_offset + 1 + 8 + 24, 4);
+    EXPECT_EQ(ucrc, 0u) << c << ": no chunk CRC written";
+    b[first.chunk_start_offset + first.chunk_length - 40] ^= 0x55;  // inside the packed records
+    spit(p, b);
+    mcap::Reader r(p);
+    uint64_t n = 0;
+    try {
+      r.read_messages([&](const mcap::Message&) { ++n; });
+      ADD_FAILURE() << c << ": no error";
+    } catch (const mcap::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("Chunk record"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(n, 0u) << c << ": messages of the corrupt chunk were delivered";
+    fs::remove(p);
+  }
 }
 
 TEST(Mcap, CorruptSummaryIsAClearError) {

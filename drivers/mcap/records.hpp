@@ -113,7 +113,8 @@ class Parser {
 /// from chunk to chunk. Throws Error for another name (and for "": nothing to compress).
 class Compressor {
  public:
-  Compressor(std::string compression, int zstd_level);
+  /// checksum: the codec's own content checksum in each frame (zstd XXH64, lz4 XXH32)
+  Compressor(std::string compression, int zstd_level, bool checksum = false);
   ~Compressor();
   Compressor(const Compressor&) = delete;
   Compressor& operator=(const Compressor&) = delete;
@@ -127,6 +128,7 @@ class Compressor {
   void room(size_t n);
   std::string c_;
   int level_;
+  bool checksum_;
   void* zstd_ = nullptr;  // ZSTD_CCtx
   void* lz4_ = nullptr;   // LZ4F_cctx
   bool started_ = false;

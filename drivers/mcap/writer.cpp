@@ -16,7 +16,7 @@ constexpr uint64_t kStage = 256 * 1024;
 
 Writer::Writer(const std::string& path, WriterOptions options) : path_(path), opt_(std::move(options)) {
   if (!opt_.compression.empty()) {
-    comp_ = std::make_unique<detail::Compressor>(opt_.compression, opt_.zstd_level);  // throws for an unknown name
+    comp_ = std::make_unique<detail::Compressor>(opt_.compression, opt_.zstd_level, !opt_.chunk_crc);  // throws for an unknown name
     comp_->begin();
   }
   // one allocation for the chunk buffer, kept from chunk to chunk (compressed: the stage)
@@ -119,7 +119,7 @@ void Writer::write(uint16_t channel_id, uint64_t log_time, uint64_t publish_time
 
 void Writer::stage() {
   if (chunk_.empty()) return;
-  chunk_crc_ = crc32(chunk_.data(), chunk_.size(), chunk_crc_);
+  if (opt_.chunk_crc) chunk_crc_ = crc32(chunk_.data(), chunk_.size(), chunk_crc_);
   comp_->add(chunk_);
   staged_ += chunk_.size();
   chunk_.clear();
@@ -135,7 +135,7 @@ void Writer::close_chunk() {
     packed = comp_->finish();
     usize = staged_;
     ucrc = chunk_crc_;
-  } else {
+  } else if (opt_.chunk_crc) {
     ucrc = crc32(chunk_.data(), chunk_.size());
   }
   ChunkIndex ci;

@@ -4,6 +4,7 @@
 // (/dev/full) and a size limit stop the recording with a fault event and a "failed"
 // state while the daemon keeps running; bad op arguments are clear errors.
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -180,7 +181,23 @@ TEST(Record, RecordsEverySensorTracksAndEventsAndTheFileHoldsWhatTheDaemonSays) 
     if (m.name == "attentiond.config") {
       config = m.metadata.at("config_yaml").find("devices:") != std::string::npos && m.metadata.at("mode") == "fake";
     }
-    if (m.name == "rosbag2") bag = m.metadata.at("serialized_bag_info").find("/scan_high") != std::string::npos;
+    if (m.name == "rosbag2") {
+      // rosbag2 (Iron and later) reads ROS_DISTRO from this record
+      EXPECT_EQ(m.metadata.count("ROS_DISTRO") ? m.metadata.at("ROS_DISTRO") : "", "humble");
+      // the bag's metadata as rosbag2 writes metadata.yaml: every field its reader requires of version 5
+      const YAML::Node y = YAML::Load(m.metadata.at("serialized_bag_info"))["rosbag2_bagfile_information"];
+      ASSERT_TRUE(y.IsMap());
+      EXPECT_EQ(y["version"].as<int>(), 5);
+      for (const char* k : {"storage_identifier", "duration", "starting_time", "message_count", "topics_with_message_count",
+                            "compression_format", "compression_mode", "relative_file_paths", "files"})
+        EXPECT_TRUE(y[k].IsDefined()) << k;
+      ASSERT_TRUE(y["files"].IsSequence() && y["files"].size() == 1u);
+      EXPECT_EQ(y["files"][0]["path"].as<std::string>(), fs::path(path).filename().string());
+      EXPECT_EQ(y["files"][0]["message_count"].as<std::uint64_t>(), y["message_count"].as<std::uint64_t>());
+      for (const auto& t : y["topics_with_message_count"])
+        bag |= t["topic_metadata"]["name"].as<std::string>() == "/scan_high" &&
+               !t["topic_metadata"]["offered_qos_profiles"].as<std::string>().empty();
+    }
   }
   EXPECT_TRUE(config);
   EXPECT_TRUE(bag);

@@ -144,6 +144,11 @@ async function judgeOurRecording(handlers) {
   for (const c of reader.chunkIndexes) assert.ok(c.messageIndexOffsets.size > 0);
   const bag = [...reader.metadataIndexes].map((m) => m.name);
   assert.ok(bag.includes("rosbag2") && bag.includes("attentiond.config"), bag.join(","));
+  // rosbag2 (Iron and later) reads ROS_DISTRO from its "rosbag2" record
+  const bagRecords = [];
+  for await (const m of reader.readMetadata({ name: "rosbag2" })) bagRecords.push(m);
+  assert.equal(bagRecords.length, 1);
+  assert.equal(bagRecords[0].metadata.get("ROS_DISTRO"), "humble");
   const counts = {}, decodedBig = new Set();
   let allJoints = 0;
   for await (const m of reader.readMessages()) {
@@ -214,7 +219,7 @@ async function writeRobotBag(file) {
   const odom = await chan("nav_msgs/msg/Odometry", "/wheel/odom");
   const image = await chan("sensor_msgs/msg/Image", "/head_camera/rgb/image_raw");
   const cloud = await chan("sensor_msgs/msg/PointCloud2", "/head_camera/depth/points");
-  await w.addMetadata({ name: "rosbag2", metadata: new Map([["serialized_bag_info", "rosbag2_bagfile_information:\n  version: 5\n"]]) });
+  await w.addMetadata({ name: "rosbag2", metadata: new Map([["ROS_DISTRO", "jazzy"]]) });  // as rosbag2 (Jazzy) writes it
   const add = async (c, t, msg) => {
     await w.addMessage({ channelId: c.id, sequence: c.n++, logTime: t, publishTime: t, data: c.writer.writeMessage(msg) });
   };

@@ -69,6 +69,7 @@ void BM_RecordDemoSecond(benchmark::State& state) {
   p.compression = kComp[state.range(0)];
   p.zstd_level = static_cast<int>(state.range(1));
   if (state.range(2) > 0) p.chunk_kb = static_cast<int>(state.range(2));
+  p.chunk_crc = state.range(3) != 0;
   const std::string path = (std::filesystem::temp_directory_path() / ("bench_record_" + std::to_string(::getpid()) + ".mcap")).string();
   std::uint64_t bytes = 0, raw = 0;
   core::people::Tracks tracks(2);
@@ -101,10 +102,12 @@ void BM_RecordDemoSecond(benchmark::State& state) {
   state.counters["MB_per_min"] = static_cast<double>(bytes) * 60.0 / 1e6;
   state.counters["ratio"] = static_cast<double>(raw) / static_cast<double>(bytes);
   state.SetLabel(p.compression + (p.compression == "zstd" ? " level " + std::to_string(p.zstd_level) : "") + ", " +
-                 std::to_string(p.chunk_kb) + " KiB chunks");
+                 std::to_string(p.chunk_kb) + " KiB chunks" + (p.chunk_crc ? ", chunk CRC" : ""));
 }
-// args: compression (0 none, 1 lz4, 2 zstd), zstd level, chunk KiB (0 = the default, 4096)
-BENCHMARK(BM_RecordDemoSecond)->Args({0, 0, 0})->Args({1, 0, 0})->Args({2, 1, 0})->Args({2, 3, 0})->Args({2, 1, 512})
+// args: compression (0 none, 1 lz4, 2 zstd), zstd level, chunk KiB (0 = the default, 4096),
+// chunk CRC (0 = the default: none, the codec's checksum; 1 = CRC-32 of the records)
+BENCHMARK(BM_RecordDemoSecond)->Args({0, 0, 0, 0})->Args({0, 0, 0, 1})->Args({1, 0, 0, 0})->Args({1, 0, 0, 1})
+    ->Args({2, 1, 0, 0})->Args({2, 1, 0, 1})->Args({2, 3, 0, 0})->Args({2, 1, 512, 0})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
