@@ -164,8 +164,9 @@ int main(int argc, char** argv) {
             "CPU share of the record thread of `attentiond --fake --record FILE` (docs/recording.md):\n"
             "per run, over N s (20) after S s (8), the `record` thread's and the process's CPU time\n"
             "(/proc/<pid>/task/*/schedstat) as %% of one core, the bytes written in that window\n"
-            "(MB/s, GB per minute), messages written, lost and dropped; then min / median / max over\n"
-            "the R runs (3). JSON on stdout, progress on stderr.\n"
+            "(MB/s, GB per minute), the thread's CPU per MB/s, messages written, lost, and dropped by\n"
+            "the sink's queues in the window (a run that dropped did less work: its share is too\n"
+            "low); then min / median / max over the R runs (3). JSON on stdout, progress on stderr.\n"
             "--config FILE   the daemon's config (the tree's config/attentiond-fake.yaml; its record.* keys apply)\n"
             "--dir DIR       where the recordings go (/tmp); removed after each run unless --keep\n"
             "--baseline      also run the daemon without --record each time: the process's difference\n");
@@ -208,7 +209,8 @@ int main(int argc, char** argv) {
   };
 
   json out{{"window_s", seconds}, {"warmup_s", warmup}, {"config", config}, {"runs", json::array()}};
-  std::vector<double> rec_pct, proc_pct, base_pct, mb_s;
+  std::vector<double> rec_pct, proc_pct, base_pct, mb_s, per_mb;
+  int incomplete = 0;
   for (int r = 0; r < runs; ++r) {
     json run{{"loadavg_1min_start", loadavg1()}};
     if (baseline) {
@@ -262,24 +264,43 @@ int main(int argc, char** argv) {
     } else {
       run["final"] = st;
     }
+    // what the sink's queues dropped in the window: a run that dropped did less work
     json dropped = json::object();
-    const json topics = s1.value("topics", json::object());
-    for (const auto& [topic, t] : topics.items())
-      if (t.is_object() && t.contains("dropped")) dropped[topic] = t["dropped"];
-    run["sink_dropped"] = dropped;
+    std::uint64_t dropped_total = 0;
+    const json topics0 = s0.value("topics", json::object()), topics1 = s1.value("topics", json::object());
+    for (const auto& [topic, t] : topics1.items()) {
+      if (!t.is_object() || !t.contains("dropped")) continue;
+      std::uint64_t before = 0;
+      if (topics0.contains(topic) && topics0[topic].is_object()) before = topics0[topic].value("dropped", std::uint64_t{0});
+      const std::uint64_t d = t.value("dropped", std::uint64_t{0}) - before;
+      dropped[topic] = d;
+      dropped_total += d;
+    }
+    run["dropped_in_window"] = dropped;
+    run["complete"] = dropped_total == 0;
+    if (run["write_MB_s"].get<double>() > 0)
+      run["cpu_pct_per_MB_s"] = run["record_thread_cpu_pct"].get<double>() / run["write_MB_s"].get<double>();
     if (!keep) std::remove(file.c_str());
     rec_pct.push_back(run["record_thread_cpu_pct"]);
     proc_pct.push_back(run["process_cpu_pct"]);
     mb_s.push_back(run["write_MB_s"]);
-    std::fprintf(stderr, "bench_record_daemon: run %d: record thread %.2f %%, process %.1f %%, %.1f MB/s, load %.1f\n",
+    if (run.contains("cpu_pct_per_MB_s")) per_mb.push_back(run["cpu_pct_per_MB_s"]);
+    if (dropped_total) ++incomplete;
+    std::fprintf(stderr, "bench_record_daemon: run %d: record thread %.2f %%, process %.1f %%, %.1f MB/s, %llu dropped, load %.1f\n",
                  r + 1, run["record_thread_cpu_pct"].get<double>(), run["process_cpu_pct"].get<double>(),
-                 run["write_MB_s"].get<double>(), run["loadavg_1min_end"].get<double>());
+                 run["write_MB_s"].get<double>(), static_cast<unsigned long long>(dropped_total),
+                 run["loadavg_1min_end"].get<double>());
     out["runs"].push_back(run);
   }
   out["record_thread_cpu_pct"] = stats(rec_pct);
   out["process_cpu_pct"] = stats(proc_pct);
   if (baseline) out["process_cpu_pct_without"] = stats(base_pct);
   out["write_MB_s"] = stats(mb_s);
+  out["cpu_pct_per_MB_s"] = stats(per_mb);
+  out["runs_that_dropped"] = incomplete;
+  if (incomplete)
+    std::fprintf(stderr, "bench_record_daemon: %d of %d runs dropped samples (the record thread fell behind): their CPU "
+                 "share is too low, compare cpu_pct_per_MB_s\n", incomplete, runs);
   std::printf("%s\n", out.dump(2).c_str());
   return 0;
 }
