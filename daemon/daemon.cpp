@@ -154,7 +154,7 @@ struct Daemon::Impl {
     // the first, on the server thread
     socket_sink = &output->add_sink("server", Operations::consumes());
     sinks = make_sinks(settings, opt);
-    for (auto& k : sinks) sink_ports.push_back(&output->add_sink(k->name(), k->consumes()));
+    for (auto& k : sinks) sink_ports.push_back(&output->add_sink(k->name(), k->consumes(), k->sample_depth()));
   }
 
   void record_output_edges() {

@@ -69,7 +69,7 @@ QueueCounters SinkPort::event_counters(const std::string& source) const {
   return {};
 }
 
-SinkPort& OutputStream::add_sink(const std::string& name, Topics consumes) {
+SinkPort& OutputStream::add_sink(const std::string& name, Topics consumes, std::size_t sample_depth) {
   if (!sources_.empty()) throw std::logic_error("output: sink '" + name + "' added after the event sources");
   for (const auto& s : sinks_) {
     if (s->name() == name) throw std::logic_error("output: two sinks named '" + name + "'");
@@ -95,19 +95,20 @@ SinkPort& OutputStream::add_sink(const std::string& name, Topics consumes) {
     joints_.boxes_.push_back(s.joints_.get());
   }
   const auto policy = OverflowPolicy::kDropNewest;
+  const std::size_t depth = sample_depth > 0 ? sample_depth : depths_.samples;
   if (s.consumes(Topic::kScanLow)) {
-    s.low_ = std::make_unique<SampleQueue<hal::LaserScan>>("laser_low->" + name, depths_.samples, policy, scan_init,
+    s.low_ = std::make_unique<SampleQueue<hal::LaserScan>>("laser_low->" + name, depth, policy, scan_init,
                                                            &s.bell_);
     low_.queues_.push_back(s.low_.get());
   }
   if (s.consumes(Topic::kScanHigh)) {
-    s.high_ = std::make_unique<SampleQueue<hal::LaserScan>>("laser_high->" + name, depths_.samples, policy, scan_init,
+    s.high_ = std::make_unique<SampleQueue<hal::LaserScan>>("laser_high->" + name, depth, policy, scan_init,
                                                             &s.bell_);
     high_.queues_.push_back(s.high_.get());
   }
   if (s.consumes(Topic::kTof)) {
     s.tof_ = std::make_unique<SampleQueue<hal::TofFrame>>(
-        "tof->" + name, depths_.samples, policy,
+        "tof->" + name, depth, policy,
         [px](hal::TofFrame& f) {
           f.depth_m.reserve(px);
           f.amplitude.reserve(px);
@@ -117,7 +118,7 @@ SinkPort& OutputStream::add_sink(const std::string& name, Topics consumes) {
   }
   if (s.consumes(Topic::kColour)) {
     s.colour_ = std::make_unique<SampleQueue<hal::ColourImage>>(
-        "colour->" + name, depths_.samples, policy, [px](hal::ColourImage& c) { c.bgr.reserve(px * 3); }, &s.bell_);
+        "colour->" + name, depth, policy, [px](hal::ColourImage& c) { c.bgr.reserve(px * 3); }, &s.bell_);
     colour_.queues_.push_back(s.colour_.get());
   }
   if (s.consumes(Topic::kOdometryAll)) {

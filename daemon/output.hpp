@@ -216,8 +216,10 @@ class OutputStream {
   OutputStream(const OutputStream&) = delete;
   OutputStream& operator=(const OutputStream&) = delete;
 
-  /// A sink and the topics it consumes. Call before event_source().
-  SinkPort& add_sink(const std::string& name, Topics consumes);
+  /// A sink and the topics it consumes. Call before event_source(). sample_depth: the
+  /// samples each of its sample-topic queues (scans, ToF, colour) holds; 0 = the stream's
+  /// SinkDepths::samples.
+  SinkPort& add_sink(const std::string& name, Topics consumes, std::size_t sample_depth = 0);
   /// The event edge of one producer (one per producing thread).
   EventOut& event_source(const std::string& source);
 

@@ -72,6 +72,28 @@ TEST(OutputStream, LatestTopicsCountWhatASinkNeverRead) {
   EXPECT_FALSE(s.odometry()->update());
 }
 
+TEST(OutputStream, ASinkCanAskForDeeperSampleQueuesThanTheDefault) {
+  // the recorder buffers a stall of its thread (record.queue_depth); the others keep the
+  // stream's depth
+  SinkDepths d;
+  d.samples = 2;
+  d.max_laser_beams = 16;
+  OutputStream out(d);
+  SinkPort& deep = out.add_sink("record", topics({Topic::kScanLow}), 8);
+  SinkPort& plain = out.add_sink("live", topics({Topic::kScanLow}));
+  hal::LaserScan scan;
+  scan.ranges_m.assign(16, 1.5f);
+  for (int i = 0; i < 10; ++i) out.scans(Topic::kScanLow).publish(scan);
+  EXPECT_EQ(deep.scans(Topic::kScanLow)->counters().dropped, 2u);
+  EXPECT_EQ(plain.scans(Topic::kScanLow)->counters().dropped, 8u);
+  int held = 0;
+  while (deep.scans(Topic::kScanLow)->pop()) {
+    deep.scans(Topic::kScanLow)->release();
+    ++held;
+  }
+  EXPECT_EQ(held, 8);
+}
+
 TEST(OutputStream, SamplesOnlyForSinksThatAskAndCopiedWithoutBlocking) {
   SinkDepths d;
   d.samples = 2;

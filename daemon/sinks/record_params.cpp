@@ -20,6 +20,9 @@ void read(config::Reader& r, RecordParams& p) {
   p.max_file_mb = r.get_double("max_file_mb", p.max_file_mb, 0, 1e7, "MB",
                                "stop writing beyond this file size (the rest is counted as lost); 0 = no limit");
   p.flush_s = r.get_double("flush_s", p.flush_s, 0.05, 60, "s", "the open chunk is written at least this often");
+  p.queue_depth = r.get_int("queue_depth", p.queue_depth, 4, 256, "samples",
+                            "scans, ToF and colour frames queued per sensor while the record thread waits for a CPU "
+                            "(a full queue drops the newest and counts it; colour frames are ~0.9 MB each)");
 }
 
 void read(config::Reader& r, ReplayParams& p) {

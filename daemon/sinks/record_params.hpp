@@ -17,6 +17,7 @@ struct RecordParams {
   bool chunk_crc = false;         ///< CRC-32 of each chunk's records (else the codec's checksum; mcap::WriterOptions)
   double max_file_mb = 0;         ///< stop writing (and count the drops) beyond this size; 0 = no limit
   double flush_s = 1.0;           ///< the open chunk goes to disk at least this often
+  int queue_depth = 16;           ///< samples per sensor queued for the record thread (0.4 s of scans at 40 Hz)
 };
 
 /// Topic per device role (drivers/registry.hpp kDeviceRoles order), as recorded by the

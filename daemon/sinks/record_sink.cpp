@@ -41,6 +41,7 @@ class RecordSink final : public Sink {
     return topics({Topic::kEvents, Topic::kTracks, Topic::kScanLow, Topic::kScanHigh, Topic::kTof, Topic::kColour,
                    Topic::kOdometryAll, Topic::kJointsAll});
   }
+  std::size_t sample_depth() const override { return static_cast<std::size_t>(params_.queue_depth); }
   void attach(SinkPort& port, const SinkContext& ctx) override {
     port_ = &port;
     ctx_ = ctx;

@@ -55,6 +55,8 @@ class Sink {
   /// Sink, thread-table row and status name ("record", "foxglove", "ros2").
   virtual const char* name() const = 0;
   virtual Topics consumes() const = 0;
+  /// Samples per sample-topic queue (scans, ToF, colour) this sink wants; 0 = the stream's default.
+  virtual std::size_t sample_depth() const { return 0; }
   virtual void attach(SinkPort& port, const SinkContext& ctx) = 0;
   virtual void run(const std::atomic<bool>& stop, LoopStats& ls) = 0;
   virtual void close() {}
