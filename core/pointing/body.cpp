@@ -309,13 +309,30 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
     }
     std::size_t bh = 0;
     const int before = qt;
+    const bool no_depth = p_.shoulder_bridge_no_depth_m > p_.shoulder_bridge_m;
+    const float gap_nd = no_depth ? static_cast<float>(p_.shoulder_bridge_no_depth_m) : gap;
+    if (no_depth) bridge_depth_steps_.assign(n, 0);
     while (bh < bridge_queue_.size()) {
       const int i = bridge_queue_[bh++];
       const std::size_t is = static_cast<std::size_t>(i);
       const int src = bridge_src_[is];
       const Eigen::Vector3f& ps = c.points[static_cast<std::size_t>(src)];
+      const float px_m = std::max(0.3f, ps.z()) / static_cast<float>(intr.fx);  // one pixel at the source's depth
+      // Through pixels with depth (background, jump edges) the bridge length; through
+      // pixels without depth (weak returns of dark clothing at range, mixed pixels) up to
+      // shoulder_bridge_no_depth_m: no depth is no evidence of a gap.
       const int max_steps = std::min(255, static_cast<int>(std::ceil(gap * intr.fx / std::max(0.3f, ps.z()))));
-      if (bridge_steps_[is] >= max_steps) continue;
+      const int max_steps_nd = no_depth ? std::min(255, static_cast<int>(std::ceil(gap_nd / px_m))) : max_steps;
+      if (bridge_steps_[is] >= max_steps_nd) continue;
+      // The 3D reach: the bridge length (or the image path walked, if longer) and, in
+      // quadrature, the depth noise at the source's depth (NoiseModel's term: at 3-4 m the
+      // depth of one pixel scatters by more than the bridge itself).
+      float reach2 = gap * gap;
+      if (no_depth) {
+        const float noise_term = nm.at(0.f, ps.z());
+        const float path_m = std::max(gap, static_cast<float>(bridge_steps_[is] + 1) * px_m);
+        reach2 = path_m * path_m + noise_term * noise_term;
+      }
       const int u = i % w, v = i / w;
       for (int kk = 0; kk < 8; ++kk) {
         const int uu = u + kDu[kk], vv = v + kDv[kk];
@@ -325,16 +342,18 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
         if (bridge_src_[js] >= 0 || out.label[js] != kLabelNone) continue;
         bridge_src_[js] = src;
         bridge_steps_[js] = static_cast<std::uint8_t>(bridge_steps_[is] + 1);
+        if (no_depth) bridge_depth_steps_[js] = static_cast<std::uint8_t>(bridge_depth_steps_[is] + (c.valid[js] ? 1 : 0));
         if (c.valid[js]) {
           const Eigen::Vector3f& q = c.points[js];
           const float d2 = (q - ps).squaredNorm();
-          if (d2 <= gap * gap && in_bounds(q) && !edge_at(uu, vv)) {
+          if (d2 <= reach2 && in_bounds(q) && !edge_at(uu, vv)) {
             out.label[js] = kLabelBody;
             out.cost_m[js] = out.cost_m[static_cast<std::size_t>(src)] + std::sqrt(d2);
             parent_[js] = src;
             queue_[qt++] = j;
             continue;  // grown below; the search does not pass through new body pixels
           }
+          if (no_depth && bridge_depth_steps_[js] >= max_steps) continue;  // no farther through pixels with depth
         }
         bridge_queue_.push_back(j);
       }

@@ -126,6 +126,7 @@ class BodySegmenter {
   std::vector<int> bridge_src_;    ///< shoulder bridge: body pixel each visited pixel was reached from
   std::vector<int> bridge_queue_;
   std::vector<std::uint8_t> bridge_steps_;
+  std::vector<std::uint8_t> bridge_depth_steps_;  ///< ... of them through pixels with depth
   std::vector<float> scratch_;
   std::vector<int> bin_count_, bin_fill_, order_;
   std::vector<float> bin_half_, bin_front_, bin_front_tmp_;

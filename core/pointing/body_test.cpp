@@ -246,6 +246,54 @@ TEST_F(BodyFixture, ShoulderBridgeReachesAnArmBesideTheShoulder) {
   EXPECT_LT(hand_error(BodyParams{}.shoulder_bridge_m), 0.08f);
 }
 
+// Issue 15: dark clothing at range loses the upper arm's pixels to the amplitude
+// threshold; what remains of a raised arm beside the shoulders begins 10+ cm from the
+// torso with only pixels without depth in between. The shoulder bridge's length through
+// pixels with depth (8 cm) does not reach it; through pixels without depth it does.
+TEST_F(BodyFixture, ShoulderBridgeCrossesPixelsWithoutDepth) {
+  p.pos = Eigen::Vector3d(2.3, 0, 0);
+  p.arm_dir = Eigen::Vector3d(-0.3, 0.8, 0.5).normalized();
+  testing::add_person(s, p);
+  const Eigen::Vector3d shift(0, 0.12, 0);  // as above: the arm 2.5 cm beside the shoulder
+  for (std::size_t k = s.capsules.size() - 2; k < s.capsules.size(); ++k) {
+    s.capsules[k].a += shift;
+    s.capsules[k].b += shift;
+  }
+  p.shoulder += shift;
+  p.hand += shift;
+  testing::render(s, kSr4000, f, 0.0);
+  // No depth on the upper arm's first 12 cm (and on the background beside it).
+  const Eigen::Isometry3d cam = testing::camera_pose(s);
+  int dropped = 0;
+  for (int v = 0; v < f.intrinsics.height; ++v)
+    for (int u = 0; u < f.intrinsics.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * f.intrinsics.width + u;
+      const float z = f.depth_m[i];
+      if (!(z > 0.f)) continue;
+      const Eigen::Vector3d q(((u - f.intrinsics.cx) / f.intrinsics.fx) * z, ((v - f.intrinsics.cy) / f.intrinsics.fy) * z, z);
+      const Eigen::Vector3d w = cam * q;
+      const Eigen::Vector3d d = w - p.shoulder;
+      const double along = d.dot(p.arm_dir);
+      if (along > -0.02 && along < 0.12 && (d - along * p.arm_dir).norm() < 0.08) {
+        f.depth_m[i] = 0.f;
+        ++dropped;
+      }
+    }
+  ASSERT_GT(dropped, 10);
+  make_cloud(f, c);
+  const Eigen::Vector3f hand = to_optical(s, p.hand);
+  auto hand_error = [&](double no_depth_m) {
+    BodyParams bp;
+    bp.shoulder_bridge_no_depth_m = no_depth_m;
+    BodySegmenter seg(bp);
+    seg.segment(c, f.intrinsics, to_optical(s, p.eye), up_optical(s), r);
+    if (!r.ok || r.pointing_arm < 0) return 1e9f;
+    return (r.arms[static_cast<std::size_t>(r.pointing_arm)].hand - hand).norm();
+  };
+  EXPECT_GT(hand_error(0.0), 0.3f);  // the bridge through pixels with depth only: no arm
+  EXPECT_LT(hand_error(0.20), 0.08f);  // off by default (no gain on the population, docs/eval/pointing.md)
+}
+
 TEST(HeadCentroid, RejectsBackgroundInFaceBox) {
   SynthScene s;
   s.wall_x_m = 3.0;

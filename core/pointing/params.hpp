@@ -88,6 +88,14 @@ struct BodyParams {
   /// slim persons (girth < 0.95) hold their raised arms 2-4 cm beside the chest. 0 = off.
   double shoulder_bridge_m = 0.08;
   double shoulder_bridge_below_head_m = 0.40;
+  /// Not in the paper: through pixels without depth the shoulder bridge reaches up to
+  /// this far (in the image, at the source's depth; through pixels with depth still
+  /// shoulder_bridge_m), and its 3D reach is the image path walked: the upper arm of dark
+  /// clothing at 3-4 m loses its pixels to the amplitude threshold, leaving the forearm
+  /// 7-12 cm from the shoulder with nothing in between; the depth noise (NoiseModel) is
+  /// added in quadrature to the 3D reach. <= shoulder_bridge_m = off (default: 0.20 gave
+  /// no gain on development seed 3, docs/eval/pointing.md section 6).
+  double shoulder_bridge_no_depth_m = 0;
   double below_head_m = 1.00;           ///< paper V-2: box extends 100 cm below the head
   double horizontal_m = 1.00;           ///< paper V-2: and 100 cm in each horizontal direction
   double above_head_m = 0.50;           ///< not in the paper: room for a hand raised above the head

@@ -303,7 +303,12 @@ void finish_bin(PopulationBin& b, const std::vector<const PopulationGesture*>& g
   double ms = 0;
   for (const auto* g : gs) {
     ms += g->pipeline_ms;
-    if (!g->detected) continue;
+    if (!g->detected) {
+      const std::string c = miss_cause(*g);
+      for (std::size_t k = 0; k < std::size(kMissCauses); ++k)
+        if (c == kMissCauses[k]) ++b.misses[k];
+      continue;
+    }
     ++b.gestures;
     b.targets_ok += g->target_ok ? 1 : 0;
     b.over15 += g->eh_perception_deg > 15 ? 1 : 0;
@@ -328,6 +333,15 @@ void finish_bin(PopulationBin& b, const std::vector<const PopulationGesture*>& g
 }
 
 }  // namespace
+
+const char* miss_cause(const PopulationGesture& g) {
+  if (g.detected) return "";
+  if (g.hold_head_rate < 0.5) return kMissCauses[0];
+  if (g.hold_arm_rate < 0.5) return kMissCauses[1];
+  if (g.hold_cut_rate > 0.5) return kMissCauses[2];
+  if (g.hold_posterior_max < 0.5) return kMissCauses[3];
+  return kMissCauses[4];
+}
 
 PopulationResult population_accuracy(const PopulationOptions& o, const std::vector<PersonRun>& runs,
                                      const cp::PointingParams& params, const cp::PhaseHmm& model) {

@@ -70,12 +70,20 @@ struct PopulationGesture {
   double pipeline_ms = 0;         ///< the session's mean per-frame time (wall)
 };
 
+/// Why a point action gave no gesture, from its hold-phase record (the first that applies):
+/// "no head" (a head in < 50 % of the labelled hold's frames), "no arm" (an arm in < 50 %),
+/// "cut" (> 50 % of those arms with a cut hand), "HMM" (the hold posterior never passed
+/// 0.5), else "rules" (a hold decoded, no ray passed the gesture rules). "" if detected.
+const char* miss_cause(const PopulationGesture& g);
+inline constexpr const char* kMissCauses[] = {"no head", "no arm", "cut", "HMM", "rules"};
+
 struct PopulationBin {
   std::string dimension, name;
   int actions = 0, gestures = 0, targets_ok = 0, over15 = 0;
   double e_d_mean_m = 0, e_theta_mean_deg = 0, el_e_d_mean_m = 0, el_e_theta_mean_deg = 0;
   double perception_eh_mean_deg = 0, perception_el_mean_deg = 0, perception_eh_max_deg = 0;
   double ms_mean = 0;  ///< mean of the sessions' per-frame times over the bin's actions
+  int misses[5] = {};  ///< point actions without a gesture per miss_cause(), in kMissCauses order
   double rate() const { return actions ? static_cast<double>(gestures) / actions : 0; }
   double target_rate() const { return gestures ? static_cast<double>(targets_ok) / gestures : 0; }
 };

@@ -387,3 +387,30 @@ TEST(PointingPopulation, ScoringRefusesRunsOfAnotherSeed) {
 
 }  // namespace
 }  // namespace att::pointing_eval
+
+namespace att::pointing_eval {
+namespace {
+
+// The per-miss cause column of `attention-eval pointing --population` (docs/eval/pointing.md):
+// the first cause that applies, in the order head, arm, cut, HMM, rules.
+TEST(PointingPopulation, MissCauseFollowsTheHoldRecord) {
+  PopulationGesture g;
+  g.hold_head_rate = 1.0;
+  g.hold_arm_rate = 1.0;
+  g.hold_cut_rate = 0.0;
+  g.hold_posterior_max = 0.9;
+  EXPECT_STREQ(miss_cause(g), "rules");
+  g.hold_posterior_max = 0.3;
+  EXPECT_STREQ(miss_cause(g), "HMM");
+  g.hold_cut_rate = 0.8;
+  EXPECT_STREQ(miss_cause(g), "cut");
+  g.hold_arm_rate = 0.2;
+  EXPECT_STREQ(miss_cause(g), "no arm");
+  g.hold_head_rate = 0.4;
+  EXPECT_STREQ(miss_cause(g), "no head");
+  g.detected = true;
+  EXPECT_STREQ(miss_cause(g), "");
+}
+
+}  // namespace
+}  // namespace att::pointing_eval

@@ -37,6 +37,7 @@ struct Args {
   bool reject_border = false, keep_cut = false;
   double hold_posterior = -1;        ///< < 0: the default of PhaseParams
   double min_amplitude_at_1m = -1;   ///< < 0: the default of BodyParams
+  double bridge_no_depth_m = -1;     ///< < 0: the default of BodyParams
   int hand_median = -1;              ///< < 1: the default of PhaseParams
   std::array<int, cp::kPhaseCount> states{};  ///< gestures: HMM states per phase (0: default topology)
   bool on_train = false;             ///< gestures: score on the training persons (threshold choice)
@@ -53,6 +54,7 @@ cp::PointingParams params_of(const Args& a) {
   if (a.keep_cut) p.phase.reject_cut_hand = false;
   if (a.hold_posterior >= 0) p.phase.hold_posterior_min = a.hold_posterior;
   if (a.min_amplitude_at_1m >= 0) p.body.min_amplitude_at_1m = a.min_amplitude_at_1m;
+  if (a.bridge_no_depth_m >= 0) p.body.shoulder_bridge_no_depth_m = a.bridge_no_depth_m;
   if (a.hand_median >= 1) p.phase.hand_median_frames = a.hand_median;
   return p;
 }
@@ -79,6 +81,7 @@ void usage(const char* cmd, bool gestures) {
       "  --hold-posterior P phase.hold_posterior_min for this run\n"
       "  --hand-median N    phase.hand_median_frames for this run (1 = the raw hand)\n"
       "  --min-amplitude-at-1m A  body.min_amplitude_at_1m for this run (0 = only the camera's threshold)\n"
+      "  --bridge-no-depth M  body.shoulder_bridge_no_depth_m for this run (0 = off)\n"
       "  --tof-amplitude-min A    the simulated camera's amplitude threshold (default 0.002; -1 = the profile's 0.02)\n"
       "  --states R,P,H,T   gestures: HMM states of rest, preparation, hold, retraction (default: the model's)\n"
       "  --on-train         gestures: score on the training persons (to choose settings without the test persons)\n"
@@ -121,6 +124,7 @@ Args parse(int argc, char** argv, bool gestures) {
     else if (s == "--tof") a.exp.tof = args.value();
     else if (s == "--tof-amplitude-min") a.exp.tof_amplitude_min = args.real();
     else if (s == "--min-amplitude-at-1m") a.min_amplitude_at_1m = args.real();
+    else if (s == "--bridge-no-depth") a.bridge_no_depth_m = args.real();
     else if (s == "--hand-median") a.hand_median = args.integer();
     else if (s == "--seed") a.exp.seed = args.u64(), a.seed_given = true;
     else if (s == "--persons") a.exp.persons = args.integer();
@@ -227,10 +231,13 @@ void print_bin_json(const pe::PopulationBin& b) {
   std::printf("{\"bin\": \"%s\", \"actions\": %d, \"gestures\": %d, \"gesture_rate\": %.4f, \"target_rate\": %.4f, "
               "\"e_d_mean_m\": %.4f, \"e_theta_mean_deg\": %.3f, \"elbow_e_d_mean_m\": %.4f, \"elbow_e_theta_mean_deg\": %.3f, "
               "\"perception_eye_hand_deg\": %.3f, \"perception_elbow_hand_deg\": %.3f, \"perception_eye_hand_max_deg\": %.3f, "
-              "\"over_15_deg\": %d, \"pipeline_ms\": %.3f}",
+              "\"over_15_deg\": %d, \"pipeline_ms\": %.3f, \"misses\": {",
               b.name.c_str(), b.actions, b.gestures, b.rate(), b.target_rate(), b.e_d_mean_m, b.e_theta_mean_deg,
               b.el_e_d_mean_m, b.el_e_theta_mean_deg, b.perception_eh_mean_deg, b.perception_el_mean_deg,
               b.perception_eh_max_deg, b.over15, b.ms_mean);
+  for (std::size_t k = 0; k < std::size(pe::kMissCauses); ++k)
+    std::printf("%s\"%s\": %d", k ? ", " : "", pe::kMissCauses[k], b.misses[k]);
+  std::printf("}}");
 }
 
 void print_bin_row(const pe::PopulationBin& b) {
@@ -270,16 +277,16 @@ int population(const Args& a, const cp::PointingParams& params, const cp::PhaseH
     std::fprintf(f, "session,gesture,distance_m,off_axis_deg,facing_deg,height_m,girth,hand,reflectivity,room_x_m,room_y_m,"
                     "target_azimuth_deg,target_height_m,direction,detected,target_ok,eh_e_d_m,eh_e_theta_deg,el_e_d_m,"
                     "el_e_theta_deg,eh_perception_deg,el_perception_deg,hold_arm_rate,hold_cut_rate,hold_head_rate,"
-                    "hold_hand_err_m,hold_r_m,hold_phi_deg,hold_v_m_s,hold_posterior_max,pipeline_ms\n");
+                    "hold_hand_err_m,hold_r_m,hold_phi_deg,hold_v_m_s,hold_posterior_max,pipeline_ms,miss_cause\n");
     for (const auto& g : r.gestures)
       std::fprintf(f, "%d,%d,%.3f,%.1f,%.1f,%.3f,%.2f,%s,%.2f,%.2f,%.2f,%.1f,%.2f,%s,%d,%d,%.3f,%.2f,%.3f,%.2f,%.2f,%.2f,%.2f,%.2f,"
-                      "%.2f,%.3f,%.3f,%.1f,%.3f,%.3f,%.3f\n",
+                      "%.2f,%.3f,%.3f,%.1f,%.3f,%.3f,%.3f,%s\n",
                    g.session, g.index, g.draw.distance_m, g.draw.off_axis_deg, g.draw.facing_deg, g.draw.height_m,
                    g.draw.girth, g.draw.right_handed ? "right" : "left", g.draw.reflectivity, g.draw.room_x_m,
                    g.draw.room_y_m, g.target_azimuth_deg, g.target_height_m, g.direction.c_str(), g.detected ? 1 : 0,
                    g.target_ok ? 1 : 0, g.eh_e_d_m, g.eh_e_theta_deg, g.el_e_d_m, g.el_e_theta_deg, g.eh_perception_deg,
                    g.el_perception_deg, g.hold_arm_rate, g.hold_cut_rate, g.hold_head_rate, g.hold_hand_err_m,
-                   g.hold_r_m, g.hold_phi_deg, g.hold_v_m_s, g.hold_posterior_max, g.pipeline_ms);
+                   g.hold_r_m, g.hold_phi_deg, g.hold_v_m_s, g.hold_posterior_max, g.pipeline_ms, pe::miss_cause(g));
     if (std::fclose(f) != 0) throw std::runtime_error("cannot write '" + a.gestures_csv + "'");
   }
   char title[200];
@@ -312,6 +319,10 @@ int population(const Args& a, const cp::PointingParams& params, const cp::PhaseH
     std::printf("  %-12s %4s %4s %7s %7s %6s %6s %6s %6s %6s %6s %6s %4s %6s\n", "bin", "acts", "gest", "rate", "target",
                 "e_d", "e_th", "el_e_d", "el_eth", "perEH", "perEL", "maxEH", ">15", "ms");
     print_bin_row(r.overall);
+    std::printf("  misses by cause:");
+    for (std::size_t k = 0; k < std::size(pe::kMissCauses); ++k)
+      std::printf("%s %s %d", k ? "," : "", pe::kMissCauses[k], r.overall.misses[k]);
+    std::printf("\n");
     std::string dim;
     for (const auto& b : r.bins) {
       if (b.dimension != dim) {
