@@ -24,7 +24,7 @@
 // Threading: each publishing edge has exactly one producer thread (a stage or a driver
 // thread) and each sink port is read by exactly one sink thread. publish() never blocks:
 // it pushes into every consuming sink's bounded edge and rings the sink's doorbell (one
-// non-blocking write). It does not allocate once running: events are fixed-size records,
+// non-blocking write; a latest-wins topic rings only the sinks that asked, wake_on). It does not allocate once running: events are fixed-size records,
 // samples are copied into slots reserved to the configured maximum sizes, and a tracks
 // buffer grows once to the largest track list seen. Adding sinks is only allowed before
 // the threads start.
@@ -71,14 +71,23 @@ struct SinkDepths {
   std::size_t max_image_pixels = 176 * 144;
 };
 
-/// Latest-wins edge for one sink, with the count of updates it never read.
+/// Latest-wins edge for one sink, with the count of updates it never read. Each update
+/// carries the steady-clock time it was published at (published_at(): when the sink's
+/// value was handed over, for latency accounting). A sink that asked for it
+/// (SinkPort::wake_on) has its doorbell rung on every publish (one non-blocking eventfd
+/// write on the producer's thread, no lock, no allocation).
 template <class T>
 class LatestEdge {
  public:
-  explicit LatestEdge(const T& initial) : box_(initial) {}
+  explicit LatestEdge(const T& initial) : box_(Slot{initial, {}}) {}
   // producer
-  T& write_buffer() { return box_.write_buffer(); }
-  void publish() { box_.publish(); }
+  T& write_buffer() { return box_.write_buffer().value; }
+  void publish() { publish(hal::Clock::now()); }
+  void publish(hal::Time at) {
+    box_.write_buffer().published = at;
+    box_.publish();
+    if (bell_) bell_->ring();
+  }
   // sink
   bool update() {
     if (!box_.update()) return false;
@@ -86,12 +95,21 @@ class LatestEdge {
     missed_.store(box_.writes() - taken_, std::memory_order_relaxed);
     return true;
   }
-  const T& read() const { return box_.read(); }
+  const T& read() const { return box_.read().value; }
+  /// When the value read() returns was published (epoch before the first update).
+  hal::Time published_at() const { return box_.read().published; }
   std::uint64_t published() const { return box_.writes(); }
   std::uint64_t missed() const { return missed_.load(std::memory_order_relaxed); }
+  bool wakes() const { return bell_ != nullptr; }
 
  private:
-  LatestBox<T> box_;
+  friend class SinkPort;
+  struct Slot {
+    T value;
+    hal::Time published;
+  };
+  LatestBox<Slot> box_;
+  Doorbell* bell_ = nullptr;  // set before the threads start (SinkPort::wake_on)
   std::uint64_t taken_ = 0;
   std::atomic<std::uint64_t> missed_{0};
 };
@@ -105,9 +123,19 @@ class SinkPort {
   const std::string& name() const { return name_; }
   Topics consumes() const { return consumes_; }
   bool consumes(Topic t) const { return consumes_.test(static_cast<std::size_t>(t)); }
-  /// Rung whenever an event or a sample arrives for this sink (latest-wins topics do
-  /// not ring: read them when needed).
+  /// Rung whenever an event or a sample arrives for this sink, and on every update of
+  /// the latest-wins topics named in wake_on() (the others do not ring: read them when
+  /// needed).
   Doorbell& bell() { return bell_; }
+  /// Ring bell() on every update of these latest-wins topics too (kTracks, kOdometry,
+  /// kJoints; consumed ones only, others are ignored). Call before the threads start
+  /// (Sink::attach). For a sink that must act on an update at once (the ros2 sink's
+  /// /people) instead of polling it; a 100 Hz topic then wakes the sink 100 times a second.
+  void wake_on(Topics latest) {
+    if (tracks_ && latest.test(static_cast<std::size_t>(Topic::kTracks))) tracks_->bell_ = &bell_;
+    if (odom_ && latest.test(static_cast<std::size_t>(Topic::kOdometry))) odom_->bell_ = &bell_;
+    if (joints_ && latest.test(static_cast<std::size_t>(Topic::kJoints))) joints_->bell_ = &bell_;
+  }
 
   /// Every pending event, oldest seq first.
   void drain_events(const std::function<void(const Event&)>& f);
@@ -192,9 +220,10 @@ template <class T>
 class StateOut {
  public:
   void publish(const T& v) {
+    const hal::Time at = boxes_.empty() ? hal::Time{} : hal::Clock::now();
     for (auto* b : boxes_) {
       b->write_buffer() = v;
-      b->publish();
+      b->publish(at);
     }
     for (auto* q : queues_) {
       q->acquire() = v;

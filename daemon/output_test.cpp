@@ -72,6 +72,32 @@ TEST(OutputStream, LatestTopicsCountWhatASinkNeverRead) {
   EXPECT_FALSE(s.odometry()->update());
 }
 
+TEST(OutputStream, LatestTopicsRingOnlyTheSinksThatAskAndCarryTheirPublishTime) {
+  OutputStream out;
+  SinkPort& woken = out.add_sink("woken", topics({Topic::kTracks, Topic::kOdometry}));
+  SinkPort& polled = out.add_sink("polled", topics({Topic::kTracks, Topic::kOdometry}));
+  woken.wake_on(topics({Topic::kTracks, Topic::kJoints}));  // joints not consumed: ignored
+  EXPECT_TRUE(woken.tracks()->wakes());
+  EXPECT_FALSE(woken.odometry()->wakes());
+  EXPECT_FALSE(polled.tracks()->wakes());
+  out.odometry().publish(hal::Odometry{});
+  EXPECT_FALSE(woken.bell().wait(std::chrono::milliseconds(0)));  // odometry does not ring it
+  core::people::Tracks tracks(2);
+  tracks[1].id = 7;
+  const hal::Time before = hal::Clock::now();
+  std::thread producer([&] { out.tracks().publish(tracks); });
+  EXPECT_TRUE(woken.bell().wait(std::chrono::seconds(10)));  // woken by the publish itself
+  producer.join();
+  const hal::Time after = hal::Clock::now();
+  EXPECT_FALSE(polled.bell().wait(std::chrono::milliseconds(0)));
+  ASSERT_TRUE(woken.tracks()->update());
+  EXPECT_EQ(woken.tracks()->read().at(1).id, 7u);
+  EXPECT_GE(woken.tracks()->published_at(), before);
+  EXPECT_LE(woken.tracks()->published_at(), after);
+  ASSERT_TRUE(polled.tracks()->update());  // the polled sink still gets the value
+  EXPECT_EQ(polled.tracks()->published_at(), woken.tracks()->published_at());
+}
+
 TEST(OutputStream, SamplesOnlyForSinksThatAskAndCopiedWithoutBlocking) {
   SinkDepths d;
   d.samples = 2;

@@ -15,3 +15,10 @@ if(TARGET att_fastdds_peer AND TARGET att_daemon AND TARGET att_ros2in AND ATT_B
   add_test(NAME ros2_backends_test COMMAND ${CMAKE_CURRENT_LIST_DIR}/dds/netns.sh $<TARGET_FILE:ros2_backends_test>)
   set_tests_properties(ros2_backends_test PROPERTIES TIMEOUT 240 LABELS "dds;heavy")
 endif()
+# A sample with an empty payload: where Cyclone drops it and why nothing can count it.
+if(TARGET att_fastdds_peer AND TARGET att_dds AND ATT_BUILD_TESTS)
+  att_executable(dds_empty_payload_test "${CMAKE_CURRENT_LIST_DIR}/dds/empty_payload_test.cpp"
+                 "att_dds;att_fastdds_peer;GTest::gtest;GTest::gtest_main")
+  add_test(NAME dds_empty_payload_test COMMAND ${CMAKE_CURRENT_LIST_DIR}/dds/netns.sh $<TARGET_FILE:dds_empty_payload_test>)
+  set_tests_properties(dds_empty_payload_test PROPERTIES TIMEOUT 60 LABELS dds)
+endif()

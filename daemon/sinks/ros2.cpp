@@ -65,6 +65,7 @@ class Ros2Sink : public Sink {
     markers_ = writer(pre + "attentiond/markers", &visualization_msgs_msg_dds__MarkerArray__desc,
                       "visualization_msgs/msg/MarkerArray", Qos::kDefault);
     people_ = writer(pre + "people", &people_msgs_msg_dds__People__desc, "people_msgs/msg/People", Qos::kDefault);
+    people_topic_ = pre.substr(2) + "people";
     bodies_ = writer(pre + "humans/bodies/tracked", &hri_msgs_msg_dds__IdsList__desc, "hri_msgs/msg/IdsList",
                      Qos::kDefault);
     pointing_ = writer(pre + "attentiond/pointing", &attention_msgs_msg_dds__PointingGesture__desc,
@@ -95,7 +96,9 @@ class Ros2Sink : public Sink {
   }
   void attach(SinkPort& port, const SinkContext& ctx) override {
     port_ = &port;
+    port.wake_on(topics({Topic::kTracks}));  // the tracker's publish wakes this thread: no poll
     ctx_ = ctx;
+    timings_.reserve(kTimings);
     // ROS stamps are wall-clock (system_clock) times of the samples' steady-clock stamps
     wall_minus_steady_ = std::chrono::duration_cast<std::chrono::nanoseconds>(
                              std::chrono::system_clock::now().time_since_epoch()) -
@@ -115,14 +118,16 @@ class Ros2Sink : public Sink {
     auto next_diag = hal::Clock::now();
     while (!stop.load()) {
       ls.beat(hal::Clock::now());
-      // tracks are latest-wins and do not ring the bell: poll them every 2 ms
-      port_->bell().wait(std::chrono::milliseconds(2));
+      // woken by every tracks update (wake_on), every event and (ros2.scans) every scan;
+      // the timeout paces the rest (look_at, expiring gesture markers, /diagnostics)
+      port_->bell().wait(kIdle);
       const auto work_start = hal::Clock::now();
-      port_->drain_events([this](const Event& e) { on_event(e); });
+      woken_ = work_start;
       if (port_->odometry()->update()) have_odom_ = true;
       const bool joints = port_->joints()->update();
       have_joints_ = have_joints_ || joints;
-      if (port_->tracks()->update()) on_tracks(port_->tracks()->read());
+      if (port_->tracks()->update()) on_tracks(port_->tracks()->read());  // first: /people's latency
+      port_->drain_events([this](const Event& e) { on_event(e); });
       write_markers(scene_->expire(hal::Clock::now()));
       if (p_.scans) {
         drain_scans(Topic::kScanLow, scan_low_, "laser_low");
@@ -138,6 +143,10 @@ class Ros2Sink : public Sink {
       publish_diagnostics();
       ls.loop_done(hal::Clock::now() - work_start);  // the pass's work (conversion + DDS writes)
     }
+  }
+
+  std::vector<SinkOp> ops() override {
+    return {{"ros2_timing", [this](const nlohmann::json&) { return timing_json(); }}};
   }
 
   nlohmann::json status() const override {
@@ -163,6 +172,42 @@ class Ros2Sink : public Sink {
   }
 
  private:
+  // where the time of scan stamp -> /people goes: per /people sample its stamp, when the
+  // tracker published the tracks, when this thread woke to take them, when dds_write
+  // returned (wall-clock ns, the stamps' clock); the last kTimings samples
+  static constexpr std::size_t kTimings = 4096;
+  struct Timing {
+    std::int64_t stamp, published, woken, written;
+  };
+  std::int64_t wall_ns(hal::Time t) const {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch() + wall_minus_steady_).count();
+  }
+  void timing(hal::Time stamp) {
+    const Timing r{wall_ns(stamp), wall_ns(port_->tracks()->published_at()), wall_ns(woken_),
+                   wall_ns(hal::Clock::now())};
+    std::lock_guard<std::mutex> l(mu_);
+    if (timings_.size() < kTimings) {
+      timings_.push_back(r);
+    } else {
+      timings_[timings_next_] = r;
+    }
+    timings_next_ = (timings_next_ + 1) % kTimings;
+  }
+  nlohmann::json timing_json() const {
+    std::lock_guard<std::mutex> l(mu_);
+    nlohmann::json a = nlohmann::json::array(), b = a, c = a, d = a;
+    const std::size_t n = timings_.size(), first = n < kTimings ? 0 : timings_next_;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Timing& r = timings_[(first + i) % n];
+      a.push_back(r.stamp);
+      b.push_back(r.published);
+      c.push_back(r.woken);
+      d.push_back(r.written);
+    }
+    return {{"topic", people_topic_}, {"stamp_ns", a}, {"published_ns", b}, {"woken_ns", c}, {"written_ns", d}};
+  }
+
+  static constexpr auto kIdle = std::chrono::milliseconds(20);  // longest wait without a bell
   void publish_graph() {
     graph_->publish();
     graph_readers_ = pp_->readers().size();
@@ -218,6 +263,7 @@ class Ros2Sink : public Sink {
     }
     people_msgs_msg_dds__People_ people{header(t, p_.odom_frame), seq<dds_sequence_people_msgs_msg_dds__Person_>(persons_)};
     write(people_, &people);
+    timing(t);
     hri_msgs_msg_dds__IdsList_ ids{header(t, p_.odom_frame), seq<dds_sequence_string>(ids_)};
     write(bodies_, &ids);
     write_tf(scene_->tf(have_odom_ ? &port_->odometry()->read() : nullptr,
@@ -477,6 +523,10 @@ class Ros2Sink : public Sink {
   mutable std::mutex mu_;
   std::string status_reply_;
   std::uint64_t written_ = 0, write_errors_ = 0;
+  std::string people_topic_;
+  hal::Time woken_{};
+  std::vector<Timing> timings_;  // under mu_
+  std::size_t timings_next_ = 0;
 };
 
 }  // namespace

@@ -22,6 +22,8 @@
 // this process, which plays three_people's scans and odometry into DDS (Fast DDS, Fast
 // CDR): cpu_pct, readers_cpu_pct (the three ros2_<role> reader threads), people_* (scan
 // stamp -> /people at the peer through both DDS legs).
+// Both also give the breakdown of scan stamp -> /people (pub_*, wake_*, write_*, wire_*,
+// tail_*: set_breakdown below), and ATT_BENCH_ATTENTIOND runs another daemon binary.
 // One iteration per run (manual time = the window). Results on stdout (Google Benchmark's
 // console or --benchmark_format=json), progress on stderr.
 #include <benchmark/benchmark.h>
@@ -35,6 +37,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <string>
 #include <thread>
 #include <vector>
@@ -87,6 +90,72 @@ std::size_t set_people_latency(benchmark::State& state, const FastDdsPeer& peer,
   return lat.size();
 }
 
+// Where scan stamp -> /people goes, per /people sample: the sink's `ros2_timing` op (its
+// stamp, when the tracker published the tracks, when the sink woke, when dds_write
+// returned) joined by stamp with this peer's receive time:
+//   pub_*     stamp -> tracks published (the driver, the tracker; with BM_Ros2In also the
+//             inbound DDS leg and the ros2 reader thread)
+//   wake_*    tracks published -> the ros2 sink's thread awake
+//   write_*   awake -> dds_write of /people returned (conversion, the /people write)
+//   wire_*    dds_write returned -> received by this peer (Cyclone -> Fast DDS on lo)
+// p50 and p99 of each, and tail_*_ms: each stage's mean over the samples whose whole
+// latency is at or over its p99 (which stage the tail comes from).
+void set_breakdown(benchmark::State& state, const FastDdsPeer& peer, int people, const nlohmann::json& t,
+                   std::chrono::system_clock::time_point wall0, std::chrono::system_clock::time_point wall1) {
+  std::map<std::int64_t, std::array<std::int64_t, 3>> by_stamp;
+  for (std::size_t i = 0; i < t["stamp_ns"].size(); ++i)
+    by_stamp[t["stamp_ns"][i].get<std::int64_t>()] = {t["published_ns"][i].get<std::int64_t>(),
+                                                      t["woken_ns"][i].get<std::int64_t>(),
+                                                      t["written_ns"][i].get<std::int64_t>()};
+  std::vector<std::array<double, 5>> rows;  // pub, wake, write, wire, total (ms)
+  for (const auto& s : peer.samples(people)) {
+    if (s.received < wall0 || s.received > wall1) continue;
+    const auto m = att::testing::decode_people(s.bytes);
+    if (m.people.empty()) continue;
+    const std::int64_t st = static_cast<std::int64_t>(m.header.stamp.sec) * 1000000000 + m.header.stamp.nanosec;
+    const auto it = by_stamp.find(st);
+    if (it == by_stamp.end()) continue;
+    const std::int64_t rx = std::chrono::duration_cast<std::chrono::nanoseconds>(s.received.time_since_epoch()).count();
+    const auto& [pub, woken, written] = it->second;
+    rows.push_back({(pub - st) * 1e-6, (woken - pub) * 1e-6, (written - woken) * 1e-6, (rx - written) * 1e-6,
+                    (rx - st) * 1e-6});
+  }
+  state.counters["joined_n"] = static_cast<double>(rows.size());
+  const char* names[4] = {"pub", "wake", "write", "wire"};
+  std::vector<double> total;
+  for (const auto& r : rows) total.push_back(r[4]);
+  const double p99 = pct(total, 0.99);
+  for (int k = 0; k < 4; ++k) {
+    std::vector<double> v;
+    double tail = 0;
+    int nt = 0;
+    for (const auto& r : rows) {
+      v.push_back(r[k]);
+      if (r[4] >= p99) tail += r[k], ++nt;
+    }
+    state.counters[std::string(names[k]) + "_p50_ms"] = pct(v, 0.5);
+    state.counters[std::string(names[k]) + "_p99_ms"] = pct(v, 0.99);
+    state.counters[std::string("tail_") + names[k] + "_ms"] = nt ? tail / nt : 0.0;
+  }
+}
+
+nlohmann::json ros2_timing(const std::string& sock) {
+  try {
+    att::ctl::Client c(sock);
+    const auto r = c.request("ros2_timing");
+    if (r.value("ok", false)) return r["result"];
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_ros2: ros2_timing: %s\n", e.what());
+  }
+  return {{"stamp_ns", nlohmann::json::array()}};
+}
+
+// the daemon: ATT_BENCH_ATTENTIOND, else the one built with this benchmark
+const char* attentiond_bin() {
+  const char* e = std::getenv("ATT_BENCH_ATTENTIOND");
+  return e && *e ? e : ATTENTIOND_BIN;
+}
+
 long long ticks(const std::map<int, att::tools::ThreadTicks>& t, const char* only = nullptr) {
   long long n = 0;
   for (const auto& [tid, v] : t)
@@ -109,12 +178,13 @@ void BM_Daemon(benchmark::State& state) {
     if (pid == 0) {
       ::dup2(2, 1);  // the daemon's output on stderr: stdout is the results
       ::setenv("ROS_DOMAIN_ID", std::to_string(kDomain).c_str(), 1);
+      const char* bin = attentiond_bin();
       if (dds)
-        execl(ATTENTIOND_BIN, ATTENTIOND_BIN, "--fake", "--ros2", "--quiet", "--log-level", "error", "--scenario",
-              scenario.c_str(), "--socket", sock.c_str(), static_cast<char*>(nullptr));
+        execl(bin, bin, "--fake", "--ros2", "--quiet", "--log-level", "error", "--scenario", scenario.c_str(),
+              "--socket", sock.c_str(), static_cast<char*>(nullptr));
       else
-        execl(ATTENTIOND_BIN, ATTENTIOND_BIN, "--fake", "--quiet", "--log-level", "error", "--scenario",
-              scenario.c_str(), "--socket", sock.c_str(), static_cast<char*>(nullptr));
+        execl(bin, bin, "--fake", "--quiet", "--log-level", "error", "--scenario", scenario.c_str(), "--socket",
+              sock.c_str(), static_cast<char*>(nullptr));
       _exit(127);
     }
     // up when its socket answers (start-up takes seconds on a loaded machine), then 3 s
@@ -154,6 +224,7 @@ void BM_Daemon(benchmark::State& state) {
     const auto b = att::tools::thread_ticks(pid);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto wall1 = std::chrono::system_clock::now();
+    const auto timing = dds ? ros2_timing(sock) : nlohmann::json{{"stamp_ns", nlohmann::json::array()}};
     ::kill(pid, SIGTERM);
     ::waitpid(pid, nullptr, 0);
     const double hz = static_cast<double>(sysconf(_SC_CLK_TCK));
@@ -165,6 +236,7 @@ void BM_Daemon(benchmark::State& state) {
     state.counters["tracker_p99_us"] = pct(loop_us, 0.99);
     state.counters["tracker_max_us"] = max_us;
     const std::size_t people_n = set_people_latency(state, peer, people, wall0, wall1);
+    if (dds) set_breakdown(state, peer, people, timing, wall0, wall1);
     std::fprintf(stderr, "bench_ros2: dds %d: cpu %.1f %% of a core, tracker p50 %.0f us p99 %.0f us, %zu /people samples\n",
                  dds ? 1 : 0, state.counters["cpu_pct"].value, state.counters["tracker_p50_us"].value,
                  state.counters["tracker_p99_us"].value, people_n);
@@ -196,8 +268,9 @@ void BM_Ros2In(benchmark::State& state) {
     const pid_t pid = fork();
     if (pid == 0) {
       ::dup2(2, 1);  // the daemon's output on stderr: stdout is the results
-      execl(ATTENTIOND_BIN, ATTENTIOND_BIN, "--config", cfg.c_str(), "--quiet", "--log-level", "error", "--socket",
-            sock.c_str(), static_cast<char*>(nullptr));
+      const char* bin = attentiond_bin();
+      execl(bin, bin, "--config", cfg.c_str(), "--quiet", "--log-level", "error", "--socket", sock.c_str(),
+            static_cast<char*>(nullptr));
       _exit(127);
     }
     bool up = false;
@@ -269,6 +342,7 @@ void BM_Ros2In(benchmark::State& state) {
     const auto wall1 = std::chrono::system_clock::now();
     stop = true;
     for (auto& t : players) t.join();
+    const auto timing = ros2_timing(sock);
     ::kill(pid, SIGTERM);
     ::waitpid(pid, nullptr, 0);
     const double wall = std::chrono::duration<double>(wall1 - wall0).count();
@@ -280,6 +354,7 @@ void BM_Ros2In(benchmark::State& state) {
       readers += 100.0 * static_cast<double>(ticks(b, n) - ticks(a, n)) / hz / wall;
     state.counters["readers_cpu_pct"] = readers;
     const std::size_t people_n = set_people_latency(state, peer, people, wall0, wall1);
+    set_breakdown(state, peer, people, timing, wall0, wall1);
     std::fprintf(stderr, "bench_ros2: ros2 drivers: cpu %.1f %% (readers %.1f %%), %zu /people samples, p99 %.2f ms\n",
                  state.counters["cpu_pct"].value, readers, people_n, state.counters["people_p99_ms"].value);
   }
@@ -295,7 +370,10 @@ int main(int argc, char** argv) {
       std::printf("usage: tests/dds/netns.sh bench_ros2 [Google Benchmark flags]\n"
                   "  attentiond --fake on three_people.yaml without / with --ros2; a Fast DDS peer in this process.\n"
                   "  Counters: cpu_pct, ros2_cpu_pct, tracker_cpu_pct, tracker_p50/p99/max_us, people_p50/p99/max_ms, people_n.\n"
-                  "  ATT_BENCH_WINDOW_S: measuring window per run (default 14 s).\n");
+                  "  With DDS also the breakdown of scan stamp -> /people (the daemon's ros2_timing op joined with the\n"
+                  "  peer's receive times): pub/wake/write/wire_p50/p99_ms, tail_<stage>_ms, joined_n.\n"
+                  "  ATT_BENCH_WINDOW_S: measuring window per run (default 14 s).\n"
+                  "  ATT_BENCH_ATTENTIOND: the attentiond binary to run (default: the one built with it).\n");
       benchmark::Initialize(&argc, argv);
       benchmark::PrintDefaultHelp();
       return 0;
