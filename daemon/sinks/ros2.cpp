@@ -11,6 +11,7 @@
 #include "daemon/sinks/diagnostics.hpp"
 #include "daemon/sinks/scene.hpp"
 #include "drivers/dds/dds.hpp"
+#include "drivers/ros2msg/convert.hpp"
 #include "ros2_types.h"
 
 namespace att::daemon {
@@ -78,6 +79,9 @@ class Ros2Sink : public Sink {
       scan_low_ = writer(pre + "scan_low", &sensor_msgs_msg_dds__LaserScan__desc, "sensor_msgs/msg/LaserScan", Qos::kSensor);
       scan_high_ = writer(pre + "scan_high", &sensor_msgs_msg_dds__LaserScan__desc, "sensor_msgs/msg/LaserScan", Qos::kSensor);
     }
+    if (p.tof_cloud)
+      cloud_ = writer(pre + "tof/points", &sensor_msgs_msg_dds__PointCloud2__desc, "sensor_msgs/msg/PointCloud2",
+                      Qos::kSensor);
     if (p.joint_states)
       joints_ = writer(pre + "joint_states", &sensor_msgs_msg_dds__JointState__desc, "sensor_msgs/msg/JointState",
                        Qos::kDefault);
@@ -92,6 +96,7 @@ class Ros2Sink : public Sink {
   Topics consumes() const override {
     Topics t = topics({Topic::kEvents, Topic::kTracks, Topic::kOdometry, Topic::kJoints});
     if (p_.scans) t |= topics({Topic::kScanLow, Topic::kScanHigh});
+    if (p_.tof_cloud) t |= topics({Topic::kTof});
     return t;
   }
   void attach(SinkPort& port, const SinkContext& ctx) override {
@@ -133,6 +138,7 @@ class Ros2Sink : public Sink {
         drain_scans(Topic::kScanLow, scan_low_, "laser_low");
         drain_scans(Topic::kScanHigh, scan_high_, "laser_high");
       }
+      if (p_.tof_cloud) drain_tof();
       if (p_.joint_states && joints) on_joints(port_->joints()->read());
       take_look_at();
       const auto now = hal::Clock::now();
@@ -392,6 +398,31 @@ class Ros2Sink : public Sink {
     }
   }
 
+  // the ToF frame as an organised cloud (ros2msg::to_ros: x y z intensity, float32, NaN
+  // where there is no depth) in the ToF optical frame, BEST_EFFORT like a camera driver's
+  void drain_tof() {
+    static const SceneFrames f;
+    auto* q = port_->tof();
+    while (const hal::TofFrame* s = q->pop()) {
+      ros2msg::to_ros(*s, cloud_msg_, f.tof);
+      cloud_fields_.clear();
+      for (const auto& k : cloud_msg_.fields)
+        cloud_fields_.push_back({cstr(k.name), k.offset, k.datatype, k.count});
+      sensor_msgs_msg_dds__PointCloud2_ m{};
+      m.header = header(s->header.stamp, f.tof);
+      m.height = cloud_msg_.height;
+      m.width = cloud_msg_.width;
+      m.fields = seq<dds_sequence_sensor_msgs_msg_dds__PointField_>(cloud_fields_);
+      m.is_bigendian = cloud_msg_.is_bigendian;
+      m.point_step = cloud_msg_.point_step;
+      m.row_step = cloud_msg_.row_step;
+      m.data = bytes(cloud_msg_.data);
+      m.is_dense = cloud_msg_.is_dense;
+      write(cloud_, &m);
+      q->release();
+    }
+  }
+
   void on_joints(const hal::JointStates& j) {
     static const std::string names[hal::kJointCount] = {"torso_yaw", "neck_pan", "neck_tilt"};
     std::vector<char*> n;
@@ -507,7 +538,9 @@ class Ros2Sink : public Sink {
   std::vector<std::vector<visualization_msgs_msg_dds__UVCoordinate_>> uvs_;
   bool static_sent_ = false;
   dds_entity_t tf_ = 0, tf_static_ = 0, people_ = 0, bodies_ = 0, pointing_ = 0, showing_ = 0, diag_ = 0;
-  dds_entity_t scan_low_ = 0, scan_high_ = 0, joints_ = 0, look_at_ = 0;
+  dds_entity_t scan_low_ = 0, scan_high_ = 0, joints_ = 0, look_at_ = 0, cloud_ = 0;
+  ros2msg::PointCloud2 cloud_msg_;  // scratch (sink thread), its buffers reused
+  std::vector<sensor_msgs_msg_dds__PointField_> cloud_fields_;
   std::string look_at_topic_;
   std::uint64_t look_at_received_ = 0, look_at_accepted_ = 0, look_at_rejected_ = 0;
   std::string look_at_error_;

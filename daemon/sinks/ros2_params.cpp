@@ -20,6 +20,8 @@ void read(config::Reader& r, Ros2Params& p) {
   p.base_frame = r.get_string("base_frame", p.base_frame, "tf frame of the robot base");
   p.scans = r.get_bool("scans", p.scans, "also publish the two laser scans (sensor_msgs/LaserScan)");
   p.joint_states = r.get_bool("joint_states", p.joint_states, "also publish the head's joint states");
+  p.tof_cloud = r.get_bool("tof_cloud", p.tof_cloud, "also publish the ToF cloud (sensor_msgs/PointCloud2, organised, "
+                           "x y z intensity in the ToF optical frame)");
   p.diagnostics_period_s = r.get_double("diagnostics_period_s", p.diagnostics_period_s, 0.1, 60.0, "s",
                                         "period of /diagnostics");
 }

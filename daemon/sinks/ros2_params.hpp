@@ -12,6 +12,7 @@
 //     base_frame: base_link
 //     scans: false            # publish the two laser scans
 //     joint_states: false     # publish the head's joint states
+//     tof_cloud: false        # publish the ToF cloud (sensor_msgs/PointCloud2)
 //     diagnostics_period_s: 1.0
 #include <string>
 #include <utility>
@@ -30,6 +31,7 @@ struct Ros2Params {
   std::string base_frame = "base_link";
   bool scans = false;
   bool joint_states = false;
+  bool tof_cloud = false;
   double diagnostics_period_s = 1.0;
 };
 

@@ -11,8 +11,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <map>
 #include <set>
 #include <thread>
@@ -50,6 +53,7 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
   const int diag = peer.subscribe("rt/diagnostics", "diagnostic_msgs::msg::dds_::DiagnosticArray_", PeerQos::kDefault);
   const int graph =
       peer.subscribe("ros_discovery_info", "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_", PeerQos::kLatched);
+  const int cloud = peer.subscribe("rt/tof/points", "sensor_msgs::msg::dds_::PointCloud2_", PeerQos::kSensor);
 
   std::atomic<std::int64_t> origin_ns{0};
   daemon::Options o;
@@ -57,6 +61,14 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
   o.ros2 = true;
   o.print_events = 0;
   o.socket_path = "/tmp/att-ros2-peer-" + std::to_string(::getpid()) + ".sock";
+  // the fake config with the optional ToF cloud on
+  o.config_path = "/tmp/att-ros2-peer-" + std::to_string(::getpid()) + ".yaml";
+  o.scenario = std::string(ATT_SOURCE_ROOT) + "/config/scenarios/demo.yaml";
+  {
+    std::ifstream in(std::string(ATT_SOURCE_ROOT) + "/config/attentiond-fake.yaml");
+    std::ofstream out(o.config_path);
+    out << in.rdbuf() << "\nros2: {tof_cloud: true}\n";
+  }
   o.extra_sinks.push_back([&]() -> std::unique_ptr<daemon::Sink> { return std::make_unique<OriginProbe>(origin_ns); });
   daemon::Daemon d(o);
   d.start();
@@ -79,6 +91,44 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
   EXPECT_EQ(info.nodes[0].ns, "/");
   EXPECT_GE(info.nodes[0].writers.size(), 7u);
   for (int i = 16; i < 24; ++i) EXPECT_EQ(info.gid[static_cast<std::size_t>(i)], 0) << "Humble Gid: 16 bytes + zeros";
+
+  // ---- the ToF cloud (ros2.tof_cloud): organised x y z intensity in tof_optical ----
+  std::remove(o.config_path.c_str());
+  const auto clouds = peer.samples(cloud);
+  EXPECT_GE(clouds.size(), 10u) << "/tof/points (BEST_EFFORT)";
+  std::size_t finite = 0, points = 0, far = 0;
+  for (const auto& s : clouds) {
+    Dec dc(s.bytes);
+    const RosHeader h = dc.header();
+    EXPECT_EQ(h.frame_id, "tof_optical");
+    const auto height = dc.get<uint32_t>(), width = dc.get<uint32_t>();
+    std::vector<std::string> names;
+    for (uint32_t i = 0, n = dc.count(); i < n; ++i) {
+      names.push_back(dc.get<std::string>());
+      EXPECT_EQ(dc.get<uint32_t>(), 4 * i);   // offset
+      EXPECT_EQ(dc.get<uint8_t>(), 7);        // FLOAT32
+      EXPECT_EQ(dc.get<uint32_t>(), 1u);      // count
+    }
+    EXPECT_EQ(names, (std::vector<std::string>{"x", "y", "z", "intensity"}));
+    EXPECT_FALSE(dc.get<bool>());
+    const auto point_step = dc.get<uint32_t>(), row_step = dc.get<uint32_t>();
+    EXPECT_EQ(point_step, 16u);
+    EXPECT_EQ(row_step, 16u * width);
+    const auto data = dc.gid(dc.count());
+    ASSERT_EQ(data.size(), static_cast<std::size_t>(row_step) * height);
+    EXPECT_GT(height * width, 1000u);
+    for (std::size_t i = 0; i + 16 <= data.size(); i += 16) {
+      float p[4];
+      std::memcpy(p, data.data() + i, 16);
+      ++points;
+      if (!std::isfinite(p[2])) continue;
+      ++finite;
+      if (!(p[2] > 0.f && p[2] < 10.f)) ++far;
+    }
+  }
+  std::fprintf(stderr, "peer: %zu clouds, %zu of %zu points with depth\n", clouds.size(), finite, points);
+  EXPECT_GT(finite, points / 10) << "the demo's room is in front of the camera";
+  EXPECT_EQ(far, 0u) << "depth in (0, 10) m where finite";
 
   // ---- ground truth: the same scenario, t = 0 at the daemon's origin ----
   sim::World world(sim::load_scenario(std::string(ATT_SOURCE_ROOT) + "/config/scenarios/demo.yaml"), hal::RobotGeometry{},
