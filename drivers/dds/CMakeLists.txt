@@ -26,7 +26,7 @@ att_library(att_dds SOURCES dds.cpp DEPS att_dds_types)
 # Tests that start DDS run in a network namespace with only `lo` (tests/dds/netns.sh) and
 # on config/dds/cyclonedds-loopback.xml: nothing leaves the machine.
 if(ATT_BUILD_TESTS)
-  att_executable(dds_test dds_test.cpp "att_dds;GTest::gtest;GTest::gtest_main")
+  att_executable(dds_test dds_test.cpp "att_dds;att_ros2msg;GTest::gtest;GTest::gtest_main")
   add_test(NAME dds_test COMMAND ${PROJECT_SOURCE_DIR}/tests/dds/netns.sh $<TARGET_FILE:dds_test>)
   set_tests_properties(dds_test PROPERTIES TIMEOUT 120 LABELS dds)
 endif()

@@ -2,13 +2,16 @@
 // a network namespace with only `lo`: ctest runs this through tests/dds/netns.sh):
 // type hashes, the participant's and endpoints' USER_DATA as a remote reader sees them in
 // the built-in topics, QoS, a sample through, and ros_discovery_info in both Gid layouts.
+#include <dds/ddsi/ddsi_serdata.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <thread>
 
 #include "drivers/dds/dds.hpp"
+#include "drivers/ros2msg/messages.hpp"
 #include "ros2_types.h"
 #include "tests/dds/only_loopback.hpp"
 
@@ -135,6 +138,113 @@ TEST_F(Dds, UserDataQosAndASampleAsAPeerSeesThem) {
   EXPECT_DOUBLE_EQ(got->people._buffer[0].position.x, 1.5);
   EXPECT_STREQ(got->header.frame_id, "odom");
   dds_return_loan(rd, s, 1);
+}
+
+// The bytes Cyclone writes from the idlc types (what the ros2 sink puts on the wire) are
+// those of drivers/ros2msg's codec for the same values, which npm_ros2msg checks against
+// @foxglove/rosmsg2-serialization: a writer and a reader in one participant, the
+// reader's serialized sample (encapsulation header + CDR) against ros2msg::encode.
+// LaserScan, JointState and PointCloud2 (the sink's optional outputs; the cloud with an
+// odd-sized tail).
+template <class C>
+std::vector<std::uint8_t> cyclone_bytes(Participant& p, const std::string& topic, const dds_topic_descriptor_t* d,
+                                        const char* ros_type, const C& msg) {
+  const dds_entity_t wr = p.writer(topic, d, ros_type, Qos::kDefault);
+  const dds_entity_t rd = p.reader(topic, d, ros_type, Qos::kDefault);
+  EXPECT_TRUE(wait_for([&] { return matched_readers(wr) == 1; }));
+  EXPECT_EQ(dds_write(wr, &msg), DDS_RETCODE_OK);
+  std::vector<std::uint8_t> out;
+  EXPECT_TRUE(wait_for([&] {
+    ddsi_serdata* sd[1];
+    dds_sample_info_t si[1];
+    if (dds_takecdr(rd, sd, 1, si, DDS_ANY_STATE) != 1) return false;
+    out.resize(ddsi_serdata_size(sd[0]));
+    ddsi_serdata_to_ser(sd[0], 0, out.size(), out.data());
+    ddsi_serdata_unref(sd[0]);
+    return true;
+  }));
+  return out;
+}
+
+// Equal but for one thing XTypes 1.3 (7.6.3.1.2) allows and Cyclone does: it pads the
+// sample to a multiple of 4 bytes with zeros and puts the count of those bytes in the low
+// 2 bits of the encapsulation options (ros2msg, Fast DDS and rosmsg2-serialization leave
+// options 0 and do not pad; readers ignore both).
+std::vector<std::uint8_t> without_xtypes_padding(std::vector<std::uint8_t> b) {
+  if (b.size() < 4) return b;
+  const std::size_t pad = b[3] & 0x3;
+  EXPECT_EQ(b[2], 0);
+  EXPECT_EQ(b.size() % 4, 0u) << "padded to a multiple of 4";
+  for (std::size_t i = 0; i < pad && i < b.size(); ++i) EXPECT_EQ(b[b.size() - 1 - i], 0) << "padding is zeros";
+  b.resize(b.size() - std::min(pad, b.size() - 4));
+  b[3] = 0;
+  return b;
+}
+
+TEST_F(Dds, CycloneWritesTheBytesOfTheCheckedCodec) {
+  Participant a(opts());
+  char frame[] = "laser_low";
+  {
+    float ranges[3] = {1.5f, 2.25f, 30.f};
+    sensor_msgs_msg_dds__LaserScan_ c{};
+    c.header = {{12, 345}, frame};
+    c.angle_min = -2.f, c.angle_max = -1.98f, c.angle_increment = 0.01f, c.range_max = 30.f;
+    c.ranges = {3, 3, ranges, false};
+    att::ros2msg::LaserScan r;
+    r.header = {{12, 345}, "laser_low"};
+    r.angle_min = -2.f, r.angle_max = -1.98f, r.angle_increment = 0.01f, r.range_max = 30.f;
+    r.ranges = {1.5f, 2.25f, 30.f};
+    std::vector<std::uint8_t> want;
+    att::ros2msg::encode(r, want);
+    EXPECT_EQ(without_xtypes_padding(
+                  cyclone_bytes(a, "rt/bytes_scan", &sensor_msgs_msg_dds__LaserScan__desc, "sensor_msgs/msg/LaserScan", c)),
+              want);
+  }
+  {
+    char n0[] = "torso_yaw", n1[] = "neck_pan";
+    char* names[2] = {n0, n1};
+    double pos[2] = {0.1, -0.25}, vel[2] = {0.0, 1.5};
+    sensor_msgs_msg_dds__JointState_ c{};
+    c.header = {{7, 8}, frame};
+    c.name = {2, 2, names, false};
+    c.position = {2, 2, pos, false};
+    c.velocity = {2, 2, vel, false};
+    att::ros2msg::JointState r;
+    r.header = {{7, 8}, "laser_low"};
+    r.name = {"torso_yaw", "neck_pan"};
+    r.position = {0.1, -0.25};
+    r.velocity = {0.0, 1.5};
+    std::vector<std::uint8_t> want;
+    att::ros2msg::encode(r, want);
+    EXPECT_EQ(without_xtypes_padding(cyclone_bytes(a, "rt/bytes_joints", &sensor_msgs_msg_dds__JointState__desc,
+                                                   "sensor_msgs/msg/JointState", c)),
+              want);
+  }
+  {
+    char fx[] = "x", fi[] = "intensity";
+    sensor_msgs_msg_dds__PointField_ fields[2] = {{fx, 0, 7, 1}, {fi, 4, 7, 1}};
+    std::uint8_t data[5] = {1, 2, 3, 4, 5};  // odd length: trailing padding
+    sensor_msgs_msg_dds__PointCloud2_ c{};
+    c.header = {{1, 2}, frame};
+    c.height = 1, c.width = 1;
+    c.fields = {2, 2, fields, false};
+    c.point_step = 8, c.row_step = 8;
+    c.data = {5, 5, data, false};
+    c.is_dense = true;
+    att::ros2msg::PointCloud2 r;
+    r.header = {{1, 2}, "laser_low"};
+    r.height = 1, r.width = 1;
+    r.fields = {{"x", 0, 7, 1}, {"intensity", 4, 7, 1}};
+    r.point_step = 8, r.row_step = 8;
+    r.data = {1, 2, 3, 4, 5};
+    r.is_dense = true;
+    std::vector<std::uint8_t> want;
+    att::ros2msg::encode(r, want);
+    const auto got =
+        cyclone_bytes(a, "rt/bytes_cloud", &sensor_msgs_msg_dds__PointCloud2__desc, "sensor_msgs/msg/PointCloud2", c);
+    EXPECT_EQ(got[3], 2) << "5 data bytes + is_dense end 2 bytes short of a multiple of 4";
+    EXPECT_EQ(without_xtypes_padding(got), want);
+  }
 }
 
 TEST_F(Dds, ABestEffortWriterDoesNotMatchAReliableReader) {
