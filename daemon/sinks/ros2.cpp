@@ -11,6 +11,7 @@
 #include "daemon/sinks/diagnostics.hpp"
 #include "daemon/sinks/scene.hpp"
 #include "drivers/dds/dds.hpp"
+#include "drivers/ros2msg/convert.hpp"
 #include "ros2_types.h"
 
 namespace att::daemon {
@@ -65,6 +66,7 @@ class Ros2Sink : public Sink {
     markers_ = writer(pre + "attentiond/markers", &visualization_msgs_msg_dds__MarkerArray__desc,
                       "visualization_msgs/msg/MarkerArray", Qos::kDefault);
     people_ = writer(pre + "people", &people_msgs_msg_dds__People__desc, "people_msgs/msg/People", Qos::kDefault);
+    people_topic_ = pre.substr(2) + "people";
     bodies_ = writer(pre + "humans/bodies/tracked", &hri_msgs_msg_dds__IdsList__desc, "hri_msgs/msg/IdsList",
                      Qos::kDefault);
     pointing_ = writer(pre + "attentiond/pointing", &attention_msgs_msg_dds__PointingGesture__desc,
@@ -77,6 +79,9 @@ class Ros2Sink : public Sink {
       scan_low_ = writer(pre + "scan_low", &sensor_msgs_msg_dds__LaserScan__desc, "sensor_msgs/msg/LaserScan", Qos::kSensor);
       scan_high_ = writer(pre + "scan_high", &sensor_msgs_msg_dds__LaserScan__desc, "sensor_msgs/msg/LaserScan", Qos::kSensor);
     }
+    if (p.tof_cloud)
+      cloud_ = writer(pre + "tof/points", &sensor_msgs_msg_dds__PointCloud2__desc, "sensor_msgs/msg/PointCloud2",
+                      Qos::kSensor);
     if (p.joint_states)
       joints_ = writer(pre + "joint_states", &sensor_msgs_msg_dds__JointState__desc, "sensor_msgs/msg/JointState",
                        Qos::kDefault);
@@ -91,11 +96,14 @@ class Ros2Sink : public Sink {
   Topics consumes() const override {
     Topics t = topics({Topic::kEvents, Topic::kTracks, Topic::kOdometry, Topic::kJoints});
     if (p_.scans) t |= topics({Topic::kScanLow, Topic::kScanHigh});
+    if (p_.tof_cloud) t |= topics({Topic::kTof});
     return t;
   }
   void attach(SinkPort& port, const SinkContext& ctx) override {
     port_ = &port;
+    port.wake_on(topics({Topic::kTracks}));  // the tracker's publish wakes this thread: no poll
     ctx_ = ctx;
+    timings_.reserve(kTimings);
     // ROS stamps are wall-clock (system_clock) times of the samples' steady-clock stamps
     wall_minus_steady_ = std::chrono::duration_cast<std::chrono::nanoseconds>(
                              std::chrono::system_clock::now().time_since_epoch()) -
@@ -115,19 +123,22 @@ class Ros2Sink : public Sink {
     auto next_diag = hal::Clock::now();
     while (!stop.load()) {
       ls.beat(hal::Clock::now());
-      // tracks are latest-wins and do not ring the bell: poll them every 2 ms
-      port_->bell().wait(std::chrono::milliseconds(2));
+      // woken by every tracks update (wake_on), every event and (ros2.scans) every scan;
+      // the timeout paces the rest (look_at, expiring gesture markers, /diagnostics)
+      port_->bell().wait(kIdle);
       const auto work_start = hal::Clock::now();
-      port_->drain_events([this](const Event& e) { on_event(e); });
+      woken_ = work_start;
       if (port_->odometry()->update()) have_odom_ = true;
       const bool joints = port_->joints()->update();
       have_joints_ = have_joints_ || joints;
-      if (port_->tracks()->update()) on_tracks(port_->tracks()->read());
+      if (port_->tracks()->update()) on_tracks(port_->tracks()->read());  // first: /people's latency
+      port_->drain_events([this](const Event& e) { on_event(e); });
       write_markers(scene_->expire(hal::Clock::now()));
       if (p_.scans) {
         drain_scans(Topic::kScanLow, scan_low_, "laser_low");
         drain_scans(Topic::kScanHigh, scan_high_, "laser_high");
       }
+      if (p_.tof_cloud) drain_tof();
       if (p_.joint_states && joints) on_joints(port_->joints()->read());
       take_look_at();
       const auto now = hal::Clock::now();
@@ -138,6 +149,10 @@ class Ros2Sink : public Sink {
       publish_diagnostics();
       ls.loop_done(hal::Clock::now() - work_start);  // the pass's work (conversion + DDS writes)
     }
+  }
+
+  std::vector<SinkOp> ops() override {
+    return {{"ros2_timing", [this](const nlohmann::json&) { return timing_json(); }}};
   }
 
   nlohmann::json status() const override {
@@ -163,6 +178,42 @@ class Ros2Sink : public Sink {
   }
 
  private:
+  // where the time of scan stamp -> /people goes: per /people sample its stamp, when the
+  // tracker published the tracks, when this thread woke to take them, when dds_write
+  // returned (wall-clock ns, the stamps' clock); the last kTimings samples
+  static constexpr std::size_t kTimings = 4096;
+  struct Timing {
+    std::int64_t stamp, published, woken, written;
+  };
+  std::int64_t wall_ns(hal::Time t) const {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch() + wall_minus_steady_).count();
+  }
+  void timing(hal::Time stamp) {
+    const Timing r{wall_ns(stamp), wall_ns(port_->tracks()->published_at()), wall_ns(woken_),
+                   wall_ns(hal::Clock::now())};
+    std::lock_guard<std::mutex> l(mu_);
+    if (timings_.size() < kTimings) {
+      timings_.push_back(r);
+    } else {
+      timings_[timings_next_] = r;
+    }
+    timings_next_ = (timings_next_ + 1) % kTimings;
+  }
+  nlohmann::json timing_json() const {
+    std::lock_guard<std::mutex> l(mu_);
+    nlohmann::json a = nlohmann::json::array(), b = a, c = a, d = a;
+    const std::size_t n = timings_.size(), first = n < kTimings ? 0 : timings_next_;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Timing& r = timings_[(first + i) % n];
+      a.push_back(r.stamp);
+      b.push_back(r.published);
+      c.push_back(r.woken);
+      d.push_back(r.written);
+    }
+    return {{"topic", people_topic_}, {"stamp_ns", a}, {"published_ns", b}, {"woken_ns", c}, {"written_ns", d}};
+  }
+
+  static constexpr auto kIdle = std::chrono::milliseconds(20);  // longest wait without a bell
   void publish_graph() {
     graph_->publish();
     graph_readers_ = pp_->readers().size();
@@ -218,6 +269,7 @@ class Ros2Sink : public Sink {
     }
     people_msgs_msg_dds__People_ people{header(t, p_.odom_frame), seq<dds_sequence_people_msgs_msg_dds__Person_>(persons_)};
     write(people_, &people);
+    timing(t);
     hri_msgs_msg_dds__IdsList_ ids{header(t, p_.odom_frame), seq<dds_sequence_string>(ids_)};
     write(bodies_, &ids);
     write_tf(scene_->tf(have_odom_ ? &port_->odometry()->read() : nullptr,
@@ -346,6 +398,31 @@ class Ros2Sink : public Sink {
     }
   }
 
+  // the ToF frame as an organised cloud (ros2msg::to_ros: x y z intensity, float32, NaN
+  // where there is no depth) in the ToF optical frame, BEST_EFFORT like a camera driver's
+  void drain_tof() {
+    static const SceneFrames f;
+    auto* q = port_->tof();
+    while (const hal::TofFrame* s = q->pop()) {
+      ros2msg::to_ros(*s, cloud_msg_, f.tof);
+      cloud_fields_.clear();
+      for (const auto& k : cloud_msg_.fields)
+        cloud_fields_.push_back({cstr(k.name), k.offset, k.datatype, k.count});
+      sensor_msgs_msg_dds__PointCloud2_ m{};
+      m.header = header(s->header.stamp, f.tof);
+      m.height = cloud_msg_.height;
+      m.width = cloud_msg_.width;
+      m.fields = seq<dds_sequence_sensor_msgs_msg_dds__PointField_>(cloud_fields_);
+      m.is_bigendian = cloud_msg_.is_bigendian;
+      m.point_step = cloud_msg_.point_step;
+      m.row_step = cloud_msg_.row_step;
+      m.data = bytes(cloud_msg_.data);
+      m.is_dense = cloud_msg_.is_dense;
+      write(cloud_, &m);
+      q->release();
+    }
+  }
+
   void on_joints(const hal::JointStates& j) {
     static const std::string names[hal::kJointCount] = {"torso_yaw", "neck_pan", "neck_tilt"};
     std::vector<char*> n;
@@ -461,7 +538,9 @@ class Ros2Sink : public Sink {
   std::vector<std::vector<visualization_msgs_msg_dds__UVCoordinate_>> uvs_;
   bool static_sent_ = false;
   dds_entity_t tf_ = 0, tf_static_ = 0, people_ = 0, bodies_ = 0, pointing_ = 0, showing_ = 0, diag_ = 0;
-  dds_entity_t scan_low_ = 0, scan_high_ = 0, joints_ = 0, look_at_ = 0;
+  dds_entity_t scan_low_ = 0, scan_high_ = 0, joints_ = 0, look_at_ = 0, cloud_ = 0;
+  ros2msg::PointCloud2 cloud_msg_;  // scratch (sink thread), its buffers reused
+  std::vector<sensor_msgs_msg_dds__PointField_> cloud_fields_;
   std::string look_at_topic_;
   std::uint64_t look_at_received_ = 0, look_at_accepted_ = 0, look_at_rejected_ = 0;
   std::string look_at_error_;
@@ -477,6 +556,10 @@ class Ros2Sink : public Sink {
   mutable std::mutex mu_;
   std::string status_reply_;
   std::uint64_t written_ = 0, write_errors_ = 0;
+  std::string people_topic_;
+  hal::Time woken_{};
+  std::vector<Timing> timings_;  // under mu_
+  std::size_t timings_next_ = 0;
 };
 
 }  // namespace
