@@ -92,6 +92,7 @@ TEST(OutputStream, ASinkCanAskForDeeperSampleQueuesThanTheDefault) {
     ++held;
   }
   EXPECT_EQ(held, 8);
+}
 
 TEST(OutputStream, LatestTopicsRingOnlyTheSinksThatAskAndCarryTheirPublishTime) {
   OutputStream out;
