@@ -34,6 +34,15 @@ function(att_fuzz name)
   set_property(GLOBAL APPEND_STRING PROPERTY ATT_FUZZ_LIST "${name} ${seed_words}\n")
 endfunction()
 
+if(ATT_FUZZ)
+  # the canopen harness's rig (three simulated drives, the in-process bus): no coverage
+  # feedback from it (tests/fuzz/rig_ignorelist.txt), still under ASan + UBSan
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/drivers/canopen/cia402_sim_drive.cpp
+                              ${PROJECT_SOURCE_DIR}/drivers/canopen/inproc_bus.cpp
+                              DIRECTORY ${PROJECT_SOURCE_DIR}/drivers/canopen
+                              PROPERTIES COMPILE_OPTIONS "-fsanitize-coverage-ignorelist=${_fuzz_dir}/rig_ignorelist.txt")
+endif()
+
 att_fuzz(scip DEPS att_hokuyo)
 att_fuzz(canopen DEPS att_canopen)
 att_fuzz(request DEPS att_daemon_core)

@@ -6,10 +6,13 @@
 # stderr. Exits non-zero, naming the harness and the input, if any harness finds a crash,
 # a leak, a hang (> 10 s on one input) or runs out of memory (2 GiB).
 #
-#   tools/fuzz.sh [--seconds N] [--parallel P] [HARNESS...]
+#   tools/fuzz.sh [--seconds N] [--runs R] [--parallel P] [HARNESS...]
 #     --seconds N    time per harness (default 60: the CI stage; hours for a campaign)
+#     --runs R       stop a harness after R executions (a campaign: --runs 10000000
+#                    --seconds 36000); whichever of the two comes first
 #     --parallel P   harnesses at once (default 2, the machine's cores)
-#     HARNESS        scip canopen request rosbag config scenario (default: all)
+#     HARNESS        scip canopen request rosbag config scenario ros2msg mcap (default: all)
+# The CSV's seconds column is the wall time the harness ran, exec_per_s is over it.
 #
 # The growing corpus of each harness is kept in build/fuzz/corpus/<harness> (seeded from
 # the tree's seeds on the first run), findings in build/fuzz/findings/<harness>/. A
@@ -19,18 +22,21 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 seconds=60
+runs=
 parallel=2
 want=()
 while (($#)); do
   case "$1" in
     --seconds) seconds=$2; shift 2 ;;
+    --runs) runs=$2; shift 2 ;;
     --parallel) parallel=$2; shift 2 ;;
-    --help | -h) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --help | -h) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
     *) want+=("$1"); shift ;;
   esac
 done
 [[ "$seconds" =~ ^[0-9]+$ && "$seconds" -gt 0 ]] || { echo "fuzz.sh: --seconds needs a positive integer" >&2; exit 2; }
+[[ -z "$runs" || ( "$runs" =~ ^[0-9]+$ && "$runs" -gt 0 ) ]] || { echo "fuzz.sh: --runs needs a positive integer" >&2; exit 2; }
 
 tools/setup.sh
 export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=true
@@ -56,9 +62,13 @@ run_one() {
     if [[ -d "$s" ]]; then cp -n "$s"/* "$corpus"/ 2>/dev/null || true; else cp -n "$s" "$corpus"/; fi
   done
   rc=0
+  local t0 elapsed
+  t0=$(date +%s)
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    "build/fuzz/tests/fuzz_$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+    "build/fuzz/tests/fuzz_$h" -max_total_time="$seconds" ${runs:+-runs=$runs} -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
     -print_final_stats=1 -artifact_prefix="$findings/" "$corpus" >"$log" 2>&1 || rc=$?
+  elapsed=$(( $(date +%s) - t0 ))
+  ((elapsed > 0)) || elapsed=1
   local execs edges ft units
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   edges=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
@@ -68,7 +78,7 @@ run_one() {
   if ((rc != 0)); then
     result="FINDING $(ls -t "$findings" 2>/dev/null | head -1)"
   fi
-  echo "$h,$seconds,${execs:-0},$(( ${execs:-0} / seconds )),${edges:-0},${ft:-0},$units,$result"
+  echo "$h,$elapsed,${execs:-0},$(( ${execs:-0} / elapsed )),${edges:-0},${ft:-0},$units,$result"
   echo "fuzz.sh: $h done: ${execs:-0} executions, $result (log $log)" >&2
   return $rc
 }

@@ -2,7 +2,8 @@
 // and three simulated CiA 402 drives run on the in-process bus in stepped time, as in
 // master_test; a third-party endpoint injects the input's frames (NMT, SDO, PDO, EMCY,
 // heartbeats, anything) and the input's joint commands (NaN, inf, out of range), and
-// every frame also goes through the pure protocol decoders.
+// every frame also goes through the pure protocol decoders. The drives and the bus are
+// the rig, not code under test: built without coverage feedback (rig_ignorelist.txt).
 //
 // Input: one byte (bit 0: bring the drives up before the records), then records of 13 bytes: [steps 0..15 | flags] [id lo] [id hi] [dlc] [8 data]
 // [command byte]; flags bit 4 = extended id, bit 5 = rtr, bit 6 = error frame, bit 7 =
@@ -74,10 +75,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     while (intruder->receive(seen, 0ms) == RxStatus::kOk) decode_all(seen);
   };
   if (size < 1) return 0;
-  // the first byte: odd = let the master bring the drives up first (300 ms), so the
-  // input meets a running bus; even = the input takes part in the bring-up itself
+  // the first byte: odd = let the master bring the drives up first (until all three
+  // run: 130 ms; at most 300 ms), so the input meets a running bus; even = the input
+  // takes part in the bring-up itself
   if (data[0] & 1) {
-    for (int i = 0; i < 300; ++i) tick();
+    for (int i = 0; i < 300 && !master.all_running(); ++i) tick();
   }
   constexpr std::size_t kRecord = 13;
   for (std::size_t at = 1; at + kRecord <= size && at < 1 + kRecord * 500; at += kRecord) {
