@@ -36,6 +36,18 @@ constexpr std::uint8_t kOpMessage = 0x02, kOpBagHeader = 0x03, kOpIndex = 0x04, 
 constexpr std::uint32_t kMaxHeaderLen = 1u << 24;
 constexpr std::uint32_t kMaxChunkSize = 1u << 30;
 
+// A compressed chunk's output buffer: the claimed size if it is plausible for the data
+// (16 x the compressed bytes, at least 256 KiB), else that much to start with, doubled as
+// the data really decompresses (grown_chunk_buffer), never beyond the claim + 1 byte
+// (which shows an overrun).
+template <class C> std::size_t first_chunk_buffer(const C& c) {
+  const std::size_t claim = std::size_t{c.uncompressed_size} + 1;
+  return std::min(claim, std::max<std::size_t>(std::size_t{1} << 18, std::size_t{16} * c.data_size));
+}
+template <class C> std::size_t grown_chunk_buffer(const C& c, std::size_t now) {
+  return std::min(std::size_t{c.uncompressed_size} + 1, 2 * now);
+}
+
 std::uint32_t le32(const std::uint8_t* p) {
   return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
          (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
@@ -278,25 +290,67 @@ void BagReader::load_chunk(std::uint32_t ci) {
     chunk_buf_ = std::move(raw);
   } else if (c.compression == "bz2") {
 #ifdef ATT_HAVE_BZ2
-    chunk_buf_.resize(c.uncompressed_size);
-    unsigned int out_len = c.uncompressed_size;
-    const int rc = BZ2_bzBuffToBuffDecompress(reinterpret_cast<char*>(chunk_buf_.data()), &out_len,
-                                              reinterpret_cast<char*>(raw.data()), c.data_size, 0, 0);
-    if (rc != BZ_OK || out_len != c.uncompressed_size)
-      fail(c.data_offset, "bz2 chunk does not decompress (code " + std::to_string(rc) + ")");
+    // The buffer grows with what the data really decompresses to, up to the claimed size
+    // (+1 to see an overrun): a chunk header can claim up to kMaxChunkSize, and a few
+    // bytes of a file must not make the reader allocate (and zero) a gigabyte.
+    bz_stream z{};
+    if (BZ2_bzDecompressInit(&z, 0, 0) != BZ_OK) fail(c.data_offset, "bz2 init failed");
+    z.next_in = reinterpret_cast<char*>(raw.data());
+    z.avail_in = c.data_size;
+    std::size_t out = 0;
+    int rc = BZ_OK;
+    chunk_buf_.resize(first_chunk_buffer(c));
+    for (;;) {
+      z.next_out = reinterpret_cast<char*>(chunk_buf_.data() + out);
+      z.avail_out = static_cast<unsigned int>(chunk_buf_.size() - out);
+      rc = BZ2_bzDecompress(&z);
+      out = chunk_buf_.size() - z.avail_out;
+      if (rc != BZ_OK || out > c.uncompressed_size) break;
+      if (z.avail_out == 0) {
+        chunk_buf_.resize(grown_chunk_buffer(c, chunk_buf_.size()));
+      } else if (z.avail_in == 0) {
+        break;  // cut short: needs more input
+      }
+    }
+    BZ2_bzDecompressEnd(&z);
+    if (out > c.uncompressed_size)
+      fail(c.data_offset, "bz2 chunk decompresses to more than its claimed " + std::to_string(c.uncompressed_size) +
+                              " bytes");
+    if (rc != BZ_STREAM_END || out != c.uncompressed_size)
+      fail(c.data_offset, "bz2 chunk does not decompress (code " + std::to_string(rc) + ", " + std::to_string(out) +
+                              " of its claimed " + std::to_string(c.uncompressed_size) + " bytes)");
+    chunk_buf_.resize(out);
 #else
     fail(c.data_offset, "bz2-compressed chunk: this build has no libbz2 (decompress with `rosbag decompress`)");
 #endif
   } else if (c.compression == "lz4") {
 #ifdef ATT_HAVE_LZ4
-    chunk_buf_.resize(c.uncompressed_size);
+    // grows with the output, as for bz2 above
     LZ4F_dctx* ctx = nullptr;
     if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION))) fail(c.data_offset, "lz4 init failed");
-    std::size_t out_len = chunk_buf_.size(), in_len = raw.size();
-    const std::size_t rc = LZ4F_decompress(ctx, chunk_buf_.data(), &out_len, raw.data(), &in_len, nullptr);
+    std::size_t out = 0, in = 0, rc = 1;
+    chunk_buf_.resize(first_chunk_buffer(c));
+    for (;;) {
+      std::size_t out_len = chunk_buf_.size() - out, in_len = raw.size() - in;
+      rc = LZ4F_decompress(ctx, chunk_buf_.data() + out, &out_len, raw.data() + in, &in_len, nullptr);
+      out += out_len;
+      in += in_len;
+      if (LZ4F_isError(rc) || rc == 0 || out > c.uncompressed_size) break;  // error, end of frame, overrun
+      if (out_len == 0 && in_len == 0 && out < chunk_buf_.size()) break;     // no progress
+      if (out == chunk_buf_.size()) {
+        chunk_buf_.resize(grown_chunk_buffer(c, chunk_buf_.size()));
+      } else if (in == raw.size()) {
+        break;  // all input used, the frame not finished
+      }
+    }
     LZ4F_freeDecompressionContext(ctx);
-    if (LZ4F_isError(rc) || out_len != c.uncompressed_size)
-      fail(c.data_offset, "lz4 chunk does not decompress");
+    if (out > c.uncompressed_size)
+      fail(c.data_offset, "lz4 chunk decompresses to more than its claimed " + std::to_string(c.uncompressed_size) +
+                              " bytes");
+    if (LZ4F_isError(rc) || out != c.uncompressed_size)
+      fail(c.data_offset, "lz4 chunk does not decompress (" + std::to_string(out) + " of its claimed " +
+                              std::to_string(c.uncompressed_size) + " bytes)");
+    chunk_buf_.resize(out);
 #else
     fail(c.data_offset, "lz4-compressed chunk: this build has no liblz4 (decompress with `rosbag decompress`)");
 #endif

@@ -7,7 +7,10 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sys/resource.h>
 #include <unistd.h>
+
+#include <algorithm>
 
 #include "drivers/replay/annotated_scans.hpp"
 
@@ -290,6 +293,43 @@ TEST_P(WriterRoundTrip, WrittenBagReadsBack) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Compression, WriterRoundTrip, ::testing::Values("none", "bz2", "lz4"));
+
+// A compressed chunk whose header claims (almost) the largest plausible size, 1 GiB,
+// for a few kB of data: a clear error, and the reader allocates what the data
+// decompresses to, not the claim (found by fuzz_rosbag: each such input took 1 GiB).
+class ClaimedChunkSize : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ClaimedChunkSize, AHugeClaimIsAnErrorWithoutAllocatingIt) {
+  const std::string comp = GetParam();
+  if ((comp == "bz2" && !kBagSupportsBz2) || (comp == "lz4" && !kBagSupportsLz4)) GTEST_SKIP() << comp;
+  const std::string p = temp_path("claim_" + comp + ".bag");
+  {
+    BagWriter w(p, comp);
+    const auto scan = w.add_connection("/scan", "sensor_msgs/LaserScan", kLaserScanMd5);
+    std::vector<std::uint8_t> buf;
+    RosLaserScan s;
+    s.ranges.assign(100, 1.f);
+    serialize(s, buf);
+    w.write(scan, {100, 0}, buf);
+    w.close();
+  }
+  std::vector<char> b = slurp(p);
+  const std::string key = "size=";
+  const auto at = std::search(b.begin(), b.end(), key.begin(), key.end());
+  ASSERT_NE(at, b.end());
+  const std::uint32_t claim = (1u << 30) - 1;
+  for (int i = 0; i < 4; ++i) *(at + static_cast<long>(key.size()) + i) = static_cast<char>((claim >> (8 * i)) & 0xff);
+  spit(p, b, b.size());
+  rusage before{}, after{};
+  getrusage(RUSAGE_SELF, &before);
+  const std::string err = read_all(p);
+  getrusage(RUSAGE_SELF, &after);
+  EXPECT_NE(err.find("claimed 1073741823 bytes"), std::string::npos) << err;
+  EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 64 * 1024) << "peak resident memory grew by " << after.ru_maxrss - before.ru_maxrss << " kB";
+  std::filesystem::remove(p);
+}
+
+INSTANTIATE_TEST_SUITE_P(Compression, ClaimedChunkSize, ::testing::Values("bz2", "lz4"));
 
 }  // namespace
 }  // namespace att::drivers::replay
