@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -87,6 +89,19 @@ long count_dir(const std::string& p) {
   return n;
 }
 
+/// The live keys the soak changes besides the showing pipeline (one per round, in turn;
+/// docs/protocol.md "get / set"): two values each, both inside the key's range.
+struct LiveKey {
+  const char* key;
+  double a, b;
+  bool integer = false;
+};
+constexpr LiveKey kLiveKeys[] = {
+    {"gaze.weights.angle", 1.0, 1.5},          {"pointing.target.max_distance_m", 1.0, 1.2},
+    {"showing.recognise.accept_score", 0.22, 0.25}, {"verify.rate_hz", 0.0, 5.0},
+    {"gaze.dwell_s", 1.0, 1.5},                {"daemon.stale_after_ms", 500, 600, true},
+};
+
 /// Least-squares slope of y over x.
 double slope(const std::vector<double>& x, const std::vector<double>& y) {
   const double n = static_cast<double>(x.size());
@@ -148,6 +163,7 @@ int main(int argc, char** argv) {
   }
   const pid_t pid = ::fork();
   if (pid == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // an interrupted soak does not leave its daemon running
     const int o = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(o, 1);
     ::dup2(o, 2);
@@ -188,11 +204,11 @@ int main(int argc, char** argv) {
     att::ctl::Client ctl(sock, 30000ms);
     double max_set_s = 0;
     std::printf("t_s,rss_kb,fds,threads,queue_dropped,sink_dropped,clients,events,gestures,persons_appeared,seq_gaps,"
-                "live_sets,visits\n");
+                "live_sets,set_errors,visits\n");
     std::fflush(stdout);
     const double t_start = now_s();
     double next_sample = 0, next_client = 3, next_set = 7;
-    long live_sets = 0, visits = 0;
+    long live_sets = 0, visits = 0, set_errors = 0, refused_sets = 0, rounds = 0;
     std::vector<double> xs, rss;
     long fds0 = -1, thr0 = -1, fds_max = 0, thr_max = 0, fds_last = 0, thr_last = 0;
     std::unique_ptr<att::ctl::Client> visitor;
@@ -217,14 +233,35 @@ int main(int argc, char** argv) {
         visitor.reset();
         next_client = t + 3.0;
       }
-      if (!no_sets && t >= next_set) {  // live parameters: a gaze weight, the showing pipeline (rebuilt)
-        const bool odd = live_sets % 2;
+      if (!no_sets && t >= next_set) {
+        // live parameters: every round the showing pipeline (rebuilt and swapped in) and one
+        // key of the other live families in turn; every fourth round also a key that is not
+        // live, which must be refused. Every answer is checked.
+        const int round = static_cast<int>(rounds++);
+        const bool odd = round % 2;
         const double t_set = now_s();
-        ctl.request("set", {{"key", "gaze.weights.angle"}, {"value", odd ? 1.0 : 1.5}});
-        ctl.request("set", {{"key", "showing.track.hold_time_s"}, {"value", odd ? 0.5 : 0.6}});
+        auto set = [&](const char* key, double value, bool integer = false) {
+          const json v = integer ? json(std::lround(value)) : json(value);
+          const json r = ctl.request("set", {{"key", key}, {"value", v}});
+          if (r.contains("error")) {
+            ++set_errors;
+            std::fprintf(stderr, "attention-soak: set %s = %g refused: %s\n", key, value, r["error"].dump().c_str());
+          }
+          ++live_sets;
+        };
+        set("showing.track.hold_time_s", odd ? 0.5 : 0.6);
+        const LiveKey& k = kLiveKeys[(round / 2) % std::size(kLiveKeys)];
+        set(k.key, odd ? k.a : k.b, k.integer);
         max_set_s = std::max(max_set_s, now_s() - t_set);
-        if (live_sets % 3 == 0) ctl.request("look_at", {{"point", {2.0, 1.0, 1.5}}, {"duration_s", 1.0}});
-        live_sets += 2;
+        if (round % 4 == 3) {
+          const json r = ctl.request("set", {{"key", "daemon.socket"}, {"value", "/tmp/elsewhere.sock"}});
+          if (!r.contains("error") || r["error"].value("code", "") != "not_live") {
+            ++set_errors;
+            std::fprintf(stderr, "attention-soak: set of daemon.socket (not live) was not refused: %s\n", r.dump().c_str());
+          }
+          ++refused_sets;
+        }
+        if (round % 3 == 0) ctl.request("look_at", {{"point", {2.0, 1.0, 1.5}}, {"duration_s", 1.0}});
         next_set = t + set_every_s;
       }
       if (t >= next_sample && !visitor) {  // sampled between visits: their descriptors are closed
@@ -237,10 +274,10 @@ int main(int argc, char** argv) {
         const long r = proc_value(pid, "VmRSS");
         const long f = count_dir("/proc/" + std::to_string(pid) + "/fd");
         const long th = count_dir("/proc/" + std::to_string(pid) + "/task");
-        std::printf("%.0f,%ld,%ld,%ld,%ld,%ld,%d,%llu,%llu,%llu,%llu,%ld,%ld\n", t, r, f, th, qd, sd,
+        std::printf("%.0f,%ld,%ld,%ld,%ld,%ld,%d,%llu,%llu,%llu,%llu,%ld,%ld,%ld\n", t, r, f, th, qd, sd,
                     s["server"]["clients"].get<int>(), static_cast<unsigned long long>(events),
                     static_cast<unsigned long long>(gestures), static_cast<unsigned long long>(persons),
-                    static_cast<unsigned long long>(gaps), live_sets, visits);
+                    static_cast<unsigned long long>(gaps), live_sets, set_errors, visits);
         std::fflush(stdout);
         if (t >= warmup_s) {
           if (fds0 < 0) {
@@ -264,15 +301,17 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "attention-soak: %.1f min; after the %.0f s warm-up: RSS %.1f -> %.1f MB, slope %.2f MB/h (limit %.2f); "
                  "fds %ld -> %ld (max %ld); threads %ld -> %ld (max %ld); %llu events, %llu gestures, %llu persons "
-                 "appeared, %llu seq gaps; %ld live sets (slowest pair %.2f s), %ld client visits\n",
+                 "appeared, %llu seq gaps; %ld live sets (slowest pair %.2f s), %ld refused as not live, %ld answers "
+                 "wrong; %ld client visits\n",
                  minutes, warmup_s, rss.empty() ? 0.0 : rss.front(), rss.empty() ? 0.0 : rss.back(), sl, max_slope, fds0,
                  fds_last, fds_max, thr0, thr_last, thr_max, static_cast<unsigned long long>(events),
                  static_cast<unsigned long long>(gestures), static_cast<unsigned long long>(persons),
-                 static_cast<unsigned long long>(gaps), live_sets, max_set_s, visits);
+                 static_cast<unsigned long long>(gaps), live_sets, max_set_s, refused_sets, set_errors, visits);
     if (!(sl <= max_slope)) why += "memory slope above the limit; ";
     if (fds_max > fds0) why += "descriptors grew; ";
     if (thr_max > thr0) why += "threads grew; ";
     if (gaps) why += "the subscriber lost events; ";
+    if (set_errors) why += "a live set was refused (or a set that is not live was not); ";
     if (gestures == 0) why += "no gesture events (the scenario did not run); ";
   } catch (const std::exception& e) {
     why = e.what();
