@@ -7,11 +7,6 @@
 // the whole process's difference. One JSON object on stdout (every run and the min /
 // median / max over runs), progress on stderr; exit 1 with a one-line reason on failure.
 #include <dirent.h>
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/socket.h>
-#include <sys/un.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -26,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tools/common/cli.hpp"
+#include "tools/common/proc.hpp"
 
 namespace {
 
@@ -73,66 +69,19 @@ double loadavg1() {
 }
 
 pid_t spawn(const std::vector<std::string>& args) {
-  const pid_t pid = ::fork();
+  const pid_t pid = att::tools::spawn_quiet(args);
   if (pid < 0) die("fork failed");
-  if (pid == 0) {
-    const int devnull = ::open("/dev/null", O_WRONLY);  // the daemon's console lines are not our output
-    if (devnull >= 0) ::dup2(devnull, 1);
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    std::fprintf(stderr, "bench_record_daemon: cannot run %s\n", argv[0]);
-    ::_exit(127);
-  }
   return pid;
 }
 
-void stop(pid_t pid) {
-  ::kill(pid, SIGTERM);
-  int st = 0;
-  for (int i = 0; i < 100; ++i) {
-    if (::waitpid(pid, &st, WNOHANG) == pid) return;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  ::kill(pid, SIGKILL);
-  ::waitpid(pid, &st, 0);
-}
+void stop(pid_t pid) { att::tools::stop_process(pid, std::chrono::seconds(10)); }
 
 // one request on the command socket (retried while the daemon starts)
 json request(const std::string& path, const std::string& line, pid_t pid) {
-  for (int attempt = 0; attempt < 300; ++attempt) {
-    int st = 0;
-    if (::waitpid(pid, &st, WNOHANG) == pid) die("attentiond exited during the run (status " + std::to_string(st) + ")");
-    const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    sockaddr_un a{};
-    a.sun_family = AF_UNIX;
-    std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path.c_str());
-    if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) {
-      const std::string req = line + "\n";
-      ::send(fd, req.data(), req.size(), MSG_NOSIGNAL);
-      std::string buf;
-      char tmp[65536];
-      for (;;) {
-        const ssize_t n = ::recv(fd, tmp, sizeof tmp, 0);
-        if (n <= 0) break;
-        buf.append(tmp, static_cast<std::size_t>(n));
-        std::size_t at = 0, nl;
-        while ((nl = buf.find('\n', at)) != std::string::npos) {
-          json j = json::parse(buf.substr(at, nl - at), nullptr, false);
-          at = nl + 1;
-          if (!j.is_discarded() && j.contains("id")) {
-            ::close(fd);
-            return j;
-          }
-        }
-        buf.erase(0, at);
-      }
-    }
-    ::close(fd);
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  die("no answer on " + path);
+  std::string why;
+  auto j = att::tools::socket_request(path, line, 300, pid, why);
+  if (!j) die(why);
+  return *j;
 }
 
 json record_sink(const json& status) {
