@@ -20,5 +20,10 @@ if(TARGET att_fastdds_peer AND TARGET att_dds AND ATT_BUILD_TESTS)
   att_executable(dds_empty_payload_test "${CMAKE_CURRENT_LIST_DIR}/dds/empty_payload_test.cpp"
                  "att_dds;att_fastdds_peer;GTest::gtest;GTest::gtest_main")
   add_test(NAME dds_empty_payload_test COMMAND ${CMAKE_CURRENT_LIST_DIR}/dds/netns.sh $<TARGET_FILE:dds_empty_payload_test>)
-  set_tests_properties(dds_empty_payload_test PROPERTIES TIMEOUT 60 LABELS dds)
+  # Under ASan (the only Fast DDS peer test outside `heavy`): Debian's libfastrtps 2.9 frees
+  # its StatisticsWriterImpl (88 bytes) through a base of 56 at DataWriter deletion, which
+  # ASan's new-delete-type-mismatch check aborts on. That one check is off for this test (a
+  # defect in the library, not in our code); leaks and everything else stay checked.
+  set_tests_properties(dds_empty_payload_test PROPERTIES TIMEOUT 60 LABELS dds
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:new_delete_type_mismatch=0")
 endif()

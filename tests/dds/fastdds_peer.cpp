@@ -39,7 +39,7 @@ class RawType : public fdds::TopicDataType {
   bool serialize(void* data, SerializedPayload_t* payload) override {
     const auto& b = static_cast<Raw*>(data)->bytes;
     if (b.size() > payload->max_size) return false;
-    std::memcpy(payload->data, b.data(), b.size());
+    if (!b.empty()) std::memcpy(payload->data, b.data(), b.size());  // an empty sample: no bytes (and b.data() may be null)
     payload->length = static_cast<uint32_t>(b.size());
     return true;
   }
