@@ -160,24 +160,50 @@ TEST(HokuyoLaser, StatusErrorsDegradeAndRecover) {
   EXPECT_GT(laser.counters().errors, 0u);
 }
 
-// The emulator in-process behind a ByteStream: after `stall_after` scans it goes quiet
-// until the host sends QT, and the scan frame that was on the wire when QT went out
-// arrives after it (as on a real link: QT does not recall bytes already sent).
-class LateFrameStream final : public ByteStream {
+// The emulator in-process behind a ByteStream, for streams that change when its frames
+// arrive: replies to commands are queued at once; the subclass's read_some() decides the rest.
+class InProcessEmulatorStream : public ByteStream {
  public:
-  explicit LateFrameStream(long stall_after)
-      : emu_(emulator_model("utm30lx"), room), stall_after_(stall_after), t0_(std::chrono::steady_clock::now()) {}
+  InProcessEmulatorStream() : emu_(emulator_model("utm30lx"), room), t0_(std::chrono::steady_clock::now()) {}
   bool open(std::string&) override { return open_ = true; }
   void close() override { open_ = false; }
   bool is_open() const override { return open_; }
+  bool write_all(std::string_view bytes) override {
+    out_ += emu_.on_bytes(bytes, now());
+    return true;
+  }
+  std::string describe() const override { return "in-process emulator"; }
+
+ protected:
+  double now() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  /// Hands up to size of the queued bytes to the reader.
+  long take(char* buf, std::size_t size) {
+    const std::size_t n = std::min(size, out_.size());
+    out_.copy(buf, n);
+    out_.erase(0, n);
+    return static_cast<long>(n);
+  }
+  ScipEmulator emu_;
+  std::string out_;
+
+ private:
+  bool open_ = false;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+// After `stall_after` scans the emulator goes quiet until the host sends QT, and the scan
+// frame that was on the wire when QT went out arrives after it (as on a real link: QT does
+// not recall bytes already sent).
+class LateFrameStream final : public InProcessEmulatorStream {
+ public:
+  explicit LateFrameStream(long stall_after) : stall_after_(stall_after) {}
   bool write_all(std::string_view bytes) override {
     if (bytes.substr(0, 2) == "QT" && quiet_) {
       out_ += last_frame_;  // the frame in flight
       quiet_ = false;
       stall_after_ = -1;
     }
-    out_ += emu_.on_bytes(bytes, now());
-    return true;
+    return InProcessEmulatorStream::write_all(bytes);
   }
   long read_some(char* buf, std::size_t size, std::chrono::milliseconds timeout) override {
     const auto until = std::chrono::steady_clock::now() + timeout;
@@ -190,36 +216,21 @@ class LateFrameStream final : public ByteStream {
       }
       if (out_.empty()) std::this_thread::sleep_for(2ms);
     }
-    const std::size_t n = std::min(size, out_.size());
-    out_.copy(buf, n);
-    out_.erase(0, n);
-    return static_cast<long>(n);
+    return take(buf, size);
   }
-  std::string describe() const override { return "in-process emulator"; }
 
  private:
-  double now() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
-  ScipEmulator emu_;
   long stall_after_;
   long frames_ = 0;
-  bool quiet_ = false, open_ = false;
-  std::string out_, last_frame_;
-  std::chrono::steady_clock::time_point t0_;
+  bool quiet_ = false;
+  std::string last_frame_;
 };
 
-// The in-process emulator's frames, with every frame from the hold_at-th on held back
-// for hold_ms: a reading host (or link) that stalled. They then arrive late, in a burst.
-class HeldStream final : public ByteStream {
+// Every frame from the hold_at-th on is held back for hold_ms: a reading host (or link)
+// that stalled. They then arrive late, in a burst.
+class HeldStream final : public InProcessEmulatorStream {
  public:
-  HeldStream(long hold_at, int hold_ms)
-      : emu_(emulator_model("utm30lx"), room), hold_at_(hold_at), hold_(hold_ms), t0_(std::chrono::steady_clock::now()) {}
-  bool open(std::string&) override { return open_ = true; }
-  void close() override { open_ = false; }
-  bool is_open() const override { return open_; }
-  bool write_all(std::string_view bytes) override {
-    out_ += emu_.on_bytes(bytes, now());
-    return true;
-  }
+  HeldStream(long hold_at, int hold_ms) : hold_at_(hold_at), hold_(hold_ms) {}
   long read_some(char* buf, std::size_t size, std::chrono::milliseconds timeout) override {
     const auto until = std::chrono::steady_clock::now() + timeout;
     for (;;) {
@@ -233,22 +244,14 @@ class HeldStream final : public ByteStream {
       if (t >= until) return 0;
       std::this_thread::sleep_for(2ms);
     }
-    const std::size_t n = std::min(size, out_.size());
-    out_.copy(buf, n);
-    out_.erase(0, n);
-    return static_cast<long>(n);
+    return take(buf, size);
   }
-  std::string describe() const override { return "in-process emulator, held"; }
 
  private:
-  double now() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
-  ScipEmulator emu_;
   long hold_at_;
   std::chrono::milliseconds hold_;
   long frames_ = 0;
-  bool open_ = false;
-  std::string out_;
-  std::chrono::steady_clock::time_point t0_, release_{};
+  std::chrono::steady_clock::time_point release_{};
 };
 
 TEST(HokuyoLaser, ScansDeliveredLateKeepTheirStampsAndAreNoClockJump) {
