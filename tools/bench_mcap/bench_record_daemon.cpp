@@ -6,7 +6,6 @@
 // it lost or dropped. With --baseline each run is paired with one without --record, for
 // the whole process's difference. One JSON object on stdout (every run and the min /
 // median / max over runs), progress on stderr; exit 1 with a one-line reason on failure.
-#include <dirent.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -40,24 +39,13 @@ struct Cpu {
 };
 Cpu cpu(pid_t pid, const std::string& name) {
   Cpu c;
-  const std::string dir = "/proc/" + std::to_string(pid) + "/task";
-  DIR* d = ::opendir(dir.c_str());
-  if (!d) return c;
-  while (dirent* e = ::readdir(d)) {
-    if (e->d_name[0] == '.') continue;
-    const std::string t = dir + "/" + e->d_name;
-    std::ifstream sf(t + "/schedstat"), cf(t + "/comm");
-    long long ns = 0;
-    std::string comm;
-    if (!(sf >> ns)) continue;
-    std::getline(cf, comm);
-    c.total += ns;
-    if (comm == name) {
-      c.thread += ns;
+  for (const auto& [tid, th] : att::tools::thread_ticks(pid)) {
+    c.total += th.cpu_ns;
+    if (th.name == name) {
+      c.thread += th.cpu_ns;
       ++c.threads_named;
     }
   }
-  ::closedir(d);
   return c;
 }
 

@@ -36,7 +36,9 @@ std::map<int, ThreadTicks> thread_ticks(pid_t pid) {
       if (i == 14) utime = std::stoll(tok);
       if (i == 15) stime = std::stoll(tok);
     }
-    out[std::atoi(e->d_name)] = {s.substr(l + 1, r - l - 1), utime + stime};
+    long long ns = 0;
+    std::ifstream(dir + "/" + e->d_name + "/schedstat") >> ns;
+    out[std::atoi(e->d_name)] = {s.substr(l + 1, r - l - 1), utime + stime, ns};
   }
   closedir(d);
   return out;

@@ -17,6 +17,7 @@ namespace att::tools {
 struct ThreadTicks {
   std::string name;      ///< the kernel thread name (the daemon's thread-table row)
   long long ticks = 0;   ///< utime + stime, in clock ticks (sysconf(_SC_CLK_TCK))
+  long long cpu_ns = 0;  ///< time on a CPU in ns (schedstat's first field): finer than ticks
 };
 
 /// Every thread of pid by thread id (/proc/<pid>/task/*/stat); empty if pid is gone.
