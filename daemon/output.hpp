@@ -24,10 +24,10 @@
 // Threading: each publishing edge has exactly one producer thread (a stage or a driver
 // thread) and each sink port is read by exactly one sink thread. publish() never blocks:
 // it pushes into every consuming sink's bounded edge and rings the sink's doorbell (one
-// non-blocking write; a latest-wins topic rings only the sinks that asked, wake_on). It does not allocate once running: events are fixed-size records,
-// samples are copied into slots reserved to the configured maximum sizes, and a tracks
-// buffer grows once to the largest track list seen. Adding sinks is only allowed before
-// the threads start.
+// non-blocking write; a latest-wins topic rings only the sinks that asked, wake_on). It
+// does not allocate once running: events are fixed-size records, samples are copied
+// into slots reserved to the configured maximum sizes, and a tracks buffer grows once to
+// the largest track list seen. Adding sinks is only allowed before the threads start.
 //
 // Overflow policy: a sink that falls behind loses data, counted per sink and topic,
 // and never slows a producer: events and samples are dropped newest-first when the
