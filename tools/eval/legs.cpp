@@ -676,6 +676,7 @@ int legs(int argc, char** argv) {
 
   // No people at all: every detection is false.
   std::map<std::string, std::pair<long, long>> per_topic;  // topic -> (scans, detections)
+  std::vector<double> neg_scores;                          // every candidate's score
   {
     drivers::replay::BagReader bag(data + "/" + neg_bag);
     std::vector<std::string> topics;
@@ -693,7 +694,14 @@ int legs(int argc, char** argv) {
       drivers::replay::to_hal(rs, s);
       auto& e = per_topic[bag.connection(msgs[k]).topic];
       e.first += 1;
-      e.second += static_cast<long>(det.detect(s).size());
+      // detect() = these candidates' scores against the threshold
+      core::people::extract_leg_candidates(p, s, cands);
+      std::vector<double> ns;
+      det.score(cands, ns);
+      for (double v : ns) {
+        e.second += v >= p.confidence_threshold ? 1 : 0;
+        neg_scores.push_back(v);
+      }
       np.update(k + 1);
     }
     np.done();
@@ -704,6 +712,21 @@ int legs(int argc, char** argv) {
     neg_det += e.second;
   }
   const double fps = neg_scans ? static_cast<double>(neg_det) / static_cast<double>(neg_scans) : 0.0;
+  // The operating points: precision / recall (0.15 m) and false detections per negative
+  // scan at thresholds 0.05-0.95, and the most recall at precision >= 0.9.
+  struct OpPoint {
+    double t, precision, recall, fps;
+  };
+  std::vector<OpPoint> ops;
+  for (int i = 1; i <= 19; ++i) {
+    const double t = i / 20.0;  // exactly the vote fractions k / 30 that equal it (0.3 = 9 / 30)
+    const auto pr = core::people::evaluate_at(scored, t, 0.15);
+    const auto fp = std::count_if(neg_scores.begin(), neg_scores.end(), [&](double v) { return v >= t; });
+    ops.push_back({t, pr.precision, pr.recall, neg_scans ? static_cast<double>(fp) / static_cast<double>(neg_scans) : 0.0});
+  }
+  core::people::PrPoint at_p90;
+  for (const auto& q : core::people::precision_recall_curve(scored, 0.15).points)
+    if (q.precision >= 0.9 && q.recall > at_p90.recall) at_p90 = q;
   const double us_per_scan = frames.empty() ? 0.0 : 1e6 * detect_s / static_cast<double>(frames.size());
 
   if (json) {
@@ -718,7 +741,13 @@ int legs(int argc, char** argv) {
                   e.first ? static_cast<double>(e.second) / static_cast<double>(e.first) : 0.0);
       first = false;
     }
-    std::printf("}}, \"validation\": {\"bag\": \"%s\", \"scans\": %zu, \"annotations\": %ld}, \"threshold\": %.3f, "
+    std::printf("}}, \"operating_points\": [");
+    for (std::size_t i = 0; i < ops.size(); ++i)
+      std::printf("%s{\"threshold\": %.2f, \"precision\": %.4f, \"recall\": %.4f, \"false_per_scan\": %.4f}", i ? ", " : "",
+                  ops[i].t, ops[i].precision, ops[i].recall, ops[i].fps);
+    std::printf("], \"best_recall_at_precision_0.9\": {\"threshold\": %.4f, \"precision\": %.4f, \"recall\": %.4f}",
+                at_p90.threshold, at_p90.precision, at_p90.recall);
+    std::printf(", \"validation\": {\"bag\": \"%s\", \"scans\": %zu, \"annotations\": %ld}, \"threshold\": %.3f, "
                 "\"model\": \"%s\", \"two_leg_class\": %s, \"two_leg_detections\": %ld, "
                 "\"two_leg_labels\": %ld, \"detect_us_per_scan\": %.1f}\n",
                 val_bag.c_str(), frames.size(), annotations, p.confidence_threshold, model.c_str(),
@@ -736,6 +765,10 @@ int legs(int argc, char** argv) {
     for (const auto& [t, e] : per_topic)
       std::printf("  %-12s %.3f per scan (%ld scans)\n", t.c_str(),
                   e.first ? static_cast<double>(e.second) / static_cast<double>(e.first) : 0.0, e.first);
+    std::printf("operating points (threshold: precision / recall at 0.15 m, false detections per negative scan):\n");
+    for (const auto& q : ops) std::printf("  %.2f: %.3f / %.3f, %.3f\n", q.t, q.precision, q.recall, q.fps);
+    std::printf("most recall at precision >= 0.9: %.3f (threshold %.3f, precision %.3f)\n", at_p90.recall,
+                at_p90.threshold, at_p90.precision);
     std::printf("detection time %.1f us per scan (768 beams)\n", us_per_scan);
   }
   return 0;

@@ -20,6 +20,7 @@
 #include "core/people/leg_evaluation.hpp"
 #include "drivers/replay/annotated_scans.hpp"
 #include "tools/common/cli.hpp"
+#include "tools/train/leg_cv.hpp"
 #include "tools/train/leg_labels.hpp"
 #include "tools/train/commands.hpp"
 
@@ -85,7 +86,13 @@ void usage(FILE* f) {
                "                        default %.2f = off, the two-class model)\n"
                "  --two-leg-weight W    class prior of two-leg segments vs non-legs (default %.1f)\n"
                "  --features-csv FILE   also write every training row (source real/receded, label, features,\n"
-               "                        training-set score)\n\n"
+               "                        training-set score)\n"
+               "  --cv                  leave-one-bag-out cross-validation instead of writing a model: each\n"
+               "                        training bag in turn (and a time block of negative_2) is held out and\n"
+               "                        scored by a model trained on the rest; JSON per fold and pooled\n"
+               "                        (precision / recall at 0.15 m, false detections per unseen negative scan)\n"
+               "  --cv-csv FILE         with --cv: the out-of-fold rows (bag, label, features, score)\n"
+               "  --drop-features LIST  with --cv: feature indices (LegFeature order) set to 0 everywhere\n\n"
                "Prints a JSON summary on stdout, progress on stderr.\n",
                ATT_LEGS_DATA_DIR, ATT_LEGS_MODEL, kDefaultPositiveWeight, kDefaultLabelBags, kDefaultRecede, kDefaultRecedeMinRange,
                kDefaultTwoLegWidth, kDefaultPositiveWeight);
@@ -134,6 +141,9 @@ int legs(int argc, char** argv) {
   std::vector<std::string> label_bags = parse_strings(kDefaultLabelBags);
   double label_max_range = 1e9;
   long neg_first = 0, neg_last = -1;
+  bool cv = false;
+  std::string cv_csv;
+  std::vector<int> drop;
   for (tools::ArgCursor args(argc, argv); args.next();) {
     const std::string& a = args.option();
     if (a == "--help" || a == "-h") {
@@ -165,6 +175,12 @@ int legs(int argc, char** argv) {
       two_leg_width = args.real();
     } else if (a == "--two-leg-weight") {
       tp.two_leg_weight = args.real();
+    } else if (a == "--cv") {
+      cv = true;
+    } else if (a == "--cv-csv") {
+      cv_csv = args.value();
+    } else if (a == "--drop-features") {
+      drop = parse_list(args.value(), a);
     } else if (a == "--features-csv") {
       features_csv = args.value();
     } else if (a == "--recede") {
@@ -192,6 +208,9 @@ int legs(int argc, char** argv) {
       return 2;
     }
   }
+  for (int k : drop)
+    if (k < 0 || k >= core::people::kLegFeatureCount) throw std::runtime_error("--drop-features: no feature " + std::to_string(k));
+  if (!drop.empty() && !cv) throw std::runtime_error("--drop-features is an ablation for --cv only");
   for (int b : bags)
     if (b == 7) throw std::runtime_error("positive_7 is the held-out validation bag; do not train on it");
 
@@ -229,12 +248,18 @@ int legs(int argc, char** argv) {
   std::vector<core::people::LegFeatures> x;
   std::vector<int> y;
   std::vector<char> augmented;  // per row: 1 = from a re-sampled (receded) scan
+  std::vector<CvBag> cv_bags;   // --cv: the annotated bags' frames
+  CvRows cv_rows;               // --cv: where each row came from (filled after the loops)
+  std::vector<int> row_bag;     // per row, as CvRows::bag
+  std::vector<long> row_neg_scan;
   std::vector<core::people::LegCandidate> cands;
   long two_legs = 0;
   long pos = 0, neg_pos_bags = 0, ignored = 0, neg_bag = 0, scans = 0, annotations = 0, aug_pos = 0, aug_neg = 0;
   for (int b : bags) {
     const std::string path = data + "/positive_" + std::to_string(b) + "_extracted.bag";
     const auto frames = drivers::replay::load_annotated_scans(path);
+    const auto bag_index = static_cast<int>(cv_bags.size());
+    if (cv) cv_bags.push_back({"positive_" + std::to_string(b), frames});
     tools::Progress prog("features " + path, frames.size());
     for (std::size_t k = 0; k < frames.size(); ++k) {
       core::people::extract_leg_candidates(p, frames[k].scan, cands);
@@ -306,6 +331,8 @@ int legs(int argc, char** argv) {
       prog.update(k + 1);
     }
     prog.done();
+    row_bag.resize(x.size(), bag_index);
+    row_neg_scan.resize(x.size(), -1);
   }
   // Recordings labelled by annotate-legs: the nearest labelled row within the positive
   // radius gives the label, any row within the ignore radius leaves the candidate out.
@@ -344,6 +371,8 @@ int legs(int argc, char** argv) {
     }
     prog.done();
   }
+  row_bag.resize(x.size(), -1);
+  row_neg_scan.resize(x.size(), -1);
   if (!label_bags.empty())
     std::fprintf(stderr, "attention-train legs: labelled recordings: %ld scans, %ld leg, %ld two-leg, %ld other segments\n",
                  label_scans, label_pos, label_two, label_neg);
@@ -357,6 +386,8 @@ int legs(int argc, char** argv) {
       x.push_back(c.features);
       y.push_back(0);
       augmented.push_back(4);
+      row_bag.push_back(-2);
+      row_neg_scan.push_back(static_cast<long>(k));
       ++neg_bag;
     }
     if (!recede_negatives) continue;
@@ -369,6 +400,8 @@ int legs(int argc, char** argv) {
         x.push_back(c.features);
         y.push_back(0);
         augmented.push_back(1);
+        row_bag.push_back(-2);
+        row_neg_scan.push_back(static_cast<long>(k));
         ++aug_neg;
       }
     }
@@ -378,6 +411,24 @@ int legs(int argc, char** argv) {
                        "other segments in positive bags (%ld ambiguous left out), %ld segments from %zu negative scans; "
                        "training...\n",
                scans, annotations, pos, two_legs, neg_pos_bags, ignored, neg_bag, neg_scans.size());
+  if (cv) {
+    CvSettings cs;
+    cs.detector = p;
+    cs.train = tp;
+    cs.negative_scans = static_cast<long>(neg_scans.size());
+    cs.positive_radius_m = pos_r;
+    cs.ignore_radius_m = ign_r;
+    cs.csv = cv_csv;
+    cs.drop = drop;
+    for (auto& r : x)
+      for (int k : drop) r[static_cast<std::size_t>(k)] = 0.f;
+    cv_rows.x = std::move(x);
+    cv_rows.y = std::move(y);
+    cv_rows.bag = std::move(row_bag);
+    cv_rows.neg_scan = std::move(row_neg_scan);
+    leg_cross_validation(cs, cv_bags, cv_rows);
+    return 0;
+  }
   const auto model = core::people::train_leg_model(x, y, tp);
 
   // Training-set fit (optimistic by construction; the held-out figures come from eval).
