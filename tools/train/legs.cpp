@@ -211,6 +211,7 @@ int legs(int argc, char** argv) {
   for (int k : drop)
     if (k < 0 || k >= core::people::kLegFeatureCount) throw std::runtime_error("--drop-features: no feature " + std::to_string(k));
   if (!drop.empty() && !cv) throw std::runtime_error("--drop-features is an ablation for --cv only");
+  if (cv && bags.size() < 2) throw std::runtime_error("--cv needs at least two --train-bags (one is held out per fold)");
   for (int b : bags)
     if (b == 7) throw std::runtime_error("positive_7 is the held-out validation bag; do not train on it");
 
