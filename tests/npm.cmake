@@ -18,6 +18,26 @@ if(TARGET npm_fixtures AND ATT_BUILD_TESTS)
                        PROPERTIES LABELS npm TIMEOUT 300 RESOURCE_LOCK npm_fixtures)
 endif()
 
+# The bytes of the DDS layer (Cyclone, the idlc types of drivers/dds) for every type it
+# writes or reads, against @foxglove/rosmsg2-serialization from the real .msg files, both
+# ways (tests/npm/dds_fixtures.cpp, dds_check.js). Starts DDS: in a network namespace with
+# only lo (tests/dds/netns.sh), on the loopback-only profile.
+if(TARGET att_dds AND ATT_BUILD_TESTS)
+  att_executable(npm_dds_fixtures "${CMAKE_CURRENT_LIST_DIR}/npm/dds_fixtures.cpp" "att_dds;nlohmann_json::nlohmann_json")
+endif()
+if(TARGET npm_dds_fixtures)
+  set(_npm_dir ${CMAKE_CURRENT_LIST_DIR}/npm)
+  set(_dds_work ${CMAKE_CURRENT_BINARY_DIR}/npm-dds)
+  add_test(NAME npm_dds_bytes_write COMMAND ${_npm_dir}/run.sh ddswrite $<TARGET_FILE:npm_dds_fixtures> ${_dds_work})
+  add_test(NAME npm_dds_bytes_judged COMMAND ${_npm_dir}/run.sh ddsjudge ${_dds_work})
+  add_test(NAME npm_dds_bytes_we_read_theirs COMMAND ${_npm_dir}/run.sh ddsread $<TARGET_FILE:npm_dds_fixtures> ${_dds_work})
+  set_tests_properties(npm_dds_bytes_write PROPERTIES FIXTURES_SETUP npm_dds_ours)
+  set_tests_properties(npm_dds_bytes_judged PROPERTIES FIXTURES_REQUIRED npm_dds_ours FIXTURES_SETUP npm_dds_theirs)
+  set_tests_properties(npm_dds_bytes_we_read_theirs PROPERTIES FIXTURES_REQUIRED "npm_dds_ours;npm_dds_theirs")
+  set_tests_properties(npm_dds_bytes_write npm_dds_bytes_judged npm_dds_bytes_we_read_theirs
+                       PROPERTIES LABELS "npm;dds" TIMEOUT 120 RESOURCE_LOCK npm_dds_fixtures)
+endif()
+
 # The Foxglove live view against Foxglove's own client (@foxglove/ws-protocol + ws): tests/npm/liveview.js.
 if(TARGET attentiond AND ATT_BUILD_TESTS)
   add_test(NAME npm_liveview COMMAND ${CMAKE_CURRENT_LIST_DIR}/npm/run.sh liveview $<TARGET_FILE:attentiond>

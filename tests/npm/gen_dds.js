@@ -183,4 +183,5 @@ function main() {
   }
   return bad;
 }
-process.exit(main());
+module.exports = { TOP, SEP, msgFile, parse, closure };
+if (require.main === module) process.exit(main());

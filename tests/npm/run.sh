@@ -5,6 +5,9 @@
 #   run.sh write FIXTURES DIR      our CDR samples and MCAP files
 #   run.sh judge FIXTURES DIR      the JavaScript libraries judge them, write theirs
 #   run.sh check FIXTURES DIR      we read theirs
+#   run.sh ddswrite FIXTURES DIR   the bytes Cyclone writes for every DDS type (npm_dds_fixtures, in a netns)
+#   run.sh ddsjudge DIR            rosmsg2-serialization judges them, writes theirs (dds_check.js)
+#   run.sh ddsread FIXTURES DIR    Cyclone reads theirs
 #   run.sh liveview ATTENTIOND DIR Foxglove's client against the live view (liveview.js)
 #   run.sh record ATTENTIOND DIR   recording and replay judged by them (record_check.js)
 # Needs tests/npm/node_modules (tools/setup.d/npm.sh: npm ci); no network.
@@ -21,7 +24,10 @@ case "${1:-}" in
   write) rm -rf "$3"; mkdir -p "$3"; "$2" write "$3" ;;
   judge) need_modules; node "$here/check.js" "$3" ;;
   check) "$2" check "$3" ;;
+  ddswrite) rm -rf "$3"; mkdir -p "$3"; "$here/../dds/netns.sh" "$2" write "$3" ;;
+  ddsjudge) need_modules; node "$here/dds_check.js" "$2" ;;
+  ddsread) "$here/../dds/netns.sh" "$2" check "$3" ;;
   liveview) need_modules; node "$here/liveview.js" "$2" "$3" ;;
   record) need_modules; rm -rf "$3"; node "$here/record_check.js" "$2" "$3" && rm -rf "$3" ;;
-  *) echo "usage: run.sh schemas | dds | write|judge|check FIXTURES DIR | liveview|record ATTENTIOND DIR" >&2; exit 2 ;;
+  *) echo "usage: run.sh schemas | dds | write|judge|check FIXTURES DIR | ddswrite|ddsread FIXTURES DIR | ddsjudge DIR | liveview|record ATTENTIOND DIR" >&2; exit 2 ;;
 esac
