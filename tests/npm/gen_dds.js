@@ -8,7 +8,10 @@
 // fails if Humble, Iron and Jazzy do not lay out every generated type alike), the vendored
 // definitions in drivers/dds/msg and our interface package ros2/attention_msgs.
 //   node gen_dds.js            write both files
-//   node gen_dds.js --check    exit 1 if a file in the tree differs (ctest npm_dds_idl)
+//   node gen_dds.js --check    exit 1 if a file in the tree differs (ctest npm_dds_idl), if
+//                              ros2/attention_msgs' CMakeLists.txt / package.xml do not name
+//                              exactly its .msg files and the packages they use, or if the
+//                              daemon's sources use an idlc type that is not in TOP
 //   node gen_dds.js --hash T   print the type hash of T (e.g. builtin_interfaces/msg/Time)
 "use strict";
 const fs = require("fs");
@@ -152,6 +155,48 @@ function hashes(types) {
   return out;
 }
 
+// What else must not drift from the .msg files: our interface package's build files name
+// exactly its .msg files and the packages they use (a colcon build of it would otherwise
+// fail or differ from our IDL), and every idlc type the daemon writes or reads is a TOP
+// type (so npm_dds_bytes checks its bytes). Returns the problems found.
+function consistency() {
+  const bad = [];
+  const pkgDir = path.join(repo, "ros2/attention_msgs");
+  const msgs = fs.readdirSync(path.join(pkgDir, "msg")).filter((f) => f.endsWith(".msg")).sort();
+  const cmake = fs.readFileSync(path.join(pkgDir, "CMakeLists.txt"), "utf8");
+  const gen = /rosidl_generate_interfaces\(\$\{PROJECT_NAME\}([^)]*)\)/.exec(cmake);
+  if (!gen) return ["ros2/attention_msgs/CMakeLists.txt: no rosidl_generate_interfaces(${PROJECT_NAME} ...)"];
+  const listed = [...gen[1].matchAll(/"msg\/([^"]+\.msg)"/g)].map((m) => m[1]).sort();
+  if (JSON.stringify(listed) !== JSON.stringify(msgs))
+    bad.push(`ros2/attention_msgs/CMakeLists.txt lists ${listed.join(" ")}, msg/ has ${msgs.join(" ")}`);
+  const used = new Set();
+  for (const m of msgs)
+    for (const f of parse("ros2humble", "attention_msgs", m.replace(/\.msg$/, "")))
+      if (f.nested && !f.nested.startsWith("attention_msgs/") && !f.nested.startsWith("builtin_interfaces/"))
+        used.add(f.nested.split("/")[0]);
+  const want = [...used].sort();
+  const deps = (/DEPENDENCIES([^)]*)/.exec(gen[1]) || ["", ""])[1].trim().split(/\s+/).filter(Boolean).sort();
+  if (JSON.stringify(deps) !== JSON.stringify(want))
+    bad.push(`ros2/attention_msgs/CMakeLists.txt DEPENDENCIES ${deps.join(" ")}, the .msg files use ${want.join(" ")}`);
+  const xml = fs.readFileSync(path.join(pkgDir, "package.xml"), "utf8");
+  const xdeps = [...xml.matchAll(/<depend>([^<]+)<\/depend>/g)].map((m) => m[1]).sort();
+  if (JSON.stringify(xdeps) !== JSON.stringify(want))
+    bad.push(`ros2/attention_msgs/package.xml <depend> ${xdeps.join(" ")}, the .msg files use ${want.join(" ")}`);
+  for (const find of [/find_package\((\w+) REQUIRED\)/g]) {
+    const found = [...cmake.matchAll(find)].map((m) => m[1]).filter((n) => !/^(ament_cmake|rosidl_default_generators)$/.test(n)).sort();
+    if (JSON.stringify(found) !== JSON.stringify(want))
+      bad.push(`ros2/attention_msgs/CMakeLists.txt find_package ${found.join(" ")}, the .msg files use ${want.join(" ")}`);
+  }
+  const top = new Set(TOP.map((t) => t.replace("/msg/", "_msg_dds__").replace(/\//g, "_") + "__desc"));
+  const walk = (d) => fs.readdirSync(d, { withFileTypes: true }).flatMap((e) =>
+    e.isDirectory() ? walk(path.join(d, e.name)) : /\.(cpp|hpp)$/.test(e.name) ? [path.join(d, e.name)] : []);
+  for (const d of ["drivers/dds", "drivers/ros2in", "daemon", "tools/bench_ros2"])
+    for (const file of walk(path.join(repo, d)))
+      for (const m of fs.readFileSync(file, "utf8").matchAll(/\b([a-z0-9_]+_msg_dds__[A-Za-z0-9]+_)_desc\b/g))
+        if (!top.has(m[1] + "_desc")) bad.push(`${path.relative(repo, file)} uses ${m[1]}, not a TOP type of gen_dds.js`);
+  return bad;
+}
+
 function main() {
   const args = process.argv.slice(2);
   const humble = closure("ros2humble", TOP);
@@ -171,6 +216,10 @@ function main() {
   }
   const files = { "drivers/dds/ros2_types.idl": idl(humble), "drivers/dds/type_hashes.inc": hashes(jazzy) };
   let bad = 0;
+  for (const problem of consistency()) {
+    console.error(`gen_dds: ${problem}`);
+    bad = 1;
+  }
   for (const [rel, text] of Object.entries(files)) {
     const p = path.join(repo, rel);
     if (args[0] === "--check") {
