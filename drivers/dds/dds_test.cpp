@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <map>
+#include <string>
 #include <thread>
 
 #include "drivers/dds/dds.hpp"
@@ -245,6 +247,62 @@ TEST_F(Dds, CycloneWritesTheBytesOfTheCheckedCodec) {
     EXPECT_EQ(got[3], 2) << "5 data bytes + is_dense end 2 bytes short of a multiple of 4";
     EXPECT_EQ(without_xtypes_padding(got), want);
   }
+}
+
+// ROS 2's four profiles, as a second participant sees the writers in DCPSPublication:
+// reliability, history depth, durability, and plain CDR (XCDR1) as the only data
+// representation.
+TEST_F(Dds, EveryQosProfileAsAPeerSeesIt) {
+  Participant a(opts());
+  Participant b(opts());
+  struct Want {
+    const char* topic;
+    Qos q;
+    dds_reliability_kind_t rel;
+    int32_t depth;
+    dds_durability_kind_t dur;
+  };
+  const Want want[] = {{"rt/q_sensor", Qos::kSensor, DDS_RELIABILITY_BEST_EFFORT, 5, DDS_DURABILITY_VOLATILE},
+                       {"rt/q_default", Qos::kDefault, DDS_RELIABILITY_RELIABLE, 10, DDS_DURABILITY_VOLATILE},
+                       {"rt/q_tf", Qos::kTf, DDS_RELIABILITY_RELIABLE, 100, DDS_DURABILITY_VOLATILE},
+                       {"rt/q_latched", Qos::kLatched, DDS_RELIABILITY_RELIABLE, 1, DDS_DURABILITY_TRANSIENT_LOCAL}};
+  for (const Want& w : want)
+    a.writer(w.topic, &tf2_msgs_msg_dds__TFMessage__desc, "tf2_msgs/msg/TFMessage", w.q);
+  const dds_entity_t pubr = dds_create_reader(b.handle(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+  std::map<std::string, std::string> seen;  // topic -> what b sees, "" until it matches
+  ASSERT_TRUE(wait_for([&] {
+    void* s[16] = {};
+    dds_sample_info_t si[16];
+    const int n = dds_read(pubr, s, si, 16, 16);
+    for (int i = 0; i < n; ++i) {
+      if (!si[i].valid_data) continue;
+      auto* e = static_cast<dds_builtintopic_endpoint_t*>(s[i]);
+      for (const Want& w : want) {
+        if (std::string(e->topic_name) != w.topic) continue;
+        dds_reliability_kind_t rk;
+        dds_duration_t t;
+        dds_history_kind_t hk;
+        int32_t depth = 0;
+        dds_durability_kind_t dk;
+        uint32_t nrep = 0;
+        dds_data_representation_id_t* reps = nullptr;
+        const bool ok = dds_qget_reliability(e->qos, &rk, &t) && dds_qget_history(e->qos, &hk, &depth) &&
+                        dds_qget_durability(e->qos, &dk) && dds_qget_data_representation(e->qos, &nrep, &reps);
+        std::string got = ok ? "" : "(qos missing)";
+        if (ok) {
+          if (rk != w.rel) got += " reliability";
+          if (hk != DDS_HISTORY_KEEP_LAST || depth != w.depth) got += " history " + std::to_string(depth);
+          if (dk != w.dur) got += " durability";
+          if (nrep != 1 || reps[0] != DDS_DATA_REPRESENTATION_XCDR1) got += " data representation";
+        }
+        dds_free(reps);
+        seen[w.topic] = got.empty() ? "ok" : got;
+      }
+    }
+    if (n > 0) dds_return_loan(pubr, s, n);
+    return seen.size() == 4;
+  }));
+  for (const Want& w : want) EXPECT_EQ(seen[w.topic], "ok") << w.topic << " (" << to_string(w.q) << ")";
 }
 
 TEST_F(Dds, ABestEffortWriterDoesNotMatchAReliableReader) {
