@@ -58,6 +58,8 @@ struct Event {
   double size_m[3] = {0, 0, 0};       ///< showing: object bounding-box size
   double ray_origin[3] = {0, 0, 0};   ///< pointing: eye (eye-hand ray origin), odom
   double ray_dir[3] = {0, 0, 0};      ///< pointing: unit direction, odom
+  double elbow_origin[3] = {0, 0, 0}; ///< pointing: elbow (elbow-hand ray origin), odom
+  double elbow_dir[3] = {0, 0, 0};    ///< pointing: elbow-hand unit direction, odom
 };
 
 /// JSON object {"event": kind, "seq": n, "t": seconds since `origin`, ...} (protocol.md).

@@ -361,6 +361,8 @@ class Ros2Sink : public Sink {
       m.person_id = cstr(id);
       m.eye_hand_origin = {e.ray_origin[0], e.ray_origin[1], e.ray_origin[2]};
       m.eye_hand_direction = {e.ray_dir[0], e.ray_dir[1], e.ray_dir[2]};
+      m.elbow_hand_origin = {e.elbow_origin[0], e.elbow_origin[1], e.elbow_origin[2]};
+      m.elbow_hand_direction = {e.elbow_dir[0], e.elbow_dir[1], e.elbow_dir[2]};
       m.target = cstr(target);
       m.target_position = {e.x_m, e.y_m, e.z_m};
       m.distance = e.distance_m;

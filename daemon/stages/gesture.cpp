@@ -140,6 +140,8 @@ void GestureStage::process(hal::TofFrame& frame, hal::Time t0) {
       for (int i = 0; i < 3; ++i) {
         e.ray_origin[i] = g->eye_hand.origin_m[i];
         e.ray_dir[i] = g->eye_hand.direction[i];
+        e.elbow_origin[i] = g->elbow_hand.origin_m[i];
+        e.elbow_dir[i] = g->elbow_hand.direction[i];
       }
       e_.events.publish(e);
       if (!c_.debug_dir.empty()) {

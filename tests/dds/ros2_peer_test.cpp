@@ -54,6 +54,11 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
   const int graph =
       peer.subscribe("ros_discovery_info", "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_", PeerQos::kLatched);
   const int cloud = peer.subscribe("rt/tof/points", "sensor_msgs::msg::dds_::PointCloud2_", PeerQos::kSensor);
+  const int showing =
+      peer.subscribe("rt/attentiond/showing", "attention_msgs::msg::dds_::ShowingGesture_", PeerQos::kDefault);
+  const int scan_low = peer.subscribe("rt/scan_low", "sensor_msgs::msg::dds_::LaserScan_", PeerQos::kSensor);
+  const int scan_high = peer.subscribe("rt/scan_high", "sensor_msgs::msg::dds_::LaserScan_", PeerQos::kSensor);
+  const int joints = peer.subscribe("rt/joint_states", "sensor_msgs::msg::dds_::JointState_", PeerQos::kDefault);
 
   std::atomic<std::int64_t> origin_ns{0};
   daemon::Options o;
@@ -67,13 +72,16 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
   {
     std::ifstream in(std::string(ATT_SOURCE_ROOT) + "/config/attentiond-fake.yaml");
     std::ofstream out(o.config_path);
-    out << in.rdbuf() << "\nros2: {tof_cloud: true}\n";
+    out << in.rdbuf() << "\nros2: {tof_cloud: true, scans: true, joint_states: true}\n";
   }
   o.extra_sinks.push_back([&]() -> std::unique_ptr<daemon::Sink> { return std::make_unique<OriginProbe>(origin_ns); });
   daemon::Daemon d(o);
   d.start();
   const auto t_start = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - t_start < std::chrono::seconds(40) && peer.samples(pointing).empty())
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  // then she shows the cornflakes (~3.5 s after the pointing in the demo)
+  while (std::chrono::steady_clock::now() - t_start < std::chrono::seconds(60) && peer.samples(showing).empty())
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   std::this_thread::sleep_for(std::chrono::seconds(1));
   // a late joiner gets /tf_static (TRANSIENT_LOCAL), written long before it existed
@@ -127,6 +135,46 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
     }
   }
   std::fprintf(stderr, "peer: %zu clouds, %zu of %zu points with depth\n", clouds.size(), finite, points);
+
+  // ---- the scans (ros2.scans): both lasers in their frames, ranges within the limits ----
+  for (const auto& [topic, frame] : {std::pair{scan_low, "laser_low"}, std::pair{scan_high, "laser_high"}}) {
+    const auto scans = peer.samples(topic);
+    EXPECT_GE(scans.size(), 100u) << frame << " (BEST_EFFORT, 40 Hz)";
+    std::size_t in_range = 0, n = 0;
+    for (const auto& sc : scans) {
+      Dec dc(sc.bytes);
+      EXPECT_EQ(dc.header().frame_id, frame);
+      const float amin = dc.get<float>(), amax = dc.get<float>(), inc = dc.get<float>();
+      dc.get<float>(), dc.get<float>();  // time_increment, scan_time
+      const float rmin = dc.get<float>(), rmax = dc.get<float>();
+      std::vector<float> ranges;
+      for (uint32_t i = 0, c = dc.count(); i < c; ++i) ranges.push_back(dc.get<float>());
+      ASSERT_GT(ranges.size(), 100u) << frame;
+      EXPECT_GT(inc, 0.f);
+      EXPECT_NEAR(amax, amin + inc * static_cast<float>(ranges.size() - 1), 1e-4) << frame;
+      for (float r : ranges) {
+        ++n;
+        if (r >= rmin && r <= rmax) ++in_range;
+      }
+    }
+    std::fprintf(stderr, "peer: %zu %s scans, %zu of %zu ranges within the limits\n", scans.size(), frame, in_range, n);
+    EXPECT_GT(in_range, n / 2) << frame << ": the demo's room is around the robot";
+  }
+
+  // ---- the joint states (ros2.joint_states): the head's three joints ----
+  const auto js = peer.samples(joints);
+  EXPECT_GE(js.size(), 20u) << "/joint_states";
+  for (const auto& sj : js) {
+    Dec dc(sj.bytes);
+    EXPECT_EQ(dc.header().frame_id, "base_link");
+    EXPECT_EQ(dc.strings(), (std::vector<std::string>{"torso_yaw", "neck_pan", "neck_tilt"}));
+    std::vector<double> pos, vel;
+    for (uint32_t i = 0, c = dc.count(); i < c; ++i) pos.push_back(dc.get<double>());
+    for (uint32_t i = 0, c = dc.count(); i < c; ++i) vel.push_back(dc.get<double>());
+    ASSERT_EQ(pos.size(), 3u);
+    ASSERT_EQ(vel.size(), 3u);
+    for (double p : pos) EXPECT_LT(std::abs(p), 3.2) << "a joint angle (rad)";
+  }
   EXPECT_GT(finite, points / 10) << "the demo's room is in front of the camera";
   EXPECT_EQ(far, 0u) << "depth in (0, 10) m where finite";
 
@@ -233,8 +281,46 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
                g.person_id.c_str(), g.target.c_str(), pointed.c_str(), g.angle);
   EXPECT_TRUE(ids_seen.count(g.person_id)) << "gesture by person '" << g.person_id << "'";
   EXPECT_NEAR(std::hypot(g.eye_hand_direction.x, g.eye_hand_direction.y, g.eye_hand_direction.z), 1.0, 1e-6);
+  // the elbow-hand ray (forearm) of the same gesture: a unit direction from an elbow that is
+  // an arm's part away from the eye, close to the eye-hand direction (both point at the target)
+  const auto& eo = g.eye_hand_origin;
+  const auto& ed = g.eye_hand_direction;
+  const auto& bo = g.elbow_hand_origin;
+  const auto& bd = g.elbow_hand_direction;
+  EXPECT_NEAR(std::hypot(bd.x, bd.y, bd.z), 1.0, 1e-6) << "elbow-hand direction";
+  const double eye_elbow = std::hypot(bo.x - eo.x, bo.y - eo.y, bo.z - eo.z);
+  const double between = std::acos(std::clamp(bd.x * ed.x + bd.y * ed.y + bd.z * ed.z, -1.0, 1.0));
+  std::fprintf(stderr, "peer: elbow-hand ray from (%.2f, %.2f, %.2f) dir (%.3f, %.3f, %.3f): %.2f m from the eye, %.3f rad from the eye-hand ray\n",
+               bo.x, bo.y, bo.z, bd.x, bd.y, bd.z, eye_elbow, between);
+  // (one run: 0.15 m from the eye, 0.067 rad between the rays)
+  EXPECT_GT(eye_elbow, 0.05) << "the elbow-hand ray has an origin of its own, not the eye";
+  EXPECT_LT(eye_elbow, 0.9) << "the elbow is on the pointing person's arm";
+  EXPECT_GT(bo.z, 0.5) << "the elbow is above the floor";
+  EXPECT_GT(between, 1e-4) << "a ray of its own, not a copy of the eye-hand ray";
+  EXPECT_LT(between, 0.35) << "elbow-hand and eye-hand rays point the same way (within 20 deg)";
   EXPECT_NEAR(g.target_position.x, 0.0, 1e-6);  // the scenario's picture at (0, -2.95, 1.5)
   EXPECT_NEAR(g.target_position.y, -2.95, 1e-6);
+
+  // ---- the showing gesture: the cornflakes box, by the pointing person ----
+  const auto shows = peer.samples(showing);
+  ASSERT_FALSE(shows.empty()) << "no showing gesture within 60 s";
+  const ShowingMsg sg = decode_showing(shows.front().bytes);
+  std::fprintf(stderr, "peer: %zu showing gestures; first by %s: '%s' score %.2f at (%.2f, %.2f, %.2f) size (%.2f, %.2f, %.2f)\n",
+               shows.size(), sg.person_id.c_str(), sg.object.c_str(), sg.score, sg.position.x, sg.position.y,
+               sg.position.z, sg.size.x, sg.size.y, sg.size.z);
+  EXPECT_EQ(sg.object, "cornflakes");
+  EXPECT_EQ(sg.header.frame_id, "odom");
+  EXPECT_TRUE(ids_seen.count(sg.person_id)) << "showing by person '" << sg.person_id << "'";
+  EXPECT_GT(sg.score, 0.0);
+  EXPECT_LE(sg.score, 1.0);
+  EXPECT_GT(sg.size.x * sg.size.y * sg.size.z, 0.0) << "a box";
+  {
+    const sim::GroundTruth sgt = world.ground_truth(to_hal(sg.header.stamp));
+    double nearest = 1e9;
+    for (const auto& t : sgt.persons)
+      if (t.present) nearest = std::min(nearest, std::hypot(t.position_m.x() - sg.position.x, t.position_m.y() - sg.position.y));
+    EXPECT_LT(nearest, 1.0) << "the box is held by a person of the truth";
+  }
 
   // ---- /diagnostics: every device, as status reports it ----
   const auto diags = peer.samples(diag);
