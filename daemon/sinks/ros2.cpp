@@ -113,6 +113,14 @@ class Ros2Sink : public Sink {
     sp.epoch_ns = (ctx.origin.time_since_epoch() + wall_minus_steady_).count();  // wall-clock stamps
     sp.frames.odom = p_.odom_frame;
     sp.frames.base = p_.base_frame;
+    sp.frames.laser_low = p_.laser_low_frame;
+    sp.frames.laser_high = p_.laser_high_frame;
+    sp.frames.torso = p_.torso_frame;
+    sp.frames.neck_pan = p_.neck_pan_frame;
+    sp.frames.neck_tilt = p_.neck_tilt_frame;
+    sp.frames.colour = p_.colour_frame;
+    sp.frames.tof = p_.tof_frame;
+    sp.frames.body_prefix = p_.body_frame_prefix;
     scene_ = std::make_unique<SceneBuilder>(geometry_, sp);
   }
 
@@ -135,8 +143,8 @@ class Ros2Sink : public Sink {
       port_->drain_events([this](const Event& e) { on_event(e); });
       write_markers(scene_->expire(hal::Clock::now()));
       if (p_.scans) {
-        drain_scans(Topic::kScanLow, scan_low_, "laser_low");
-        drain_scans(Topic::kScanHigh, scan_high_, "laser_high");
+        drain_scans(Topic::kScanLow, scan_low_, p_.laser_low_frame);
+        drain_scans(Topic::kScanHigh, scan_high_, p_.laser_high_frame);
       }
       if (p_.tof_cloud) drain_tof();
       if (p_.joint_states && joints) on_joints(port_->joints()->read());
@@ -280,7 +288,7 @@ class Ros2Sink : public Sink {
   // the fixed sensor mounts (base -> lasers, neck tilt -> cameras) go once on /tf_static
   // (RELIABLE, TRANSIENT_LOCAL, depth 1: late joiners get them), the rest on /tf
   void write_tf(const ros2msg::TFMessage& m) {
-    static const SceneFrames f;
+    const SceneFrames& f = scene_->params().frames;
     tfs_.clear();
     std::vector<geometry_msgs_msg_dds__TransformStamped_> statics;
     for (const auto& ts : m.transforms) {
@@ -403,7 +411,7 @@ class Ros2Sink : public Sink {
   // the ToF frame as an organised cloud (ros2msg::to_ros: x y z intensity, float32, NaN
   // where there is no depth) in the ToF optical frame, BEST_EFFORT like a camera driver's
   void drain_tof() {
-    static const SceneFrames f;
+    const SceneFrames& f = scene_->params().frames;
     auto* q = port_->tof();
     while (const hal::TofFrame* s = q->pop()) {
       ros2msg::to_ros(*s, cloud_msg_, f.tof);

@@ -16,8 +16,22 @@ void read(config::Reader& r, Ros2Params& p) {
                                 "ros_discovery_info)", {"humble", "iron", "jazzy"});
   p.dds_config = r.get_string("dds_config", p.dds_config, "Cyclone DDS XML file; empty: the shipped loopback-only "
                               "profile in fake mode, Cyclone's default (CYCLONEDDS_URI) otherwise");
-  p.odom_frame = r.get_string("odom_frame", p.odom_frame, "tf frame of odometry (persons, gestures)");
-  p.base_frame = r.get_string("base_frame", p.base_frame, "tf frame of the robot base");
+  // a tf2 frame id: not empty, no leading '/', no whitespace
+  auto frame = [&](const char* key, std::string& v, const char* what) {
+    v = r.get_string(key, v, what);
+    if (v.empty() || v[0] == '/' || v.find_first_of(" \t\n") != std::string::npos)
+      throw config::ConfigError(r.file() + ": ros2." + key + " '" + v + "' is not a tf frame id (not empty, no leading /, no spaces)");
+  };
+  frame("odom_frame", p.odom_frame, "tf frame of odometry (persons, gestures)");
+  frame("base_frame", p.base_frame, "tf frame of the robot base");
+  frame("laser_low_frame", p.laser_low_frame, "tf frame of the low laser (/tf_static mount, /scan_low)");
+  frame("laser_high_frame", p.laser_high_frame, "tf frame of the high laser (/tf_static mount, /scan_high)");
+  frame("torso_frame", p.torso_frame, "tf frame after the torso yaw joint (head chain on /tf)");
+  frame("neck_pan_frame", p.neck_pan_frame, "tf frame after the neck pan joint");
+  frame("neck_tilt_frame", p.neck_tilt_frame, "tf frame after the neck tilt joint (the cameras' parent)");
+  frame("colour_frame", p.colour_frame, "tf optical frame of the colour camera");
+  frame("tof_frame", p.tof_frame, "tf optical frame of the ToF camera (/tof/points)");
+  frame("body_frame_prefix", p.body_frame_prefix, "prefix of the tf frame of each track (body_<id>, REP 155)");
   p.scans = r.get_bool("scans", p.scans, "also publish the two laser scans (sensor_msgs/LaserScan)");
   p.joint_states = r.get_bool("joint_states", p.joint_states, "also publish the head's joint states");
   p.tof_cloud = r.get_bool("tof_cloud", p.tof_cloud, "also publish the ToF cloud (sensor_msgs/PointCloud2, organised, "

@@ -10,6 +10,14 @@
 //                             #   hardware: Cyclone's default (CYCLONEDDS_URI)
 //     odom_frame: odom
 //     base_frame: base_link
+//     laser_low_frame: laser_low      # the other tf frames of the scene (docs/ros2.md)
+//     laser_high_frame: laser_high
+//     torso_frame: torso_yaw_link
+//     neck_pan_frame: neck_pan_link
+//     neck_tilt_frame: neck_tilt_link
+//     colour_frame: colour_optical
+//     tof_frame: tof_optical
+//     body_frame_prefix: body_        # body_<id> per track (REP 155)
 //     scans: false            # publish the two laser scans
 //     joint_states: false     # publish the head's joint states
 //     tof_cloud: false        # publish the ToF cloud (sensor_msgs/PointCloud2)
@@ -29,6 +37,14 @@ struct Ros2Params {
   std::string dds_config;
   std::string odom_frame = "odom";
   std::string base_frame = "base_link";
+  std::string laser_low_frame = "laser_low";
+  std::string laser_high_frame = "laser_high";
+  std::string torso_frame = "torso_yaw_link";
+  std::string neck_pan_frame = "neck_pan_link";
+  std::string neck_tilt_frame = "neck_tilt_link";
+  std::string colour_frame = "colour_optical";
+  std::string tof_frame = "tof_optical";
+  std::string body_frame_prefix = "body_";
   bool scans = false;
   bool joint_states = false;
   bool tof_cloud = false;

@@ -33,6 +33,22 @@ TEST(Ros2Params, BadValuesAreConfigErrors) {
   EXPECT_THROW(parse("{topics: [a]}"), config::ConfigError);  // unknown key
 }
 
+TEST(Ros2Params, FrameNames) {
+  const auto d = parse("{}");
+  EXPECT_EQ(d.laser_low_frame, "laser_low");
+  EXPECT_EQ(d.tof_frame, "tof_optical");
+  EXPECT_EQ(d.body_frame_prefix, "body_");
+  const auto p = parse("{laser_high_frame: rear_laser, colour_frame: camera_color_optical_frame, "
+                       "neck_tilt_frame: head_tilt, body_frame_prefix: person_}");
+  EXPECT_EQ(p.laser_high_frame, "rear_laser");
+  EXPECT_EQ(p.colour_frame, "camera_color_optical_frame");
+  EXPECT_EQ(p.neck_tilt_frame, "head_tilt");
+  EXPECT_EQ(p.body_frame_prefix, "person_");
+  EXPECT_THROW(parse("{tof_frame: /tof}"), config::ConfigError);       // tf2: no leading /
+  EXPECT_THROW(parse("{laser_low_frame: ''}"), config::ConfigError);
+  EXPECT_THROW(parse("{odom_frame: 'my odom'}"), config::ConfigError);
+}
+
 TEST(Ros2Params, DomainIdFromTheConfigOrRosDomainId) {
   daemon::Ros2Params p;
   ::unsetenv("ROS_DOMAIN_ID");

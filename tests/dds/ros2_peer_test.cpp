@@ -72,7 +72,9 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
   {
     std::ifstream in(std::string(ATT_SOURCE_ROOT) + "/config/attentiond-fake.yaml");
     std::ofstream out(o.config_path);
-    out << in.rdbuf() << "\nros2: {tof_cloud: true, scans: true, joint_states: true}\n";
+    // and three tf frames renamed (ros2.*_frame): the sink must use the configured names
+    out << in.rdbuf() << "\nros2: {tof_cloud: true, scans: true, joint_states: true, laser_low_frame: front_laser, "
+                         "tof_frame: depth_optical, body_frame_prefix: human_}\n";
   }
   o.extra_sinks.push_back([&]() -> std::unique_ptr<daemon::Sink> { return std::make_unique<OriginProbe>(origin_ns); });
   daemon::Daemon d(o);
@@ -108,7 +110,7 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
   for (const auto& s : clouds) {
     Dec dc(s.bytes);
     const RosHeader h = dc.header();
-    EXPECT_EQ(h.frame_id, "tof_optical");
+    EXPECT_EQ(h.frame_id, "depth_optical");
     const auto height = dc.get<uint32_t>(), width = dc.get<uint32_t>();
     std::vector<std::string> names;
     for (uint32_t i = 0, n = dc.count(); i < n; ++i) {
@@ -137,7 +139,7 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
   std::fprintf(stderr, "peer: %zu clouds, %zu of %zu points with depth\n", clouds.size(), finite, points);
 
   // ---- the scans (ros2.scans): both lasers in their frames, ranges within the limits ----
-  for (const auto& [topic, frame] : {std::pair{scan_low, "laser_low"}, std::pair{scan_high, "laser_high"}}) {
+  for (const auto& [topic, frame] : {std::pair{scan_low, "front_laser"}, std::pair{scan_high, "laser_high"}}) {
     const auto scans = peer.samples(topic);
     EXPECT_GE(scans.size(), 100u) << frame << " (BEST_EFFORT, 40 Hz)";
     std::size_t in_range = 0, n = 0;
@@ -251,10 +253,10 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
   ASSERT_EQ(statics.size(), 1u) << "/tf_static is written once";
   std::map<std::string, std::string> mounts;
   for (const auto& t : decode_tf(statics[0].bytes)) mounts[t.child] = t.header.frame_id;
-  EXPECT_EQ(mounts["laser_low"], "base_link");
+  EXPECT_EQ(mounts["front_laser"], "base_link");
   EXPECT_EQ(mounts["laser_high"], "base_link");
   EXPECT_EQ(mounts["colour_optical"], "neck_tilt_link");
-  EXPECT_EQ(mounts["tof_optical"], "neck_tilt_link");
+  EXPECT_EQ(mounts["depth_optical"], "neck_tilt_link");
   EXPECT_EQ(mounts.size(), 4u);
   for (const auto& [child, parent] : mounts) EXPECT_FALSE(frames.count(child)) << child << " also on /tf";
 
@@ -265,7 +267,7 @@ TEST(Ros2Peer, FastDdsSeesThePersonHerBodyFrameAndHerPointingGesture) {
   EXPECT_GT(adds["persons"], 20);
   EXPECT_GT(adds["person_ids"], 20);
   EXPECT_GE(adds["pointing_rays"], 1);
-  for (const auto& id : ids_seen) EXPECT_TRUE(frames.count("body_" + id)) << "body_" << id;
+  for (const auto& id : ids_seen) EXPECT_TRUE(frames.count("human_" + id)) << "human_" << id;
 
   // ---- the pointing gesture: at the target the person points at ----
   const auto gestures = peer.samples(pointing);
