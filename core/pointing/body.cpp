@@ -288,9 +288,14 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
   if (p_.shoulder_bridge_m > 0) {
     const float gap = static_cast<float>(p_.shoulder_bridge_m);
     const float zone = static_cast<float>(p_.shoulder_bridge_below_head_m);
-    bridge_src_.assign(n, -1);
-    bridge_steps_.assign(n, 0);
+    // bridge_src_ stays -1 between frames: only the pixels a search touched are reset
+    // after it (bridge_touched_), not the whole image.
+    if (bridge_src_.size() != n) bridge_src_.assign(n, -1);
+    bridge_steps_.resize(n);
+    bridge_max_.resize(n);
+    bridge_max_nd_.resize(n);
     bridge_queue_.clear();
+    bridge_touched_.clear();
     const int grown = qt;
     for (int k = 0; k < grown; ++k) {
       const int i = queue_[k];
@@ -305,6 +310,8 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
       }
       if (!boundary) continue;
       bridge_src_[is] = i;
+      bridge_steps_[is] = 0;
+      bridge_touched_.push_back(i);
       bridge_queue_.push_back(i);
     }
     std::size_t bh = 0;
@@ -312,23 +319,32 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
     const bool no_depth = p_.shoulder_bridge_no_depth_m > p_.shoulder_bridge_m;
     const float gap_nd = no_depth ? static_cast<float>(p_.shoulder_bridge_no_depth_m) : gap;
     if (no_depth) bridge_depth_steps_.assign(n, 0);
+    // Search length per source (through pixels with depth / without depth), once per source.
+    for (const int i : bridge_queue_) {
+      const std::size_t is = static_cast<std::size_t>(i);
+      const float zs = std::max(0.3f, c.points[is].z());
+      const int ms = std::min(255, static_cast<int>(std::ceil(gap * intr.fx / zs)));
+      const int ms_nd = no_depth ? std::min(255, static_cast<int>(std::ceil(gap_nd * intr.fx / zs))) : ms;
+      bridge_max_[is] = static_cast<std::uint8_t>(ms);
+      bridge_max_nd_[is] = static_cast<std::uint8_t>(ms_nd);
+    }
     while (bh < bridge_queue_.size()) {
       const int i = bridge_queue_[bh++];
       const std::size_t is = static_cast<std::size_t>(i);
       const int src = bridge_src_[is];
       const Eigen::Vector3f& ps = c.points[static_cast<std::size_t>(src)];
-      const float px_m = std::max(0.3f, ps.z()) / static_cast<float>(intr.fx);  // one pixel at the source's depth
       // Through pixels with depth (background, jump edges) the bridge length; through
       // pixels without depth (weak returns of dark clothing at range, mixed pixels) up to
       // shoulder_bridge_no_depth_m: no depth is no evidence of a gap.
-      const int max_steps = std::min(255, static_cast<int>(std::ceil(gap * intr.fx / std::max(0.3f, ps.z()))));
-      const int max_steps_nd = no_depth ? std::min(255, static_cast<int>(std::ceil(gap_nd / px_m))) : max_steps;
-      if (bridge_steps_[is] >= max_steps_nd) continue;
+      const std::size_t ss = static_cast<std::size_t>(src);
+      const int max_steps = bridge_max_[ss];
+      if (bridge_steps_[is] >= bridge_max_nd_[ss]) continue;
       // The 3D reach: the bridge length (or the image path walked, if longer) and, in
       // quadrature, the depth noise at the source's depth (NoiseModel's term: at 3-4 m the
       // depth of one pixel scatters by more than the bridge itself).
       float reach2 = gap * gap;
       if (no_depth) {
+        const float px_m = std::max(0.3f, ps.z()) / static_cast<float>(intr.fx);  // one pixel at the source's depth
         const float noise_term = nm.at(0.f, ps.z());
         const float path_m = std::max(gap, static_cast<float>(bridge_steps_[is] + 1) * px_m);
         reach2 = path_m * path_m + noise_term * noise_term;
@@ -341,6 +357,7 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
         const std::size_t js = static_cast<std::size_t>(j);
         if (bridge_src_[js] >= 0 || out.label[js] != kLabelNone) continue;
         bridge_src_[js] = src;
+        bridge_touched_.push_back(j);
         bridge_steps_[js] = static_cast<std::uint8_t>(bridge_steps_[is] + 1);
         if (no_depth) bridge_depth_steps_[js] = static_cast<std::uint8_t>(bridge_depth_steps_[is] + (c.valid[js] ? 1 : 0));
         if (c.valid[js]) {
@@ -358,6 +375,7 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
         bridge_queue_.push_back(j);
       }
     }
+    for (const int i : bridge_touched_) bridge_src_[static_cast<std::size_t>(i)] = -1;
     if (qt > before) {
       qh = before;
       grow();
@@ -513,7 +531,8 @@ void BodySegmenter::segment(const Cloud& c, const hal::Intrinsics& intr, const E
   // Arm segments: region growing over the remaining points. All components first (their
   // pixels contiguous in `all`), then components joined along the growth path, then the
   // usable ones (points, geodesic length) become arms.
-  std::fill(comp_.begin(), comp_.end(), -1);
+  // comp_ is read for body pixels only (arm candidates, growth parents): reset those.
+  for (int k = 0; k < body_n; ++k) comp_[static_cast<std::size_t>(queue_[k])] = -1;
   int ncomp = 0;
   int* all = queue_.data() + body_n;  // second half of the queue buffer is free
   const int cap = static_cast<int>(n) - body_n;

@@ -126,6 +126,8 @@ class BodySegmenter {
   std::vector<int> bridge_src_;    ///< shoulder bridge: body pixel each visited pixel was reached from
   std::vector<int> bridge_queue_;
   std::vector<std::uint8_t> bridge_steps_;
+  std::vector<std::uint8_t> bridge_max_, bridge_max_nd_;  ///< search length of each source pixel
+  std::vector<int> bridge_touched_;  ///< pixels whose bridge_src_ the search set (reset after it)
   std::vector<std::uint8_t> bridge_depth_steps_;  ///< ... of them through pixels with depth
   std::vector<float> scratch_;
   std::vector<int> bin_count_, bin_fill_, order_;

@@ -77,7 +77,18 @@ bool GestureDetector::window_stable(int n) const {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (int k = 0; k < n; ++k) mean += win_[static_cast<std::size_t>((win_head_ - 1 - k + kWindowMax) % kWindowMax)].hand_m;
   mean /= n;
-  const double lim2 = pp_.hold_max_hand_spread_m * pp_.hold_max_hand_spread_m;
+  // The hand's depth noise grows with range^2 (NoiseModel); so does the spread allowed
+  // beyond hand_median_ref_range_m (PhaseParams::hold_spread_with_range).
+  double scale = 1;
+  if (pp_.hold_spread_with_range && pp_.hand_median_ref_range_m > 0) {
+    double range = 0;
+    for (int k = 0; k < n; ++k)
+      range = std::max(range, win_[static_cast<std::size_t>((win_head_ - 1 - k + kWindowMax) % kWindowMax)].hand_range_m);
+    const double q = range / pp_.hand_median_ref_range_m;
+    scale = std::max(1.0, q * q);
+  }
+  const double lim = pp_.hold_max_hand_spread_m * scale;
+  const double lim2 = lim * lim;
   for (int k = 0; k < n; ++k)
     if ((win_[static_cast<std::size_t>((win_head_ - 1 - k + kWindowMax) % kWindowMax)].hand_m - mean).squaredNorm() > lim2)
       return false;

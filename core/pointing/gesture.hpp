@@ -28,6 +28,9 @@ struct ArmObservation {
   bool hand_at_border = false;
   int arm_border_points = 0;
   bool hand_cut = false;  ///< Arm::hand_cut: the hand is no free end of the arm
+  /// Distance camera -> hand (optical frame), for PhaseParams::hold_spread_with_range;
+  /// 0 = unknown (the fixed spread; records written before this field).
+  double hand_range_m = 0;
 };
 
 /// Not in the paper: the hand position behind the HMM features (PhaseParams::

@@ -100,6 +100,28 @@ TEST(GestureDetector, NoGestureWhenTheHandNeverComesToRest) {
   EXPECT_EQ(gestures(seq, pp).size(), 1u);
 }
 
+// A still hand at 3.5 m scatters by more than the 8 cm spread (depth noise ~ range^2):
+// the spread allowed grows with the hand's range beyond hand_median_ref_range_m, so the
+// hold is reported there, but the same scatter at 1.5 m (or with the growth off) is not.
+TEST(GestureDetector, HoldSpreadGrowsWithTheHandsRange) {
+  const Eigen::Vector3d still(1.5, 0.4, 1.5);
+  auto scatter = [&](int i) { return Eigen::Vector3d(still + Eigen::Vector3d(0, (i % 2) ? 0.12 : -0.12, 0)); };
+  auto at_range = [&](double range_m) {
+    auto seq = gesture_with_hold(scatter);
+    for (auto& o : seq) o.hand_range_m = o.features.valid ? range_m : 0.0;
+    return seq;
+  };
+  PhaseParams pp;
+  pp.hold_spread_with_range = true;
+  const auto far = gestures(at_range(3.5), pp);
+  ASSERT_EQ(far.size(), 1u);
+  EXPECT_LT((far[0].hand_m - still).norm(), 0.01);  // the 4-frame mean of the scatter
+  EXPECT_TRUE(gestures(at_range(1.5), pp).empty());
+  EXPECT_TRUE(gestures(at_range(0.0), pp).empty());  // range unknown: the fixed spread
+  pp.hold_spread_with_range = false;
+  EXPECT_TRUE(gestures(at_range(3.5), pp).empty());
+}
+
 // Frames whose hand is a cut (no free end of the arm) or clipped by the image border do
 // not enter the rays when their rejection is on; the HMM still sees them.
 TEST(GestureDetector, CutOrClippedHandsDoNotEnterTheRays) {

@@ -160,6 +160,15 @@ struct PhaseParams {
   /// without such a window reports no gesture. 0 = the paper's behaviour (report at the
   /// min_hold_frames-th hold frame, averaged from the start of the run).
   double hold_max_hand_spread_m = 0.08;
+  /// Not in the paper: beyond hand_median_ref_range_m from the camera the spread allowed
+  /// grows like the depth noise, with (range / hand_median_ref_range_m)^2 (the farthest
+  /// hand of the window; 3.5 m: x2.5). At 3-4 m the hand centroid of a still arm scatters
+  /// by more than 8 cm from frame to frame and the hold is decoded but not reported.
+  /// Off by default: on development seed 3 it gave 161 -> 165 of 192 gestures but the same
+  /// 146 with the right target (the gestures it adds point elsewhere), eye-hand perception
+  /// 6.0 -> 6.3 deg (docs/eval/pointing.md, section 6). (Not a config key: docs/config.md
+  /// is generated from the schema.)
+  bool hold_spread_with_range = false;
   /// Not in the paper: frames whose hand touches the image border (the arm leaves the
   /// field of view: the "hand" is where the image ends) do not enter the rays; the HMM
   /// still sees them. Off by default: measured, a clipped arm still gives the eye-hand

@@ -122,6 +122,7 @@ std::optional<PointingGesture> PointingPipeline::process(const hal::TofFrame& fr
   o.hand_at_border = f.valid && last_.arm.hand_at_border;
   o.arm_border_points = f.valid ? last_.arm.border_points : 0;
   o.hand_cut = f.valid && last_.arm.hand_cut;
+  o.hand_range_m = f.valid ? static_cast<double>(last_.arm.hand.norm()) : 0.0;
   auto g = det_.update(o, targets_);
   last_.phase = det_.phase();
   last_.phase_posterior = det_.posterior();

@@ -34,6 +34,7 @@ struct Args {
   pe::ExperimentOptions exp;
   int debug_every = 30;
   double hold_spread_m = -1;  ///< < 0: the default of PhaseParams
+  bool hold_spread_range = false;  ///< phase.hold_spread_with_range true for this run
   bool reject_border = false, keep_cut = false;
   double hold_posterior = -1;        ///< < 0: the default of PhaseParams
   double min_amplitude_at_1m = -1;   ///< < 0: the default of BodyParams
@@ -50,6 +51,7 @@ struct Args {
 cp::PointingParams params_of(const Args& a) {
   cp::PointingParams p;
   if (a.hold_spread_m >= 0) p.phase.hold_max_hand_spread_m = a.hold_spread_m;
+  if (a.hold_spread_range) p.phase.hold_spread_with_range = true;
   if (a.reject_border) p.phase.reject_hand_at_border = true;
   if (a.keep_cut) p.phase.reject_cut_hand = false;
   if (a.hold_posterior >= 0) p.phase.hold_posterior_min = a.hold_posterior;
@@ -76,6 +78,8 @@ void usage(const char* cmd, bool gestures) {
       "  --load-runs FILE   replay the records of FILE instead of simulating (options that shape\n"
       "                     the simulation are then those of the run that wrote it)\n"
       "  --hold-spread M    phase.hold_max_hand_spread_m for this run (0 = report at the 4th hold frame)\n"
+      "  --hold-spread-range  phase.hold_spread_with_range true for this run (the spread grows with range^2\n"
+      "                     beyond phase.hand_median_ref_range_m; needs a simulation, not --load-runs)\n"
       "  --reject-border    phase.reject_hand_at_border true for this run\n"
       "  --keep-cut         phase.reject_cut_hand false for this run\n"
       "  --hold-posterior P phase.hold_posterior_min for this run\n"
@@ -142,6 +146,7 @@ Args parse(int argc, char** argv, bool gestures) {
     else if (s == "--second-person") a.exp.second_person = true;
     else if (s == "--save-runs") a.save_runs = args.value();
     else if (s == "--hold-spread") a.hold_spread_m = args.real();
+    else if (s == "--hold-spread-range") a.hold_spread_range = true;
     else if (s == "--reject-border") a.reject_border = true;
     else if (s == "--keep-cut") a.keep_cut = true;
     else if (s == "--load-runs") a.load_runs = args.value();
