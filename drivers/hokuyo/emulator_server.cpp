@@ -133,15 +133,22 @@ void EmulatorServer::session(int fd, bool is_pty) {
   while (!stop_) {
     {
       std::lock_guard<std::mutex> l(control_m_);
-      if (faults_changed_ && faults_) emu->set_faults(*faults_);
+      if (faults_changed_ && faults_) {
+        emu->set_faults(*faults_);
+        effect_s_ = now_s();
+      }
       faults_changed_ = false;
-      emu->time_offset_ms += clock_jump_ms_;
-      clock_jump_ms_ = 0;
+      if (clock_jump_ms_ != 0) {
+        emu->time_offset_ms += clock_jump_ms_;
+        clock_jump_ms_ = 0;
+        effect_s_ = now_s();
+      }
     }
     const double t = now_s();
     const std::string scan = emu->tick(t);
     if (!scan.empty() && unplugged_ && !is_pty) {
       write_all(fd, scan.substr(0, scan.size() / 2), true);  // the cable goes mid-scan
+      effect_s_ = now_s();
       return;
     }
     if (!scan.empty()) {

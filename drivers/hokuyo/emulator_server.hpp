@@ -40,6 +40,11 @@ class EmulatorServer {
   /// Unplugged: the current connection is cut in the middle of its next scan, and new
   /// connections are closed at once, until set_unplugged(false).
   void set_unplugged(bool u) { unplugged_ = u; }
+  /// Steady-clock time (s) at which the session last put a fault into effect: applied new
+  /// set_faults settings or a jump_clock, or cut the connection for set_unplugged; 0 before
+  /// any. A fault asked for takes effect up to one loop (20 ms) later, and the cut waits for
+  /// the next scan (up to a scan period): the fault campaign measures detection from here.
+  double fault_effect_s() const { return effect_s_.load(); }
 
  private:
   void serve_tcp();
@@ -58,6 +63,7 @@ class EmulatorServer {
   int port_ = 0;
   std::string pty_path_, link_path_;
   std::atomic<std::uint64_t> connections_{0}, scans_{0};
+  std::atomic<double> effect_s_{0};
 };
 
 }  // namespace att::drivers::hokuyo

@@ -316,6 +316,31 @@ TEST(HokuyoLaser, ASensorClockJumpIsNamedAndReanchoredAtOnce) {
   EXPECT_EQ(laser.health().state, att::hal::HealthState::kOk) << laser.health().reason;
 }
 
+TEST(HokuyoLaser, TheEmulatorSaysWhenAnUnplugTookEffect) {
+  // the cable is cut in the middle of the next scan, not when asked for: the fault
+  // campaign measures detection from the cut (fault_effect_s), so that moment must be
+  // after the request, and the driver cannot have seen a fault before it
+  Rig rig(EmulatorFaults{});
+  HokuyoLaser& laser = *rig.laser;
+  att::hal::LaserScan s;
+  ASSERT_EQ(read_n(laser, 5, s), 5);
+  EXPECT_EQ(rig.server.fault_effect_s(), 0.0);
+  const auto asked = std::chrono::steady_clock::now();
+  rig.server.set_unplugged(true);
+  const auto until = asked + 1s;
+  while (rig.server.fault_effect_s() == 0.0 && std::chrono::steady_clock::now() < until) laser.read(s, 20ms);
+  const double cut = rig.server.fault_effect_s();
+  ASSERT_GT(cut, std::chrono::duration<double>(asked.time_since_epoch()).count());
+  // and at most a scan period (25 ms) plus one emulator loop (20 ms) after it
+  EXPECT_LT(cut - std::chrono::duration<double>(asked.time_since_epoch()).count(), 0.2);
+  // the driver finds the cut connection
+  const auto until2 = std::chrono::steady_clock::now() + 1s;
+  while (laser.health().state == att::hal::HealthState::kOk && std::chrono::steady_clock::now() < until2) laser.read(s, 20ms);
+  EXPECT_NE(laser.health().state, att::hal::HealthState::kOk);
+  rig.server.set_unplugged(false);
+  ASSERT_EQ(read_n(laser, 3, s, 10s), 3);
+}
+
 TEST(HokuyoLaser, BabblingIsSurvivedAndStreamingComesBack) {
   Rig rig(EmulatorFaults{});
   HokuyoLaser& laser = *rig.laser;

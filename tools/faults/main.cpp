@@ -56,6 +56,9 @@ struct Case {
   double target_detect_s = -1;  ///< < 0: 2 sensor periods (from the measured rate)
   bool expect_event = true;     ///< false: nothing to detect (the daemon must simply go on)
   std::function<void()> begin, end;  ///< faults this process injects (else scripted in the config)
+  /// the SCIP emulator says when the fault took effect (EmulatorServer::fault_effect_s):
+  /// detection is measured from there, not from the request (a cut waits for the next scan)
+  bool effect_from_emulator = false;
 };
 
 struct Options {
@@ -194,6 +197,7 @@ class Campaign {
       c.begin = std::move(b);
       c.end = std::move(e);
       c.duration_s = d;
+      c.effect_from_emulator = true;
       cs.push_back(c);
     };
     auto can = [&](const std::string& kind, const std::string& what, double d = 2.0) {
@@ -215,6 +219,7 @@ class Campaign {
     scip("scip_clock_back", "SCIP laser's clock jumps back 5 s (once)", [this] { emu_->jump_clock(-5000); }, [] {}, 0.0);
     scip("scip_restart", "SCIP emulator process restarts (down 1 s, fresh sensor)", [this] { stop_emulator(); },
          [this] { start_emulator(); }, 1.0);
+    cs.back().effect_from_emulator = false;  // stopping the emulator takes effect at once
     // CAN
     can("bus_off", "CAN bus-off for 2 s");
     can("heartbeat_loss", "neck_pan heartbeats lost for 2 s (PDOs flow)");
@@ -342,6 +347,7 @@ class Campaign {
     const double F = o_.fault_at_s, E = F + c.duration_s, T_end = E + o_.observe_s;
     double offset = 1e9;  // local - daemon t (the fastest status round trip's midpoint)
     bool begun = false, ended = false, up = true;
+    double begin_local = 0, effect_local = 0;  // the campaign's clock: fault asked for; in effect (emulator)
     double rate_before = 0, max_req_ms = 0, status_since = NAN, status_first_bad = NAN, hold_t = NAN;
     int violations = 0, requests_failed = 0;
     double pos_excess = 0, speed_ratio = 0, prev_stamp = -1e9, settled_t = NAN;
@@ -453,10 +459,12 @@ class Campaign {
       }
       if (!begun && tt >= F) {
         begun = true;
+        begin_local = now_s();
         if (c.begin) c.begin();
       }
       if (begun && !ended && tt >= E) {
         ended = true;
+        if (c.effect_from_emulator && emu_) effect_local = emu_->fault_effect_s();
         if (c.end) c.end();
       }
       if (tt >= T_end) break;
@@ -507,7 +515,13 @@ class Campaign {
     if (std::isnan(rec_t) && !std::isnan(rec_during)) rec_t = E;
     const double period = rate_before > 0 ? 1.0 / rate_before : NAN;
     const double target = c.target_detect_s > 0 ? c.target_detect_s : 2.0 * period;
-    double detect = !std::isnan(fault_t) ? fault_t - F : NAN;
+    // the fault's start for detection: when it took effect, if the emulator says so
+    double start_delay = 0;
+    if (c.effect_from_emulator && begun) {
+      const double eff = effect_local >= begin_local ? effect_local : (emu_ ? emu_->fault_effect_s() : 0.0);
+      if (eff >= begin_local) start_delay = eff - begin_local;
+    }
+    double detect = !std::isnan(fault_t) ? fault_t - (F + start_delay) : NAN;
     if (c.device == "server" && std::isnan(detect) && !std::isnan(server_flag_t)) detect = server_flag_t - F;
     bool all_ok = up && last.is_object();
     std::string not_ok;  // which devices were not ok at the end, and why
@@ -538,6 +552,7 @@ class Campaign {
     row.update({{"period_s", fmt3(period)},
                 {"target_detect_s", fmt3(target)},
                 {"detect_s", fmt3(detect)},
+                {"start_delay_s", fmt3(start_delay)},
                 {"event_reason", ev_reason},
                 {"status_named", !std::isnan(status_first_bad) ? "yes" : (c.device == "server" ? "counters" : "no")},
                 {"status_since_s", fmt3(status_since)},
@@ -585,7 +600,7 @@ class Campaign {
   ClientFault cf_;
 };
 
-const char* kColumns[] = {"case", "device", "fault", "duration_s", "period_s", "target_detect_s", "detect_s",
+const char* kColumns[] = {"case", "device", "fault", "duration_s", "period_s", "target_detect_s", "detect_s", "start_delay_s",
                           "event_reason", "status_named", "status_since_s", "status_reason", "hold_s",
                           "joint_violations", "max_joint_excess_rad", "max_speed_ratio", "recover_s", "false_alarms", "flaps", "all_ok_at_end", "daemon_up",
                           "max_status_ms", "verdict"};
