@@ -36,11 +36,12 @@ endfunction()
 
 if(ATT_FUZZ)
   # the canopen harness's rig (three simulated drives, the in-process bus): no coverage
-  # feedback from it (tests/fuzz/rig_ignorelist.txt), still under ASan + UBSan
+  # feedback from it (tests/fuzz/rig_ignorelist.txt), still under ASan + UBSan, at -O2
+  # (the preset's -O1 leaves its std::map object dictionary uninlined: 7 % of the time)
   set_source_files_properties(${PROJECT_SOURCE_DIR}/drivers/canopen/cia402_sim_drive.cpp
                               ${PROJECT_SOURCE_DIR}/drivers/canopen/inproc_bus.cpp
                               DIRECTORY ${PROJECT_SOURCE_DIR}/drivers/canopen
-                              PROPERTIES COMPILE_OPTIONS "-fsanitize-coverage-ignorelist=${_fuzz_dir}/rig_ignorelist.txt")
+                              PROPERTIES COMPILE_OPTIONS "-fsanitize-coverage-ignorelist=${_fuzz_dir}/rig_ignorelist.txt;-O2")
 endif()
 
 att_fuzz(scip DEPS att_hokuyo)

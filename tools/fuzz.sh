@@ -64,9 +64,18 @@ run_one() {
   rc=0
   local t0 elapsed
   t0=$(date +%s)
-  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  # quarantine_size_mb=16 (ASan's default 256): a freed block stays poisoned until 16 MB
+  # more have been freed (a use after free later than that is missed; the harnesses'
+  # inputs free far less, except rosbag's largest decompressions); cycling through
+  # 256 MB cost page faults on every input (10-20 % of the time of canopen, config,
+  # scenario in perf) and 400-500 MB of RSS. malloc_context_size=5
+  # (default 30): shorter allocation stacks in a report (replaying the input gives the
+  # full one), less stack hashing per malloc. -reload=0: each harness has its own corpus,
+  # nothing else writes to it.
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:quarantine_size_mb=16:malloc_context_size=5 \
+    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     "build/fuzz/tests/fuzz_$h" -max_total_time="$seconds" ${runs:+-runs=$runs} -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
-    -print_final_stats=1 -artifact_prefix="$findings/" "$corpus" >"$log" 2>&1 || rc=$?
+    -reload=0 -print_final_stats=1 -artifact_prefix="$findings/" "$corpus" >"$log" 2>&1 || rc=$?
   elapsed=$(( $(date +%s) - t0 ))
   ((elapsed > 0)) || elapsed=1
   local execs edges ft units
