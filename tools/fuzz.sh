@@ -2,7 +2,8 @@
 # Runs the libFuzzer harnesses (tests/fuzz/, docs/fuzzing.md) for a bounded time each,
 # under ASan + UBSan (clang, the `fuzz` preset), and prints one CSV line per harness:
 #   harness,seconds,executions,exec_per_s,edges,features,corpus,result
-# on stdout; libFuzzer's own output goes to build/fuzz/logs/<harness>.log, progress to
+# on stdout (result: ok, interrupted, or hang/crash/leak/oom and the input); libFuzzer's
+# own output goes to build/fuzz/logs/<harness>.log, progress to
 # stderr. Exits non-zero, naming the harness and the input, if any harness finds a crash,
 # a leak, a hang (> 10 s on one input) or runs out of memory (2 GiB).
 #
@@ -83,9 +84,18 @@ run_one() {
   edges=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
   ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
   units=$(find "$corpus" -type f | wc -l)
-  local result=ok
-  if ((rc != 0)); then
-    result="FINDING $(ls -t "$findings" 2>/dev/null | head -1)"
+  # result: ok, interrupted (SIGINT: libFuzzer exits 72 and prints its stats), or the
+  # kind of finding and its input; slow-unit-* files (an input over 10 s, which on a
+  # loaded machine can be the scheduler's doing) are no finding, -timeout is
+  local result=ok artifact
+  artifact=$(ls -t "$findings" 2>/dev/null | grep -E '^(crash|leak|timeout|oom)-' | head -1 || true)
+  if grep -q 'ERROR: libFuzzer: timeout' "$log"; then result="hang $findings/$artifact"
+  elif grep -q 'ERROR: LeakSanitizer' "$log"; then result="leak $findings/$artifact"
+  elif grep -q -E 'ERROR: libFuzzer: (out-of-memory|malloc limit)' "$log"; then result="oom $findings/$artifact"
+  elif grep -q -E 'ERROR: (AddressSanitizer|UndefinedBehaviorSanitizer)|runtime error:|deadly signal' "$log"; then
+    result="crash $findings/$artifact"
+  elif ((rc == 72)); then result=interrupted; rc=0
+  elif ((rc != 0)); then result="failed (exit $rc)"
   fi
   echo "$h,$elapsed,${execs:-0},$(( ${execs:-0} / elapsed )),${edges:-0},${ft:-0},$units,$result"
   echo "fuzz.sh: $h done: ${execs:-0} executions, $result (log $log)" >&2
