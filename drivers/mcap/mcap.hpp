@@ -208,6 +208,7 @@ class Reader {
   ScanResult read_messages(const std::function<void(const Message&)>& on_message);
 
  private:
+  void open_checked();  // the constructor's checks after fopen
   void read_at(uint64_t offset, void* dst, size_t n);
   void read_summary();
   void parse_record(uint8_t op, std::span<const uint8_t> body, uint64_t offset, bool in_chunk,

@@ -252,6 +252,32 @@ TEST(Mcap, NotMcapAndHugeLengthsAreRejected) {
   fs::remove(p);
 }
 
+// Each rejected file used to leave its FILE and descriptor open (the constructor threw
+// after fopen, so no destructor closed it; found by fuzz_mcap): a replay tool or a
+// daemon opening bad files ran out of descriptors.
+TEST(Mcap, ARejectedFileLeavesNoDescriptorOpen) {
+  auto open_fds = [] {
+    std::size_t n = 0;
+    for (auto it = fs::directory_iterator("/proc/self/fd"); it != fs::directory_iterator(); ++it) ++n;
+    return n;
+  };
+  std::string p = temp_path("rejected.mcap");
+  std::string s = temp_path("summary_rejected.mcap");
+  spit(p, std::vector<uint8_t>(64, 'x'));
+  write_sample(s, "lz4", 10);
+  std::vector<uint8_t> b = slurp(s);
+  b[b.size() - 8 - 29 - 5] ^= 1;  // a corrupt summary: thrown late in the constructor
+  spit(s, b);
+  const std::size_t before = open_fds();
+  for (int i = 0; i < 20; ++i) {
+    EXPECT_THROW(mcap::Reader{p}, mcap::Error);
+    EXPECT_THROW(mcap::Reader{s}, mcap::Error);
+  }
+  EXPECT_EQ(open_fds(), before);
+  fs::remove(p);
+  fs::remove(s);
+}
+
 TEST(Mcap, WriterRefusesBadUse) {
   std::string p = temp_path("use.mcap");
   mcap::WriterOptions o;

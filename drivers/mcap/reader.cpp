@@ -42,6 +42,19 @@ Channel parse_channel(Parser& p) {
 Reader::Reader(const std::string& path, ReaderOptions options) : path_(path), opt_(options) {
   f_ = std::fopen(path.c_str(), "rb");
   if (!f_) throw Error("mcap: cannot open " + path + ": " + std::strerror(errno));
+  // a throw from a constructor runs no destructor: without this, every file that is not
+  // MCAP or is corrupt left its FILE and descriptor open (found by fuzz_mcap)
+  try {
+    open_checked();
+  } catch (...) {
+    std::fclose(f_);
+    f_ = nullptr;
+    throw;
+  }
+}
+
+void Reader::open_checked() {
+  const std::string& path = path_;
   if (fseeko(f_, 0, SEEK_END) != 0) throw Error("mcap: cannot seek in " + path);
   size_ = static_cast<uint64_t>(ftello(f_));
   uint8_t head[8 + kRecordPrefix];

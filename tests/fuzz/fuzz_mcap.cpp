@@ -1,8 +1,8 @@
 // libFuzzer harness: the MCAP reader (drivers/mcap), what replay opens on recordings from
 // other robots. The input is a whole file (in memory, through memfd): opened (magic,
 // header, footer, summary) and scanned for every message; only att::mcap::Error may come
-// out, limits kept small so a length field cannot make it allocate much: anything else
-// is a finding.
+// out, limits kept small so a length field cannot make it allocate much, and no
+// descriptor may stay open: anything else is a finding.
 #include <cstdint>
 #include <cstdlib>
 #include <string>
@@ -10,9 +10,11 @@
 #include "tests/fuzz/memfd.hpp"
 #include "drivers/mcap/mcap.hpp"
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+namespace {
+
+void read_all(const std::uint8_t* data, std::size_t size) {
   const att::fuzz::MemFile file(data, size, "fuzz.mcap");
-  if (!file.ok()) return 0;
+  if (!file.ok()) return;
   try {
     att::mcap::ReaderOptions o;
     o.max_record_bytes = 1 << 20;
@@ -27,5 +29,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!res.complete && res.reason.empty()) std::abort();
   } catch (const att::mcap::Error&) {
   }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const att::fuzz::FdLeakCheck fds;
+  read_all(data, size);
+  if (fds.leaked()) std::abort();  // a rejected file must not leave its descriptor open
   return 0;
 }

@@ -2,7 +2,7 @@
 // replay and attention-eval open on recordings from other robots. The input is a whole
 // file (in memory, through memfd); every message is read and, by its connection's type,
 // deserialised. Also the raw input straight into each deserialiser. Only BagError and
-// MessageError may come out: anything else is a finding.
+// MessageError may come out, and no descriptor may stay open: anything else is a finding.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -30,16 +30,9 @@ void decode_as(const std::string& type, const std::vector<std::uint8_t>& b) {
   if (type == "tf2_msgs/TFMessage" || type == "tf/tfMessage") try_decode<RosTfMessage>(b.data(), b.size());
 }
 
-}  // namespace
-
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  try_decode<RosLaserScan>(data, size);
-  try_decode<RosOdometry>(data, size);
-  try_decode<RosPoseArray>(data, size);
-  try_decode<RosTfMessage>(data, size);
-
+void read_bag(const std::uint8_t* data, std::size_t size) {
   const att::fuzz::MemFile file(data, size, "fuzz.bag");
-  if (!file.ok()) return 0;
+  if (!file.ok()) return;
   try {
     BagReader bag(file.path());
     (void)bag.topics();
@@ -56,5 +49,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   } catch (const BagError&) {
   }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  try_decode<RosLaserScan>(data, size);
+  try_decode<RosOdometry>(data, size);
+  try_decode<RosPoseArray>(data, size);
+  try_decode<RosTfMessage>(data, size);
+
+  const att::fuzz::FdLeakCheck fds;
+  read_bag(data, size);
+  if (fds.leaked()) std::abort();  // a rejected bag must not leave its descriptor open
   return 0;
 }
