@@ -2,7 +2,8 @@
 # Runs the libFuzzer harnesses (tests/fuzz/, docs/fuzzing.md) for a bounded time each,
 # under ASan + UBSan (clang, the `fuzz` preset), and prints one CSV line per harness:
 #   harness,seconds,executions,exec_per_s,edges,features,corpus,result
-# on stdout; libFuzzer's own output goes to build/fuzz/logs/<harness>.log, progress to
+# on stdout (result: ok, interrupted, or hang/crash/leak/oom and the input); libFuzzer's
+# own output goes to build/fuzz/logs/<harness>.log, progress to
 # stderr. Exits non-zero, naming the harness and the input, if any harness finds a crash,
 # a leak, a hang (> 10 s on one input) or runs out of memory (2 GiB).
 #
@@ -64,9 +65,18 @@ run_one() {
   rc=0
   local t0 elapsed
   t0=$(date +%s)
-  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  # quarantine_size_mb=16 (ASan's default 256): a freed block stays poisoned until 16 MB
+  # more have been freed (a use after free later than that is missed; the harnesses'
+  # inputs free far less, except rosbag's largest decompressions); cycling through
+  # 256 MB cost page faults on every input (10-20 % of the time of canopen, config,
+  # scenario in perf) and 400-500 MB of RSS. malloc_context_size=5
+  # (default 30): shorter allocation stacks in a report (replaying the input gives the
+  # full one), less stack hashing per malloc. -reload=0: each harness has its own corpus,
+  # nothing else writes to it.
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:quarantine_size_mb=16:malloc_context_size=5 \
+    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     "build/fuzz/tests/fuzz_$h" -max_total_time="$seconds" ${runs:+-runs=$runs} -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
-    -print_final_stats=1 -artifact_prefix="$findings/" "$corpus" >"$log" 2>&1 || rc=$?
+    -reload=0 -print_final_stats=1 -artifact_prefix="$findings/" "$corpus" >"$log" 2>&1 || rc=$?
   elapsed=$(( $(date +%s) - t0 ))
   ((elapsed > 0)) || elapsed=1
   local execs edges ft units
@@ -74,9 +84,18 @@ run_one() {
   edges=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
   ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
   units=$(find "$corpus" -type f | wc -l)
-  local result=ok
-  if ((rc != 0)); then
-    result="FINDING $(ls -t "$findings" 2>/dev/null | head -1)"
+  # result: ok, interrupted (SIGINT: libFuzzer exits 72 and prints its stats), or the
+  # kind of finding and its input; slow-unit-* files (an input over 10 s, which on a
+  # loaded machine can be the scheduler's doing) are no finding, -timeout is
+  local result=ok artifact
+  artifact=$(ls -t "$findings" 2>/dev/null | grep -E '^(crash|leak|timeout|oom)-' | head -1 || true)
+  if grep -q 'ERROR: libFuzzer: timeout' "$log"; then result="hang $findings/$artifact"
+  elif grep -q 'ERROR: LeakSanitizer' "$log"; then result="leak $findings/$artifact"
+  elif grep -q -E 'ERROR: libFuzzer: (out-of-memory|malloc limit)' "$log"; then result="oom $findings/$artifact"
+  elif grep -q -E 'ERROR: (AddressSanitizer|UndefinedBehaviorSanitizer)|runtime error:|deadly signal' "$log"; then
+    result="crash $findings/$artifact"
+  elif ((rc == 72)); then result=interrupted; rc=0
+  elif ((rc != 0)); then result="failed (exit $rc)"
   fi
   echo "$h,$elapsed,${execs:-0},$(( ${execs:-0} / elapsed )),${edges:-0},${ft:-0},$units,$result"
   echo "fuzz.sh: $h done: ${execs:-0} executions, $result (log $log)" >&2
