@@ -333,7 +333,20 @@ hal::ReadStatus HokuyoLaser::read(hal::LaserScan& out, hal::Duration timeout) {
       drop_connection("connection lost (" + stream_->describe() + ")");
       return hal::ReadStatus::kError;
     }
-    if (n > 0) parser_.feed(std::string_view(buf, static_cast<std::size_t>(n)), replies_);
+    if (n > 0) {
+      const std::uint64_t dropped = parser_.dropped_lines();
+      parser_.feed(std::string_view(buf, static_cast<std::size_t>(n)), replies_);
+      if (parser_.dropped_lines() != dropped && next_reply_ >= replies_.size()) {
+        // bytes that are no SCIP (a babbling sensor, a wrong baud rate): say so now, as
+        // for a dropped scan, rather than when the scans have been missing long enough
+        ++errors_;
+        degraded_until_ = Clock::now() + std::chrono::seconds(1);
+        health_.set(hal::HealthState::kDegraded, "garbage from the sensor: " +
+                                                     std::to_string(parser_.dropped_lines() - dropped) +
+                                                     " lines that are not SCIP dropped");
+        return hal::ReadStatus::kTimeout;
+      }
+    }
     if ((!running_ || late) && n == 0) return hal::ReadStatus::kTimeout;
   }
 }

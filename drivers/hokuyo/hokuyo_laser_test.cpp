@@ -349,8 +349,15 @@ TEST(HokuyoLaser, BabblingIsSurvivedAndStreamingComesBack) {
   EmulatorFaults babble;
   babble.babble_probability = 1;
   rig.server.set_faults(babble);
-  const auto until = std::chrono::steady_clock::now() + 500ms;
-  while (std::chrono::steady_clock::now() < until) laser.read(s, 50ms);
+  // named as garbage by the first read that gets it, not only once scans are missing
+  // long enough; a read of 50 ms gets it (the sensor babbles every 25 ms)
+  const auto asked = std::chrono::steady_clock::now();
+  bool named = false;
+  while (!named && std::chrono::steady_clock::now() < asked + 500ms) {
+    laser.read(s, 50ms);
+    named = laser.health().reason.find("garbage from the sensor") != std::string::npos;
+  }
+  EXPECT_TRUE(named) << laser.health().reason;
   EXPECT_NE(laser.health().state, att::hal::HealthState::kOk);
   rig.server.set_faults({});
   ASSERT_EQ(read_n(laser, 10, s, 10s), 10);

@@ -53,6 +53,31 @@ void ScipReplyParser::reset() {
   resync_ = false;
 }
 
+namespace {
+/// SCIP 2.0 replies are printable ASCII (0x20-0x7E) with LF line ends; CR is accepted.
+bool printable_byte(unsigned char u) { return (u >= 0x20 && u <= 0x7E) || u == '\r'; }
+
+bool printable(std::string_view part) {
+  // 8 bytes at a time: a word with no byte < 0x20, none >= 0x80 and none == 0x7F is all
+  // printable; any other word (a CR, or garbage) is looked at byte by byte
+  constexpr std::uint64_t ones = 0x0101010101010101ull, high = 0x8080808080808080ull;
+  const auto has_less = [](std::uint64_t x, std::uint64_t n) { return (x - ones * n) & ~x & high; };
+  std::size_t i = 0;
+  for (; i + 8 <= part.size(); i += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, part.data() + i, 8);
+    if (((w & high) | has_less(w, 0x20) | has_less(w ^ (ones * 0x7F), 1)) == 0) continue;
+    for (std::size_t k = i; k < i + 8; ++k) {
+      if (!printable_byte(static_cast<unsigned char>(part[k]))) return false;
+    }
+  }
+  for (; i < part.size(); ++i) {
+    if (!printable_byte(static_cast<unsigned char>(part[i]))) return false;
+  }
+  return true;
+}
+}  // namespace
+
 void ScipReplyParser::feed(std::string_view bytes, std::vector<ScipReply>& out) {
   // Whole runs up to the next LF are appended at once (memchr), not byte by byte.
   while (!bytes.empty()) {
@@ -61,6 +86,8 @@ void ScipReplyParser::feed(std::string_view bytes, std::vector<ScipReply>& out) 
     const std::string_view part = bytes.substr(0, run);
     if (overflow_) {
       // garbage: dropped until the line ends
+    } else if (!printable(part)) {
+      overflow_ = true;  // a byte no SCIP reply has (control or 8-bit): garbage, dropped with its line
     } else if (part.find('\r') == std::string_view::npos) {
       if (line_.size() + part.size() > max_line_bytes_) overflow_ = true;
       else line_.append(part);

@@ -40,8 +40,9 @@ struct ScipReply {
 };
 
 /// Accumulates bytes from the device into complete replies. Never throws; a line longer
-/// than max_line_bytes (garbage) is dropped and counted, and the parser resynchronises at
-/// the next empty line.
+/// than max_line_bytes or with a byte that SCIP never sends (outside printable ASCII; CR
+/// is accepted) is garbage: it is dropped with the reply it was in and counted, and the
+/// parser resynchronises at the next empty line.
 ///
 /// Allocation: a driver that hands its spent replies back with recycle() (instead of
 /// clearing the vector) gets their line buffers reused, so the steady state of a scan

@@ -42,6 +42,37 @@ TEST(Scip, ParserDropsAnOverlongGarbageLineAndResyncs) {
   EXPECT_EQ(p.dropped_lines(), 1u);
 }
 
+TEST(Scip, ParserDropsALineWithBytesNoScipReplyHasAndResyncs) {
+  // random bytes with newlines (a babbling sensor): short lines, but with control and
+  // 8-bit bytes that SCIP never sends; the reply they are in is dropped, not delivered
+  ScipReplyParser p;
+  std::vector<ScipReply> out;
+  p.feed(std::string("MD0000\n99b\nab\x01") + "cd\n\xff\xfe\n\nBM\n00P\n\n", out);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].echo(), "BM");
+  EXPECT_EQ(p.dropped_lines(), 2u);  // both garbage lines
+  // printable text and CRLF stay accepted
+  p.feed("QT\r\n00P ~;:\r\n\r\n", out);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[1].lines[1], "00P ~;:");
+  EXPECT_EQ(p.dropped_lines(), 2u);
+  // every byte value at every position of a 20-byte line: dropped exactly when SCIP
+  // never sends it (the check looks at 8 bytes at a time)
+  for (int b = 0; b < 256; ++b) {
+    if (b == '\n') continue;
+    for (int at = 0; at < 20; ++at) {
+      ScipReplyParser q;
+      std::vector<ScipReply> got;
+      std::string line(20, 'A');
+      line[static_cast<std::size_t>(at)] = static_cast<char>(b);
+      q.feed("BM\n" + line + "\n\n", got);
+      const bool scip = (b >= 0x20 && b <= 0x7E) || b == '\r';
+      ASSERT_EQ(q.dropped_lines(), scip ? 0u : 1u) << "byte " << b << " at " << at;
+      ASSERT_EQ(got.size(), scip ? 1u : 0u) << "byte " << b << " at " << at;
+    }
+  }
+}
+
 TEST(Scip, RecycledRepliesComeBackWholeAndUnmixed) {
   // Replies handed back with recycle() lend their buffers to the next ones: what comes
   // out must be exactly what came in, with no line left over from the earlier reply.
