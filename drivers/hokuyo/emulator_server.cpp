@@ -130,12 +130,16 @@ void EmulatorServer::session(int fd, bool is_pty) {
     faults_changed_ = false;
   }
   char buf[1024];
+  bool await_output = false;  // faults changed in this session: their first output not yet seen
+  double applied_at = 0;
   while (!stop_) {
     {
       std::lock_guard<std::mutex> l(control_m_);
       if (faults_changed_ && faults_) {
         emu->set_faults(*faults_);
-        effect_s_ = now_s();
+        applied_at = now_s();
+        effect_s_ = applied_at;
+        await_output = true;
       }
       faults_changed_ = false;
       if (clock_jump_ms_ != 0) {
@@ -146,6 +150,10 @@ void EmulatorServer::session(int fd, bool is_pty) {
     }
     const double t = now_s();
     const std::string scan = emu->tick(t);
+    if (await_output && emu->fault_output_s() >= applied_at) {  // the first output the new setting shaped
+      effect_s_ = emu->fault_output_s();
+      await_output = false;
+    }
     if (!scan.empty() && unplugged_ && !is_pty) {
       write_all(fd, scan.substr(0, scan.size() / 2), true);  // the cable goes mid-scan
       effect_s_ = now_s();

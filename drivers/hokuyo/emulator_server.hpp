@@ -40,10 +40,11 @@ class EmulatorServer {
   /// Unplugged: the current connection is cut in the middle of its next scan, and new
   /// connections are closed at once, until set_unplugged(false).
   void set_unplugged(bool u) { unplugged_ = u; }
-  /// Steady-clock time (s) at which the session last put a fault into effect: applied new
-  /// set_faults settings or a jump_clock, or cut the connection for set_unplugged; 0 before
-  /// any. A fault asked for takes effect up to one loop (20 ms) later, and the cut waits for
-  /// the next scan (up to a scan period): the fault campaign measures detection from here.
+  /// Steady-clock time (s) at which the session last put a fault into effect: the first
+  /// output a set_faults() setting shaped (ScipEmulator::fault_output_s: babble, a garbled
+  /// scan, the first scan a stall withholds), a jump_clock applied, or the connection cut
+  /// for set_unplugged; 0 before any. A fault asked for takes effect at the next scan, up to
+  /// a scan period (plus one 20 ms loop) later: the fault campaign measures detection from here.
   double fault_effect_s() const { return effect_s_.load(); }
 
  private:

@@ -359,6 +359,8 @@ TEST(HokuyoLaser, BabblingIsSurvivedAndStreamingComesBack) {
   }
   EXPECT_TRUE(named) << laser.health().reason;
   EXPECT_NE(laser.health().state, att::hal::HealthState::kOk);
+  // the server says when the first babble went out: after the request
+  EXPECT_GT(rig.server.fault_effect_s(), std::chrono::duration<double>(asked.time_since_epoch()).count());
   rig.server.set_faults({});
   ASSERT_EQ(read_n(laser, 10, s, 10s), 10);
   EXPECT_FLOAT_EQ(s.ranges_m[540], 1.5f);

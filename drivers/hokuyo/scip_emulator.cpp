@@ -199,6 +199,7 @@ std::string ScipEmulator::scan_reply(const std::string& echo, char kind, int sta
     l.back() = static_cast<char>(l.back() == '0' ? '1' : '0');
   }
   if (truncate) lines.resize(lines.size() / 2);
+  if (status_err || garble || badsum || truncate) fault_out(now_s);
   for (const auto& l : lines) out += l + "\n";
   return out + "\n";
 }
@@ -209,7 +210,10 @@ std::string ScipEmulator::tick(double now_s) {
   if (stream_.next_s < now_s) stream_.next_s = now_s + scan_period_s();  // we fell behind: no burst
   if (stream_.skip-- > 0) return {};
   stream_.skip = stream_.interval;
-  if (faults_.stall_after_scans >= 0 && static_cast<long>(scans_sent_) >= faults_.stall_after_scans) return {};
+  if (faults_.stall_after_scans >= 0 && static_cast<long>(scans_sent_) >= faults_.stall_after_scans) {
+    fault_out(now_s);
+    return {};
+  }
   if (faults_.drop_after_scans >= 0 && static_cast<long>(scans_sent_) >= faults_.drop_after_scans) {
     disconnect_ = true;
     return {};
@@ -227,6 +231,7 @@ std::string ScipEmulator::tick(double now_s) {
     std::string junk(3000, '\0');
     for (auto& c : junk) c = static_cast<char>(rng_() & 0xFF);
     for (std::size_t i = 0; i < junk.size(); i += 61) junk[i] = '\n';
+    fault_out(now_s);
     return junk;
   }
   return scan_reply(stream_.cmd_prefix + count, stream_.kind, stream_.start, stream_.end, stream_.cluster, "99",

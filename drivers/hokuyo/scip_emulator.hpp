@@ -61,8 +61,15 @@ class ScipEmulator {
   bool streaming() const { return stream_.active; }
   /// Replaces the fault settings (the random stream goes on); stall/drop counts are
   /// compared with the scans sent so far (stall_after_scans = 0 stalls at once).
-  void set_faults(const EmulatorFaults& f) { faults_ = f; }
+  void set_faults(const EmulatorFaults& f) {
+    faults_ = f;
+    fault_pending_ = true;
+  }
   const EmulatorFaults& faults() const { return faults_; }
+  /// Emulator time (s) of the first output shaped by a fault after the last set_faults():
+  /// the first babble, garbled / cut / status-error scan, or the first scan withheld by a
+  /// stall; 0 until then. The fault campaign measures detection from here.
+  double fault_output_s() const { return fault_output_s_; }
   std::uint64_t scans_sent() const { return scans_sent_; }
   /// Sensor time in ms (24-bit wrap) at emulator time now_s; offset for tests.
   std::uint32_t sensor_ms(double now_s) const;
@@ -77,6 +84,12 @@ class ScipEmulator {
   EmulatorModel model_;
   ScanSource source_;
   EmulatorFaults faults_;
+  bool fault_pending_ = false;
+  double fault_output_s_ = 0;
+  void fault_out(double now_s) {
+    if (fault_pending_) fault_output_s_ = now_s;
+    fault_pending_ = false;
+  }
   std::mt19937_64 rng_;
   std::string pending_;
   bool laser_on_ = false;
