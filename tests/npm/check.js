@@ -14,17 +14,8 @@ const { MessageWriter, MessageReader } = require("@foxglove/rosmsg2-serializatio
 const { McapIndexedReader, McapStreamReader, McapWriter } = require("@mcap/core");
 const { loadDecompressHandlers } = require("@mcap/support");
 
-const dir = process.argv[2];
-if (!dir || dir === "--help") {
-  console.error("usage: node check.js DIR  (after npm_fixtures write DIR)");
-  process.exit(dir ? 0 : 2);
-}
+const { dir, log, fail } = require("./script.js").script("check.js", "node check.js DIR  (after npm_fixtures write DIR)");
 const msgdefs = path.join(__dirname, "node_modules/@foxglove/rosmsg-msgs-common/msgdefs/ros2humble");
-const log = (s) => console.error("check.js: " + s);
-const fail = (s) => {
-  console.error("check.js: FAIL " + s);
-  process.exit(1);
-};
 
 // The official definitions: the .msg file as the package ships it (with its dependencies).
 function definitions(type) {

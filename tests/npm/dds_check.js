@@ -20,17 +20,8 @@ const { parse } = require("@foxglove/rosmsg");
 const { MessageWriter, MessageReader } = require("@foxglove/rosmsg2-serialization");
 const { TOP, SEP, msgFile } = require("./gen_dds.js");
 
-const dir = process.argv[2];
-if (!dir || dir === "--help") {
-  console.error("usage: node dds_check.js DIR  (after npm_dds_fixtures write DIR)");
-  process.exit(dir ? 0 : 2);
-}
+const { dir, log, fail } = require("./script.js").script("dds_check.js", "node dds_check.js DIR  (after npm_dds_fixtures write DIR)");
 const npmDefs = path.join(__dirname, "node_modules/@foxglove/rosmsg-msgs-common/msgdefs/ros2humble");
-const log = (s) => console.error("dds_check.js: " + s);
-const fail = (s) => {
-  console.error("dds_check.js: FAIL " + s);
-  process.exit(1);
-};
 
 // The .msg text of a type with its dependencies ("MSG: pkg/Type" sections), as ROS 2 tools
 // concatenate them: the package's own file for the npm ones (it already carries them), else
