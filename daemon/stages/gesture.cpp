@@ -50,6 +50,26 @@ GestureStage::GestureStage(Edges edges, Params& params, Config config,
   colour_latest_.bgr.reserve(c_.max_image_pixels * 3);
 }
 
+namespace {
+/// Writes a debug view under a hidden name beside path (same extension, for the encoder)
+/// and renames it into place, so that whoever watches the directory never opens a PNG
+/// half written.
+template <class Write>
+bool write_atomically(const std::string& path, Write&& write) {
+  const std::filesystem::path final_path(path);
+  const std::filesystem::path tmp = final_path.parent_path() / ("." + final_path.filename().string());
+  bool ok = false;
+  try {
+    ok = write(tmp.string());
+  } catch (const cv::Exception&) {
+  }
+  std::error_code ec;
+  if (ok) std::filesystem::rename(tmp, final_path, ec);
+  if (!ok || ec) std::filesystem::remove(tmp, ec);
+  return ok && !ec;
+}
+}  // namespace
+
 /// --debug-dir file for one gesture event: <dir>/<kind>-<stamp s>-p<person>.png
 std::string GestureStage::debug_path(const char* kind, hal::Time stamp, std::uint32_t person) const {
   char name[96];
@@ -146,7 +166,8 @@ void GestureStage::process(hal::TofFrame& frame, hal::Time t0) {
       e_.events.publish(e);
       if (!c_.debug_dir.empty()) {
         const std::string path = debug_path("pointing", e.stamp, e.person_id);
-        if (pointing_->write_debug_png(path)) spdlog::info("gesture: debug view {}", path);
+        if (write_atomically(path, [&](const std::string& p) { return pointing_->write_debug_png(p); }))
+          spdlog::info("gesture: debug view {}", path);
         else spdlog::warn("gesture: could not write the debug view {}", path);
       }
     }
@@ -174,11 +195,7 @@ void GestureStage::process(hal::TofFrame& frame, hal::Time t0) {
       e_.events.publish(e);
       if (!c_.debug_dir.empty()) {
         const std::string path = debug_path("showing", e.stamp, e.person_id);
-        bool ok = false;
-        try {
-          ok = cv::imwrite(path, showing_->debug_view());
-        } catch (const cv::Exception&) {
-        }
+        const bool ok = write_atomically(path, [&](const std::string& p) { return cv::imwrite(p, showing_->debug_view()); });
         if (ok) spdlog::info("gesture: debug view {}", path);
         else spdlog::warn("gesture: could not write the debug view {}", path);
       }

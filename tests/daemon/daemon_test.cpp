@@ -619,6 +619,9 @@ TEST(Daemon, DemoPointsAtThePictureThenShowsCornflakesWithADebugPng) {
   char magic[8] = {};
   f.read(magic, 8);
   EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  // written under a hidden name and renamed into place: no half-written view is ever
+  // visible under its own name, and none of the hidden ones is left behind
+  for (const auto& de : fs::directory_iterator(views)) EXPECT_NE(de.path().filename().string()[0], '.') << de.path();
   d.signal(SIGTERM);
   EXPECT_EQ(d.wait_exit(3s).value_or(-1), 0);
 }
