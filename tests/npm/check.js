@@ -14,7 +14,8 @@ const { MessageWriter, MessageReader } = require("@foxglove/rosmsg2-serializatio
 const { McapIndexedReader, McapStreamReader, McapWriter } = require("@mcap/core");
 const { loadDecompressHandlers } = require("@mcap/support");
 
-const { dir, log, fail } = require("./script.js").script("check.js", "node check.js DIR  (after npm_fixtures write DIR)");
+const { script, plain, perturb, hex } = require("./script.js");
+const { dir, log, fail } = script("check.js", "node check.js DIR  (after npm_fixtures write DIR)");
 const msgdefs = path.join(__dirname, "node_modules/@foxglove/rosmsg-msgs-common/msgdefs/ros2humble");
 
 // The official definitions: the .msg file as the package ships it (with its dependencies).
@@ -42,48 +43,8 @@ function toJs(defs, def, value) {
   return out;
 }
 
-// MessageReader output -> plain JSON (typed arrays to arrays)
-function plain(v) {
-  if (ArrayBuffer.isView(v)) return Array.from(v);
-  if (Array.isArray(v)) return v.map(plain);
-  if (v && typeof v === "object") {
-    const o = {};
-    for (const [k, x] of Object.entries(v)) o[k] = plain(x);
-    return o;
-  }
-  return v;
-}
 
-// Different values of the same type, exact in float32 and in range: for the reverse check
-function perturb(defs, def, value) {
-  const out = {};
-  for (const f of def.definitions) {
-    if (f.isConstant) continue;
-    const one = (x) => {
-      if (f.isComplex) return perturb(defs, defs.find((d) => d.name === f.type), x);
-      switch (f.type) {
-        case "time": case "duration": return { sec: x.sec + 3, nanosec: x.nanosec + 3 };  // builtin_interfaces
-        case "bool": return !x;
-        case "string": return x + "yz";
-        case "float32": case "float64": return x * 2 + 0.25;
-        case "uint8": case "byte": case "char": return (x + 3) % 256;
-        case "int8": return ((x + 3 + 128) % 256) - 128;
-        default: return x + 3;  // int16..uint32: our samples are < 200
-      }
-    };
-    let v = value[f.name];
-    if (f.isArray) {
-      v = v.map(one);
-      if (f.arrayLength === undefined && v.length > 0) v.push(v[0]);  // one element more
-    } else {
-      v = one(v);
-    }
-    out[f.name] = v;
-  }
-  return out;
-}
 
-function hex(u8) { return Buffer.from(u8.buffer, u8.byteOffset, u8.byteLength).toString("hex"); }
 
 // The wire layout (non-constant fields: name, type, array) of a type in a distribution
 function wireFields(dist, type) {

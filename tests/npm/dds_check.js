@@ -20,7 +20,8 @@ const { parse } = require("@foxglove/rosmsg");
 const { MessageWriter, MessageReader } = require("@foxglove/rosmsg2-serialization");
 const { TOP, SEP, msgFile } = require("./gen_dds.js");
 
-const { dir, log, fail } = require("./script.js").script("dds_check.js", "node dds_check.js DIR  (after npm_dds_fixtures write DIR)");
+const { script, plain, perturb, hex } = require("./script.js");
+const { dir, log, fail } = script("dds_check.js", "node dds_check.js DIR  (after npm_dds_fixtures write DIR)");
 const npmDefs = path.join(__dirname, "node_modules/@foxglove/rosmsg-msgs-common/msgdefs/ros2humble");
 
 // The .msg text of a type with its dependencies ("MSG: pkg/Type" sections), as ROS 2 tools
@@ -108,42 +109,6 @@ function toJs(defs, def, value) {
   }
   return out;
 }
-// MessageReader output -> plain JSON (typed arrays to arrays)
-function plain(v) {
-  if (ArrayBuffer.isView(v)) return Array.from(v);
-  if (Array.isArray(v)) return v.map(plain);
-  if (v && typeof v === "object") return Object.fromEntries(Object.entries(v).map(([k, x]) => [k, plain(x)]));
-  return v;
-}
-// Other values of the same type, exact in float32 and in range: for the reverse check
-function perturb(defs, def, value) {
-  const out = {};
-  for (const f of def.definitions) {
-    if (f.isConstant) continue;
-    const one = (x) => {
-      if (f.isComplex) return perturb(defs, sub(defs, f), x);
-      switch (f.type) {
-        case "time": case "duration": return { sec: x.sec + 3, nanosec: x.nanosec + 3 };
-        case "bool": return !x;
-        case "string": return x + "yz";
-        case "float32": case "float64": return x * 2 + 0.25;
-        case "uint8": return (x + 3) % 256;
-        case "int8": return ((x + 3 + 128) % 256) - 128;
-        default: return x + 3;  // int16..uint32: the samples are < 200
-      }
-    };
-    let v = value[f.name];
-    if (f.isArray) {
-      v = v.map(one);
-      if (f.arrayLength === undefined && v.length > 0) v.push(v[0]);  // one element more
-    } else {
-      v = one(v);
-    }
-    out[f.name] = v;
-  }
-  return out;
-}
-const hex = (u8) => Buffer.from(u8.buffer, u8.byteOffset, u8.byteLength).toString("hex");
 
 // Cyclone follows XTypes 1.3 (7.6.3.1.2): it pads a sample to a multiple of 4 bytes with
 // zeros and puts the count of those bytes in the low 2 bits of the encapsulation options;
