@@ -131,14 +131,12 @@ void EmulatorServer::session(int fd, bool is_pty) {
   }
   char buf[1024];
   bool await_output = false;  // faults changed in this session: their first output not yet seen
-  double applied_at = 0;
   while (!stop_) {
     {
       std::lock_guard<std::mutex> l(control_m_);
       if (faults_changed_ && faults_) {
         emu->set_faults(*faults_);
-        applied_at = now_s();
-        effect_s_ = applied_at;
+        effect_s_ = now_s();
         await_output = true;
       }
       faults_changed_ = false;
@@ -150,7 +148,7 @@ void EmulatorServer::session(int fd, bool is_pty) {
     }
     const double t = now_s();
     const std::string scan = emu->tick(t);
-    if (await_output && emu->fault_output_s() >= applied_at) {  // the first output the new setting shaped
+    if (await_output && emu->fault_output_s() > 0) {  // the first output the new setting shaped
       effect_s_ = emu->fault_output_s();
       await_output = false;
     }

@@ -64,6 +64,7 @@ class ScipEmulator {
   void set_faults(const EmulatorFaults& f) {
     faults_ = f;
     fault_pending_ = true;
+    fault_output_s_ = 0;
   }
   const EmulatorFaults& faults() const { return faults_; }
   /// Emulator time (s) of the first output shaped by a fault after the last set_faults():
